@@ -1,0 +1,55 @@
+cmake_minimum_required(VERSION 3.22)
+project(agronav VERSION 0.1.0 LANGUAGES CXX)
+
+# Agronav: crop-row navigation from one RGB camera (segmentation -> overlay ->
+# semantic lines -> centerline -> steering). Every dependency is a Debian package.
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(AGRONAV_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(AGRONAV_BUILD_BENCHMARKS "Build the Google Benchmark targets" ON)
+option(AGRONAV_SANITIZE "Build with address and undefined-behaviour sanitizers" OFF)
+
+find_program(CCACHE_PROGRAM ccache)
+if(CCACHE_PROGRAM)
+  set(CMAKE_CXX_COMPILER_LAUNCHER ${CCACHE_PROGRAM})
+endif()
+
+find_package(Torch REQUIRED)
+find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs videoio)
+find_package(CLI11 REQUIRED)
+find_package(nlohmann_json REQUIRED)
+find_package(yaml-cpp REQUIRED)
+find_package(fmt REQUIRED)
+find_package(Threads REQUIRED)
+
+add_compile_options(-Wall -Wextra -Wno-unused-parameter)
+if(AGRONAV_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+add_subdirectory(src)
+add_subdirectory(apps/agronav)
+
+if(AGRONAV_BUILD_TESTS)
+  enable_testing()
+  find_package(GTest REQUIRED)
+  add_subdirectory(tests)
+endif()
+
+if(AGRONAV_BUILD_BENCHMARKS)
+  find_package(benchmark REQUIRED)
+  add_subdirectory(bench)
+endif()
+
+message(STATUS "agronav ${PROJECT_VERSION}: build type ${CMAKE_BUILD_TYPE}, "
+               "tests ${AGRONAV_BUILD_TESTS}, benchmarks ${AGRONAV_BUILD_BENCHMARKS}, "
+               "sanitizers ${AGRONAV_SANITIZE}, torch ${Torch_VERSION}, opencv ${OpenCV_VERSION}, "
+               "ccache ${CCACHE_PROGRAM}")

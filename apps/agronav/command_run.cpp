@@ -1,0 +1,91 @@
+#include <csignal>
+#include <cstdio>
+
+#include <fmt/format.h>
+
+#include "agronav/pipeline.hpp"
+#include "agronav/runner.hpp"
+#include "agronav/threading.hpp"
+#include "commands.hpp"
+
+namespace agronav::cli {
+namespace {
+
+std::atomic<bool> g_stop{false};
+
+extern "C" void RequestStop(int) { g_stop = true; }
+
+struct RunFlags {
+  std::string input;
+  std::string output = "agronav-out";
+  std::string method = "classical";
+  std::string config;
+  int threads = 0;
+  long long max_frames = -1;
+  bool no_annotated = false;
+};
+
+void PrintSummary(const RunSummary& s) {
+  std::fprintf(stderr, "%s\n",
+               fmt::format("{} frames: {} with a lane, {} without, {} unreadable; median ms: segmentation {:.1f}, "
+                           "lines {:.1f}, total {:.1f}",
+                           s.frames, s.ok, s.no_lane, s.errors, s.median.segmentation_ms, s.median.lines_ms,
+                           s.median.total_ms)
+                   .c_str());
+  for (const std::string& message : s.error_messages) std::fprintf(stderr, "  skipped: %s\n", message.c_str());
+  if (!s.end_note.empty()) std::fprintf(stderr, "  note: %s\n", s.end_note.c_str());
+  std::fprintf(stderr, "results: %s\n", s.results_path.c_str());
+  if (!s.annotated_path.empty()) std::fprintf(stderr, "annotated: %s\n", s.annotated_path.c_str());
+}
+
+int Run(const RunFlags& flags) {
+  const int threads = ConfigureThreads(flags.threads);
+  PipelineOptions options = flags.config.empty() ? PipelineOptions{} : LoadPipelineOptions(flags.config);
+  options.method = ParseMethod(flags.method);
+  const Pipeline pipeline(options);
+
+  RunOptions run;
+  run.output_dir = flags.output;
+  run.max_frames = flags.max_frames;
+  run.write_annotated = !flags.no_annotated;
+  run.stop = &g_stop;
+  std::signal(SIGINT, RequestStop);
+  std::signal(SIGTERM, RequestStop);
+  std::fprintf(stderr, "agronav run: %s -> %s (method %s, %d threads)\n", flags.input.c_str(), flags.output.c_str(),
+               flags.method.c_str(), threads);
+  const RunSummary summary = RunPipeline(flags.input, pipeline, run);
+  PrintSummary(summary);
+  if (summary.processed() == 0) {
+    std::fprintf(stderr, "agronav: error: no frame of %s could be processed\n", flags.input.c_str());
+    return 1;
+  }
+  return 0;
+}
+
+}  // namespace
+
+void AddThreadsFlag(CLI::App& command, int& threads) {
+  command.add_option("--threads", threads, "Worker threads for libtorch and OpenCV (0 = all cores)")
+      ->default_val(0)
+      ->check(CLI::NonNegativeNumber);
+}
+
+void AddRunCommand(CLI::App& app, int& exit_code) {
+  auto flags = std::make_shared<RunFlags>();
+  CLI::App* run = app.add_subcommand(
+      "run", "Detect the lane, centerline and steering in an image, a directory, a video file or a camera");
+  run->add_option("-i,--input", flags->input, "Image file, directory of images, video file, or camera index (e.g. 0)")
+      ->required();
+  run->add_option("-o,--output", flags->output, "Output directory (results.jsonl, annotated pictures or video)")
+      ->capture_default_str();
+  run->add_option("--method", flags->method, "Pipeline method")
+      ->check(CLI::IsMember({"classical", "learned"}))
+      ->capture_default_str();
+  run->add_option("--config", flags->config, "YAML pipeline options (see configs/run.yaml)")->check(CLI::ExistingFile);
+  run->add_option("--max-frames", flags->max_frames, "Stop after this many frames (-1 = all)")->capture_default_str();
+  run->add_flag("--no-annotated", flags->no_annotated, "Write only results.jsonl and summary.json");
+  AddThreadsFlag(*run, flags->threads);
+  run->callback([flags, &exit_code] { exit_code = Run(*flags); });
+}
+
+}  // namespace agronav::cli

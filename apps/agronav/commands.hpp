@@ -1,0 +1,15 @@
+// The agronav subcommands. Each Add*Command registers its flags on `app` and
+// sets `exit_code` when it runs; all logic lives in the library.
+#pragma once
+
+#include <CLI/CLI.hpp>
+
+namespace agronav::cli {
+
+void AddRunCommand(CLI::App& app, int& exit_code);
+void AddDemoCommand(CLI::App& app, int& exit_code);
+
+// --threads, shared by every command that computes.
+void AddThreadsFlag(CLI::App& command, int& threads);
+
+}  // namespace agronav::cli

@@ -1,0 +1,28 @@
+// agronav: crop-row navigation from one RGB camera.
+#include <cstdio>
+
+#include <CLI/CLI.hpp>
+
+#include "agronav/error.hpp"
+#include "commands.hpp"
+
+int main(int argc, char** argv) {
+  CLI::App app{"agronav: crop-row navigation from one RGB camera (segmentation, semantic lines, centerline)"};
+  app.require_subcommand(1);
+  app.set_version_flag("--version", "agronav 0.1.0");
+  int exit_code = 0;
+  agronav::cli::AddRunCommand(app, exit_code);
+  agronav::cli::AddDemoCommand(app, exit_code);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e);
+  } catch (const agronav::Error& e) {
+    std::fprintf(stderr, "agronav: error: %s\n", e.what());
+    return 1;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "agronav: internal error: %s\n", e.what());
+    return 3;
+  }
+  return exit_code;
+}

@@ -1,0 +1,70 @@
+// The navigation pipeline on one frame: segmentation -> overlay -> lines ->
+// lane boundaries -> centerline -> steering.
+//
+//   agronav::Pipeline pipeline(agronav::LoadPipelineOptions("configs/run.yaml"));
+//   agronav::FrameResult r = pipeline.Process(frame_bgr);
+//   if (r.lane.status == agronav::LaneStatus::kOk) steer(r.lane.steering->offset);
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include <opencv2/core.hpp>
+
+#include "agronav/classical.hpp"
+#include "agronav/geometry.hpp"
+#include "agronav/lane.hpp"
+
+namespace agronav {
+
+enum class Method { kClassical, kLearned };
+std::string ToString(Method method);
+Method ParseMethod(const std::string& name);  // throws ConfigError
+
+struct PipelineOptions {
+  Method method = Method::kClassical;
+  // Frames wider than this are analysed at this width (aspect kept); results
+  // are always reported in the input frame's pixels.
+  int analysis_width = 640;
+  ExcessGreenOptions excess_green;
+  RowDetectorOptions rows;
+  LaneOptions lane;
+
+  void Validate() const;
+};
+
+// Reads options from YAML (keys as the struct fields, nested per component).
+// Unknown keys and wrong types throw ConfigError naming the file and the key.
+PipelineOptions LoadPipelineOptions(const std::string& path);
+
+struct StageTiming {
+  double segmentation_ms = 0;
+  double lines_ms = 0;
+  double total_ms = 0;
+};
+
+struct FrameResult {
+  ImageSize size;
+  cv::Mat labels;    // adaptation-set class indices, CV_8UC1, frame size
+  cv::Mat overlay;   // frame and colour mask blended (the line detector's input)
+  std::string line_kind;  // "row" (crop-row centre lines) or "boundary" (crop/soil)
+  std::vector<ScoredLine> lines;
+  LaneEstimate lane;
+  StageTiming timing;
+};
+
+class Pipeline {
+ public:
+  // Validates the options; throws ConfigError.
+  explicit Pipeline(PipelineOptions options);
+
+  // Processes one 8-bit BGR frame of any size.
+  FrameResult Process(const cv::Mat& bgr) const;
+
+  const PipelineOptions& options() const { return options_; }
+
+ private:
+  PipelineOptions options_;
+};
+
+}  // namespace agronav

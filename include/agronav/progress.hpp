@@ -1,0 +1,42 @@
+// Progress of long work: a bar with count, rate and ETA on a terminal, plain
+// log lines (at most one every few seconds) otherwise.
+#pragma once
+
+#include <chrono>
+#include <cstdio>
+#include <string>
+
+namespace agronav {
+
+class ProgressBar {
+ public:
+  // total < 0: unknown (a camera or a video without a frame count).
+  ProgressBar(std::string label, long long total, std::FILE* out = stderr);
+  ~ProgressBar();
+  ProgressBar(const ProgressBar&) = delete;
+  ProgressBar& operator=(const ProgressBar&) = delete;
+
+  // Records `done` items in all; `note` is shown after the rate (e.g. a loss).
+  void Update(long long done, const std::string& note = "");
+  // Prints the final line once.
+  void Finish();
+
+  // One rendered line, for tests: "label  12/40 [====>    ]  3.1 it/s  ETA 00:09".
+  static std::string Render(const std::string& label, long long done, long long total, double seconds,
+                            const std::string& note, int bar_width);
+
+ private:
+  void Print(bool final);
+
+  std::string label_;
+  long long total_;
+  std::FILE* out_;
+  bool terminal_;
+  bool finished_ = false;
+  long long done_ = 0;
+  std::string note_;
+  std::chrono::steady_clock::time_point start_;
+  std::chrono::steady_clock::time_point last_print_;
+};
+
+}  // namespace agronav

@@ -1,0 +1,43 @@
+// Runs the pipeline over an input (image, directory, video, camera) and
+// writes, in the output directory:
+//   results.jsonl      one record per frame (see results.hpp)
+//   annotated/<name>.jpg, or annotated.mp4 for a stream
+//   summary.json       counts, skipped items with reasons, median timings
+// Every file appears only when complete (written as *.partial, then renamed).
+#pragma once
+
+#include <atomic>
+#include <string>
+#include <vector>
+
+#include "agronav/pipeline.hpp"
+
+namespace agronav {
+
+struct RunOptions {
+  std::string output_dir = "agronav-out";
+  bool write_annotated = true;
+  long long max_frames = -1;  // stop after this many frames (-1: all)
+  const std::atomic<bool>* stop = nullptr;  // set (e.g. by SIGINT) to end a camera run cleanly
+  bool show_progress = true;
+};
+
+struct RunSummary {
+  long long frames = 0;   // items seen
+  long long ok = 0;       // lane found
+  long long no_lane = 0;  // processed, no lane
+  long long errors = 0;   // could not be read or processed
+  std::vector<std::string> error_messages;
+  std::string end_note;
+  std::string results_path;
+  std::string annotated_path;  // directory of pictures or the video file
+  StageTiming median;
+
+  long long processed() const { return ok + no_lane; }
+};
+
+// Throws InputError when the input cannot be opened and OutputError when the
+// output cannot be written; bad items inside the input are counted instead.
+RunSummary RunPipeline(const std::string& input, const Pipeline& pipeline, const RunOptions& options);
+
+}  // namespace agronav

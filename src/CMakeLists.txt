@@ -1,0 +1,25 @@
+# The agronav library: public headers in include/agronav, one folder per capability.
+add_library(agronav
+  core/classes.cpp
+  core/geometry.cpp
+  core/image_io.cpp
+  core/progress.cpp
+  core/threading.cpp
+  seg/excess_green.cpp
+  seg/overlay.cpp
+  lines/crop_rows.cpp
+  nav/lane.cpp
+  pipeline/annotate.cpp
+  pipeline/frame_source.cpp
+  pipeline/pipeline.cpp
+  pipeline/pipeline_config.cpp
+  pipeline/results.cpp
+  pipeline/runner.cpp
+  synth/demo_inputs.cpp
+  synth/field_scene.cpp
+)
+add_library(agronav::agronav ALIAS agronav)
+target_include_directories(agronav PUBLIC ${PROJECT_SOURCE_DIR}/include)
+target_link_libraries(agronav
+  PUBLIC ${OpenCV_LIBS}
+  PRIVATE ${TORCH_LIBRARIES} nlohmann_json::nlohmann_json yaml-cpp fmt::fmt Threads::Threads)

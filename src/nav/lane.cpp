@@ -1,0 +1,119 @@
+#include "agronav/lane.hpp"
+
+#include <cmath>
+#include <limits>
+
+#include "agronav/error.hpp"
+
+namespace agronav {
+namespace {
+
+constexpr double kDegPerRad = 57.29577951308232;
+
+double TopRow(ImageSize size, const LaneOptions& options) {
+  return std::ceil(options.top_fraction * size.height);
+}
+
+// x of the lane centre at row y (both boundaries are non-horizontal here).
+double CentreAt(const LaneBoundaries& lane, double y) {
+  return 0.5 * (*XAtRow(lane.left, y) + *XAtRow(lane.right, y));
+}
+
+// Whether a line can bound the lane: a real segment, not too tilted, and
+// inside the image somewhere in the lane region.
+bool Usable(const Line& line, ImageSize size, const LaneOptions& options) {
+  const double dx = line.p2.x - line.p1.x, dy = line.p2.y - line.p1.y;
+  if (std::hypot(dx, dy) < 1.0) return false;
+  if (std::atan2(std::abs(dx), std::abs(dy)) * kDegPerRad > options.max_tilt_deg) return false;
+  const double top = TopRow(size, options), bottom = size.height - 1.0;
+  const double x_top = *XAtRow(line, top), x_bottom = *XAtRow(line, bottom);
+  // The segment from (x_top, top) to (x_bottom, bottom) must meet [0, W-1].
+  return std::max(x_top, x_bottom) >= 0 && std::min(x_top, x_bottom) <= size.width - 1.0;
+}
+
+}  // namespace
+
+void LaneOptions::Validate() const {
+  auto fail = [](const std::string& field, double value, const std::string& rule) {
+    throw ConfigError("lane." + field + " = " + std::to_string(value) + ": must be " + rule);
+  };
+  if (!(max_tilt_deg > 0 && max_tilt_deg < 90)) fail("max_tilt_deg", max_tilt_deg, "in (0, 90)");
+  if (!(top_fraction >= 0 && top_fraction < 1)) fail("top_fraction", top_fraction, "in [0, 1)");
+  if (!(min_width_fraction >= 0 && min_width_fraction < 1))
+    fail("min_width_fraction", min_width_fraction, "in [0, 1)");
+  if (centerline_step_px < 1) fail("centerline_step_px", centerline_step_px, ">= 1");
+}
+
+std::vector<Point> CenterlineFrom(const LaneBoundaries& lane, ImageSize size, const LaneOptions& options) {
+  std::vector<Point> points;
+  const int top = static_cast<int>(TopRow(size, options));
+  const int bottom = size.height - 1;
+  for (int y = top; y < bottom; y += options.centerline_step_px) points.push_back({CentreAt(lane, y), double(y)});
+  points.push_back({CentreAt(lane, bottom), double(bottom)});
+  return points;
+}
+
+Steering SteeringFrom(const LaneBoundaries& lane, ImageSize size, const LaneOptions& options) {
+  const double bottom = size.height - 1.0;
+  const double top = std::min(TopRow(size, options), bottom - 1.0);
+  const double x_bottom = CentreAt(lane, bottom);
+  const double x_top = CentreAt(lane, top);
+  Steering steering;
+  steering.offset_px = x_bottom - size.width / 2.0;
+  steering.offset = steering.offset_px / size.width;
+  steering.heading_deg = std::atan2(x_top - x_bottom, bottom - top) * kDegPerRad;
+  return steering;
+}
+
+LaneEstimate EstimateLane(const std::vector<ScoredLine>& lines, ImageSize size, const LaneOptions& options) {
+  LaneEstimate estimate;
+  if (lines.empty()) {
+    estimate.reason = "no lines detected";
+    return estimate;
+  }
+  const double centre = size.width / 2.0;
+  const double bottom = size.height - 1.0;
+  const Line* left = nullptr;
+  const Line* right = nullptr;
+  double left_x = -std::numeric_limits<double>::infinity();
+  double right_x = std::numeric_limits<double>::infinity();
+  int usable = 0;
+  for (const ScoredLine& candidate : lines) {
+    if (!Usable(candidate.line, size, options)) continue;
+    ++usable;
+    const double x = *XAtRow(candidate.line, bottom);
+    if (x < centre && x > left_x) {
+      left_x = x;
+      left = &candidate.line;
+    } else if (x >= centre && x < right_x) {
+      right_x = x;
+      right = &candidate.line;
+    }
+  }
+  if (!left || !right) {
+    estimate.reason = "no usable line " + std::string(!left ? "left" : "right") + " of the bottom centre (" +
+                      std::to_string(lines.size()) + " lines, " + std::to_string(usable) + " usable)";
+    return estimate;
+  }
+  const double width = right_x - left_x;
+  const double min_width = options.min_width_fraction * size.width;
+  if (width < min_width) {
+    estimate.reason = "lane too narrow: " + std::to_string(static_cast<int>(width)) + " px at the bottom row (minimum " +
+                      std::to_string(static_cast<int>(std::ceil(min_width))) + " px)";
+    return estimate;
+  }
+  if (const auto cross = Intersection(*left, *right); cross && cross->y >= TopRow(size, options) && cross->y <= bottom) {
+    estimate.reason = "lane boundaries cross at row " + std::to_string(static_cast<int>(cross->y)) +
+                      ", inside the lane region";
+    return estimate;
+  }
+  // Parallel boundaries (a camera looking straight down) are a valid lane.
+  const LaneBoundaries lane{*left, *right};
+  estimate.status = LaneStatus::kOk;
+  estimate.lane = lane;
+  estimate.centerline = CenterlineFrom(lane, size, options);
+  estimate.steering = SteeringFrom(lane, size, options);
+  return estimate;
+}
+
+}  // namespace agronav

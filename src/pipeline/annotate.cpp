@@ -1,0 +1,71 @@
+#include "agronav/annotate.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <vector>
+
+#include <fmt/format.h>
+#include <opencv2/imgproc.hpp>
+
+namespace agronav {
+namespace {
+
+const cv::Scalar kCyan(255, 255, 0);
+const cv::Scalar kYellow(0, 255, 255);
+const cv::Scalar kRed(0, 0, 255);
+
+cv::Point ToPixel(Point p) { return {static_cast<int>(std::lround(p.x)), static_cast<int>(std::lround(p.y))}; }
+
+void DrawLine(cv::Mat& image, const Line& line, const cv::Scalar& colour, int thickness) {
+  cv::line(image, ToPixel(line.p1), ToPixel(line.p2), colour, thickness, cv::LINE_AA);
+}
+
+void DrawText(cv::Mat& image, const std::string& text, int row, const cv::Scalar& colour) {
+  const double scale = std::max(0.4, image.cols / 1400.0);
+  const int thickness = std::max(1, static_cast<int>(scale * 1.5));
+  int baseline = 0;
+  const cv::Size box = cv::getTextSize(text, cv::FONT_HERSHEY_SIMPLEX, scale, thickness, &baseline);
+  const int line_height = box.height + baseline + 6;
+  const cv::Point origin(6, 4 + line_height * (row + 1) - baseline - 3);
+  cv::rectangle(image, cv::Point(2, 4 + line_height * row), cv::Point(10 + box.width, 4 + line_height * (row + 1)),
+                cv::Scalar(0, 0, 0), cv::FILLED);
+  cv::putText(image, text, origin, cv::FONT_HERSHEY_SIMPLEX, scale, colour, thickness, cv::LINE_AA);
+}
+
+}  // namespace
+
+cv::Mat DrawResult(const FrameResult& result) {
+  cv::Mat image = result.overlay.clone();
+  const int longest = std::max(image.cols, image.rows);
+  // The reference draws lines trunc(0.01 * max(h, w)) thick.
+  const int thin = std::max(1, longest / 100);
+  for (const ScoredLine& l : result.lines) DrawLine(image, l.line, kCyan, thin);
+
+  const LaneEstimate& lane = result.lane;
+  if (lane.lane) {
+    DrawLine(image, lane.lane->left, kYellow, 2 * thin);
+    DrawLine(image, lane.lane->right, kYellow, 2 * thin);
+  }
+  if (lane.centerline.size() >= 2) {
+    std::vector<cv::Point> points;
+    for (const Point& p : lane.centerline) points.push_back(ToPixel(p));
+    cv::polylines(image, points, false, kRed, std::max(2, longest / 64), cv::LINE_AA);
+  }
+
+  if (lane.status == LaneStatus::kOk) {
+    const Steering& s = *lane.steering;
+    DrawText(image, fmt::format("LANE  offset {:+.0f} px ({:+.3f})  heading {:+.1f} deg", s.offset_px, s.offset,
+                                s.heading_deg),
+             0, cv::Scalar(0, 255, 0));
+  } else {
+    DrawText(image, "NO LANE / STOP: " + lane.reason, 0, cv::Scalar(0, 0, 255));
+  }
+  DrawText(image,
+           fmt::format("{} {} lines  seg {:.1f} ms  lines {:.1f} ms  total {:.1f} ms", result.lines.size(),
+                       result.line_kind, result.timing.segmentation_ms, result.timing.lines_ms,
+                       result.timing.total_ms),
+           1, cv::Scalar(255, 255, 255));
+  return image;
+}
+
+}  // namespace agronav

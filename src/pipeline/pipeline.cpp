@@ -1,0 +1,72 @@
+#include "agronav/pipeline.hpp"
+
+#include <chrono>
+
+#include <opencv2/imgproc.hpp>
+
+#include "agronav/classes.hpp"
+#include "agronav/error.hpp"
+#include "agronav/overlay.hpp"
+
+namespace agronav {
+namespace {
+
+double MillisecondsSince(std::chrono::steady_clock::time_point start) {
+  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+}
+
+}  // namespace
+
+std::string ToString(Method method) { return method == Method::kClassical ? "classical" : "learned"; }
+
+Method ParseMethod(const std::string& name) {
+  if (name == "classical") return Method::kClassical;
+  if (name == "learned") return Method::kLearned;
+  throw ConfigError("method = '" + name + "': must be classical or learned");
+}
+
+void PipelineOptions::Validate() const {
+  if (analysis_width < 64)
+    throw ConfigError("analysis_width = " + std::to_string(analysis_width) + ": must be >= 64");
+  if (method == Method::kLearned)
+    throw ConfigError(
+        "method = learned: no trained segmentation and line models exist in this build yet; use method classical");
+  excess_green.Validate();
+  rows.Validate();
+  lane.Validate();
+}
+
+Pipeline::Pipeline(PipelineOptions options) : options_(std::move(options)) { options_.Validate(); }
+
+FrameResult Pipeline::Process(const cv::Mat& bgr) const {
+  if (bgr.empty() || bgr.type() != CV_8UC3) throw InputError("pipeline input must be a non-empty 8-bit BGR image");
+  const auto start = std::chrono::steady_clock::now();
+  FrameResult result;
+  result.size = {bgr.cols, bgr.rows};
+
+  cv::Mat analysed = bgr;
+  if (bgr.cols > options_.analysis_width) {
+    const int height = std::max(1, static_cast<int>(std::lround(double(bgr.rows) * options_.analysis_width / bgr.cols)));
+    cv::resize(bgr, analysed, cv::Size(options_.analysis_width, height), 0, 0, cv::INTER_AREA);
+  }
+  const cv::Mat small_labels = SegmentExcessGreen(analysed, options_.excess_green);
+  cv::Mat labels = small_labels;
+  if (labels.size() != bgr.size()) cv::resize(small_labels, labels, bgr.size(), 0, 0, cv::INTER_NEAREST);
+  result.labels = labels;
+  result.overlay = OverlayLabels(bgr, labels, ClassSet::kAdaptation);
+  result.timing.segmentation_ms = MillisecondsSince(start);
+
+  const auto lines_start = std::chrono::steady_clock::now();
+  result.line_kind = "row";
+  const ImageSize small{analysed.cols, analysed.rows};
+  for (const ScoredLine& row : DetectCropRows(small_labels == adaptation::kVegetation, options_.rows)) {
+    if (auto line = ClipToImage(ScaleLine(row.line, small, result.size), result.size))
+      result.lines.push_back({*line, row.score});
+  }
+  result.lane = EstimateLane(result.lines, result.size, options_.lane);
+  result.timing.lines_ms = MillisecondsSince(lines_start);
+  result.timing.total_ms = MillisecondsSince(start);
+  return result;
+}
+
+}  // namespace agronav

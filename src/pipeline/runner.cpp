@@ -1,0 +1,185 @@
+#include "agronav/runner.hpp"
+
+#include <algorithm>
+#include <filesystem>
+#include <fstream>
+#include <map>
+
+#include <nlohmann/json.hpp>
+#include <opencv2/videoio.hpp>
+
+#include "agronav/annotate.hpp"
+#include "agronav/error.hpp"
+#include "agronav/frame_source.hpp"
+#include "agronav/image_io.hpp"
+#include "agronav/progress.hpp"
+#include "agronav/results.hpp"
+
+namespace agronav {
+namespace fs = std::filesystem;
+namespace {
+
+double Median(std::vector<double> v) {
+  if (v.empty()) return 0;
+  std::sort(v.begin(), v.end());
+  const size_t n = v.size();
+  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+// A text file appended frame by frame and renamed into place at the end.
+class PartialFile {
+ public:
+  explicit PartialFile(std::string path) : path_(std::move(path)), partial_(path_ + ".partial"), out_(partial_) {
+    if (!out_) throw OutputError(path_ + ": cannot write");
+  }
+  ~PartialFile() {
+    if (!committed_) {
+      std::error_code ec;
+      fs::remove(partial_, ec);
+    }
+  }
+  void WriteLine(const std::string& line) {
+    out_ << line << '\n';
+    out_.flush();
+    if (!out_) throw OutputError(path_ + ": write failed (disk full?)");
+  }
+  void Commit() {
+    out_.close();
+    std::error_code ec;
+    fs::rename(partial_, path_, ec);
+    if (ec) throw OutputError(path_ + ": cannot rename from " + partial_ + " (" + ec.message() + ")");
+    committed_ = true;
+  }
+
+ private:
+  std::string path_;
+  std::string partial_;
+  std::ofstream out_;
+  bool committed_ = false;
+};
+
+// The annotated video of a stream: written under a temporary name that keeps
+// the container's extension, renamed when the stream ends.
+class AnnotatedVideo {
+ public:
+  AnnotatedVideo(const std::string& dir, double fps) : path_((fs::path(dir) / "annotated.mp4").string()),
+    partial_((fs::path(dir) / ".annotated.partial.mp4").string()), fps_(fps > 0 ? fps : 10.0) {}
+  ~AnnotatedVideo() {
+    if (!committed_) {
+      writer_.release();
+      std::error_code ec;
+      fs::remove(partial_, ec);
+    }
+  }
+  void Write(const cv::Mat& frame) {
+    if (!writer_.isOpened()) {
+      writer_.open(partial_, cv::VideoWriter::fourcc('m', 'p', '4', 'v'), fps_, frame.size());
+      if (!writer_.isOpened()) throw OutputError(path_ + ": cannot open video writer (mp4v)");
+      size_ = frame.size();
+    }
+    if (frame.size() != size_) throw OutputError(path_ + ": frame size changed inside the stream");
+    writer_.write(frame);
+  }
+  bool Commit() {
+    if (!writer_.isOpened()) return false;
+    writer_.release();
+    std::error_code ec;
+    fs::rename(partial_, path_, ec);
+    if (ec) throw OutputError(path_ + ": cannot rename from " + partial_ + " (" + ec.message() + ")");
+    committed_ = true;
+    return true;
+  }
+  const std::string& path() const { return path_; }
+
+ private:
+  std::string path_;
+  std::string partial_;
+  double fps_;
+  cv::VideoWriter writer_;
+  cv::Size size_;
+  bool committed_ = false;
+};
+
+// annotated/<stem>.jpg, with the frame index added when two inputs share a stem.
+std::string PictureName(const std::string& source, long long index, std::map<std::string, int>& used) {
+  const std::string stem = fs::path(source).stem().string();
+  return used[stem]++ == 0 ? stem + ".jpg" : stem + "_" + std::to_string(index) + ".jpg";
+}
+
+void WriteSummary(const RunSummary& s, const std::string& input, const Pipeline& pipeline, const std::string& dir) {
+  nlohmann::json j = {{"input", input},
+                      {"method", ToString(pipeline.options().method)},
+                      {"frames", s.frames},
+                      {"ok", s.ok},
+                      {"no_lane", s.no_lane},
+                      {"errors", s.errors},
+                      {"error_messages", s.error_messages},
+                      {"end_note", s.end_note},
+                      {"results", s.results_path},
+                      {"annotated", s.annotated_path},
+                      {"median_timing_ms",
+                       {{"segmentation", s.median.segmentation_ms},
+                        {"lines", s.median.lines_ms},
+                        {"total", s.median.total_ms}}}};
+  WriteTextAtomic((fs::path(dir) / "summary.json").string(), j.dump(2) + "\n");
+}
+
+}  // namespace
+
+RunSummary RunPipeline(const std::string& input, const Pipeline& pipeline, const RunOptions& options) {
+  EnsureWritableDirectory(options.output_dir);
+  std::unique_ptr<FrameSource> source = OpenFrameSource(input);
+  const fs::path dir(options.output_dir);
+  RunSummary summary;
+  summary.results_path = (dir / "results.jsonl").string();
+  PartialFile results(summary.results_path);
+
+  std::unique_ptr<AnnotatedVideo> video;
+  const fs::path pictures = dir / "annotated";
+  if (options.write_annotated) {
+    if (source->IsStream()) video = std::make_unique<AnnotatedVideo>(options.output_dir, source->Fps());
+    else EnsureWritableDirectory(pictures.string());
+  }
+  std::map<std::string, int> used_names;
+  std::vector<double> seg_ms, lines_ms, total_ms;
+
+  long long total = source->Total();
+  if (options.max_frames >= 0 && (total < 0 || total > options.max_frames)) total = options.max_frames;
+  std::unique_ptr<ProgressBar> bar;
+  if (options.show_progress) bar = std::make_unique<ProgressBar>("frames", total);
+
+  FrameItem item;
+  while ((options.max_frames < 0 || summary.frames < options.max_frames) && !(options.stop && *options.stop) &&
+         source->Next(item)) {
+    ++summary.frames;
+    if (!item.error.empty()) {
+      ++summary.errors;
+      summary.error_messages.push_back(item.error);
+      results.WriteLine(ErrorRecordJson(item.source, item.index, item.error));
+    } else {
+      const FrameResult result = pipeline.Process(item.bgr);
+      (result.lane.status == LaneStatus::kOk ? summary.ok : summary.no_lane) += 1;
+      seg_ms.push_back(result.timing.segmentation_ms);
+      lines_ms.push_back(result.timing.lines_ms);
+      total_ms.push_back(result.timing.total_ms);
+      results.WriteLine(ResultRecordJson(item.source, item.index, result));
+      if (options.write_annotated) {
+        const cv::Mat picture = DrawResult(result);
+        if (video) video->Write(picture);
+        else WriteImageAtomic((pictures / PictureName(item.source, item.index, used_names)).string(), picture);
+      }
+    }
+    if (bar) bar->Update(summary.frames, std::to_string(summary.ok) + " lanes");
+  }
+  if (bar) bar->Finish();
+
+  summary.end_note = source->EndNote();
+  results.Commit();
+  if (video && video->Commit()) summary.annotated_path = video->path();
+  else if (options.write_annotated && !video) summary.annotated_path = pictures.string();
+  summary.median = {Median(seg_ms), Median(lines_ms), Median(total_ms)};
+  WriteSummary(summary, input, pipeline, options.output_dir);
+  return summary;
+}
+
+}  // namespace agronav

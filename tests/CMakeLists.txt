@@ -1,0 +1,33 @@
+# Unit tests mirror src/; the end-to-end tests drive the agronav binary.
+include(GoogleTest)
+
+add_executable(agronav_tests
+  core/geometry_test.cpp
+  core/classes_test.cpp
+  core/image_io_test.cpp
+  core/progress_test.cpp
+  seg/overlay_test.cpp
+  seg/excess_green_test.cpp
+  lines/crop_rows_test.cpp
+  nav/lane_test.cpp
+  pipeline/frame_source_test.cpp
+  pipeline/pipeline_config_test.cpp
+  pipeline/runner_test.cpp
+  synth/field_scene_test.cpp
+)
+target_link_libraries(agronav_tests PRIVATE agronav GTest::gtest GTest::gtest_main GTest::gmock nlohmann_json::nlohmann_json)
+target_compile_definitions(agronav_tests PRIVATE
+  AGRONAV_SHARED_DATA="${PROJECT_SOURCE_DIR}/../shared/data"
+  AGRONAV_TEST_TMP="${PROJECT_BINARY_DIR}/test-tmp"
+  AGRONAV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+gtest_discover_tests(agronav_tests DISCOVERY_TIMEOUT 60)
+
+# End to end: the CLI on real field images, a video made here, and bad input.
+add_executable(agronav_e2e_tests e2e/cli_test.cpp)
+target_link_libraries(agronav_e2e_tests PRIVATE agronav GTest::gtest GTest::gtest_main GTest::gmock nlohmann_json::nlohmann_json)
+target_compile_definitions(agronav_e2e_tests PRIVATE
+  AGRONAV_SHARED_DATA="${PROJECT_SOURCE_DIR}/../shared/data"
+  AGRONAV_TEST_TMP="${PROJECT_BINARY_DIR}/test-tmp"
+  AGRONAV_BINARY="$<TARGET_FILE:agronav_cli>")
+add_dependencies(agronav_e2e_tests agronav_cli)
+gtest_discover_tests(agronav_e2e_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS e2e TIMEOUT 600)

@@ -1,0 +1,255 @@
+// End to end: the agronav binary on real field images, on a video made here,
+// and on bad input. Each case checks the exit code, the messages and the files.
+#include <sys/wait.h>
+
+#include <array>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+#include <opencv2/videoio.hpp>
+
+#include "../test_support.hpp"
+#include "agronav/field_scene.hpp"
+#include "agronav/lane.hpp"
+
+namespace agronav {
+namespace {
+namespace fs = std::filesystem;
+using ::testing::HasSubstr;
+using nlohmann::json;
+
+struct Outcome {
+  int exit_code;
+  std::string output;  // stdout and stderr
+};
+
+// Runs the CLI with a time limit, so that a hang fails the test instead of CI.
+Outcome Agronav(const std::string& args) {
+  const std::string command = "timeout 300 " + std::string(AGRONAV_BINARY) + " " + args + " 2>&1";
+  FILE* pipe = popen(command.c_str(), "r");
+  EXPECT_NE(pipe, nullptr);
+  std::string output;
+  std::array<char, 4096> buffer;
+  while (size_t n = fread(buffer.data(), 1, buffer.size(), pipe)) output.append(buffer.data(), n);
+  const int status = pclose(pipe);
+  return {WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status), output};
+}
+
+std::vector<json> Records(const std::string& path) {
+  std::ifstream in(path);
+  std::vector<json> records;
+  for (std::string line; std::getline(in, line);) records.push_back(json::parse(line));
+  return records;
+}
+
+void ExpectSchema(const json& r) {
+  for (const char* key : {"source", "frame", "width", "height", "status", "reason", "line_kind", "lines", "lane",
+                          "centerline", "steering", "timing_ms"})
+    ASSERT_TRUE(r.contains(key)) << key << " in " << r.dump();
+  const std::string status = r["status"];
+  ASSERT_THAT((std::vector<std::string>{"ok", "no_lane", "error"}), ::testing::Contains(status));
+  if (status == "error") return;
+  EXPECT_EQ(r["line_kind"], "row");
+  const double w = r["width"], h = r["height"];
+  for (const json& l : r["lines"]) {
+    // Border to border: each endpoint lies on the image border.
+    for (const auto& [xk, yk] : {std::pair{"x1", "y1"}, std::pair{"x2", "y2"}}) {
+      const double x = l[xk], y = l[yk];
+      const double gap = std::min({std::abs(x), std::abs(y), std::abs(w - 1 - x), std::abs(h - 1 - y)});
+      EXPECT_LT(gap, 1e-6) << l.dump();
+    }
+    EXPECT_TRUE(l["score"].is_number());
+  }
+  if (status == "ok") {
+    EXPECT_TRUE(r["reason"].is_null());
+    EXPECT_EQ(r["lane"]["left"].size(), 4u);
+    EXPECT_GE(r["centerline"]["points"].size(), 2u);
+    for (const char* key : {"offset_px", "offset", "heading_deg"}) EXPECT_TRUE(r["steering"][key].is_number());
+  } else {
+    EXPECT_TRUE(r["reason"].is_string());
+    EXPECT_TRUE(r["steering"].is_null());
+  }
+  for (const char* key : {"segmentation", "lines", "total"}) EXPECT_GE(r["timing_ms"][key].get<double>(), 0);
+}
+
+Line LineOf(const json& l) { return Line{{l["x1"], l["y1"]}, {l["x2"], l["y2"]}}; }
+
+// Mean distance in the lower half from a line to the nearest labelled row pixel.
+double DistanceToLabelledRows(const Line& line, const cv::Mat& label) {
+  cv::Mat background = label < 128, distance;
+  cv::distanceTransform(background, distance, cv::DIST_L2, 3);
+  double sum = 0;
+  int n = 0;
+  for (int y = label.rows / 2; y < label.rows; y += 4) {
+    const int x = static_cast<int>(std::lround(*XAtRow(line, y)));
+    if (x < 0 || x >= label.cols) continue;
+    sum += distance.at<float>(y, x);
+    ++n;
+  }
+  return n ? sum / n : 1e9;
+}
+
+TEST(Cli, EveryCommandHasHelp) {
+  for (const char* command : {"--help", "run --help", "demo --help"}) {
+    const Outcome o = Agronav(command);
+    EXPECT_EQ(o.exit_code, 0) << command;
+    EXPECT_THAT(o.output, HasSubstr("--")) << command;
+  }
+  EXPECT_THAT(Agronav("run --help").output, HasSubstr("--threads"));
+  EXPECT_NE(Agronav("").exit_code, 0);  // a subcommand is required
+}
+
+// CRDLD: on a fixed sample (ids 0, 10, ..., 390) the lane's two boundaries
+// must lie on labelled crop rows in at least a quarter of the images. The
+// classical baseline is weak here (the camera straddles a row, so one lane
+// boundary is a steep side row): about 35% over 104 training images.
+TEST(Cli, RunOnRealCropRowImages) {
+  const std::string dir = test::ScratchDir();
+  fs::create_directories(dir + "/in");
+  std::vector<std::string> ids;
+  for (int id = 0; id < 400; id += 10) {
+    const std::string image = test::SharedData("crdld-train/image/" + std::to_string(id) + ".jpg");
+    if (!fs::exists(image)) continue;
+    fs::copy_file(image, dir + "/in/" + std::to_string(id) + ".jpg");
+    ids.push_back(std::to_string(id));
+  }
+  ASSERT_GE(ids.size(), 30u) << "crdld-train sample missing";
+  const Outcome o = Agronav("run --input " + dir + "/in --output " + dir + "/out --threads 2");
+  ASSERT_EQ(o.exit_code, 0) << o.output;
+  const auto records = Records(dir + "/out/results.jsonl");
+  ASSERT_EQ(records.size(), ids.size());
+  int plausible = 0;
+  for (const json& r : records) {
+    ExpectSchema(r);
+    const std::string stem = fs::path(r["source"].get<std::string>()).stem().string();
+    EXPECT_TRUE(fs::exists(dir + "/out/annotated/" + stem + ".jpg")) << stem;
+    if (r["status"] != "ok") continue;
+    cv::Mat label = cv::imread(test::SharedData("crdld-train/label/" + stem + ".jpg"), cv::IMREAD_GRAYSCALE);
+    ASSERT_FALSE(label.empty());
+    const double tolerance = 0.04 * label.cols;
+    const bool left = DistanceToLabelledRows(LineOf(r["lane"]["left"]), label) < tolerance;
+    const bool right = DistanceToLabelledRows(LineOf(r["lane"]["right"]), label) < tolerance;
+    plausible += left && right;
+  }
+  EXPECT_GE(plausible, static_cast<int>(ids.size()) / 4) << o.output;
+  std::printf("plausible lanes: %d of %zu CRDLD images\n", plausible, ids.size());
+
+  // perspective-veg: both frames show a clear lane.
+  const Outcome pv = Agronav("run --input " + test::SharedData("perspective-veg/crop_row_538.JPG") + " --output " +
+                             dir + "/pv");
+  ASSERT_EQ(pv.exit_code, 0) << pv.output;
+  const auto pv_records = Records(dir + "/pv/results.jsonl");
+  ASSERT_EQ(pv_records.size(), 1u);
+  ExpectSchema(pv_records[0]);
+  EXPECT_EQ(pv_records[0]["status"], "ok");
+  EXPECT_LT(std::abs(pv_records[0]["steering"]["offset"].get<double>()), 0.25);
+}
+
+// A rendered video with known camera motion: the reported offset follows the
+// true one, frame by frame.
+TEST(Cli, RunOnAGeneratedVideo) {
+  const std::string dir = test::ScratchDir();
+  const std::string video = dir + "/field.avi";
+  FieldScene scene;
+  scene.size = {480, 270};
+  cv::VideoWriter writer(video, cv::VideoWriter::fourcc('M', 'J', 'P', 'G'), 10, cv::Size(480, 270));
+  ASSERT_TRUE(writer.isOpened());
+  std::vector<double> true_offsets;
+  for (int i = 0; i < 12; ++i) {
+    scene.camera.forward_m = 0.1 * i;
+    scene.camera.lateral_offset_m = 0.012 * (i - 6);
+    const RenderedField field = RenderFieldScene(scene);
+    writer.write(field.image);
+    const LaneEstimate truth = EstimateLane({{field.left_row, 1}, {field.right_row, 1}}, scene.size, {});
+    ASSERT_EQ(truth.status, LaneStatus::kOk);
+    true_offsets.push_back(truth.steering->offset);
+  }
+  writer.release();
+
+  const Outcome o = Agronav("run --input " + video + " --output " + dir + "/out");
+  ASSERT_EQ(o.exit_code, 0) << o.output;
+  EXPECT_THAT(o.output, HasSubstr("12 frames"));
+  const auto records = Records(dir + "/out/results.jsonl");
+  ASSERT_EQ(records.size(), true_offsets.size());
+  for (size_t i = 0; i < records.size(); ++i) {
+    ExpectSchema(records[i]);
+    EXPECT_EQ(records[i]["frame"], static_cast<int>(i));
+    ASSERT_EQ(records[i]["status"], "ok") << records[i]["reason"];
+    EXPECT_NEAR(records[i]["steering"]["offset"].get<double>(), true_offsets[i], 0.02) << "frame " << i;
+  }
+  cv::VideoCapture annotated(dir + "/out/annotated.mp4");
+  ASSERT_TRUE(annotated.isOpened());
+  EXPECT_EQ(static_cast<int>(annotated.get(cv::CAP_PROP_FRAME_COUNT)), 12);
+  EXPECT_TRUE(fs::exists(dir + "/out/summary.json"));
+}
+
+TEST(Cli, BadInputGetsAClearMessageAndExitCode) {
+  const std::string dir = test::ScratchDir();
+  Outcome o = Agronav("run --input " + dir + "/missing.jpg --output " + dir + "/o1");
+  EXPECT_EQ(o.exit_code, 1);
+  EXPECT_THAT(o.output, HasSubstr(dir + "/missing.jpg"));
+
+  fs::create_directories(dir + "/empty");
+  o = Agronav("run --input " + dir + "/empty --output " + dir + "/o2");
+  EXPECT_EQ(o.exit_code, 1);
+  EXPECT_THAT(o.output, HasSubstr("no images"));
+
+  fs::create_directories(dir + "/bad");
+  std::ofstream(dir + "/bad/x.jpg") << "\xFF\xD8 not really";
+  o = Agronav("run --input " + dir + "/bad --output " + dir + "/o3");
+  EXPECT_EQ(o.exit_code, 1);
+  EXPECT_THAT(o.output, HasSubstr("x.jpg"));
+  EXPECT_THAT(o.output, HasSubstr("could be processed"));
+  EXPECT_EQ(Records(dir + "/o3/results.jsonl").at(0)["status"], "error");
+
+  // A truncated video: the frames before the cut are processed, or the file
+  // is refused; never a crash or a hang.
+  const std::string video = dir + "/cut.avi";
+  {
+    cv::VideoWriter writer(video, cv::VideoWriter::fourcc('M', 'J', 'P', 'G'), 10, cv::Size(320, 180));
+    FieldScene scene;
+    scene.size = {320, 180};
+    const cv::Mat frame = RenderFieldScene(scene).image;
+    for (int i = 0; i < 20; ++i) writer.write(frame);
+  }
+  fs::resize_file(video, fs::file_size(video) / 2);
+  o = Agronav("run --input " + video + " --output " + dir + "/o4");
+  EXPECT_LT(o.exit_code, 2) << o.output;
+  if (o.exit_code == 0) EXPECT_THAT(o.output, HasSubstr("frames"));
+  else EXPECT_THAT(o.output, HasSubstr("cut.avi"));
+
+  std::ofstream(dir + "/file") << "x";
+  o = Agronav("run --input " + test::SharedData("perspective-veg/crop_row_538.JPG") + " --output " + dir + "/file/out");
+  EXPECT_EQ(o.exit_code, 1);
+  EXPECT_THAT(o.output, HasSubstr("cannot create output directory"));
+
+  std::ofstream(dir + "/bad.yaml") << "lane: {top_fractoin: 0.5}\n";
+  o = Agronav("run --input " + dir + "/bad --output " + dir + "/o5 --config " + dir + "/bad.yaml");
+  EXPECT_EQ(o.exit_code, 1);
+  EXPECT_THAT(o.output, HasSubstr("lane.top_fractoin"));
+
+  o = Agronav("run --input " + dir + "/bad --output " + dir + "/o6 --method learned");
+  EXPECT_EQ(o.exit_code, 1);
+  EXPECT_THAT(o.output, HasSubstr("learned"));
+}
+
+TEST(Cli, DemoWritesItsOutputs) {
+  const std::string dir = test::ScratchDir();
+  const Outcome o = Agronav("demo --output " + dir + "/demo --frames 6");
+  ASSERT_EQ(o.exit_code, 0) << o.output;
+  EXPECT_THAT(o.output, HasSubstr("agronav run --input"));
+  EXPECT_TRUE(fs::exists(dir + "/demo/image/annotated/field.jpg"));
+  EXPECT_TRUE(fs::exists(dir + "/demo/video/annotated.mp4"));
+  const auto records = Records(dir + "/demo/video/results.jsonl");
+  ASSERT_EQ(records.size(), 6u);
+  for (const json& r : records) EXPECT_EQ(r["status"], "ok");
+}
+
+}  // namespace
+}  // namespace agronav

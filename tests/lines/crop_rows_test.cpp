@@ -1,0 +1,67 @@
+#include <cmath>
+
+#include <gtest/gtest.h>
+
+#include "agronav/classes.hpp"
+#include "agronav/classical.hpp"
+#include "agronav/error.hpp"
+#include "agronav/field_scene.hpp"
+
+namespace agronav {
+namespace {
+
+// Mean horizontal distance between two lines over the lower half of the image.
+double LowerHalfDistance(const Line& a, const Line& b, ImageSize size) {
+  double sum = 0;
+  int n = 0;
+  for (int y = size.height / 2; y < size.height; y += 2, ++n) sum += std::abs(*XAtRow(a, y) - *XAtRow(b, y));
+  return sum / n;
+}
+
+double NearestDistance(const Line& truth, const std::vector<ScoredLine>& found, ImageSize size) {
+  double best = 1e9;
+  for (const ScoredLine& l : found) best = std::min(best, LowerHalfDistance(truth, l.line, size));
+  return best;
+}
+
+// The true crop mask of rendered fields of several poses: the detector must
+// recover the two rows around the camera to within 2% of the width.
+TEST(DetectCropRows, RecoversTheLaneRowsOfRenderedFields) {
+  struct Pose { double offset, yaw, pitch; };
+  for (const Pose pose : {Pose{0, 0, 35}, Pose{0.08, 4, 30}, Pose{-0.1, -6, 40}, Pose{0.05, 2, 60}}) {
+    FieldScene scene;
+    scene.camera.lateral_offset_m = pose.offset;
+    scene.camera.yaw_deg = pose.yaw;
+    scene.camera.pitch_deg = pose.pitch;
+    const RenderedField field = RenderFieldScene(scene);
+    const std::vector<ScoredLine> rows = DetectCropRows(field.labels == agroscapes::kCrop, {});
+    SCOPED_TRACE(testing::Message() << "offset " << pose.offset << " yaw " << pose.yaw << " pitch " << pose.pitch);
+    ASSERT_GE(rows.size(), 2u);
+    EXPECT_LT(NearestDistance(field.left_row, rows, scene.size), 0.02 * scene.size.width);
+    EXPECT_LT(NearestDistance(field.right_row, rows, scene.size), 0.02 * scene.size.width);
+    for (size_t i = 1; i < rows.size(); ++i) EXPECT_LE(rows[i].score, rows[i - 1].score);
+  }
+}
+
+TEST(DetectCropRows, EmptyOrUniformMasksHaveNoRows) {
+  EXPECT_TRUE(DetectCropRows(cv::Mat(240, 320, CV_8UC1, cv::Scalar(0)), {}).empty());
+  EXPECT_TRUE(DetectCropRows(cv::Mat(240, 320, CV_8UC1, cv::Scalar(255)), {}).empty());
+  EXPECT_TRUE(DetectCropRows(cv::Mat(4, 4, CV_8UC1, cv::Scalar(0)), {}).empty());
+}
+
+TEST(DetectCropRows, ParallelRowsOfATopDownView) {
+  cv::Mat mask(240, 320, CV_8UC1, cv::Scalar(0));
+  for (int x : {40, 120, 200, 280}) mask.colRange(x - 8, x + 8).setTo(255);
+  const std::vector<ScoredLine> rows = DetectCropRows(mask, {});
+  ASSERT_EQ(rows.size(), 4u);
+  for (const ScoredLine& r : rows) EXPECT_NEAR(r.line.p1.x, r.line.p2.x, 3.0);
+}
+
+TEST(RowDetectorOptions, ValidateNamesTheField) {
+  RowDetectorOptions options;
+  options.max_rows = 0;
+  EXPECT_THROW(options.Validate(), ConfigError);
+}
+
+}  // namespace
+}  // namespace agronav

@@ -1,0 +1,27 @@
+// Helpers shared by the unit tests: fixture paths and a scratch directory.
+#pragma once
+
+#include <filesystem>
+#include <string>
+
+#include <gtest/gtest.h>
+
+namespace agronav::test {
+
+inline std::string SharedData(const std::string& relative) { return std::string(AGRONAV_SHARED_DATA) + "/" + relative; }
+
+inline std::string TestData(const std::string& relative) {
+  return (std::filesystem::path(__FILE__).parent_path() / "data" / relative).string();
+}
+
+// A fresh directory per test, named after it.
+inline std::string ScratchDir() {
+  const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+  const std::filesystem::path dir =
+      std::filesystem::path(AGRONAV_TEST_TMP) / (std::string(info->test_suite_name()) + "." + info->name());
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  return dir.string();
+}
+
+}  // namespace agronav::test
