@@ -1,5 +1,7 @@
 #include "agronav/results.hpp"
 
+#include <cmath>
+
 #include <nlohmann/json.hpp>
 
 namespace agronav {
@@ -7,8 +9,16 @@ namespace {
 
 using nlohmann::json;
 
+// Values are rounded to what they mean (0.01 px, 0.001 ms) so that records
+// stay short; full double precision would only add noise digits.
+double Round(double v, double unit) { return std::round(v / unit) * unit; }
+constexpr double kPixel = 0.01;
+
 json LineJson(const Line& line) {
-  return {{"x1", line.p1.x}, {"y1", line.p1.y}, {"x2", line.p2.x}, {"y2", line.p2.y}};
+  return {{"x1", Round(line.p1.x, kPixel)},
+          {"y1", Round(line.p1.y, kPixel)},
+          {"x2", Round(line.p2.x, kPixel)},
+          {"y2", Round(line.p2.y, kPixel)}};
 }
 
 json BaseRecord(const std::string& source, long long frame, ImageSize size) {
@@ -27,7 +37,7 @@ std::string ResultRecordJson(const std::string& source, long long frame, const F
   json lines = json::array();
   for (const ScoredLine& l : result.lines) {
     json entry = LineJson(l.line);
-    entry["score"] = l.score;
+    entry["score"] = Round(l.score, 1e-4);
     lines.push_back(entry);
   }
   record["lines"] = lines;
@@ -35,18 +45,18 @@ std::string ResultRecordJson(const std::string& source, long long frame, const F
                              : json(nullptr);
   if (ok) {
     json points = json::array();
-    for (const Point& p : lane.centerline) points.push_back({p.x, p.y});
+    for (const Point& p : lane.centerline) points.push_back({Round(p.x, kPixel), Round(p.y, kPixel)});
     record["centerline"] = {{"points", points}};
-    record["steering"] = {{"offset_px", lane.steering->offset_px},
-                          {"offset", lane.steering->offset},
-                          {"heading_deg", lane.steering->heading_deg}};
+    record["steering"] = {{"offset_px", Round(lane.steering->offset_px, kPixel)},
+                          {"offset", Round(lane.steering->offset, 1e-6)},
+                          {"heading_deg", Round(lane.steering->heading_deg, 1e-3)}};
   } else {
     record["centerline"] = nullptr;
     record["steering"] = nullptr;
   }
-  record["timing_ms"] = {{"segmentation", result.timing.segmentation_ms},
-                         {"lines", result.timing.lines_ms},
-                         {"total", result.timing.total_ms}};
+  record["timing_ms"] = {{"segmentation", Round(result.timing.segmentation_ms, 1e-3)},
+                         {"lines", Round(result.timing.lines_ms, 1e-3)},
+                         {"total", Round(result.timing.total_ms, 1e-3)}};
   return record.dump();
 }
 
