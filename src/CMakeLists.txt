@@ -5,6 +5,15 @@ add_library(agronav
   core/image_io.cpp
   core/progress.cpp
   core/threading.cpp
+  data/dataset_spec.cpp
+  data/line_formats.cpp
+  data/paired_dataset.cpp
+  data/segmentation_formats.cpp
+  eval/centerline_metrics.cpp
+  eval/evaluation.cpp
+  eval/predictors.cpp
+  eval/line_metrics.cpp
+  eval/segmentation_metrics.cpp
   seg/excess_green.cpp
   seg/overlay.cpp
   lines/crop_rows.cpp

@@ -6,6 +6,9 @@ add_executable(agronav_tests
   core/classes_test.cpp
   core/image_io_test.cpp
   core/progress_test.cpp
+  data_formats/datasets_test.cpp
+  eval/evaluation_test.cpp
+  eval/metrics_test.cpp
   seg/overlay_test.cpp
   seg/excess_green_test.cpp
   lines/crop_rows_test.cpp

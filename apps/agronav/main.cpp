@@ -13,6 +13,7 @@ int main(int argc, char** argv) {
   int exit_code = 0;
   agronav::cli::AddRunCommand(app, exit_code);
   agronav::cli::AddDemoCommand(app, exit_code);
+  agronav::cli::AddEvalCommand(app, exit_code);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

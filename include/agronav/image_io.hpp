@@ -17,6 +17,10 @@ struct ImageReadOptions {
 // InputError naming the file and the problem.
 cv::Mat ReadImage(const std::string& path, const ImageReadOptions& options = {});
 
+// Reads a label image of class indices as stored: it must be 8-bit and
+// single-channel; anything else throws InputError naming the file.
+cv::Mat ReadLabelImage(const std::string& path);
+
 // Converts any 1-, 3- or 4-channel 8- or 16-bit image to 8-bit BGR; `what`
 // names the source in the error message.
 cv::Mat ToBgr8(const cv::Mat& image, const std::string& what);

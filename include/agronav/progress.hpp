@@ -4,6 +4,7 @@
 
 #include <chrono>
 #include <cstdio>
+#include <memory>
 #include <string>
 
 namespace agronav {
@@ -38,5 +39,8 @@ class ProgressBar {
   std::chrono::steady_clock::time_point start_;
   std::chrono::steady_clock::time_point last_print_;
 };
+
+// A bar when `enabled`, else nothing (callers test the pointer).
+std::unique_ptr<ProgressBar> MakeProgressBar(bool enabled, std::string label, long long total);
 
 }  // namespace agronav

@@ -8,7 +8,9 @@
 //  "timing_ms": {"segmentation", "lines", "total"}}
 #pragma once
 
+#include <optional>
 #include <string>
+#include <vector>
 
 #include "agronav/pipeline.hpp"
 
@@ -19,5 +21,22 @@ std::string ResultRecordJson(const std::string& source, long long frame, const F
 
 // The record of a frame that could not be processed (status "error").
 std::string ErrorRecordJson(const std::string& source, long long frame, const std::string& reason);
+
+}  // namespace agronav
+
+namespace agronav {
+
+// A record read back from results.jsonl.
+struct ResultRecord {
+  std::string source;
+  long long frame = 0;
+  std::string status;  // ok, no_lane, error
+  std::vector<Line> lines;
+  std::optional<Steering> steering;
+};
+
+// Reads every record; a malformed line throws InputError naming the file,
+// the line number and the field.
+std::vector<ResultRecord> ReadResultRecords(const std::string& path);
 
 }  // namespace agronav

@@ -93,6 +93,18 @@ cv::Mat ReadImage(const std::string& path, const ImageReadOptions& options) {
   return ToBgr8(image, path);
 }
 
+cv::Mat ReadLabelImage(const std::string& path) {
+  const std::vector<unsigned char> bytes = ReadBytes(path);
+  CheckComplete(bytes, path);
+  const cv::Mat image = cv::imdecode(bytes, cv::IMREAD_UNCHANGED);
+  if (image.empty()) throw InputError(path + ": cannot decode label image");
+  if (image.depth() != CV_8U || image.channels() != 1)
+    throw InputError(path + ": expected an 8-bit single-channel image of class indices, got " +
+                     std::to_string(image.channels()) + " channel(s) of " + (image.depth() == CV_8U ? "8" : "16") +
+                     " bits");
+  return image;
+}
+
 void WriteImageAtomic(const std::string& path, const cv::Mat& image) {
   const std::string ext = fs::path(path).extension().string();
   std::vector<unsigned char> bytes;

@@ -72,4 +72,8 @@ void ProgressBar::Print(bool final) {
   std::fflush(out_);
 }
 
+std::unique_ptr<ProgressBar> MakeProgressBar(bool enabled, std::string label, long long total) {
+  return enabled ? std::make_unique<ProgressBar>(std::move(label), total) : nullptr;
+}
+
 }  // namespace agronav

@@ -1,8 +1,11 @@
 #include "agronav/results.hpp"
 
 #include <cmath>
+#include <fstream>
 
 #include <nlohmann/json.hpp>
+
+#include "agronav/error.hpp"
 
 namespace agronav {
 namespace {
@@ -71,6 +74,46 @@ std::string ErrorRecordJson(const std::string& source, long long frame, const st
   record["steering"] = nullptr;
   record["timing_ms"] = nullptr;
   return record.dump();
+}
+
+}  // namespace agronav
+
+namespace agronav {
+namespace {
+
+Line LineFromJson(const nlohmann::json& j) {
+  return Line{{j.at("x1").get<double>(), j.at("y1").get<double>()}, {j.at("x2").get<double>(), j.at("y2").get<double>()}};
+}
+
+}  // namespace
+
+std::vector<ResultRecord> ReadResultRecords(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw InputError(path + ": cannot open predictions");
+  std::vector<ResultRecord> records;
+  int number = 0;
+  for (std::string text; std::getline(in, text);) {
+    ++number;
+    if (text.find_first_not_of(" \t\r") == std::string::npos) continue;
+    const std::string where = path + ":" + std::to_string(number);
+    try {
+      const nlohmann::json j = nlohmann::json::parse(text);
+      ResultRecord r;
+      r.source = j.at("source").get<std::string>();
+      r.frame = j.at("frame").get<long long>();
+      r.status = j.at("status").get<std::string>();
+      if (r.status != "ok" && r.status != "no_lane" && r.status != "error")
+        throw InputError(where + ": status '" + r.status + "' is not ok, no_lane or error");
+      for (const auto& l : j.at("lines")) r.lines.push_back(LineFromJson(l));
+      if (const auto& s = j.at("steering"); !s.is_null())
+        r.steering = Steering{s.at("offset_px").get<double>(), s.at("offset").get<double>(),
+                              s.at("heading_deg").get<double>()};
+      records.push_back(std::move(r));
+    } catch (const nlohmann::json::exception& e) {
+      throw InputError(where + ": malformed record (" + e.what() + ")");
+    }
+  }
+  return records;
 }
 
 }  // namespace agronav

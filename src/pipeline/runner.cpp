@@ -145,8 +145,7 @@ RunSummary RunPipeline(const std::string& input, const Pipeline& pipeline, const
 
   long long total = source->Total();
   if (options.max_frames >= 0 && (total < 0 || total > options.max_frames)) total = options.max_frames;
-  std::unique_ptr<ProgressBar> bar;
-  if (options.show_progress) bar = std::make_unique<ProgressBar>("frames", total);
+  const auto bar = MakeProgressBar(options.show_progress, "frames", total);
 
   FrameItem item;
   while ((options.max_frames < 0 || summary.frames < options.max_frames) && !(options.stop && *options.stop) &&

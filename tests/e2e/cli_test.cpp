@@ -239,6 +239,56 @@ TEST(Cli, BadInputGetsAClearMessageAndExitCode) {
   EXPECT_THAT(o.output, HasSubstr("learned"));
 }
 
+TEST(Cli, EvalCommandsWriteMetrics) {
+  const std::string dir = test::ScratchDir();
+  Outcome o = Agronav("eval lines --dataset crdld:" + test::SharedData("crdld-train") + ":val --output " + dir +
+                      "/lines --worst 2");
+  ASSERT_EQ(o.exit_code, 0) << o.output;
+  EXPECT_THAT(o.output, HasSubstr("Avg. F"));
+  const json lines = json::parse(std::ifstream(dir + "/lines/metrics.json"));
+  EXPECT_EQ(lines["images"], 124);
+  EXPECT_GT(lines["mean_f"].get<double>(), 0.0);
+  EXPECT_LE(lines["mean_f"].get<double>(), 1.0);
+  EXPECT_EQ(lines["f"].size(), 99u);
+  EXPECT_TRUE(fs::exists(dir + "/lines/per_image.csv"));
+
+  o = Agronav("eval seg --dataset perspective-veg:" + test::SharedData("perspective-veg") + " --output " + dir + "/seg");
+  ASSERT_EQ(o.exit_code, 0) << o.output;
+  EXPECT_THAT(o.output, HasSubstr("mIoU"));
+  const json seg = json::parse(std::ifstream(dir + "/seg/metrics.json"));
+  EXPECT_GT(seg["iou"]["vegetation"].get<double>(), 0.5);
+
+  o = Agronav("eval centerline --dataset crdld:" + test::SharedData("crdld-train") + ":val --output " + dir + "/cl");
+  ASSERT_EQ(o.exit_code, 0) << o.output;
+  EXPECT_THAT(o.output, HasSubstr("heading error"));
+
+  o = Agronav("eval lines --dataset crdld:" + dir + "/nowhere --output " + dir + "/bad");
+  EXPECT_EQ(o.exit_code, 1);
+  EXPECT_THAT(o.output, HasSubstr("nowhere"));
+  o = Agronav("eval seg --dataset banana:" + dir + " --output " + dir + "/bad");
+  EXPECT_EQ(o.exit_code, 1);
+  EXPECT_THAT(o.output, HasSubstr("unknown segmentation data set kind"));
+}
+
+TEST(Cli, EvalReadsTheJsonlOfRun) {
+  // `run` then `eval --predictions`: the records are found by file stem.
+  const std::string dir = test::ScratchDir();
+  const std::string data = test::SharedData("crdld-train");
+  fs::create_directories(dir + "/images");
+  for (const char* id : {"7", "17", "27", "37"}) fs::copy_file(data + "/image/" + id + ".jpg", dir + "/images/" + id + ".jpg");
+  ASSERT_EQ(Agronav("run --input " + dir + "/images --output " + dir + "/run --no-annotated").exit_code, 0);
+  const auto records = Records(dir + "/run/results.jsonl");
+  ASSERT_EQ(records.size(), 4u);
+  Outcome o = Agronav("eval lines --dataset crdld:" + data + ":val --predictions " + dir + "/run/results.jsonl --output " +
+                      dir + "/from_jsonl --worst 0");
+  ASSERT_EQ(o.exit_code, 0) << o.output;
+  const json from_jsonl = json::parse(std::ifstream(dir + "/from_jsonl/metrics.json"));
+  // Only 4 of the 124 images have predictions: the lines predicted are theirs.
+  long long predicted = 0;
+  for (const json& r : records) predicted += static_cast<long long>(r["lines"].size());
+  EXPECT_EQ(from_jsonl["predicted_lines"].get<long long>(), predicted);
+}
+
 TEST(Cli, DemoWritesItsOutputs) {
   const std::string dir = test::ScratchDir();
   const Outcome o = Agronav("demo --output " + dir + "/demo --frames 6");
