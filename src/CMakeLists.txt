@@ -1,6 +1,7 @@
 # The agronav library: public headers in include/agronav, one folder per capability.
 add_library(agronav
   core/classes.cpp
+  core/contact_sheet.cpp
   core/geometry.cpp
   core/image_io.cpp
   core/progress.cpp
