@@ -4,6 +4,7 @@ include(GoogleTest)
 add_executable(agronav_tests
   core/geometry_test.cpp
   core/classes_test.cpp
+  core/contact_sheet_test.cpp
   core/image_io_test.cpp
   core/progress_test.cpp
   data_formats/datasets_test.cpp

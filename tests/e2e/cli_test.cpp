@@ -289,6 +289,17 @@ TEST(Cli, EvalReadsTheJsonlOfRun) {
   EXPECT_EQ(from_jsonl["predicted_lines"].get<long long>(), predicted);
 }
 
+TEST(Cli, DataPreviewDrawsASheet) {
+  const std::string dir = test::ScratchDir();
+  const Outcome o = Agronav("data preview --dataset cwfid:" + test::SharedData("cwfid") + ":test --count 3 --output " +
+                            dir + "/sheet.png");
+  ASSERT_EQ(o.exit_code, 0) << o.output;
+  EXPECT_THAT(o.output, HasSubstr("21 samples"));
+  const cv::Mat sheet = cv::imread(dir + "/sheet.png");
+  EXPECT_EQ(sheet.cols, 3 * 320 + 2 * 4);
+  EXPECT_NE(Agronav("data preview --dataset crdld:" + dir + "/none --output " + dir + "/x.png").exit_code, 0);
+}
+
 TEST(Cli, DemoWritesItsOutputs) {
   const std::string dir = test::ScratchDir();
   const Outcome o = Agronav("demo --output " + dir + "/demo --frames 6");
