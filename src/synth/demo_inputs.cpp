@@ -16,6 +16,7 @@ DemoInputs WriteDemoInputs(const std::string& dir, int frames, ImageSize size) {
   FieldScene scene;
   scene.size = size;
   scene.seed = 7;
+  scene.camera.pitch_deg = 14;  // the horizon and sky in view, as from a tractor cab
 
   const std::string partial = (fs::path(dir) / ".field.partial.mp4").string();
   cv::VideoWriter writer(partial, cv::VideoWriter::fourcc('m', 'p', '4', 'v'), 10.0, cv::Size(size.width, size.height));
