@@ -6,7 +6,7 @@
 
 #include "agronav/classes.hpp"
 #include "agronav/classical.hpp"
-#include "agronav/field_scene.hpp"
+#include "agronav/synth.hpp"
 #include "agronav/pipeline.hpp"
 #include "agronav/threading.hpp"
 

@@ -18,6 +18,7 @@ add_library(agronav
   seg/excess_green.cpp
   seg/overlay.cpp
   lines/crop_rows.cpp
+  nav/ground_steering.cpp
   nav/lane.cpp
   pipeline/annotate.cpp
   pipeline/frame_source.cpp
@@ -25,8 +26,12 @@ add_library(agronav
   pipeline/pipeline_config.cpp
   pipeline/results.cpp
   pipeline/runner.cpp
+  synth/camera.cpp
   synth/demo_inputs.cpp
-  synth/field_scene.cpp
+  synth/field_render.cpp
+  synth/objects.cpp
+  synth/scene_sampler.cpp
+  synth/synth_writer.cpp
 )
 add_library(agronav::agronav ALIAS agronav)
 target_include_directories(agronav PUBLIC ${PROJECT_SOURCE_DIR}/include)

@@ -17,7 +17,8 @@ add_executable(agronav_tests
   pipeline/frame_source_test.cpp
   pipeline/pipeline_config_test.cpp
   pipeline/runner_test.cpp
-  synth/field_scene_test.cpp
+  synth/camera_test.cpp
+  synth/synth_test.cpp
 )
 target_link_libraries(agronav_tests PRIVATE agronav GTest::gtest GTest::gtest_main GTest::gmock nlohmann_json::nlohmann_json)
 target_compile_definitions(agronav_tests PRIVATE

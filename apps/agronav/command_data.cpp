@@ -16,7 +16,9 @@ struct PreviewFlags {
   int tile_width = 320;
 };
 
-bool IsLineKind(const std::string& kind) { return kind == "crdld" || kind == "sel" || kind == "nkl"; }
+bool IsLineKind(const std::string& kind) {
+  return kind == "crdld" || kind == "sel" || kind == "nkl" || kind == "synth" || kind == "synth-rows";
+}
 
 int Preview(const PreviewFlags& flags) {
   const DatasetSpec spec = ParseDatasetSpec(flags.dataset);

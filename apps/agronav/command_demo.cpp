@@ -1,7 +1,7 @@
 #include <cstdio>
 #include <filesystem>
 
-#include "agronav/field_scene.hpp"
+#include "agronav/synth.hpp"
 #include "agronav/pipeline.hpp"
 #include "agronav/runner.hpp"
 #include "agronav/threading.hpp"

@@ -15,6 +15,7 @@ int main(int argc, char** argv) {
   agronav::cli::AddDemoCommand(app, exit_code);
   agronav::cli::AddEvalCommand(app, exit_code);
   agronav::cli::AddDataCommand(app, exit_code);
+  agronav::cli::AddSynthCommand(app, exit_code);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -178,13 +178,32 @@ std::unique_ptr<LineDataset> Crdld(const DatasetSpec& spec) {
       });
 }
 
+// `agronav synth` output: images/, and NKL lines in `subdir`/ (boundaries/ or rows/).
+std::unique_ptr<LineDataset> Synth(const DatasetSpec& spec, const std::string& subdir, const std::string& kind) {
+  RequireDirectory(spec.path + "/" + subdir, "synthetic " + subdir);
+  std::vector<std::string> stems;
+  if (!spec.split.empty()) stems = ReadStemList(spec.path + "/splits/" + spec.split + ".txt");
+  else
+    for (const std::string& name : ListFiles(spec.path + "/" + subdir, ".txt")) stems.push_back(fs::path(name).stem().string());
+  std::vector<FilePair> pairs;
+  for (const std::string& stem : stems) {
+    const std::string image = FindImage(spec.path + "/images", stem);
+    if (image.empty()) throw InputError(spec.path + "/images: no image for '" + stem + "'");
+    pairs.push_back({stem, image, spec.path + "/" + subdir + "/" + stem + ".txt"});
+  }
+  return std::make_unique<PairedLineDataset>(spec.kind + ":" + spec.path + (spec.split.empty() ? "" : ":" + spec.split),
+                                             kind, std::move(pairs), ReadNklLines);
+}
+
 }  // namespace
 
 std::unique_ptr<LineDataset> OpenLineFormat(const DatasetSpec& spec) {
+  if (spec.kind == "synth") return Synth(spec, "boundaries", "boundary");
+  if (spec.kind == "synth-rows") return Synth(spec, "rows", "row");
   if (spec.kind == "nkl") return Nkl(spec);
   if (spec.kind == "sel") return Sel(spec);
   if (spec.kind == "crdld") return Crdld(spec);
-  throw ConfigError("unknown line data set kind '" + spec.kind + "' (nkl, sel, crdld)");
+  throw ConfigError("unknown line data set kind '" + spec.kind + "' (nkl, sel, crdld, synth, synth-rows)");
 }
 
 }  // namespace data

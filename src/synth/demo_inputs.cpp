@@ -4,7 +4,7 @@
 #include <opencv2/videoio.hpp>
 
 #include "agronav/error.hpp"
-#include "agronav/field_scene.hpp"
+#include "agronav/synth.hpp"
 #include "agronav/image_io.hpp"
 
 namespace agronav {

@@ -15,7 +15,7 @@
 #include <opencv2/videoio.hpp>
 
 #include "../test_support.hpp"
-#include "agronav/field_scene.hpp"
+#include "agronav/synth.hpp"
 #include "agronav/lane.hpp"
 
 namespace agronav {
@@ -166,7 +166,9 @@ TEST(Cli, RunOnAGeneratedVideo) {
     scene.camera.lateral_offset_m = 0.012 * (i - 6);
     const RenderedField field = RenderFieldScene(scene);
     writer.write(field.image);
-    const LaneEstimate truth = EstimateLane({{field.left_row, 1}, {field.right_row, 1}}, scene.size, {});
+    std::vector<ScoredLine> rows;
+    for (const Line& l : field.truth.row_lines) rows.push_back({l, 1.0});
+    const LaneEstimate truth = EstimateLane(rows, scene.size, {});  // the classical method reports row lanes
     ASSERT_EQ(truth.status, LaneStatus::kOk);
     true_offsets.push_back(truth.steering->offset);
   }

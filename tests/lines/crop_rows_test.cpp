@@ -4,8 +4,9 @@
 
 #include "agronav/classes.hpp"
 #include "agronav/classical.hpp"
+#include "agronav/lane.hpp"
 #include "agronav/error.hpp"
-#include "agronav/field_scene.hpp"
+#include "agronav/synth.hpp"
 
 namespace agronav {
 namespace {
@@ -34,11 +35,15 @@ TEST(DetectCropRows, RecoversTheLaneRowsOfRenderedFields) {
     scene.camera.yaw_deg = pose.yaw;
     scene.camera.pitch_deg = pose.pitch;
     const RenderedField field = RenderFieldScene(scene);
+    std::vector<ScoredLine> truth;
+    for (const Line& l : field.truth.row_lines) truth.push_back({l, 1.0});
+    const LaneEstimate lane = EstimateLane(truth, scene.size, {});  // the two rows around the camera
+    ASSERT_EQ(lane.status, LaneStatus::kOk);
     const std::vector<ScoredLine> rows = DetectCropRows(field.labels == agroscapes::kCrop, {});
     SCOPED_TRACE(testing::Message() << "offset " << pose.offset << " yaw " << pose.yaw << " pitch " << pose.pitch);
     ASSERT_GE(rows.size(), 2u);
-    EXPECT_LT(NearestDistance(field.left_row, rows, scene.size), 0.02 * scene.size.width);
-    EXPECT_LT(NearestDistance(field.right_row, rows, scene.size), 0.02 * scene.size.width);
+    EXPECT_LT(NearestDistance(lane.lane->left, rows, scene.size), 0.02 * scene.size.width);
+    EXPECT_LT(NearestDistance(lane.lane->right, rows, scene.size), 0.02 * scene.size.width);
     for (size_t i = 1; i < rows.size(); ++i) EXPECT_LE(rows[i].score, rows[i - 1].score);
   }
 }

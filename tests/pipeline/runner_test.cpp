@@ -11,7 +11,7 @@
 
 #include "../test_support.hpp"
 #include "agronav/error.hpp"
-#include "agronav/field_scene.hpp"
+#include "agronav/synth.hpp"
 
 namespace agronav {
 namespace {

@@ -1,10 +1,8 @@
-#include "agronav/field_scene.hpp"
+#include "agronav/camera.hpp"
 
 #include <cmath>
 
 #include <gtest/gtest.h>
-
-#include "agronav/classes.hpp"
 
 namespace agronav {
 namespace {
@@ -27,6 +25,7 @@ TEST(PinholeCamera, ProjectsGroundPointsToHandComputedPixels) {
   const auto ahead = camera.Project(0, 0.2, 0);  // forward is up in the image
   EXPECT_NEAR(ahead->x, 50, 1e-9);
   EXPECT_NEAR(ahead->y, 50 - 0.2 * 50.5, 1e-9);
+  EXPECT_NEAR(camera.Depth(0, 0, 0), 1.0, 1e-12);
 }
 
 TEST(PinholeCamera, ForwardLookingHorizonAndDepth) {
@@ -47,9 +46,10 @@ TEST(PinholeCamera, GroundAtInvertsProject) {
   pose.yaw_deg = 7;
   pose.roll_deg = -3;
   pose.lateral_offset_m = 0.1;
+  pose.forward_m = 12;
   const PinholeCamera camera(pose, {640, 360});
   for (double x : {-0.5, 0.0, 0.7})
-    for (double y : {1.5, 4.0, 12.0}) {
+    for (double y : {13.5, 16.0, 24.0}) {
       const auto pixel = camera.Project(x, y, 0);
       ASSERT_TRUE(pixel.has_value());
       const auto ground = camera.GroundAt(pixel->x, pixel->y);
@@ -59,35 +59,12 @@ TEST(PinholeCamera, GroundAtInvertsProject) {
     }
 }
 
-TEST(RenderFieldScene, RowLinesRunThroughCropPixels) {
-  FieldScene scene;
-  const RenderedField field = RenderFieldScene(scene);
-  ASSERT_GE(field.row_lines.size(), 2u);
-  // Sample the lane's two rows in the lower half: mostly crop under the line.
-  for (const Line& row : {field.left_row, field.right_row}) {
-    int crop = 0, samples = 0;
-    for (int y = scene.size.height / 2; y < scene.size.height; y += 4) {
-      const double x = row.p1.x + (y - row.p1.y) * (row.p2.x - row.p1.x) / (row.p2.y - row.p1.y);
-      if (x < 0 || x >= scene.size.width) continue;
-      ++samples;
-      crop += field.labels.at<std::uint8_t>(y, static_cast<int>(std::lround(x))) == agroscapes::kCrop;
-    }
-    ASSERT_GT(samples, 10);
-    EXPECT_GT(crop, 0.8 * samples);
-  }
-  // Halfway between the two rows, at the bottom, lies soil.
-  const int y = scene.size.height - 5;
-  const double mid = 0.5 * (field.left_row.p2.x + field.right_row.p2.x);
-  EXPECT_EQ(field.labels.at<std::uint8_t>(y, static_cast<int>(mid)), agroscapes::kSoil);
-}
-
-TEST(RenderFieldScene, SameSeedSameImage) {
-  FieldScene scene;
-  scene.seed = 42;
-  const RenderedField a = RenderFieldScene(scene), b = RenderFieldScene(scene);
-  EXPECT_EQ(cv::norm(a.image, b.image, cv::NORM_INF), 0);
-  scene.seed = 43;
-  EXPECT_GT(cv::norm(a.image, RenderFieldScene(scene).image, cv::NORM_L1), 0);
+TEST(PinholeCamera, YawTurnsTheViewRight) {
+  // Turned right, the camera sees a point straight ahead of its position left of centre.
+  CameraPose pose;
+  pose.yaw_deg = 10;
+  const PinholeCamera camera(pose, {640, 360});
+  EXPECT_LT(camera.Project(0, 10, 0)->x, 319.5);
 }
 
 }  // namespace

@@ -1,0 +1,48 @@
+// A pinhole camera over the ground plane.
+//
+// World frame: X to the right of the lane, Y forward along the rows, Z up.
+// The camera sits at (lateral_offset_m, forward_m, height_m), turned by yaw
+// (> 0: towards +X), pitched down by pitch, rolled by roll (> 0: clockwise
+// as seen from behind). Image: x right, y down, principal point at the
+// centre, square pixels, focal length from the horizontal field of view.
+#pragma once
+
+#include <optional>
+
+#include "agronav/geometry.hpp"
+
+namespace agronav {
+
+struct CameraPose {
+  double height_m = 1.0;
+  double pitch_deg = 35.0;  // down from the horizon; 90 looks straight down
+  double yaw_deg = 0.0;
+  double roll_deg = 0.0;
+  double lateral_offset_m = 0.0;
+  double forward_m = 0.0;  // position along the rows
+  double hfov_deg = 70.0;
+};
+
+class PinholeCamera {
+ public:
+  PinholeCamera(const CameraPose& pose, ImageSize size);
+
+  // Pixel of a world point, or nothing when it is behind the camera.
+  std::optional<Point> Project(double x, double y, double z) const;
+  // Depth (distance along the optical axis) of a world point.
+  double Depth(double x, double y, double z) const;
+  // Ground point (X, Y) seen at pixel (u, v), or nothing at or above the horizon.
+  std::optional<Point> GroundAt(double u, double v) const;
+  // Unit direction of the ray through pixel (u, v), in world axes.
+  void Ray(double u, double v, double direction[3]) const;
+
+  double focal_px() const { return fx_; }
+  const double* position() const { return pos_; }
+
+ private:
+  double fx_, cx_, cy_;
+  double pos_[3];
+  double right_[3], down_[3], forward_[3];
+};
+
+}  // namespace agronav

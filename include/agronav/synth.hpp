@@ -1,0 +1,141 @@
+// Synthetic crop fields with exact ground truth, for ground and aerial cameras.
+//
+// A scene is a ground plane with crop rows along +Y (world frame and camera in
+// camera.hpp), plants, weeds, soil, sky, and optional people, vehicles,
+// buildings and fences. Every pixel of the ground and sky is ray-cast, so the
+// class mask is exact; objects are projected 3-D shapes drawn far to near.
+//
+//   FieldScene scene = SampleScene(Preset::kGround, {640, 360}, seed);
+//   RenderedField field = RenderFieldScene(scene);   // image, labels, truth
+//
+// Rows: crop-row centres lie at X = (k + 1/2) * spacing + curvature * Y^2;
+// the camera's lane is the one whose centre (X = k * spacing + ...) is
+// nearest to it. Lane boundaries are the crop / soil edges of that lane:
+// its two rows' centres moved inwards by the mean foliage half width.
+#pragma once
+
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <opencv2/core.hpp>
+
+#include "agronav/camera.hpp"
+#include "agronav/geometry.hpp"
+#include "agronav/lane.hpp"
+
+namespace agronav {
+
+enum class CropLook {
+  kDense,  // canola / flax: a continuous band of fine foliage
+  kBushy,  // bean / strawberry: round plants, lobed leaves
+  kSparse  // corn: small star-shaped plants far apart
+};
+enum class SoilKind { kDry, kWet, kSandy, kClay };
+
+struct FieldLayout {
+  CropLook look = CropLook::kBushy;
+  double row_spacing_m = 0.45;    // between neighbouring row centres (the paper: 0.3-0.5)
+  double canopy_width_m = 0.18;   // foliage width of a full-grown row
+  double plant_spacing_m = 0.12;  // along the row
+  double growth = 1.0;            // plant size factor: 0.3 seedlings .. 1.2 mature
+  double gap_probability = 0.03;  // plants missing from the row
+  double weed_density = 0.02;     // chance of a weed per 0.2 m cell between rows
+  double curvature_per_m = 0.0;   // rows bend as X += c * Y^2 (gently: |c| <= 0.01)
+  SoilKind soil = SoilKind::kDry;
+  bool tyre_tracks = false;       // a tramline two lanes either side of the camera
+  double stone_density = 0.04;    // chance of a stone per 0.12 m cell
+};
+
+enum class ObjectKind { kHuman, kVehicle, kBuilding, kFence };
+
+struct SceneObject {
+  ObjectKind kind = ObjectKind::kHuman;
+  double x = 0, y = 0;        // ground position, metres
+  double yaw_deg = 0;         // facing (vehicles, buildings) or run direction (fences)
+  double length_m = 0;        // fences: length; others: 0 = the kind's usual size
+  std::uint32_t colour_seed = 0;
+};
+
+struct SceneLook {
+  double brightness = 1.0;       // global gain
+  double warmth = 0.0;           // -1 cool .. +1 warm light
+  double cloud_cover = 0.3;      // 0 clear .. 1 overcast
+  double cloud_shadows = 0.0;    // darkening of the ground under clouds, 0..0.5
+  bool camera_shadow = false;    // the vehicle's own shadow ahead of the camera
+  bool tree_line = true;         // distant trees on the horizon
+  double blur_px = 0.0;          // Gaussian blur sigma
+  double motion_blur_px = 0.0;   // length of a horizontal motion-blur kernel
+  double noise_sigma = 0.0;      // sensor noise, 8-bit units
+  int jpeg_quality = 0;          // 0: none; else JPEG round trip at this quality
+  std::uint32_t noise_seed = 0;  // sensor noise pattern (per frame of a sequence)
+};
+
+struct FieldScene {
+  CameraPose camera;
+  FieldLayout field;
+  std::vector<SceneObject> objects;
+  SceneLook look;
+  ImageSize size{640, 360};
+  std::uint32_t seed = 1;  // textures and plants
+};
+
+struct FieldTruth {
+  std::vector<Line> row_lines;    // every crop-row centre line in view, border to border
+  bool lane_visible = false;      // both lane boundaries cross the image
+  LaneBoundaries lane;            // crop / soil boundaries of the camera's lane
+  LaneEstimate image_lane;        // centerline and steering from the boundaries, as `run` reports
+  double camera_offset_m = 0;     // camera minus lane centre, perpendicular to the lane (> 0: right)
+  double camera_heading_deg = 0;  // camera yaw relative to the lane direction (> 0: turned right)
+};
+
+struct RenderedField {
+  cv::Mat image;   // BGR
+  cv::Mat labels;  // Agroscapes class indices
+  FieldTruth truth;
+};
+
+RenderedField RenderFieldScene(const FieldScene& scene);
+
+// Straight-line fit of the image of the ground curve X = x0 + c * Y^2 over
+// the near field (where a line detector sees it), border to border.
+std::optional<Line> ImageOfGroundCurve(const PinholeCamera& camera, const CameraPose& pose, double x0, double c,
+                                       ImageSize size);
+
+enum class Preset { kGround, kAerial, kMixed };
+Preset ParsePreset(const std::string& name);  // throws ConfigError
+std::string ToString(Preset preset);
+
+// A random scene of the preset, deterministic in (preset, size, seed).
+FieldScene SampleScene(Preset preset, ImageSize size, std::uint32_t seed);
+
+// Frames of a camera driving along a lane: smooth drift and steering,
+// bumps; deterministic in (preset, size, seed, frames).
+std::vector<FieldScene> SampleSequence(Preset preset, ImageSize size, std::uint32_t seed, int frames, double fps);
+
+struct SynthOptions {
+  std::string output_dir;
+  int count = 100;  // images, or frames of the sequence
+  Preset preset = Preset::kMixed;
+  std::uint32_t seed = 1;
+  ImageSize size{640, 360};
+  bool sequence = false;  // one camera drive (plus sequence.mp4) instead of independent images
+  double fps = 10;
+  bool show_progress = true;
+};
+
+// Writes a data set (layout in docs/synthetic.md) that `agroscapes:DIR`,
+// `synth:DIR` (lane boundaries) and `synth-rows:DIR` (row lines) read.
+// Returns the number of images written.
+int WriteSynthDataset(const SynthOptions& options);
+
+// The demo's input: a still frame and a short video of a camera drifting and
+// turning along a lane, written into `dir` (created).
+struct DemoInputs {
+  std::string image;
+  std::string video;
+};
+DemoInputs WriteDemoInputs(const std::string& dir, int frames, ImageSize size);
+
+}  // namespace agronav

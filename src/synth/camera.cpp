@@ -1,0 +1,64 @@
+#include "agronav/camera.hpp"
+
+#include <cmath>
+
+namespace agronav {
+namespace {
+
+constexpr double kRadPerDeg = 0.017453292519943295;
+
+double Dot(const double a[3], const double b[3]) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
+
+}  // namespace
+
+PinholeCamera::PinholeCamera(const CameraPose& pose, ImageSize size) {
+  fx_ = (size.width / 2.0) / std::tan(0.5 * pose.hfov_deg * kRadPerDeg);
+  cx_ = (size.width - 1) / 2.0;
+  cy_ = (size.height - 1) / 2.0;
+  pos_[0] = pose.lateral_offset_m;
+  pos_[1] = pose.forward_m;
+  pos_[2] = pose.height_m;
+  const double yaw = pose.yaw_deg * kRadPerDeg, pitch = pose.pitch_deg * kRadPerDeg, roll = pose.roll_deg * kRadPerDeg;
+  const double f[3] = {std::sin(yaw) * std::cos(pitch), std::cos(yaw) * std::cos(pitch), -std::sin(pitch)};
+  const double r[3] = {std::cos(yaw), -std::sin(yaw), 0};
+  // down = forward x right, so (right, down, forward) is right-handed.
+  const double d[3] = {f[1] * r[2] - f[2] * r[1], f[2] * r[0] - f[0] * r[2], f[0] * r[1] - f[1] * r[0]};
+  for (int i = 0; i < 3; ++i) {
+    forward_[i] = f[i];
+    right_[i] = r[i] * std::cos(roll) + d[i] * std::sin(roll);
+    down_[i] = d[i] * std::cos(roll) - r[i] * std::sin(roll);
+  }
+}
+
+std::optional<Point> PinholeCamera::Project(double x, double y, double z) const {
+  const double p[3] = {x - pos_[0], y - pos_[1], z - pos_[2]};
+  const double zc = Dot(forward_, p);
+  if (zc <= 1e-9) return std::nullopt;
+  return Point{fx_ * Dot(right_, p) / zc + cx_, fx_ * Dot(down_, p) / zc + cy_};
+}
+
+double PinholeCamera::Depth(double x, double y, double z) const {
+  const double p[3] = {x - pos_[0], y - pos_[1], z - pos_[2]};
+  return Dot(forward_, p);
+}
+
+void PinholeCamera::Ray(double u, double v, double direction[3]) const {
+  const double a = (u - cx_) / fx_, b = (v - cy_) / fx_;
+  double norm = 0;
+  for (int i = 0; i < 3; ++i) {
+    direction[i] = forward_[i] + a * right_[i] + b * down_[i];
+    norm += direction[i] * direction[i];
+  }
+  norm = std::sqrt(norm);
+  for (int i = 0; i < 3; ++i) direction[i] /= norm;
+}
+
+std::optional<Point> PinholeCamera::GroundAt(double u, double v) const {
+  double dir[3];
+  Ray(u, v, dir);
+  if (dir[2] >= -1e-12) return std::nullopt;
+  const double t = -pos_[2] / dir[2];
+  return Point{pos_[0] + t * dir[0], pos_[1] + t * dir[1]};
+}
+
+}  // namespace agronav
