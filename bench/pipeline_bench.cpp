@@ -45,4 +45,4 @@ BENCHMARK(BM_ClassicalPipelineFrame)->Arg(1)->Arg(2)->Unit(benchmark::kMilliseco
 }  // namespace
 }  // namespace agronav
 
-BENCHMARK_MAIN();
+

@@ -18,6 +18,8 @@ namespace {
 using synth::CellNoise;
 using synth::Fbm;
 using synth::Hash;
+using synth::Hash4;
+using synth::ValueNoise;
 
 constexpr double kPi = 3.14159265358979323846;
 constexpr double kDetailM = 60.0;  // beyond this, plants are drawn as their rows' mean colour
@@ -46,6 +48,27 @@ cv::Vec3d SoilColour(SoilKind kind) {
     case SoilKind::kClay: return {68, 92, 140};
   }
   return {95, 125, 150};
+}
+
+// sqrt(a^2 + b^2) without std::hypot's overflow care, which costs a lot per pixel.
+inline double Length(double a, double b) { return std::sqrt(a * a + b * b); }
+
+// A lobed outline: 1 + depth * sin(lobes * theta + phase) for the direction
+// (ax, ay) / r, with the phase given as a random point (pu, pv) in the unit
+// square. Computed as the imaginary part of a complex power, without atan2
+// or sin: this runs for every pixel near a plant.
+double LobedEdge(double ax, double ay, double r, int lobes, double depth, double pu, double pv) {
+  if (r < 1e-12) return 1 + depth;
+  const double c = ax / r, s = ay / r;
+  double re = 1, im = 0;
+  for (int i = 0; i < lobes; ++i) {
+    const double t = re * c - im * s;
+    im = re * s + im * c;
+    re = t;
+  }
+  const double norm = Length(pu - 0.5, pv - 0.5) + 1e-9;
+  const double pc = (pu - 0.5) / norm, ps = (pv - 0.5) / norm;
+  return 1 + depth * (re * ps + im * pc);
 }
 
 double Smoothstep(double v) {
@@ -92,16 +115,17 @@ struct Shader {
     const double phase = Hash(row, 0, seed + 2) * ps;
     const double j = std::round((y - phase) / ps);
     for (double jj = j - 1; jj <= j + 1; ++jj) {
-      const auto plant = static_cast<std::int64_t>(jj);
-      if (Hash(row, plant, seed + 3) < f.gap_probability) continue;
-      const double yc = jj * ps + phase + (Hash(row, plant, seed + 4) - 0.5) * 0.3 * ps;
-      const double r_across = mean_half_width * (0.75 + 0.5 * Hash(row, plant, seed + 5));
+      // gap, position jitter, size, lobe phase
+      const synth::Uniform4 h = Hash4(row, static_cast<std::int64_t>(jj), seed + 3);
+      const double lobe_phase = Hash(row, static_cast<std::int64_t>(jj), seed + 4);
+      if (h.v[0] < f.gap_probability) continue;
+      const double yc = jj * ps + phase + (h.v[1] - 0.5) * 0.3 * ps;
+      const double r_across = mean_half_width * (0.75 + 0.5 * h.v[2]);
       const double r_along = style.band ? std::max(r_across, 0.8 * ps) : r_across;
       const double ax = dx / r_across, ay = (y - yc) / r_along;
-      const double r = std::hypot(ax, ay);
+      const double r = Length(ax, ay);
       if (r > 1 + style.lobe_depth) continue;
-      const double theta = std::atan2(ay, ax);
-      const double edge = 1 + style.lobe_depth * std::sin(style.lobes * theta + 6.283 * Hash(row, plant, seed + 6));
+      const double edge = LobedEdge(ax, ay, r, style.lobes, style.lobe_depth, h.v[3], lobe_phase);
       if (r < edge) {
         shade = 1 - r / edge;
         return true;
@@ -114,16 +138,21 @@ struct Shader {
   // row's length: the crop / soil boundary of the ground truth.
   double EdgeHalfWidth() const {
     const FieldLayout& f = scene.field;
-    constexpr int kSamples = 600;
+    constexpr int kSamples = 400;
     const double length = 40 * f.plant_spacing_m;
-    double shade = 0;
-    for (double dx = 0; dx < max_half_width; dx += 0.002) {
+    auto covered_half = [&](double dx) {
+      double shade = 0;
       int covered = 0;
-      for (int i = 0; i < kSamples; ++i)
-        covered += Crop(0.5 * f.row_spacing_m + dx, 100.0 + length * i / kSamples, shade);
-      if (2 * covered < kSamples) return dx;
+      for (int i = 0; i < kSamples; ++i) covered += Crop(0.5 * f.row_spacing_m + dx, 100.0 + length * i / kSamples, shade);
+      return 2 * covered >= kSamples;
+    };
+    // Cover falls with the distance from the row centre: bisect to 1 mm.
+    double lo = 0, hi = max_half_width;
+    while (hi - lo > 0.001) {
+      const double mid = 0.5 * (lo + hi);
+      (covered_half(mid) ? lo : hi) = mid;
     }
-    return max_half_width;
+    return 0.5 * (lo + hi);
   }
 
   // Weed between the rows at (x, y)?
@@ -132,15 +161,15 @@ struct Shader {
     if (f.weed_density <= 0) return false;
     constexpr double kCell = 0.2;
     const auto a = static_cast<std::int64_t>(std::floor(x / kCell)), b = static_cast<std::int64_t>(std::floor(y / kCell));
-    const std::uint32_t seed = scene.seed;
-    if (Hash(a, b, seed + 7) >= f.weed_density) return false;
-    const double cx = (a + 0.5) * kCell + (Hash(a, b, seed + 8) - 0.5) * 0.1;
-    const double cy = (b + 0.5) * kCell + (Hash(a, b, seed + 9) - 0.5) * 0.1;
-    const double radius = (0.015 + 0.03 * Hash(a, b, seed + 10)) * f.growth;
-    const double r = std::hypot(x - cx, y - cy);
+    // presence (full precision: densities are small), then centre and size
+    if (Hash(a, b, scene.seed + 7) >= f.weed_density) return false;
+    const synth::Uniform4 h = Hash4(a, b, scene.seed + 8);
+    const double cx = (a + 0.5) * kCell + (h.v[0] - 0.5) * 0.1;
+    const double cy = (b + 0.5) * kCell + (h.v[1] - 0.5) * 0.1;
+    const double radius = (0.015 + 0.03 * h.v[2]) * f.growth;
+    const double r = Length(x - cx, y - cy);
     if (r > 1.5 * radius) return false;
-    const double theta = std::atan2(y - cy, x - cx);
-    return r < radius * (1 + 0.45 * std::sin(5 * theta + 6.283 * Hash(a, b, seed + 11)));
+    return r < radius * LobedEdge(x - cx, y - cy, r, 5, 0.45, h.v[3], h.v[0]);
   }
 
   bool Stone(double x, double y, double& grey) const {
@@ -148,18 +177,19 @@ struct Shader {
     constexpr double kCell = 0.12;
     const auto a = static_cast<std::int64_t>(std::floor(x / kCell)), b = static_cast<std::int64_t>(std::floor(y / kCell));
     if (Hash(a, b, scene.seed + 12) >= f.stone_density) return false;
-    const double cx = (a + 0.5) * kCell + (Hash(a, b, scene.seed + 13) - 0.5) * 0.05;
-    const double cy = (b + 0.5) * kCell + (Hash(a, b, scene.seed + 14) - 0.5) * 0.05;
-    const double radius = 0.008 + 0.022 * Hash(a, b, scene.seed + 15);
-    const double e = std::hypot((x - cx) / radius, (y - cy) / (0.7 * radius));
-    grey = 140 + 70 * Hash(a, b, scene.seed + 16) - 40 * e;
+    const synth::Uniform4 h = Hash4(a, b, scene.seed + 13);
+    const double cx = (a + 0.5) * kCell + (h.v[0] - 0.5) * 0.05;
+    const double cy = (b + 0.5) * kCell + (h.v[1] - 0.5) * 0.05;
+    const double radius = 0.008 + 0.022 * h.v[2];
+    const double e = Length((x - cx) / radius, (y - cy) / (0.7 * radius));
+    grey = 140 + 70 * h.v[3] - 40 * e;
     return e < 1;
   }
 
   cv::Vec3d Soil(double x, double y) const {
     const std::uint32_t seed = scene.seed;
     const double grain =
-        0.72 + 0.32 * Fbm(x * 6, y * 6, seed + 20) + 0.18 * (CellNoise(x, y, 0.012, seed + 21) - 0.5);
+        0.72 + 0.32 * ValueNoise(x * 6, y * 6, seed + 20) + 0.18 * (CellNoise(x, y, 0.012, seed + 21) - 0.5);
     cv::Vec3d colour = soil * grain;
     if (scene.field.tyre_tracks) {
       const FieldLayout& f = scene.field;
@@ -179,11 +209,12 @@ struct Shader {
   double Light(double x, double y) const {
     const SceneLook& look = scene.look;
     double light = 1.0;
-    if (look.cloud_shadows > 0) light -= look.cloud_shadows * Smoothstep((Fbm(x / 9, y / 9, scene.seed + 30) - 0.45) * 5);
+    if (look.cloud_shadows > 0)
+      light -= look.cloud_shadows * Smoothstep((ValueNoise(x / 9, y / 9, scene.seed + 30) - 0.45) * 5);
     if (look.camera_shadow) {
       const CameraPose& p = scene.camera;
       const double h = std::max(0.5, p.height_m);
-      const double e = std::hypot((x - p.lateral_offset_m) / (0.5 * h), (y - p.forward_m - 1.1 * h) / (0.9 * h));
+      const double e = Length((x - p.lateral_offset_m) / (0.5 * h), (y - p.forward_m - 1.1 * h) / (0.9 * h));
       light -= 0.45 * (1 - Smoothstep((e - 0.85) * 6));
     }
     return light;
@@ -191,7 +222,7 @@ struct Shader {
 
   void Ground(double x, double y, double distance, cv::Vec3d& colour, std::uint8_t& label) const {
     double shade = 0, grey = 0;
-    const double haze = 1 - std::exp(-distance / 70.0);
+    const double haze = distance / (distance + 80.0);  // aerial perspective
     if (distance > kDetailM) {
       // Far away: the row's mean cover, a coarse stripe.
       const FieldLayout& f = scene.field;
@@ -256,7 +287,7 @@ void RenderGroundAndSky(const FieldScene& scene, const PinholeCamera& camera, cv
         camera.Ray(u, v, dir);
         cv::Vec3d colour;
         if (dir[2] < -1e-6) {
-          const double t = -pos[2] / dir[2];
+          const double t = -pos[2] / dir[2];  // the ray is a unit vector: t is the distance
           shader.Ground(pos[0] + t * dir[0], pos[1] + t * dir[1], t, colour, label[u]);
         } else {
           shader.Sky(dir, colour, label[u]);
@@ -270,22 +301,38 @@ void RenderGroundAndSky(const FieldScene& scene, const PinholeCamera& camera, cv
 
 void ApplyCameraEffects(const FieldScene& scene, cv::Mat& image) {
   const SceneLook& look = scene.look;
-  // Light level and colour temperature.
+  // Light level and colour temperature: one saturating per-channel scale.
   const double warm = 0.12 * look.warmth;
-  image.convertTo(image, CV_32FC3);
-  image = image.mul(cv::Scalar(look.brightness * (1 - warm), look.brightness, look.brightness * (1 + warm)));
+  const cv::Matx33f gain(float(look.brightness * (1 - warm)), 0, 0, 0, float(look.brightness), 0, 0, 0,
+                         float(look.brightness * (1 + warm)));
+  cv::transform(image, image, gain);
   if (look.blur_px > 0.05) cv::GaussianBlur(image, image, cv::Size(0, 0), look.blur_px);
   if (look.motion_blur_px >= 2) {
     const int k = static_cast<int>(std::lround(look.motion_blur_px));
-    cv::filter2D(image, image, -1, cv::Mat::ones(1, k, CV_32F) / k);
+    cv::blur(image, image, cv::Size(k, 1));
   }
   if (look.noise_sigma > 0) {
-    cv::Mat noise(image.size(), CV_32FC3);
-    cv::RNG rng((static_cast<std::uint64_t>(scene.seed) << 32) + look.noise_seed + 97);
-    rng.fill(noise, cv::RNG::NORMAL, 0, look.noise_sigma);
-    image += noise;
+    // Unit Gaussian noise from one fixed tile, read at a per-image offset:
+    // as random to the eye, and far cheaper than drawing every pixel.
+    static const cv::Mat tile = [] {
+      cv::Mat t(251, 257, CV_32FC3);
+      cv::RNG(20230617).fill(t, cv::RNG::NORMAL, 0, 1);
+      return t;
+    }();
+    const std::uint64_t h = static_cast<std::uint64_t>(Hash(scene.seed, look.noise_seed, 61) * 4294967296.0);
+    const int ox = static_cast<int>(h % tile.cols), oy = static_cast<int>((h >> 16) % tile.rows);
+    const float sigma = static_cast<float>(look.noise_sigma);
+    cv::parallel_for_(cv::Range(0, image.rows), [&](const cv::Range& rows) {
+      for (int y = rows.start; y < rows.end; ++y) {
+        auto* p = image.ptr<cv::Vec3b>(y);
+        const auto* n = tile.ptr<cv::Vec3f>((y + oy) % tile.rows);
+        for (int x = 0; x < image.cols; ++x) {
+          const cv::Vec3f& v = n[(x + ox) % tile.cols];
+          for (int c = 0; c < 3; ++c) p[x][c] = cv::saturate_cast<std::uint8_t>(p[x][c] + sigma * v[c]);
+        }
+      }
+    });
   }
-  image.convertTo(image, CV_8UC3);
   if (look.jpeg_quality > 0) {
     std::vector<unsigned char> bytes;
     cv::imencode(".jpg", image, bytes, {cv::IMWRITE_JPEG_QUALITY, look.jpeg_quality});

@@ -20,6 +20,20 @@ inline double Hash(std::int64_t a, std::int64_t b, std::uint32_t seed) {
   return static_cast<double>(h >> 11) / 9007199254740992.0;
 }
 
+// Four uniforms in [0, 1) (16 bits each) from one hash: cheaper than four.
+struct Uniform4 {
+  double v[4];
+};
+inline Uniform4 Hash4(std::int64_t a, std::int64_t b, std::uint32_t seed) {
+  std::uint64_t h = static_cast<std::uint64_t>(Hash(a, b, seed) * 18446744073709551616.0);
+  Uniform4 u;
+  for (double& v : u.v) {
+    v = static_cast<double>(h & 0xFFFF) / 65536.0;
+    h >>= 16;
+  }
+  return u;
+}
+
 // Piecewise-constant noise over cells of size `cell`.
 inline double CellNoise(double x, double y, double cell, std::uint32_t seed) {
   return Hash(static_cast<std::int64_t>(std::floor(x / cell)), static_cast<std::int64_t>(std::floor(y / cell)), seed);

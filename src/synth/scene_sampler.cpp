@@ -25,7 +25,7 @@ CameraPose GroundCamera(synth::Random& r) {
 
 CameraPose AerialCamera(synth::Random& r) {
   CameraPose p;
-  p.height_m = r.Uniform(2.5, 15);
+  p.height_m = r.Uniform(2.0, 8.0);  // several rows in view; higher is possible by hand
   p.pitch_deg = r.Uniform(60, 90);
   p.yaw_deg = r.Uniform(-20, 20);
   p.roll_deg = r.Uniform(-4, 4);
@@ -119,8 +119,22 @@ FieldScene SampleScene(Preset preset, ImageSize size, std::uint32_t seed) {
   scene.seed = static_cast<std::uint32_t>(r.Next());
   scene.camera = aerial ? AerialCamera(r) : GroundCamera(r);
   scene.field = SampleField(r);
-  // The camera within its lane: up to 30% of the spacing off centre.
-  scene.camera.lateral_offset_m = r.Uniform(-0.3, 0.3) * scene.field.row_spacing_m;
+  // Most cameras see soil of their lane at the bottom centre of the image (a
+  // robot drives between the rows): place the camera so that this point
+  // falls within 80% of the lane's free width. One scene in ten is placed
+  // anywhere, so that views of a crop row (no lane) occur too.
+  const FieldLayout& f = scene.field;
+  // On curved rows the camera follows the rows' local direction.
+  const double y0 = scene.camera.forward_m;
+  scene.camera.yaw_deg += std::atan(2 * f.curvature_per_m * y0) * 180 / kPi;
+  const double free_half = std::max(0.02, 0.5 * f.row_spacing_m - 0.55 * f.canopy_width_m * f.growth);
+  const auto seen = PinholeCamera(scene.camera, size).GroundAt((size.width - 1) / 2.0, size.height - 1);
+  if (seen && !r.Chance(0.1)) {
+    const double lane_centre = f.curvature_per_m * seen->y * seen->y;
+    scene.camera.lateral_offset_m = lane_centre - (seen->x - scene.camera.lateral_offset_m) + r.Uniform(-0.8, 0.8) * free_half;
+  } else {
+    scene.camera.lateral_offset_m = r.Uniform(-0.5, 0.5) * f.row_spacing_m;
+  }
   scene.look = SampleLook(r, aerial);
   AddObjects(r, scene, aerial);
   return scene;
@@ -140,11 +154,15 @@ std::vector<FieldScene> SampleSequence(Preset preset, ImageSize size, std::uint3
     const double t = i / fps;
     FieldScene scene = base;
     const double w1 = 2 * kPi / drift_period, w2 = 2 * kPi / wobble_period;
-    scene.camera.forward_m = base.camera.forward_m + speed * t;
+    const double y = base.camera.forward_m + speed * t;
+    scene.camera.forward_m = y;
+    // Along the (possibly curved) lane: its centre is at c * y^2 here.
+    const double c = base.field.curvature_per_m, y0 = base.camera.forward_m;
+    const double start = base.camera.lateral_offset_m - c * y0 * y0;
     scene.camera.lateral_offset_m =
-        base.camera.lateral_offset_m * 0.3 + drift * std::sin(w1 * t + phase1) + wobble * std::sin(w2 * t + phase2);
+        c * y * y + start * 0.3 + drift * std::sin(w1 * t + phase1) + wobble * std::sin(w2 * t + phase2);
     // Heading follows the path (d offset / d forward) plus the steering's own oscillation.
-    const double slope = (drift * w1 * std::cos(w1 * t + phase1) + wobble * w2 * std::cos(w2 * t + phase2)) / speed;
+    const double slope = 2 * c * y + (drift * w1 * std::cos(w1 * t + phase1) + wobble * w2 * std::cos(w2 * t + phase2)) / speed;
     scene.camera.yaw_deg = std::atan(slope) * 180 / kPi + 1.5 * std::sin(w2 * t + phase3);
     scene.camera.pitch_deg = base.camera.pitch_deg + bump * std::sin(2 * kPi * bump_hz * t + phase3);
     scene.camera.roll_deg = base.camera.roll_deg + 0.7 * bump * std::sin(2 * kPi * 1.37 * bump_hz * t + phase1);

@@ -302,6 +302,33 @@ TEST(Cli, DataPreviewDrawsASheet) {
   EXPECT_NE(Agronav("data preview --dataset crdld:" + dir + "/none --output " + dir + "/x.png").exit_code, 0);
 }
 
+TEST(Cli, SynthSetsFeedRunAndEval) {
+  const std::string dir = test::ScratchDir();
+  Outcome o = Agronav("synth --count 20 --out " + dir + "/set --preset ground --size 320x180 --seed 9");
+  ASSERT_EQ(o.exit_code, 0) << o.output;
+  EXPECT_THAT(o.output, HasSubstr("20 ground images"));
+  o = Agronav("eval centerline --dataset synth:" + dir + "/set --output " + dir + "/cl --worst 1");
+  ASSERT_EQ(o.exit_code, 0) << o.output;
+  const json cl = json::parse(std::ifstream(dir + "/cl/metrics.json"));
+  EXPECT_GT(cl["true_lanes"].get<int>(), 10);
+  o = Agronav("eval seg --dataset agroscapes:" + dir + "/set:val --space adaptation --output " + dir + "/seg --worst 1");
+  ASSERT_EQ(o.exit_code, 0) << o.output;
+  o = Agronav("eval lines --dataset synth-rows:" + dir + "/set --output " + dir + "/rows --worst 1");
+  ASSERT_EQ(o.exit_code, 0) << o.output;
+  // The same seed gives the same set.
+  ASSERT_EQ(Agronav("synth --count 3 --out " + dir + "/again --preset ground --size 320x180 --seed 9").exit_code, 0);
+  std::ifstream a(dir + "/set/boundaries/000002.txt"), b(dir + "/again/boundaries/000002.txt");
+  EXPECT_EQ(std::string(std::istreambuf_iterator<char>(a), {}), std::string(std::istreambuf_iterator<char>(b), {}));
+
+  o = Agronav("synth --count 12 --out " + dir + "/seq --preset aerial --size 320x180 --sequence");
+  ASSERT_EQ(o.exit_code, 0) << o.output;
+  o = Agronav("run --input " + dir + "/seq/sequence.mp4 --output " + dir + "/seqrun");
+  ASSERT_EQ(o.exit_code, 0) << o.output;
+  EXPECT_EQ(Records(dir + "/seqrun/results.jsonl").size(), 12u);
+  EXPECT_NE(Agronav("synth --count 2 --out " + dir + "/x --size 10x10").exit_code, 0);
+  EXPECT_NE(Agronav("synth --count 2 --out " + dir + "/x --preset orbit").exit_code, 0);
+}
+
 TEST(Cli, DemoWritesItsOutputs) {
   const std::string dir = test::ScratchDir();
   const Outcome o = Agronav("demo --output " + dir + "/demo --frames 6");
