@@ -3,8 +3,9 @@
 // World frame: X to the right of the lane, Y forward along the rows, Z up.
 // The camera sits at (lateral_offset_m, forward_m, height_m), turned by yaw
 // (> 0: towards +X), pitched down by pitch, rolled by roll (> 0: clockwise
-// as seen from behind). Image: x right, y down, principal point at the
-// centre, square pixels, focal length from the horizontal field of view.
+// as seen from behind). Image: x right, y down, square pixels; the focal
+// length comes from the horizontal field of view unless given in pixels,
+// and the principal point is the image centre unless given.
 #pragma once
 
 #include <optional>
@@ -21,6 +22,9 @@ struct CameraPose {
   double lateral_offset_m = 0.0;
   double forward_m = 0.0;  // position along the rows
   double hfov_deg = 70.0;
+  double focal_px = 0;            // > 0: overrides hfov_deg
+  double principal_x = -1;        // >= 0: overrides the image centre
+  double principal_y = -1;
 };
 
 class PinholeCamera {

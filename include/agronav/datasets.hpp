@@ -56,6 +56,7 @@ struct LineSample {
   std::string image_path;
   cv::Mat image;            // BGR
   std::vector<Line> lines;  // in the image's pixels
+  std::vector<Point> centerline;  // the true lane centre, where the data set has one
 };
 
 class LineDataset {

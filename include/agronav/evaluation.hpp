@@ -79,7 +79,8 @@ struct CenterlineEvalReport {
   Summary offset_px, offset, heading_deg;  // over images where both have a lane
   long long images = 0, true_lanes = 0, predicted_lanes = 0, both = 0;
 };
-// The true lane is EstimateLane on the data set's lines (row or boundary).
+// The truth is the data set's centerline where it has one (synthetic sets),
+// else the lane its lines define (EstimateLane on rows or boundaries).
 CenterlineEvalReport EvaluateCenterline(const LineDataset& data, LinePredictor& predictor, const LaneOptions& lane,
                                         const EvalOutput& output);
 

@@ -5,6 +5,7 @@
 #include <fstream>
 #include <sstream>
 
+#include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
@@ -191,8 +192,24 @@ std::unique_ptr<LineDataset> Synth(const DatasetSpec& spec, const std::string& s
     if (image.empty()) throw InputError(spec.path + "/images: no image for '" + stem + "'");
     pairs.push_back({stem, image, spec.path + "/" + subdir + "/" + stem + ".txt"});
   }
+  // The true centerline, from truth/<stem>.json (null without a lane).
+  const std::string truth_dir = spec.path + "/truth";
+  auto centerline = [truth_dir](const FilePair& pair) {
+    const std::string path = truth_dir + "/" + pair.id + ".json";
+    std::ifstream in(path);
+    if (!in) throw InputError(path + ": missing ground truth");
+    try {
+      const nlohmann::json truth = nlohmann::json::parse(in);
+      std::vector<Point> points;
+      if (!truth.at("centerline").is_null())
+        for (const auto& p : truth["centerline"].at("points")) points.push_back({p.at(0).get<double>(), p.at(1).get<double>()});
+      return points;
+    } catch (const nlohmann::json::exception& e) {
+      throw InputError(path + ": malformed ground truth (" + e.what() + ")");
+    }
+  };
   return std::make_unique<PairedLineDataset>(spec.kind + ":" + spec.path + (spec.split.empty() ? "" : ":" + spec.split),
-                                             kind, std::move(pairs), ReadNklLines);
+                                             kind, std::move(pairs), ReadNklLines, centerline);
 }
 
 }  // namespace

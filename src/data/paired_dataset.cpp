@@ -41,8 +41,12 @@ SegSample PairedSegDataset::Get(size_t index) const {
 }
 
 PairedLineDataset::PairedLineDataset(std::string name, std::string line_kind, std::vector<FilePair> pairs,
-                                     LineDecoder decode)
-    : name_(std::move(name)), kind_(std::move(line_kind)), pairs_(std::move(pairs)), decode_(std::move(decode)) {
+                                     LineDecoder decode, CenterlineDecoder centerline)
+    : name_(std::move(name)),
+      kind_(std::move(line_kind)),
+      pairs_(std::move(pairs)),
+      decode_(std::move(decode)),
+      centerline_(std::move(centerline)) {
   if (pairs_.empty()) throw InputError(name_ + ": no samples found");
 }
 
@@ -50,6 +54,7 @@ LineSample PairedLineDataset::Get(size_t index) const {
   const FilePair& pair = pairs_.at(index);
   LineSample sample{pair.id, pair.image, ReadImage(pair.image), {}};
   sample.lines = decode_(pair.annotation, {sample.image.cols, sample.image.rows});
+  if (centerline_) sample.centerline = centerline_(pair);
   return sample;
 }
 

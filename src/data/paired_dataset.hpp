@@ -20,6 +20,8 @@ struct FilePair {
 using LabelDecoder = std::function<cv::Mat(const std::string& path, ImageSize size)>;
 // Decodes an annotation file into lines in the pixels of an image of `size`.
 using LineDecoder = std::function<std::vector<Line>(const std::string& path, ImageSize size)>;
+// Reads the true centerline of a sample, where the format has one.
+using CenterlineDecoder = std::function<std::vector<Point>(const FilePair& pair)>;
 
 class PairedSegDataset : public SegDataset {
  public:
@@ -38,7 +40,8 @@ class PairedSegDataset : public SegDataset {
 
 class PairedLineDataset : public LineDataset {
  public:
-  PairedLineDataset(std::string name, std::string line_kind, std::vector<FilePair> pairs, LineDecoder decode);
+  PairedLineDataset(std::string name, std::string line_kind, std::vector<FilePair> pairs, LineDecoder decode,
+                    CenterlineDecoder centerline = {});
   std::string name() const override { return name_; }
   std::string line_kind() const override { return kind_; }
   size_t size() const override { return pairs_.size(); }
@@ -49,6 +52,7 @@ class PairedLineDataset : public LineDataset {
   std::string kind_;
   std::vector<FilePair> pairs_;
   LineDecoder decode_;
+  CenterlineDecoder centerline_;
 };
 
 // The image next to `stem` in `dir` with any usual extension (.jpg, .JPG,

@@ -63,6 +63,13 @@ LaneEstimate TrueLane(const LineSample& sample, const LaneOptions& lane) {
   return EstimateLane(lines, {sample.image.cols, sample.image.rows}, lane);
 }
 
+// The true steering: from the data set's centerline where it has one, else
+// from the lane its lines define.
+std::optional<Steering> TrueSteering(const LineSample& sample, const LaneOptions& lane) {
+  if (!sample.centerline.empty()) return SteeringFromCenterline(sample.centerline, {sample.image.cols, sample.image.rows});
+  return TrueLane(sample, lane).steering;
+}
+
 // A predicted label map at the size of the sample's labels.
 cv::Mat PredictAtLabelSize(SegPredictor& predictor, const SegSample& sample) {
   cv::Mat predicted = predictor.Predict(sample);
@@ -225,16 +232,16 @@ CenterlineEvalReport EvaluateCenterline(const LineDataset& data, LinePredictor& 
   auto bar = MakeProgressBar(output.show_progress, "centerline " + data.name(), static_cast<long long>(data.size()));
   for (size_t i = 0; i < data.size(); ++i) {
     const LineSample sample = data.Get(i);
-    const LaneEstimate truth = TrueLane(sample, lane);
+    const std::optional<Steering> truth = TrueSteering(sample, lane);
     const LinePrediction prediction = predictor.Predict(sample);
-    const bool has_truth = truth.status == LaneStatus::kOk, has_prediction = prediction.steering.has_value();
+    const bool has_truth = truth.has_value(), has_prediction = prediction.steering.has_value();
     report.true_lanes += has_truth;
     report.predicted_lanes += has_prediction;
     csv << fmt::format("{},{},{},{}", sample.id, sample.image_path, int(has_truth), int(has_prediction));
     double bad = 0;
     if (has_truth && has_prediction) {
       ++report.both;
-      const CenterlineError e = CenterlineErrorOf(*prediction.steering, *truth.steering);
+      const CenterlineError e = CenterlineErrorOf(*prediction.steering, *truth);
       offset_px.push_back(e.offset_px);
       offset.push_back(e.offset);
       heading.push_back(e.heading_deg);

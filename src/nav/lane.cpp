@@ -65,6 +65,29 @@ Steering SteeringFrom(const LaneBoundaries& lane, ImageSize size, const LaneOpti
   return steering;
 }
 
+std::optional<Steering> SteeringFromCenterline(const std::vector<Point>& points, ImageSize size) {
+  if (points.size() < 2) return std::nullopt;
+  double my = 0, mx = 0;
+  for (const Point& p : points) {
+    mx += p.x;
+    my += p.y;
+  }
+  mx /= points.size();
+  my /= points.size();
+  double syy = 0, sxy = 0;
+  for (const Point& p : points) {
+    syy += (p.y - my) * (p.y - my);
+    sxy += (p.y - my) * (p.x - mx);
+  }
+  if (syy <= 0) return std::nullopt;
+  const double slope = sxy / syy;  // dx / dy
+  Steering s;
+  s.offset_px = mx + slope * (size.height - 1.0 - my) - size.width / 2.0;
+  s.offset = s.offset_px / size.width;
+  s.heading_deg = std::atan(-slope) * kDegPerRad;
+  return s;
+}
+
 LaneEstimate EstimateLane(const std::vector<ScoredLine>& lines, ImageSize size, const LaneOptions& options) {
   LaneEstimate estimate;
   if (lines.empty()) {

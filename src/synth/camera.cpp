@@ -12,9 +12,9 @@ double Dot(const double a[3], const double b[3]) { return a[0] * b[0] + a[1] * b
 }  // namespace
 
 PinholeCamera::PinholeCamera(const CameraPose& pose, ImageSize size) {
-  fx_ = (size.width / 2.0) / std::tan(0.5 * pose.hfov_deg * kRadPerDeg);
-  cx_ = (size.width - 1) / 2.0;
-  cy_ = (size.height - 1) / 2.0;
+  fx_ = pose.focal_px > 0 ? pose.focal_px : (size.width / 2.0) / std::tan(0.5 * pose.hfov_deg * kRadPerDeg);
+  cx_ = pose.principal_x >= 0 ? pose.principal_x : (size.width - 1) / 2.0;
+  cy_ = pose.principal_y >= 0 ? pose.principal_y : (size.height - 1) / 2.0;
   pos_[0] = pose.lateral_offset_m;
   pos_[1] = pose.forward_m;
   pos_[2] = pose.height_m;

@@ -40,7 +40,8 @@ json SceneJson(const FieldScene& s) {
                        {"length_m", o.length_m}});
   return {{"camera",
            {{"height_m", c.height_m}, {"pitch_deg", c.pitch_deg}, {"yaw_deg", c.yaw_deg}, {"roll_deg", c.roll_deg},
-            {"lateral_offset_m", c.lateral_offset_m}, {"forward_m", c.forward_m}, {"hfov_deg", c.hfov_deg}}},
+            {"lateral_offset_m", c.lateral_offset_m}, {"forward_m", c.forward_m}, {"hfov_deg", c.hfov_deg},
+            {"focal_px", PinholeCamera(c, s.size).focal_px()}}},
           {"field",
            {{"look", kLooks[static_cast<int>(f.look)]}, {"row_spacing_m", f.row_spacing_m},
             {"canopy_width_m", f.canopy_width_m}, {"plant_spacing_m", f.plant_spacing_m}, {"growth", f.growth},

@@ -96,6 +96,17 @@ TEST(EstimateLane, NoLaneCasesGiveReasonsNotCrashes) {
   EXPECT_EQ(degenerate.status, LaneStatus::kNoLane);
 }
 
+TEST(SteeringFromCenterline, AgreesWithTheLaneItCameFrom) {
+  const LaneEstimate lane = EstimateLane({Through(300, 200), Through(340, 480)}, kSize, {});
+  ASSERT_EQ(lane.status, LaneStatus::kOk);
+  const auto s = SteeringFromCenterline(lane.centerline, kSize);
+  ASSERT_TRUE(s.has_value());
+  EXPECT_NEAR(s->offset_px, lane.steering->offset_px, 1e-9);
+  EXPECT_NEAR(s->heading_deg, lane.steering->heading_deg, 1e-9);
+  EXPECT_FALSE(SteeringFromCenterline({{1, 5}}, kSize).has_value());
+  EXPECT_FALSE(SteeringFromCenterline({{1, 5}, {3, 5}}, kSize).has_value());  // one row: no direction
+}
+
 TEST(LaneOptions, ValidateNamesTheField) {
   LaneOptions options;
   options.top_fraction = 1.5;

@@ -59,6 +59,19 @@ TEST(PinholeCamera, GroundAtInvertsProject) {
     }
 }
 
+TEST(PinholeCamera, ExplicitIntrinsics) {
+  CameraPose pose;
+  pose.pitch_deg = 90;
+  pose.focal_px = 400;
+  pose.principal_x = 300;
+  pose.principal_y = 200;
+  const PinholeCamera camera(pose, {640, 480});
+  const auto p = camera.Project(0.25, 0, 0);  // 0.25 m at 1 m depth
+  EXPECT_NEAR(p->x, 300 + 100, 1e-9);
+  EXPECT_NEAR(p->y, 200, 1e-9);
+  EXPECT_DOUBLE_EQ(camera.focal_px(), 400);
+}
+
 TEST(PinholeCamera, YawTurnsTheViewRight) {
   // Turned right, the camera sees a point straight ahead of its position left of centre.
   CameraPose pose;

@@ -151,7 +151,11 @@ TEST(WriteSynthDataset, WritesReadableGroundTruthAndResumes) {
   EXPECT_EQ(boundaries->size(), 12u);
   EXPECT_EQ(rows->size(), 11u);
   int with_lane = 0;
-  for (size_t i = 0; i < boundaries->size(); ++i) with_lane += boundaries->Get(i).lines.size() == 2;
+  for (size_t i = 0; i < boundaries->size(); ++i) {
+    const LineSample sample = boundaries->Get(i);
+    with_lane += sample.lines.size() == 2;
+    EXPECT_EQ(sample.lines.size() == 2, !sample.centerline.empty()) << sample.id;  // the truth's centerline
+  }
   EXPECT_GT(with_lane, 0);
   const auto truth = nlohmann::json::parse(std::ifstream(dir + "/truth/000003.json"));
   for (const char* key : {"seed", "preset", "scene", "camera_offset_m", "camera_heading_deg", "lane_visible", "steering"})
