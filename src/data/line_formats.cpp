@@ -126,14 +126,8 @@ namespace {
 
 std::unique_ptr<LineDataset> Nkl(const DatasetSpec& spec) {
   RequireDirectory(spec.path, "NKL lines");
-  std::vector<FilePair> pairs;
-  for (const std::string& name : ListFiles(spec.path, ".txt")) {
-    const std::string stem = fs::path(name).stem().string();
-    const std::string image = FindImage(spec.path, stem);
-    if (image.empty()) throw InputError(spec.path + "/" + name + ": no image with stem '" + stem + "'");
-    pairs.push_back({stem, image, spec.path + "/" + name});
-  }
-  return std::make_unique<PairedLineDataset>("nkl:" + spec.path, "boundary", std::move(pairs), ReadNklLines);
+  return std::make_unique<PairedLineDataset>(SpecName(spec), "boundary", PairByStem(spec.path, ".txt", spec.path),
+                                             ReadNklLines);
 }
 
 // Validation: numeric id % 10 == remainder; train: the others.
@@ -146,30 +140,17 @@ std::function<bool(long)> IdSplit(const std::string& kind, const std::string& sp
 
 std::unique_ptr<LineDataset> Sel(const DatasetSpec& spec) {
   RequireDirectory(spec.path + "/lines", "SEL lines");
-  std::vector<FilePair> pairs;
-  for (const std::string& name : ListFiles(spec.path + "/lines", ".txt")) {
-    const std::string stem = fs::path(name).stem().string();
-    const std::string image = FindImage(spec.path + "/images", stem);
-    if (image.empty()) throw InputError(spec.path + "/lines/" + name + ": no image in images/");
-    pairs.push_back({stem, image, spec.path + "/lines/" + name});
-  }
+  std::vector<FilePair> pairs = PairByStem(spec.path + "/lines", ".txt", spec.path + "/images");
   pairs = FilterById(std::move(pairs), IdSplit("sel", spec.split, 0));
-  return std::make_unique<PairedLineDataset>("sel:" + spec.path + (spec.split.empty() ? "" : ":" + spec.split),
-                                             "semantic", std::move(pairs), ReadSelLines);
+  return std::make_unique<PairedLineDataset>(SpecName(spec), "semantic", std::move(pairs), ReadSelLines);
 }
 
 std::unique_ptr<LineDataset> Crdld(const DatasetSpec& spec) {
   RequireDirectory(spec.path + "/label", "CRDLD labels");
-  std::vector<FilePair> pairs;
-  for (const std::string& name : ListFiles(spec.path + "/label", ".jpg")) {
-    const std::string stem = fs::path(name).stem().string();
-    const std::string image = FindImage(spec.path + "/image", stem);
-    if (image.empty()) throw InputError(spec.path + "/label/" + name + ": no image in image/");
-    pairs.push_back({stem, image, spec.path + "/label/" + name});
-  }
+  std::vector<FilePair> pairs = PairByStem(spec.path + "/label", ".jpg", spec.path + "/image");
   pairs = FilterById(std::move(pairs), IdSplit("crdld", spec.split, 7));
   return std::make_unique<PairedLineDataset>(
-      "crdld:" + spec.path + (spec.split.empty() ? "" : ":" + spec.split), "row", std::move(pairs),
+      SpecName(spec), "row", std::move(pairs),
       [](const std::string& path, ImageSize size) {
         const cv::Mat label = cv::imread(path, cv::IMREAD_GRAYSCALE);
         if (label.empty()) throw InputError(path + ": cannot decode row mask");
@@ -208,8 +189,7 @@ std::unique_ptr<LineDataset> Synth(const DatasetSpec& spec, const std::string& s
       throw InputError(path + ": malformed ground truth (" + e.what() + ")");
     }
   };
-  return std::make_unique<PairedLineDataset>(spec.kind + ":" + spec.path + (spec.split.empty() ? "" : ":" + spec.split),
-                                             kind, std::move(pairs), ReadNklLines, centerline);
+  return std::make_unique<PairedLineDataset>(SpecName(spec), kind, std::move(pairs), ReadNklLines, centerline);
 }
 
 }  // namespace

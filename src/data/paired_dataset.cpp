@@ -97,6 +97,22 @@ void RequireDirectory(const std::string& dir, const std::string& what) {
   if (!fs::is_directory(dir)) throw InputError(dir + ": not a directory (" + what + ")");
 }
 
+std::vector<FilePair> PairByStem(const std::string& annotation_dir, const std::string& suffix,
+                                 const std::string& image_dir) {
+  std::vector<FilePair> pairs;
+  for (const std::string& name : ListFiles(annotation_dir, suffix)) {
+    const std::string stem = name.substr(0, name.size() - suffix.size());
+    const std::string image = FindImage(image_dir, stem);
+    if (image.empty()) throw InputError(annotation_dir + "/" + name + ": no image with stem '" + stem + "' in " + image_dir);
+    pairs.push_back({stem, image, annotation_dir + "/" + name});
+  }
+  return pairs;
+}
+
+std::string SpecName(const DatasetSpec& spec) {
+  return spec.kind + ":" + spec.path + (spec.split.empty() ? "" : ":" + spec.split);
+}
+
 std::vector<FilePair> FilterById(std::vector<FilePair> pairs, const std::function<bool(long)>& in_split) {
   pairs.erase(std::remove_if(pairs.begin(), pairs.end(),
                              [&](const FilePair& p) { return !in_split(std::stol(p.id)); }),

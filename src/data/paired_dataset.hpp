@@ -68,6 +68,14 @@ std::vector<std::string> ListFiles(const std::string& dir, const std::string& su
 // Throws InputError unless `dir` is a directory.
 void RequireDirectory(const std::string& dir, const std::string& what);
 
+// One pair per annotation file in `annotation_dir` ending in `suffix`, with
+// the image of the same stem in `image_dir`; a missing image throws.
+std::vector<FilePair> PairByStem(const std::string& annotation_dir, const std::string& suffix,
+                                 const std::string& image_dir);
+
+// "kind:path" or "kind:path:split", the name a data set reports.
+std::string SpecName(const DatasetSpec& spec);
+
 // Keeps the pairs whose numeric id passes `in_split`.
 std::vector<FilePair> FilterById(std::vector<FilePair> pairs, const std::function<bool(long)>& in_split);
 

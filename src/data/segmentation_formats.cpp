@@ -121,7 +121,7 @@ std::unique_ptr<SegDataset> Agroscapes(const DatasetSpec& spec) {
   const auto& classes = Classes(ClassSet::kAgroscapes);
   for (size_t i = 0; i < classes.size(); ++i)
     palette.push_back({cv::Vec3b(classes[i].rgb[2], classes[i].rgb[1], classes[i].rgb[0]), static_cast<std::uint8_t>(i)});
-  return std::make_unique<PairedSegDataset>("agroscapes:" + spec.path, ClassSet::kAgroscapes, std::move(pairs),
+  return std::make_unique<PairedSegDataset>(SpecName(spec), ClassSet::kAgroscapes, std::move(pairs),
                                             [palette](const std::string& path, ImageSize) {
                                               cv::Mat raw = cv::imread(path, cv::IMREAD_UNCHANGED);
                                               if (raw.empty()) throw InputError(path + ": cannot decode label");
@@ -144,7 +144,7 @@ std::unique_ptr<SegDataset> Cvat(const DatasetSpec& spec) {
     if (image.empty()) throw InputError(images + ": no image for mask '" + stem + "'");
     pairs.push_back({stem, image, masks + "/" + stem + ".png"});
   }
-  return std::make_unique<PairedSegDataset>("cvat:" + spec.path, ClassSet::kAgroscapes, std::move(pairs),
+  return std::make_unique<PairedSegDataset>(SpecName(spec), ClassSet::kAgroscapes, std::move(pairs),
                                             ColourDecoder(palette));
 }
 
@@ -173,8 +173,7 @@ std::unique_ptr<SegDataset> Cwfid(const DatasetSpec& spec) {
     if (image.empty()) throw InputError(spec.path + "/images: no image for CWFID id " + stem);
     pairs.push_back({stem, image, spec.path + "/annotations/" + stem + "_annotation.png"});
   }
-  return std::make_unique<PairedSegDataset>("cwfid:" + spec.path + (spec.split.empty() ? "" : ":" + spec.split),
-                                            ClassSet::kAgroscapes, std::move(pairs), ColourDecoder(kCropWeedPalette));
+  return std::make_unique<PairedSegDataset>(SpecName(spec), ClassSet::kAgroscapes, std::move(pairs), ColourDecoder(kCropWeedPalette));
 }
 
 std::unique_ptr<SegDataset> Peanut(const DatasetSpec& spec) {
@@ -191,8 +190,7 @@ std::unique_ptr<SegDataset> Peanut(const DatasetSpec& spec) {
     if (image.empty()) throw InputError(spec.path + "/images: no image for label " + labels[i]);
     pairs.push_back({stem, image, spec.path + "/labels/" + labels[i]});
   }
-  return std::make_unique<PairedSegDataset>("peanut:" + spec.path + (spec.split.empty() ? "" : ":" + spec.split),
-                                            ClassSet::kAgroscapes, std::move(pairs), ColourDecoder(kCropWeedPalette));
+  return std::make_unique<PairedSegDataset>(SpecName(spec), ClassSet::kAgroscapes, std::move(pairs), ColourDecoder(kCropWeedPalette));
 }
 
 std::unique_ptr<SegDataset> PerspectiveVeg(const DatasetSpec& spec) {
@@ -205,7 +203,7 @@ std::unique_ptr<SegDataset> PerspectiveVeg(const DatasetSpec& spec) {
     if (image.empty() || fs::path(image).extension() == ".png") continue;
     pairs.push_back({stem, image, spec.path + "/" + name});
   }
-  return std::make_unique<PairedSegDataset>("perspective-veg:" + spec.path, ClassSet::kAdaptation, std::move(pairs),
+  return std::make_unique<PairedSegDataset>(SpecName(spec), ClassSet::kAdaptation, std::move(pairs),
                                             [](const std::string& path, ImageSize) {
                                               cv::Mat mask = ReadLabelImage(path);
                                               cv::Mat labels(mask.size(), CV_8UC1, cv::Scalar(adaptation::kSoil));
@@ -234,7 +232,7 @@ std::unique_ptr<SegDataset> Cityscapes(const DatasetSpec& spec) {
     }
   }
   const LabelMap table = CityscapesToAdaptation(CityscapesIds::kLabelIds);
-  return std::make_unique<PairedSegDataset>("cityscapes:" + spec.path + ":" + spec.split, ClassSet::kAdaptation,
+  return std::make_unique<PairedSegDataset>(SpecName(spec), ClassSet::kAdaptation,
                                             std::move(pairs), [table](const std::string& path, ImageSize) {
                                               return RemapLabels(ReadLabelImage(path), table);
                                             });

@@ -155,17 +155,26 @@ struct Shader {
     return 0.5 * (lo + hi);
   }
 
+  // Things scattered on the ground: at most one per cell of size `cell`,
+  // present with `density`, its centre within `jitter` of the cell centre.
+  // Fills the centre and the cell's random values (v[2], v[3] are free).
+  bool Scattered(double x, double y, double cell, double jitter, double density, std::uint32_t salt, double& cx,
+                 double& cy, synth::Uniform4& h) const {
+    const auto a = static_cast<std::int64_t>(std::floor(x / cell)), b = static_cast<std::int64_t>(std::floor(y / cell));
+    // Presence in full precision (densities are small), then the rest.
+    if (Hash(a, b, scene.seed + salt) >= density) return false;
+    h = Hash4(a, b, scene.seed + salt + 1);
+    cx = (a + 0.5) * cell + (h.v[0] - 0.5) * jitter;
+    cy = (b + 0.5) * cell + (h.v[1] - 0.5) * jitter;
+    return true;
+  }
+
   // Weed between the rows at (x, y)?
   bool Weed(double x, double y) const {
     const FieldLayout& f = scene.field;
-    if (f.weed_density <= 0) return false;
-    constexpr double kCell = 0.2;
-    const auto a = static_cast<std::int64_t>(std::floor(x / kCell)), b = static_cast<std::int64_t>(std::floor(y / kCell));
-    // presence (full precision: densities are small), then centre and size
-    if (Hash(a, b, scene.seed + 7) >= f.weed_density) return false;
-    const synth::Uniform4 h = Hash4(a, b, scene.seed + 8);
-    const double cx = (a + 0.5) * kCell + (h.v[0] - 0.5) * 0.1;
-    const double cy = (b + 0.5) * kCell + (h.v[1] - 0.5) * 0.1;
+    double cx, cy;
+    synth::Uniform4 h;
+    if (!Scattered(x, y, 0.2, 0.1, f.weed_density, 7, cx, cy, h)) return false;
     const double radius = (0.015 + 0.03 * h.v[2]) * f.growth;
     const double r = Length(x - cx, y - cy);
     if (r > 1.5 * radius) return false;
@@ -173,13 +182,9 @@ struct Shader {
   }
 
   bool Stone(double x, double y, double& grey) const {
-    const FieldLayout& f = scene.field;
-    constexpr double kCell = 0.12;
-    const auto a = static_cast<std::int64_t>(std::floor(x / kCell)), b = static_cast<std::int64_t>(std::floor(y / kCell));
-    if (Hash(a, b, scene.seed + 12) >= f.stone_density) return false;
-    const synth::Uniform4 h = Hash4(a, b, scene.seed + 13);
-    const double cx = (a + 0.5) * kCell + (h.v[0] - 0.5) * 0.05;
-    const double cy = (b + 0.5) * kCell + (h.v[1] - 0.5) * 0.05;
+    double cx, cy;
+    synth::Uniform4 h;
+    if (!Scattered(x, y, 0.12, 0.05, scene.field.stone_density, 12, cx, cy, h)) return false;
     const double radius = 0.008 + 0.022 * h.v[2];
     const double e = Length((x - cx) / radius, (y - cy) / (0.7 * radius));
     grey = 140 + 70 * h.v[3] - 40 * e;
