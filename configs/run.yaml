@@ -1,7 +1,9 @@
 # Options of `agronav run` (classical method). Every key is optional; the
 # values here are the defaults. Pass with: agronav run --config configs/run.yaml
-method: classical          # classical | learned (learned needs trained models)
+method: classical          # classical | learned (learned needs seg_model)
 analysis_width: 640        # wider frames are analysed at this width
+seg_model: ""              # learned: a model file from `agronav train seg`
+seg_input_width: 640       # learned: the width the network sees
 
 excess_green:              # vegetation = ExG (2G - R - B) above Otsu and min_exg
   min_exg: 20              # 8-bit ExG floor, so bare soil is not split in two

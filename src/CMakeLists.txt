@@ -16,6 +16,13 @@ add_library(agronav
   eval/line_metrics.cpp
   eval/segmentation_metrics.cpp
   seg/excess_green.cpp
+  seg/learned_segmenter.cpp
+  seg/model_file.cpp
+  seg/seg_benchmark.cpp
+  seg/nn/layers.cpp
+  seg/nn/lraspp.cpp
+  seg/nn/mobilenetv3.cpp
+  seg/nn/networks.cpp
   seg/overlay.cpp
   lines/crop_rows.cpp
   nav/ground_steering.cpp
@@ -32,6 +39,10 @@ add_library(agronav
   synth/objects.cpp
   synth/scene_sampler.cpp
   synth/synth_writer.cpp
+  train/seg_augment.cpp
+  train/seg_train_config.cpp
+  train/seg_trainer.cpp
+  train/training_log.cpp
 )
 add_library(agronav::agronav ALIAS agronav)
 target_include_directories(agronav PUBLIC ${PROJECT_SOURCE_DIR}/include)

@@ -17,10 +17,14 @@ add_executable(agronav_tests
   pipeline/frame_source_test.cpp
   pipeline/pipeline_config_test.cpp
   pipeline/runner_test.cpp
+  seg/networks_test.cpp
   synth/camera_test.cpp
   synth/synth_test.cpp
+  train/seg_training_test.cpp
 )
-target_link_libraries(agronav_tests PRIVATE agronav GTest::gtest GTest::gtest_main GTest::gmock nlohmann_json::nlohmann_json)
+# The segmentation and training tests reach into src/ for the network internals.
+target_link_libraries(agronav_tests PRIVATE agronav GTest::gtest GTest::gtest_main GTest::gmock nlohmann_json::nlohmann_json
+                      ${TORCH_LIBRARIES})
 target_compile_definitions(agronav_tests PRIVATE
   AGRONAV_SHARED_DATA="${PROJECT_SOURCE_DIR}/../shared/data"
   AGRONAV_TEST_TMP="${PROJECT_BINARY_DIR}/test-tmp"

@@ -18,6 +18,7 @@ struct EvalFlags {
   std::string method = "classical";
   std::string predictions;
   std::string config;
+  std::string seg_model;
   std::string frame = "400";
   std::string space = "vegetation";
   std::string prediction_classes = "adaptation";
@@ -28,6 +29,7 @@ struct EvalFlags {
 PipelineOptions OptionsFrom(const EvalFlags& flags) {
   PipelineOptions options = flags.config.empty() ? PipelineOptions{} : LoadPipelineOptions(flags.config);
   options.method = ParseMethod(flags.method);
+  if (!flags.seg_model.empty()) options.seg_model = flags.seg_model;
   return options;
 }
 
@@ -115,6 +117,7 @@ CLI::App* AddCommon(CLI::App& parent, const std::string& name, const std::string
       ->check(CLI::IsMember({"classical", "learned"}))
       ->capture_default_str();
   c->add_option("--config", flags.config, "YAML pipeline options for --method")->check(CLI::ExistingFile);
+  c->add_option("--seg-model", flags.seg_model, "Segmentation model for --method learned");
   c->add_option("--worst", flags.worst, "Number of worst-case pictures")->check(CLI::Range(0, 1000))->capture_default_str();
   AddThreadsFlag(*c, flags.threads);
   return c;

@@ -20,6 +20,7 @@ struct RunFlags {
   std::string output = "agronav-out";
   std::string method = "classical";
   std::string config;
+  std::string seg_model;
   int threads = 0;
   long long max_frames = -1;
   bool no_annotated = false;
@@ -42,6 +43,7 @@ int Run(const RunFlags& flags) {
   const int threads = ConfigureThreads(flags.threads);
   PipelineOptions options = flags.config.empty() ? PipelineOptions{} : LoadPipelineOptions(flags.config);
   options.method = ParseMethod(flags.method);
+  if (!flags.seg_model.empty()) options.seg_model = flags.seg_model;
   const Pipeline pipeline(options);
 
   RunOptions run;
@@ -82,6 +84,7 @@ void AddRunCommand(CLI::App& app, int& exit_code) {
       ->check(CLI::IsMember({"classical", "learned"}))
       ->capture_default_str();
   run->add_option("--config", flags->config, "YAML pipeline options (see configs/run.yaml)")->check(CLI::ExistingFile);
+  run->add_option("--seg-model", flags->seg_model, "Segmentation model for --method learned (agronav train seg)");
   run->add_option("--max-frames", flags->max_frames, "Stop after this many frames (-1 = all)")->capture_default_str();
   run->add_flag("--no-annotated", flags->no_annotated, "Write only results.jsonl and summary.json");
   AddThreadsFlag(*run, flags->threads);

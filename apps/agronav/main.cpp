@@ -1,5 +1,6 @@
 // agronav: crop-row navigation from one RGB camera.
 #include <cstdio>
+#include <string>
 
 #include <CLI/CLI.hpp>
 
@@ -16,6 +17,8 @@ int main(int argc, char** argv) {
   agronav::cli::AddEvalCommand(app, exit_code);
   agronav::cli::AddDataCommand(app, exit_code);
   agronav::cli::AddSynthCommand(app, exit_code);
+  agronav::cli::AddTrainCommand(app, exit_code);
+  agronav::cli::AddBenchCommand(app, exit_code);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -24,7 +27,9 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "agronav: error: %s\n", e.what());
     return 1;
   } catch (const std::exception& e) {
-    std::fprintf(stderr, "agronav: internal error: %s\n", e.what());
+    // Only the first line: libtorch appends a stack trace to its messages.
+    const std::string message = e.what();
+    std::fprintf(stderr, "agronav: internal error: %s\n", message.substr(0, message.find('\n')).c_str());
     return 3;
   }
   return exit_code;

@@ -6,6 +6,7 @@
 //   if (r.lane.status == agronav::LaneStatus::kOk) steer(r.lane.steering->offset);
 #pragma once
 
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -21,8 +22,15 @@ enum class Method { kClassical, kLearned };
 std::string ToString(Method method);
 Method ParseMethod(const std::string& name);  // throws ConfigError
 
+class LearnedSegmenter;
+
 struct PipelineOptions {
+  // classical: excess-green segmentation; learned: the network in seg_model.
+  // Lines are crop rows found on the vegetation mask either way, until a
+  // trained line model exists (the Deep Hough Transform).
   Method method = Method::kClassical;
+  std::string seg_model;   // model file for method learned (agronav train seg)
+  int seg_input_width = 640;  // the width the network sees
   // Frames wider than this are analysed at this width (aspect kept); results
   // are always reported in the input frame's pixels.
   int analysis_width = 640;
@@ -57,6 +65,8 @@ class Pipeline {
  public:
   // Validates the options; throws ConfigError.
   explicit Pipeline(PipelineOptions options);
+  ~Pipeline();
+  Pipeline(Pipeline&&) noexcept;
 
   // Processes one 8-bit BGR frame of any size.
   FrameResult Process(const cv::Mat& bgr) const;
@@ -65,6 +75,7 @@ class Pipeline {
 
  private:
   PipelineOptions options_;
+  std::shared_ptr<const LearnedSegmenter> segmenter_;
 };
 
 }  // namespace agronav

@@ -7,6 +7,7 @@
 #include "agronav/classes.hpp"
 #include "agronav/error.hpp"
 #include "agronav/overlay.hpp"
+#include "agronav/segmenter.hpp"
 
 namespace agronav {
 namespace {
@@ -28,15 +29,25 @@ Method ParseMethod(const std::string& name) {
 void PipelineOptions::Validate() const {
   if (analysis_width < 64)
     throw ConfigError("analysis_width = " + std::to_string(analysis_width) + ": must be >= 64");
-  if (method == Method::kLearned)
-    throw ConfigError(
-        "method = learned: no trained segmentation and line models exist in this build yet; use method classical");
+  if (method == Method::kLearned && seg_model.empty())
+    throw ConfigError("method = learned needs seg_model (a file made by agronav train seg), e.g. --seg-model models/seg.agronav");
+  if (seg_input_width < 32) throw ConfigError("seg_input_width = " + std::to_string(seg_input_width) + ": must be >= 32");
   excess_green.Validate();
   rows.Validate();
   lane.Validate();
 }
 
-Pipeline::Pipeline(PipelineOptions options) : options_(std::move(options)) { options_.Validate(); }
+Pipeline::Pipeline(PipelineOptions options) : options_(std::move(options)) {
+  options_.Validate();
+  if (options_.method == Method::kLearned) {
+    SegmenterOptions seg;
+    seg.input_width = options_.seg_input_width;
+    segmenter_ = LearnedSegmenter::Load(options_.seg_model, seg);
+  }
+}
+
+Pipeline::~Pipeline() = default;
+Pipeline::Pipeline(Pipeline&&) noexcept = default;
 
 FrameResult Pipeline::Process(const cv::Mat& bgr) const {
   if (bgr.empty() || bgr.type() != CV_8UC3) throw InputError("pipeline input must be a non-empty 8-bit BGR image");
@@ -49,7 +60,14 @@ FrameResult Pipeline::Process(const cv::Mat& bgr) const {
     const int height = std::max(1, static_cast<int>(std::lround(double(bgr.rows) * options_.analysis_width / bgr.cols)));
     cv::resize(bgr, analysed, cv::Size(options_.analysis_width, height), 0, 0, cv::INTER_AREA);
   }
-  const cv::Mat small_labels = SegmentExcessGreen(analysed, options_.excess_green);
+  cv::Mat small_labels;
+  if (segmenter_) {
+    small_labels = segmenter_->Segment(analysed);
+    if (segmenter_->info().classes == ClassSet::kAgroscapes)
+      small_labels = RemapLabels(small_labels, AgroscapesToAdaptation());
+  } else {
+    small_labels = SegmentExcessGreen(analysed, options_.excess_green);
+  }
   cv::Mat labels = small_labels;
   if (labels.size() != bgr.size()) cv::resize(small_labels, labels, bgr.size(), 0, 0, cv::INTER_NEAREST);
   result.labels = labels;

@@ -1,77 +1,24 @@
 // YAML -> PipelineOptions. Every key is checked: a typo is an error, not a
 // silently ignored setting.
-#include <set>
 #include <string>
 
 #include <yaml-cpp/yaml.h>
 
+#include "../core/yaml_section.hpp"
 #include "agronav/error.hpp"
 #include "agronav/pipeline.hpp"
 
 namespace agronav {
-namespace {
-
-class Section {
- public:
-  Section(const YAML::Node& node, std::string file, std::string prefix)
-      : node_(node), present_(node.IsDefined() && !node.IsNull()), file_(std::move(file)), prefix_(std::move(prefix)) {
-    if (present_ && !node_.IsMap()) throw ConfigError(file_ + ": '" + Name("") + "' must be a mapping");
-  }
-
-  template <class T>
-  void Read(const std::string& key, T& field) {
-    known_.insert(key);
-    if (!present_ || !node_[key]) return;
-    try {
-      field = node_[key].as<T>();
-    } catch (const YAML::Exception&) {
-      throw ConfigError(file_ + ": '" + Name(key) + "' has a value of the wrong type");
-    }
-  }
-
-  Section Child(const std::string& key) {
-    known_.insert(key);
-    return Section(present_ ? node_[key] : YAML::Node(), file_, Name(key));
-  }
-
-  // Throws for keys that no Read() or Child() asked for.
-  void RejectUnknown() const {
-    if (!present_) return;
-    for (const auto& entry : node_) {
-      const std::string key = entry.first.as<std::string>();
-      if (!known_.count(key)) throw ConfigError(file_ + ": unknown key '" + Name(key) + "'");
-    }
-  }
-
- private:
-  std::string Name(const std::string& key) const {
-    if (prefix_.empty()) return key;
-    return key.empty() ? prefix_ : prefix_ + "." + key;
-  }
-
-  YAML::Node node_;
-  bool present_;
-  std::string file_;
-  std::string prefix_;
-  std::set<std::string> known_;
-};
-
-}  // namespace
 
 PipelineOptions LoadPipelineOptions(const std::string& path) {
-  YAML::Node root;
-  try {
-    root = YAML::LoadFile(path);
-  } catch (const YAML::BadFile&) {
-    throw ConfigError(path + ": cannot open config file");
-  } catch (const YAML::Exception& e) {
-    throw ConfigError(path + ": invalid YAML at line " + std::to_string(e.mark.line + 1) + ": " + e.msg);
-  }
+  const YAML::Node root = LoadYamlFile(path);
   PipelineOptions options;
   Section top(root, path, "");
   std::string method = ToString(options.method);
   top.Read("method", method);
   top.Read("analysis_width", options.analysis_width);
+  top.Read("seg_model", options.seg_model);
+  top.Read("seg_input_width", options.seg_input_width);
 
   Section exg = top.Child("excess_green");
   exg.Read("min_exg", options.excess_green.min_exg);

@@ -5,14 +5,14 @@
 
 #include "agronav/error.hpp"
 #include "agronav/synth.hpp"
-#include "noise.hpp"
+#include "../core/random.hpp"
 
 namespace agronav {
 namespace {
 
 constexpr double kPi = 3.14159265358979323846;
 
-CameraPose GroundCamera(synth::Random& r) {
+CameraPose GroundCamera(Random& r) {
   CameraPose p;
   p.height_m = r.Uniform(0.4, 1.6);  // UGV 0.4-1.0 m, hand-held up to 1.6 m
   p.pitch_deg = r.Uniform(12, 45);
@@ -23,7 +23,7 @@ CameraPose GroundCamera(synth::Random& r) {
   return p;
 }
 
-CameraPose AerialCamera(synth::Random& r) {
+CameraPose AerialCamera(Random& r) {
   CameraPose p;
   p.height_m = r.Uniform(2.0, 8.0);  // several rows in view; higher is possible by hand
   p.pitch_deg = r.Uniform(60, 90);
@@ -34,7 +34,7 @@ CameraPose AerialCamera(synth::Random& r) {
   return p;
 }
 
-FieldLayout SampleField(synth::Random& r) {
+FieldLayout SampleField(Random& r) {
   FieldLayout f;
   f.look = static_cast<CropLook>(r.Int(0, 2));
   f.row_spacing_m = r.Uniform(0.3, 0.5);
@@ -62,7 +62,7 @@ FieldLayout SampleField(synth::Random& r) {
   return f;
 }
 
-SceneLook SampleLook(synth::Random& r, bool aerial) {
+SceneLook SampleLook(Random& r, bool aerial) {
   SceneLook l;
   l.brightness = r.Uniform(0.75, 1.25);
   l.warmth = r.Uniform(-0.6, 0.6);
@@ -77,7 +77,7 @@ SceneLook SampleLook(synth::Random& r, bool aerial) {
   return l;
 }
 
-void AddObjects(synth::Random& r, FieldScene& scene, bool aerial) {
+void AddObjects(Random& r, FieldScene& scene, bool aerial) {
   const CameraPose& p = scene.camera;
   auto add = [&](ObjectKind kind, double x, double y, double yaw, double length) {
     scene.objects.push_back({kind, x, y, yaw, length, static_cast<std::uint32_t>(r.Next())});
@@ -112,7 +112,7 @@ std::string ToString(Preset preset) {
 }
 
 FieldScene SampleScene(Preset preset, ImageSize size, std::uint32_t seed) {
-  synth::Random r(seed);
+  Random r(seed);
   const bool aerial = preset == Preset::kAerial || (preset == Preset::kMixed && r.Chance(0.5));
   FieldScene scene;
   scene.size = size;
@@ -142,7 +142,7 @@ FieldScene SampleScene(Preset preset, ImageSize size, std::uint32_t seed) {
 
 std::vector<FieldScene> SampleSequence(Preset preset, ImageSize size, std::uint32_t seed, int frames, double fps) {
   const FieldScene base = SampleScene(preset, size, seed);
-  synth::Random r(seed ^ 0x5EC0E5CEu);
+  Random r(seed ^ 0x5EC0E5CEu);
   const double speed = r.Uniform(0.5, 1.5);  // m/s
   const double s = base.field.row_spacing_m;
   const double drift = r.Uniform(0.05, 0.25) * s, drift_period = r.Uniform(6, 14);  // s

@@ -329,6 +329,40 @@ TEST(Cli, SynthSetsFeedRunAndEval) {
   EXPECT_NE(Agronav("synth --count 2 --out " + dir + "/x --preset orbit").exit_code, 0);
 }
 
+TEST(Cli, TrainSegThenRunTheLearnedMethod) {
+  const std::string dir = test::ScratchDir();
+  ASSERT_EQ(Agronav("synth --count 10 --out " + dir + "/set --preset ground --size 160x96 --seed 4").exit_code, 0);
+  std::ofstream(dir + "/train.yaml") << "architecture: mobilenetv3-small-lraspp\nclasses: agroscapes\n"
+                                        "stages: [{name: synthetic, iterations: 6, sources: [{dataset: 'agroscapes:"
+                                     << dir << "/set:train'}]}]\nvalidation: ['agroscapes:" << dir
+                                     << "/set:val']\nbatch_size: 2\ncrop: [64, 64]\nvalidate_every: 3\n"
+                                        "checkpoint_every: 3\nvalidation_width: 160\noutput_dir: "
+                                     << dir << "/model\n";
+  Outcome o = Agronav("train seg --config " + dir + "/train.yaml --stop-after 3");
+  ASSERT_EQ(o.exit_code, 0) << o.output;
+  o = Agronav("train seg --config " + dir + "/train.yaml --resume");
+  ASSERT_EQ(o.exit_code, 0) << o.output;
+  EXPECT_THAT(o.output, HasSubstr("best validation mIoU"));
+  for (const char* file : {"best.agronav", "last.agronav", "checkpoint.pt", "train_log.csv", "training_curve.png"})
+    EXPECT_TRUE(fs::exists(dir + "/model/" + file)) << file;
+
+  o = Agronav("run --input " + dir + "/set/images --output " + dir + "/run --method learned --seg-model " + dir +
+              "/model/last.agronav --max-frames 3");
+  ASSERT_EQ(o.exit_code, 0) << o.output;
+  const auto records = Records(dir + "/run/results.jsonl");
+  ASSERT_EQ(records.size(), 3u);
+  for (const json& r : records) ExpectSchema(r);
+
+  std::ofstream(dir + "/broken.agronav") << "junk";
+  o = Agronav("run --input " + dir + "/set/images --output " + dir + "/run2 --method learned --seg-model " + dir +
+              "/broken.agronav");
+  EXPECT_EQ(o.exit_code, 1);
+  EXPECT_THAT(o.output, HasSubstr("broken.agronav"));
+  o = Agronav("bench seg --repeats 1 --no-training --architecture mobilenetv3-small-lraspp");
+  ASSERT_EQ(o.exit_code, 0) << o.output;
+  EXPECT_THAT(o.output, HasSubstr("mobilenetv3-small-lraspp"));
+}
+
 TEST(Cli, DemoWritesItsOutputs) {
   const std::string dir = test::ScratchDir();
   const Outcome o = Agronav("demo --output " + dir + "/demo --frames 6");

@@ -62,15 +62,17 @@ TEST(LoadPipelineOptions, BadConfigsNameTheKeyAndProblem) {
   EXPECT_THROW(LoadPipelineOptions("/no/such/run.yaml"), ConfigError);
 }
 
-TEST(Pipeline, LearnedMethodIsAClearErrorUntilModelsExist) {
+TEST(Pipeline, LearnedMethodNeedsAModelFile) {
   PipelineOptions options;
   options.method = Method::kLearned;
   try {
     Pipeline pipeline(options);
     FAIL();
   } catch (const ConfigError& e) {
-    EXPECT_THAT(e.what(), HasSubstr("learned"));
+    EXPECT_THAT(e.what(), HasSubstr("seg_model"));
   }
+  options.seg_model = "/no/such/model.agronav";
+  EXPECT_THROW(Pipeline pipeline(options), InputError);
 }
 
 }  // namespace

@@ -1,0 +1,26 @@
+// `agronav bench seg`: inference and training speed of every segmentation
+// architecture, as medians over repeated runs in one process.
+#pragma once
+
+#include <string>
+#include <vector>
+
+namespace agronav {
+
+struct SegBenchmarkOptions {
+  int repeats = 10;        // timed runs per case (after 2 warm-up runs)
+  bool training = true;    // also time SGD steps at 256x256, batch 8
+  std::vector<std::string> architectures;  // empty: all
+};
+
+struct SegBenchmarkRow {
+  std::string architecture;
+  long long parameters = 0;
+  double ms_640x360 = 0;   // median inference, batch 1, BatchNorm folded, NHWC
+  double ms_1280x720 = 0;
+  double train_images_per_second = 0;  // 256x256, batch 8 (0 when not measured)
+};
+
+std::vector<SegBenchmarkRow> RunSegBenchmark(const SegBenchmarkOptions& options);
+
+}  // namespace agronav

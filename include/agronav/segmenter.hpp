@@ -1,0 +1,54 @@
+// Learned semantic segmentation at inference: a trained network read from
+// its model file (architecture and class set are recorded in it).
+//
+//   auto segmenter = agronav::LearnedSegmenter::Load("models/seg.agronav");
+//   cv::Mat labels = segmenter->Segment(frame_bgr);   // class indices, frame size
+#pragma once
+
+#include <memory>
+#include <string>
+
+#include <opencv2/core.hpp>
+
+#include "agronav/classes.hpp"
+
+namespace agronav {
+
+struct SegModelInfo {
+  std::string path;
+  std::string architecture;  // e.g. "mobilenetv3-large-lraspp"
+  ClassSet classes = ClassSet::kAdaptation;
+  int num_classes = 0;
+  long long parameters = 0;
+};
+
+struct SegmenterOptions {
+  // Frames are resized so that the network sees this width (aspect kept,
+  // rounded to a multiple of 8); 0 keeps the frame's size.
+  int input_width = 640;
+  // Inference speed-ups: BatchNorm folded into convolutions, NHWC layout.
+  bool fold_batchnorm = true;
+  bool channels_last = true;
+};
+
+class LearnedSegmenter {
+ public:
+  // Throws InputError for a missing, corrupt, truncated or foreign file.
+  static std::unique_ptr<LearnedSegmenter> Load(const std::string& path, const SegmenterOptions& options = {});
+  ~LearnedSegmenter();
+
+  // Class indices (of info().classes) at the frame's size; frame: 8-bit BGR.
+  cv::Mat Segment(const cv::Mat& frame_bgr) const;
+  const SegModelInfo& info() const;
+
+  struct Impl;
+
+ private:
+  explicit LearnedSegmenter(std::unique_ptr<Impl> impl);
+  std::unique_ptr<Impl> impl_;
+};
+
+// Every architecture that `agronav train seg` can build.
+std::string KnownSegArchitectures();
+
+}  // namespace agronav

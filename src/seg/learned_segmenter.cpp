@@ -1,0 +1,43 @@
+#include "agronav/error.hpp"
+#include "agronav/segmenter.hpp"
+#include "model_file.hpp"
+#include "nn/layers.hpp"
+
+namespace agronav {
+
+struct LearnedSegmenter::Impl {
+  SegModel model;
+  SegmenterOptions options;
+};
+
+LearnedSegmenter::LearnedSegmenter(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
+LearnedSegmenter::~LearnedSegmenter() = default;
+
+std::unique_ptr<LearnedSegmenter> LearnedSegmenter::Load(const std::string& path, const SegmenterOptions& options) {
+  auto impl = std::make_unique<Impl>();
+  impl->model = LoadSegModel(path);
+  impl->options = options;
+  nn::SegNetwork& net = *impl->model.network;
+  net.eval();
+  if (options.fold_batchnorm) nn::FoldAllNorms(net);
+  torch::NoGradGuard no_grad;
+  for (auto& p : net.parameters()) {
+    p.set_requires_grad(false);
+    if (options.channels_last && p.dim() == 4) p.set_data(p.contiguous(at::MemoryFormat::ChannelsLast));
+  }
+  return std::unique_ptr<LearnedSegmenter>(new LearnedSegmenter(std::move(impl)));
+}
+
+const SegModelInfo& LearnedSegmenter::info() const { return impl_->model.info; }
+
+cv::Mat LearnedSegmenter::Segment(const cv::Mat& frame_bgr) const {
+  return SegmentWith(*impl_->model.network, frame_bgr, impl_->options.input_width, impl_->options.channels_last);
+}
+
+std::string KnownSegArchitectures() {
+  std::string known;
+  for (const std::string& a : nn::SegArchitectures()) known += (known.empty() ? "" : ", ") + a;
+  return known;
+}
+
+}  // namespace agronav

@@ -1,0 +1,37 @@
+// Internal: the segmentation model file. A torch archive holding
+//   agronav_model = "segmentation", format_version = 1, architecture,
+//   class_set, num_classes, and weights/<name> (parameters as fp16, buffers
+//   as stored), so that a file is half the size of its fp32 weights.
+#pragma once
+
+#include <memory>
+#include <string>
+
+#include <opencv2/core.hpp>
+
+#include "agronav/segmenter.hpp"
+#include "nn/networks.hpp"
+
+namespace agronav {
+
+struct SegModel {
+  SegModelInfo info;
+  std::shared_ptr<nn::SegNetwork> network;
+};
+
+// Writes atomically (a partial file, then a rename). Throws OutputError.
+void SaveSegModel(const SegModel& model, const std::string& path);
+
+// Throws InputError naming the file and the problem.
+SegModel LoadSegModel(const std::string& path);
+
+// ImageNet-style normalization of the reference (RGB order, 0-255 scale).
+torch::Tensor NormalizeForSegmentation(const torch::Tensor& rgb_uint8_nchw);
+
+// Class indices of a BGR frame at its own size: the frame resized to
+// `input_width` (sides multiples of 8; 0 keeps the size), logits resized
+// back bilinearly, then argmax, as the reference does at test time. The
+// network must be in eval mode.
+cv::Mat SegmentWith(nn::SegNetwork& network, const cv::Mat& frame_bgr, int input_width, bool channels_last);
+
+}  // namespace agronav

@@ -1,0 +1,95 @@
+#include "layers.hpp"
+
+#include <cmath>
+
+namespace agronav::nn {
+
+torch::Tensor Activate(const torch::Tensor& x, Activation act) {
+  switch (act) {
+    case Activation::kNone: return x;
+    case Activation::kReLU: return torch::relu(x);
+    case Activation::kHardSwish: return torch::hardswish(x);
+    case Activation::kHardSigmoid: return torch::hardsigmoid(x);
+    case Activation::kSigmoid: return torch::sigmoid(x);
+  }
+  return x;
+}
+
+ConvNormActImpl::ConvNormActImpl(const ConvNormActOptions& o) : options_(o) {
+  const int padding = (o.kernel - 1) / 2 * o.dilation;
+  conv_ = register_module("conv", torch::nn::Conv2d(torch::nn::Conv2dOptions(o.in, o.out, o.kernel)
+                                                        .stride(o.stride)
+                                                        .padding(padding)
+                                                        .dilation(o.dilation)
+                                                        .groups(o.groups)
+                                                        .bias(o.bias)));
+  if (o.norm) norm_ = register_module("bn", torch::nn::BatchNorm2d(torch::nn::BatchNorm2dOptions(o.out).eps(1e-5)));
+}
+
+torch::Tensor ConvNormActImpl::forward(const torch::Tensor& x) {
+  const ConvNormActOptions& o = options_;
+  const torch::Tensor& bias = folded_ ? folded_bias_ : conv_->bias;
+  const int64_t padding = (o.kernel - 1) / 2 * o.dilation;
+  torch::Tensor y = torch::conv2d(x, conv_->weight, bias, o.stride, padding, o.dilation, o.groups);
+  if (norm_ && !folded_) y = norm_->forward(y);
+  return Activate(y, o.act);
+}
+
+void ConvNormActImpl::FoldNorm() {
+  if (!norm_ || folded_) return;
+  torch::NoGradGuard no_grad;
+  const torch::Tensor scale = norm_->weight / torch::sqrt(norm_->running_var + norm_->options.eps());
+  const torch::Tensor shift = norm_->bias - norm_->running_mean * scale;
+  conv_->weight.set_data(conv_->weight * scale.view({-1, 1, 1, 1}));
+  folded_bias_ = conv_->options.bias() ? conv_->bias * scale + shift : shift;
+  folded_ = true;
+}
+
+SqueezeExciteImpl::SqueezeExciteImpl(int channels, int squeezed) {
+  reduce_ = register_module("conv1", ConvNormAct(ConvNormActOptions{channels, squeezed, 1, 1, 1, 1, false, true, Activation::kReLU}));
+  expand_ = register_module(
+      "conv2", ConvNormAct(ConvNormActOptions{squeezed, channels, 1, 1, 1, 1, false, true, Activation::kHardSigmoid}));
+}
+
+torch::Tensor SqueezeExciteImpl::forward(const torch::Tensor& x) {
+  return x * expand_->forward(reduce_->forward(torch::adaptive_avg_pool2d(x, {1, 1})));
+}
+
+void FoldAllNorms(torch::nn::Module& module) {
+  // apply() with a reference visits every module without needing a shared_ptr.
+  module.apply([](torch::nn::Module& m) {
+    if (auto* block = m.as<ConvNormActImpl>()) block->FoldNorm();
+  });
+}
+
+void InitializeWeights(torch::nn::Module& module) {
+  torch::NoGradGuard no_grad;
+  // Called from constructors, before a shared_ptr owns the module: apply()
+  // with a reference works there, modules() does not.
+  module.apply([](torch::nn::Module& m) {
+    if (auto* conv = m.as<torch::nn::Conv2dImpl>()) {
+      torch::nn::init::kaiming_normal_(conv->weight, 0.0, torch::kFanOut, torch::kReLU);
+      if (conv->options.bias()) torch::nn::init::zeros_(conv->bias);
+    } else if (auto* bn = m.as<torch::nn::BatchNorm2dImpl>()) {
+      torch::nn::init::ones_(bn->weight);
+      torch::nn::init::zeros_(bn->bias);
+    }
+  });
+}
+
+int MakeDivisible(double value, int divisor) {
+  int rounded = std::max(divisor, static_cast<int>(value + divisor / 2.0) / divisor * divisor);
+  if (rounded < 0.9 * value) rounded += divisor;
+  return rounded;
+}
+
+torch::Tensor Resize(const torch::Tensor& x, torch::IntArrayRef size) {
+  if (x.size(2) == size[0] && x.size(3) == size[1]) return x;
+  return torch::nn::functional::interpolate(
+      x, torch::nn::functional::InterpolateFuncOptions()
+             .size(std::vector<int64_t>(size.begin(), size.end()))
+             .mode(torch::kBilinear)
+             .align_corners(false));
+}
+
+}  // namespace agronav::nn

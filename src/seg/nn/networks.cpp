@@ -1,0 +1,43 @@
+#include "networks.hpp"
+
+#include "agronav/error.hpp"
+#include "lraspp.hpp"
+#include "mobilenetv3.hpp"
+
+namespace agronav::nn {
+namespace {
+
+// MobileNetV3 + LR-ASPP; logits at 1/2, resized to the input (the reference
+// resizes at test time; training here scores the full-size logits too).
+class MobileNetV3LRASPP : public SegNetwork {
+ public:
+  MobileNetV3LRASPP(MobileNetV3Size size, int num_classes) {
+    backbone_ = register_module("backbone", MobileNetV3(size));
+    const std::vector<int> branch = {32, 64};  // the reference head's branch channels, for both sizes
+    head_ = register_module("decode_head", LRASPPHead(backbone_->out_channels(), branch, 128, num_classes));
+  }
+  torch::Tensor forward(const torch::Tensor& x) override {
+    return Resize(head_->forward(backbone_->forward(x)), {x.size(2), x.size(3)});
+  }
+
+ private:
+  MobileNetV3 backbone_{nullptr};
+  LRASPPHead head_{nullptr};
+};
+
+}  // namespace
+
+std::vector<std::string> SegArchitectures() { return {"mobilenetv3-large-lraspp", "mobilenetv3-small-lraspp"}; }
+
+std::shared_ptr<SegNetwork> MakeSegNetwork(const std::string& architecture, int num_classes) {
+  if (num_classes < 1 || num_classes > 254) throw ConfigError("classes = " + std::to_string(num_classes) + ": must be 1..254");
+  if (architecture == "mobilenetv3-large-lraspp")
+    return std::make_shared<MobileNetV3LRASPP>(MobileNetV3Size::kLarge, num_classes);
+  if (architecture == "mobilenetv3-small-lraspp")
+    return std::make_shared<MobileNetV3LRASPP>(MobileNetV3Size::kSmall, num_classes);
+  std::string known;
+  for (const std::string& a : SegArchitectures()) known += (known.empty() ? "" : ", ") + a;
+  throw ConfigError("architecture '" + architecture + "' is not known (" + known + ")");
+}
+
+}  // namespace agronav::nn

@@ -1,0 +1,129 @@
+// The segmentation networks: shapes, gradients, BatchNorm folding, model files.
+#include <filesystem>
+#include <fstream>
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include "../../src/seg/model_file.hpp"
+#include "../../src/seg/nn/layers.hpp"
+#include "../../src/seg/nn/networks.hpp"
+#include "../test_support.hpp"
+#include "agronav/error.hpp"
+#include "agronav/segmenter.hpp"
+
+namespace agronav {
+namespace {
+using ::testing::HasSubstr;
+
+class EveryArchitecture : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(EveryArchitecture, LogitsAtInputSizeAndGradientsReachEveryParameter) {
+  torch::manual_seed(1);
+  auto net = nn::MakeSegNetwork(GetParam(), 5);
+  net->train();
+  // Sizes that are not multiples of the stride, and smaller than the
+  // reference's 49x49 pooling window at 1/8.
+  for (const auto& [h, w] : {std::pair<int64_t, int64_t>{64, 96}, {90, 70}}) {
+    const torch::Tensor x = torch::randn({2, 3, h, w});
+    const torch::Tensor y = net->forward(x);
+    EXPECT_EQ(y.sizes(), (std::vector<int64_t>{2, 5, h, w}));
+  }
+  net->zero_grad();
+  const torch::Tensor y = net->forward(torch::randn({2, 3, 64, 64}));
+  torch::nn::functional::cross_entropy(y, torch::randint(0, 5, {2, 64, 64}, torch::kLong)).backward();
+  for (const auto& p : net->named_parameters()) {
+    ASSERT_TRUE(p.value().grad().defined()) << p.key();
+    EXPECT_GT(p.value().grad().abs().sum().item<double>(), 0) << p.key();
+  }
+}
+
+TEST_P(EveryArchitecture, FoldingBatchNormKeepsTheOutput) {
+  torch::manual_seed(2);
+  auto net = nn::MakeSegNetwork(GetParam(), 4);
+  // Running statistics away from (0, 1), so that folding has work to do.
+  net->train();
+  {
+    torch::NoGradGuard no_grad;
+    for (int i = 0; i < 3; ++i) net->forward(torch::randn({2, 3, 64, 64}) * 2 + 0.5);
+  }
+  net->eval();
+  torch::NoGradGuard no_grad;
+  const torch::Tensor x = torch::randn({1, 3, 72, 88});
+  const torch::Tensor before = net->forward(x);
+  nn::FoldAllNorms(*net);
+  const torch::Tensor after = net->forward(x);
+  // Float32 re-association only: relative to the logits' scale.
+  EXPECT_LT((before - after).abs().max().item<double>(), 1e-4 * (1 + before.abs().max().item<double>()));
+}
+
+INSTANTIATE_TEST_SUITE_P(Seg, EveryArchitecture, ::testing::ValuesIn(nn::SegArchitectures()),
+                         [](const auto& info) {
+                           std::string name = info.param;
+                           for (char& c : name) if (c == '-') c = '_';
+                           return name;
+                         });
+
+TEST(SegModelFile, RoundTripsAndSegments) {
+  const std::string dir = test::ScratchDir();
+  torch::manual_seed(3);
+  SegModel model{{"", "mobilenetv3-small-lraspp", ClassSet::kAdaptation, 8, 0},
+                 nn::MakeSegNetwork("mobilenetv3-small-lraspp", 8)};
+  model.network->eval();
+  SaveSegModel(model, dir + "/m.agronav");
+  EXPECT_FALSE(std::filesystem::exists(dir + "/m.agronav.partial"));
+  // Weights are stored as fp16: a few MB for this network.
+  EXPECT_LT(std::filesystem::file_size(dir + "/m.agronav"), 3u * 1024 * 1024);
+
+  const SegModel loaded = LoadSegModel(dir + "/m.agronav");
+  EXPECT_EQ(loaded.info.architecture, "mobilenetv3-small-lraspp");
+  EXPECT_EQ(loaded.info.classes, ClassSet::kAdaptation);
+  loaded.network->eval();
+  torch::NoGradGuard no_grad;
+  const torch::Tensor x = torch::randn({1, 3, 64, 64});
+  const torch::Tensor a = model.network->forward(x), b = loaded.network->forward(x);
+  // fp16 storage: weights rounded to 11 bits.
+  EXPECT_LT((a - b).abs().max().item<double>(), 0.05 * (1 + a.abs().max().item<double>()));
+
+  const auto segmenter = LearnedSegmenter::Load(dir + "/m.agronav");
+  const cv::Mat labels = segmenter->Segment(cv::Mat(90, 160, CV_8UC3, cv::Scalar(30, 120, 60)));
+  EXPECT_EQ(labels.size(), cv::Size(160, 90));
+  EXPECT_EQ(labels.type(), CV_8UC1);
+  double max_label = 0;
+  cv::minMaxLoc(labels, nullptr, &max_label);
+  EXPECT_LT(max_label, 8);
+}
+
+TEST(SegModelFile, BadFilesFailWithTheirProblem) {
+  const std::string dir = test::ScratchDir();
+  auto expect = [](const std::string& path, const std::string& problem) {
+    try {
+      LoadSegModel(path);
+      FAIL() << path;
+    } catch (const InputError& e) {
+      EXPECT_THAT(e.what(), HasSubstr(path));
+      EXPECT_THAT(e.what(), HasSubstr(problem));
+    }
+  };
+  expect(dir + "/none.agronav", "no such model file");
+  std::ofstream(dir + "/text.agronav") << "not a model";
+  expect(dir + "/text.agronav", "not a readable model file");
+
+  SegModel model{{"", "mobilenetv3-small-lraspp", ClassSet::kAgroscapes, 9, 0},
+                 nn::MakeSegNetwork("mobilenetv3-small-lraspp", 9)};
+  SaveSegModel(model, dir + "/good.agronav");
+  const auto size = std::filesystem::file_size(dir + "/good.agronav");
+  std::filesystem::copy_file(dir + "/good.agronav", dir + "/cut.agronav");
+  std::filesystem::resize_file(dir + "/cut.agronav", size / 2);
+  expect(dir + "/cut.agronav", "not a readable model file");
+
+  // An archive of another kind (a torch module saved without our metadata).
+  torch::serialize::OutputArchive other;
+  other.write("weights/x", torch::zeros({2}));
+  other.save_to(dir + "/other.agronav");
+  expect(dir + "/other.agronav", "not an agronav segmentation model");
+  EXPECT_THROW(nn::MakeSegNetwork("resnet-9000", 8), ConfigError);
+}
+
+}  // namespace
+}  // namespace agronav
