@@ -19,6 +19,7 @@ add_library(agronav
   seg/learned_segmenter.cpp
   seg/model_file.cpp
   seg/seg_benchmark.cpp
+  seg/nn/depthwise_nhwc.cpp
   seg/nn/layers.cpp
   seg/nn/lraspp.cpp
   seg/nn/mobilenetv3.cpp
@@ -45,6 +46,8 @@ add_library(agronav
   train/training_log.cpp
 )
 add_library(agronav::agronav ALIAS agronav)
+# The depthwise loop is auto-vectorized; -O3 lets GCC unroll and vectorize it fully.
+set_source_files_properties(seg/nn/depthwise_nhwc.cpp PROPERTIES COMPILE_OPTIONS "-O3")
 target_include_directories(agronav PUBLIC ${PROJECT_SOURCE_DIR}/include)
 target_link_libraries(agronav
   PUBLIC ${OpenCV_LIBS}

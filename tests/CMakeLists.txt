@@ -17,6 +17,7 @@ add_executable(agronav_tests
   pipeline/frame_source_test.cpp
   pipeline/pipeline_config_test.cpp
   pipeline/runner_test.cpp
+  seg/depthwise_nhwc_test.cpp
   seg/networks_test.cpp
   synth/camera_test.cpp
   synth/synth_test.cpp

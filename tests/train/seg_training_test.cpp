@@ -160,6 +160,12 @@ TEST(TrainSegmentation, OverfitsAHandfulOfRealCrops) {
   EXPECT_GT(static_cast<double>(correct) / total, 0.9);
 }
 
+TEST(LoadSegTrainConfig, TheShippedRecipeLoads) {
+  const SegTrainConfig c = LoadSegTrainConfig(std::string(AGRONAV_SOURCE_DIR) + "/configs/train_seg_mobilenetv3.yaml");
+  EXPECT_EQ(c.stages.size(), 2u);
+  EXPECT_EQ(c.architecture, "mobilenetv3-large-lraspp");
+}
+
 TEST(LoadSegTrainConfig, ReadsStagesAndNamesBadKeys) {
   const std::string dir = test::ScratchDir();
   std::ofstream(dir + "/ok.yaml") << "architecture: mobilenetv3-large-lraspp\nclasses: agroscapes\n"

@@ -1,5 +1,7 @@
 #include "layers.hpp"
 
+#include "depthwise_nhwc.hpp"
+
 #include <cmath>
 
 namespace agronav::nn {
@@ -30,7 +32,12 @@ torch::Tensor ConvNormActImpl::forward(const torch::Tensor& x) {
   const ConvNormActOptions& o = options_;
   const torch::Tensor& bias = folded_ ? folded_bias_ : conv_->bias;
   const int64_t padding = (o.kernel - 1) / 2 * o.dilation;
-  torch::Tensor y = torch::conv2d(x, conv_->weight, bias, o.stride, padding, o.dilation, o.groups);
+  // Dilated depthwise convolutions at inference: the NHWC loop (see
+  // depthwise_nhwc.hpp); everything else through libtorch.
+  const bool fast_depthwise = !torch::GradMode::is_enabled() && o.groups == o.in && o.in == o.out && o.dilation > 1 &&
+                              x.is_contiguous(at::MemoryFormat::ChannelsLast);
+  torch::Tensor y = fast_depthwise ? DepthwiseConvNhwc(x, conv_->weight, bias, o.stride, padding, o.dilation)
+                                   : torch::conv2d(x, conv_->weight, bias, o.stride, padding, o.dilation, o.groups);
   if (norm_ && !folded_) y = norm_->forward(y);
   return Activate(y, o.act);
 }

@@ -1,0 +1,29 @@
+// The NHWC depthwise loop against libtorch's convolution (the reference).
+#include "../../src/seg/nn/depthwise_nhwc.hpp"
+
+#include <gtest/gtest.h>
+
+namespace agronav::nn {
+namespace {
+
+TEST(DepthwiseConvNhwc, EqualsTorchConvolutionOverShapesStridesAndDilations) {
+  torch::manual_seed(11);
+  torch::NoGradGuard no_grad;
+  struct Case { int64_t n, c, h, w, k, stride, dilation; bool bias; };
+  for (const Case& t : {Case{1, 8, 13, 17, 3, 1, 1, true}, Case{2, 24, 20, 15, 3, 1, 2, false}, Case{1, 40, 11, 9, 5, 1, 4, true},
+                        Case{2, 16, 16, 16, 3, 2, 1, true}, Case{1, 7, 31, 5, 5, 2, 2, false}, Case{1, 960, 9, 12, 5, 1, 4, true}}) {
+    const torch::Tensor x = torch::randn({t.n, t.c, t.h, t.w}).contiguous(at::MemoryFormat::ChannelsLast);
+    const torch::Tensor w = torch::randn({t.c, 1, t.k, t.k});
+    const torch::Tensor b = t.bias ? torch::randn({t.c}) : torch::Tensor();
+    const int64_t padding = (t.k - 1) / 2 * t.dilation;
+    const torch::Tensor expected = torch::conv2d(x, w, b, t.stride, padding, t.dilation, t.c);
+    const torch::Tensor actual = DepthwiseConvNhwc(x, w, b, t.stride, padding, t.dilation);
+    ASSERT_EQ(actual.sizes(), expected.sizes()) << t.c << " channels, dilation " << t.dilation;
+    EXPECT_TRUE(actual.is_contiguous(at::MemoryFormat::ChannelsLast));
+    // Sums of k*k products in another order: float32 rounding only.
+    EXPECT_LT((actual - expected).abs().max().item<double>(), 1e-4) << t.c << " channels, dilation " << t.dilation;
+  }
+}
+
+}  // namespace
+}  // namespace agronav::nn
