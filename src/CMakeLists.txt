@@ -18,6 +18,7 @@ add_library(agronav
   seg/excess_green.cpp
   seg/learned_segmenter.cpp
   seg/model_file.cpp
+  seg/pseudo_label.cpp
   seg/seg_benchmark.cpp
   seg/nn/depthwise_nhwc.cpp
   seg/nn/layers.cpp

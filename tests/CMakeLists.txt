@@ -19,6 +19,7 @@ add_executable(agronav_tests
   pipeline/runner_test.cpp
   seg/depthwise_nhwc_test.cpp
   seg/networks_test.cpp
+  seg/pseudo_label_test.cpp
   synth/camera_test.cpp
   synth/synth_test.cpp
   train/seg_training_test.cpp

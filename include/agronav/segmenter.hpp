@@ -39,6 +39,8 @@ class LearnedSegmenter {
 
   // Class indices (of info().classes) at the frame's size; frame: 8-bit BGR.
   cv::Mat Segment(const cv::Mat& frame_bgr) const;
+  // The same, and the softmax maximum of each pixel (CV_32F, 0..1).
+  cv::Mat Segment(const cv::Mat& frame_bgr, cv::Mat& confidence) const;
   const SegModelInfo& info() const;
 
   struct Impl;

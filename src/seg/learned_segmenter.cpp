@@ -34,6 +34,11 @@ cv::Mat LearnedSegmenter::Segment(const cv::Mat& frame_bgr) const {
   return SegmentWith(*impl_->model.network, frame_bgr, impl_->options.input_width, impl_->options.channels_last);
 }
 
+cv::Mat LearnedSegmenter::Segment(const cv::Mat& frame_bgr, cv::Mat& confidence) const {
+  return SegmentWith(*impl_->model.network, frame_bgr, impl_->options.input_width, impl_->options.channels_last,
+                     &confidence);
+}
+
 std::string KnownSegArchitectures() {
   std::string known;
   for (const std::string& a : nn::SegArchitectures()) known += (known.empty() ? "" : ", ") + a;

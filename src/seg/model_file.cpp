@@ -108,7 +108,8 @@ torch::Tensor NormalizeForSegmentation(const torch::Tensor& rgb) {
   return (rgb.to(torch::kFloat) - mean) / stdev;
 }
 
-cv::Mat SegmentWith(nn::SegNetwork& network, const cv::Mat& frame_bgr, int input_width, bool channels_last) {
+cv::Mat SegmentWith(nn::SegNetwork& network, const cv::Mat& frame_bgr, int input_width, bool channels_last,
+                    cv::Mat* confidence) {
   if (frame_bgr.empty() || frame_bgr.type() != CV_8UC3) throw InputError("segmenter input must be an 8-bit BGR image");
   auto multiple_of_8 = [](double v) { return std::max(8, static_cast<int>(std::lround(v / 8)) * 8); };
   const double scale = input_width > 0 ? static_cast<double>(input_width) / frame_bgr.cols : 1.0;
@@ -123,6 +124,10 @@ cv::Mat SegmentWith(nn::SegNetwork& network, const cv::Mat& frame_bgr, int input
   if (channels_last) x = x.contiguous(at::MemoryFormat::ChannelsLast);
   const torch::Tensor logits = nn::Resize(network.forward(x), {frame_bgr.rows, frame_bgr.cols});
   const torch::Tensor labels = logits.argmax(1).squeeze(0).to(torch::kUInt8).contiguous();
+  if (confidence) {
+    const torch::Tensor top = std::get<0>(torch::softmax(logits, 1).max(1)).squeeze(0).contiguous();
+    *confidence = cv::Mat(frame_bgr.rows, frame_bgr.cols, CV_32FC1, top.data_ptr<float>()).clone();
+  }
   return cv::Mat(frame_bgr.rows, frame_bgr.cols, CV_8UC1, labels.data_ptr<std::uint8_t>()).clone();
 }
 

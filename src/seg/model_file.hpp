@@ -32,6 +32,8 @@ torch::Tensor NormalizeForSegmentation(const torch::Tensor& rgb_uint8_nchw);
 // `input_width` (sides multiples of 8; 0 keeps the size), logits resized
 // back bilinearly, then argmax, as the reference does at test time. The
 // network must be in eval mode.
-cv::Mat SegmentWith(nn::SegNetwork& network, const cv::Mat& frame_bgr, int input_width, bool channels_last);
+// With `confidence`, also the softmax maximum per pixel (CV_32F).
+cv::Mat SegmentWith(nn::SegNetwork& network, const cv::Mat& frame_bgr, int input_width, bool channels_last,
+                    cv::Mat* confidence = nullptr);
 
 }  // namespace agronav

@@ -353,6 +353,13 @@ TEST(Cli, TrainSegThenRunTheLearnedMethod) {
   ASSERT_EQ(records.size(), 3u);
   for (const json& r : records) ExpectSchema(r);
 
+  o = Agronav("pseudo-label --model " + dir + "/model/last.agronav --images " + dir + "/set/images --out " + dir +
+              "/pseudo --threshold 0.5 --min-share 0.0 --input-width 160");
+  ASSERT_EQ(o.exit_code, 0) << o.output;
+  EXPECT_THAT(o.output, HasSubstr("10 images labelled"));
+  EXPECT_TRUE(fs::exists(dir + "/pseudo/report.csv"));
+  EXPECT_TRUE(fs::exists(dir + "/pseudo/splits/train.txt"));
+
   std::ofstream(dir + "/broken.agronav") << "junk";
   o = Agronav("run --input " + dir + "/set/images --output " + dir + "/run2 --method learned --seg-model " + dir +
               "/broken.agronav");

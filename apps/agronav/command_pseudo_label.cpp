@@ -1,0 +1,55 @@
+#include <cstdio>
+
+#include "agronav/pseudo_label.hpp"
+#include "agronav/segmenter.hpp"
+#include "agronav/threading.hpp"
+#include "commands.hpp"
+
+namespace agronav::cli {
+namespace {
+
+struct PseudoFlags {
+  std::string model;
+  std::string images;
+  PseudoLabelOptions options;
+  int input_width = 640;
+  int threads = 0;
+};
+
+int Run(const PseudoFlags& flags) {
+  ConfigureThreads(flags.threads);
+  SegmenterOptions seg;
+  seg.input_width = flags.input_width;
+  const auto teacher = LearnedSegmenter::Load(flags.model, seg);
+  const PseudoLabelReport r = PseudoLabel(*teacher, flags.images, flags.options);
+  std::printf("%zu images labelled by %s, %d kept (%s)\n", r.scores.size(), flags.model.c_str(), r.kept,
+              flags.options.keep_top_fraction > 0 ? "top fraction" : "confident share");
+  std::printf("  labels: %s/labels (kept: splits/train.txt)\n  report: %s\n  contact sheet: %s\n",
+              flags.options.output_dir.c_str(), r.csv.c_str(), r.contact_sheet.c_str());
+  std::printf("  train on them with a stage source agroscapes:%s:train\n", flags.options.output_dir.c_str());
+  return 0;
+}
+
+}  // namespace
+
+void AddPseudoLabelCommand(CLI::App& app, int& exit_code) {
+  auto flags = std::make_shared<PseudoFlags>();
+  CLI::App* c = app.add_subcommand("pseudo-label", "Label unlabelled frames with a teacher model, keeping confident ones");
+  c->add_option("--model", flags->model, "Teacher model file (agronav train seg)")->required()->check(CLI::ExistingFile);
+  c->add_option("--images", flags->images, "Directory of unlabelled images")->required()->check(CLI::ExistingDirectory);
+  c->add_option("--out", flags->options.output_dir, "Output directory (Agroscapes layout)")->capture_default_str();
+  c->add_option("--threshold", flags->options.confidence_threshold, "Pixels whose softmax maximum is below become ignore")
+      ->check(CLI::Range(0.0, 1.0))
+      ->capture_default_str();
+  c->add_option("--min-share", flags->options.min_confident_share, "Keep images with at least this share of confident pixels")
+      ->check(CLI::Range(0.0, 1.0))
+      ->capture_default_str();
+  c->add_option("--top-fraction", flags->options.keep_top_fraction,
+                "Instead keep this fraction of images with the highest mean confidence")
+      ->check(CLI::Range(0.0, 1.0));
+  c->add_option("--input-width", flags->input_width, "Width the teacher sees")->check(CLI::Range(32, 8192))->capture_default_str();
+  AddThreadsFlag(*c, flags->threads);
+  c->callback([flags, &exit_code] { exit_code = Run(*flags); });
+}
+
+}  // namespace agronav::cli

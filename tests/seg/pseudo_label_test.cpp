@@ -1,0 +1,80 @@
+#include "agronav/pseudo_label.hpp"
+
+#include <filesystem>
+#include <fstream>
+
+#include <gtest/gtest.h>
+#include <opencv2/imgcodecs.hpp>
+
+#include "../../src/seg/model_file.hpp"
+#include "../test_support.hpp"
+#include "agronav/datasets.hpp"
+#include "agronav/error.hpp"
+#include "agronav/image_io.hpp"
+
+namespace agronav {
+namespace {
+namespace fs = std::filesystem;
+
+TEST(ConfidentLabels, UnsurePixelsBecomeIgnore) {
+  const cv::Mat labels = (cv::Mat_<std::uint8_t>(1, 4) << 0, 1, 2, 3);
+  const cv::Mat confidence = (cv::Mat_<float>(1, 4) << 0.95f, 0.5f, 0.9f, 0.89f);
+  const cv::Mat out = ConfidentLabels(labels, confidence, 0.9);
+  EXPECT_EQ(out.at<std::uint8_t>(0, 0), 0);
+  EXPECT_EQ(out.at<std::uint8_t>(0, 1), 255);
+  EXPECT_EQ(out.at<std::uint8_t>(0, 2), 2);  // at the threshold: kept
+  EXPECT_EQ(out.at<std::uint8_t>(0, 3), 255);
+}
+
+TEST(SelectPseudoLabels, ByConfidentShareOrTopFraction) {
+  std::vector<PseudoLabelScore> scores = {{"a", "", 0.95, 0.90}, {"b", "", 0.70, 0.40}, {"c", "", 0.85, 0.80},
+                                          {"d", "", 0.99, 0.79}};
+  PseudoLabelOptions options;
+  options.min_confident_share = 0.8;
+  SelectPseudoLabels(scores, options);
+  EXPECT_TRUE(scores[0].kept);
+  EXPECT_FALSE(scores[1].kept);
+  EXPECT_TRUE(scores[2].kept);  // exactly at the share
+  EXPECT_FALSE(scores[3].kept);
+  options.keep_top_fraction = 0.5;  // the two most confident: d, a
+  SelectPseudoLabels(scores, options);
+  EXPECT_TRUE(scores[3].kept);
+  EXPECT_TRUE(scores[0].kept);
+  EXPECT_FALSE(scores[2].kept);
+  EXPECT_FALSE(scores[1].kept);
+  options.keep_top_fraction = 2;
+  EXPECT_THROW(options.Validate(), ConfigError);
+}
+
+TEST(PseudoLabel, WritesATrainableSetAndAReport) {
+  const std::string dir = test::ScratchDir();
+  torch::manual_seed(5);
+  SegModel model{{"", "mobilenetv3-small-lraspp", ClassSet::kAdaptation, 8, 0},
+                 nn::MakeSegNetwork("mobilenetv3-small-lraspp", 8)};
+  SaveSegModel(model, dir + "/teacher.agronav");
+  fs::create_directories(dir + "/frames");
+  for (int i = 0; i < 5; ++i)
+    cv::imwrite(dir + "/frames/" + std::to_string(i) + ".png", cv::Mat(48, 64, CV_8UC3, cv::Scalar(20 * i, 100, 50)));
+  const auto teacher = LearnedSegmenter::Load(dir + "/teacher.agronav", {64, true, true});
+  PseudoLabelOptions options;
+  options.output_dir = dir + "/pseudo";
+  options.show_progress = false;
+  options.keep_top_fraction = 0.4;
+  const PseudoLabelReport r = PseudoLabel(*teacher, dir + "/frames", options);
+  ASSERT_EQ(r.scores.size(), 5u);
+  EXPECT_EQ(r.kept, 2);
+  EXPECT_TRUE(fs::exists(r.csv));
+  EXPECT_TRUE(fs::exists(r.contact_sheet));
+  // The kept images form the train split of an Agroscapes set.
+  const auto set = OpenSegDataset({"agroscapes", dir + "/pseudo", "train"});
+  EXPECT_EQ(set->size(), 2u);
+  // Every label is a class or ignore, and ignore is where the teacher was unsure.
+  for (const PseudoLabelScore& s : r.scores) {
+    const cv::Mat labels = ReadLabelImage(dir + "/pseudo/labels/" + s.id + ".png");
+    const double ignored = cv::countNonZero(labels == 255) / double(labels.total());
+    EXPECT_NEAR(ignored, 1 - s.confident_share, 1e-9) << s.id;
+  }
+}
+
+}  // namespace
+}  // namespace agronav
