@@ -160,6 +160,39 @@ TEST(TrainSegmentation, OverfitsAHandfulOfRealCrops) {
   EXPECT_GT(static_cast<double>(correct) / total, 0.9);
 }
 
+// The paper's pre-training: Cityscapes reorganized to the Agronav classes,
+// then fine-tuning; here on a tiny fake Cityscapes folder made by the test.
+TEST(TrainSegmentation, PretrainsOnCityscapesThenFineTunes) {
+  const std::string dir = test::ScratchDir();
+  const std::string city = dir + "/cityscapes";
+  fs::create_directories(city + "/gtFine/train/ulm");
+  fs::create_directories(city + "/leftImg8bit/train/ulm");
+  for (int i = 0; i < 3; ++i) {
+    cv::Mat ids(64, 96, CV_8UC1, cv::Scalar(7));  // road -> soil
+    ids.rowRange(0, 20).setTo(23);                 // sky
+    ids(cv::Rect(10 + 20 * i, 30, 20, 30)).setTo(24);  // person -> human
+    ids(cv::Rect(60, 25, 30, 20)).setTo(21);       // vegetation
+    cv::Mat image(64, 96, CV_8UC3, cv::Scalar(128, 64, 128));
+    image.rowRange(0, 20).setTo(cv::Scalar(180, 130, 70));
+    cv::imwrite(city + "/gtFine/train/ulm/ulm_00000" + std::to_string(i) + "_000019_gtFine_labelIds.png", ids);
+    cv::imwrite(city + "/leftImg8bit/train/ulm/ulm_00000" + std::to_string(i) + "_000019_leftImg8bit.png", image);
+  }
+  SegTrainConfig config = TinyConfig(MakeTinySet(dir + "/data"), dir + "/run", 2);
+  SegTrainStage pretrain;
+  pretrain.name = "cityscapes";
+  pretrain.iterations = 2;
+  pretrain.sources = {{"cityscapes:" + city + ":train", 1.0}};
+  config.stages.insert(config.stages.begin(), pretrain);
+  SegTrainRun quiet;
+  quiet.show_progress = false;
+  const SegTrainSummary s = TrainSegmentation(config, quiet);
+  EXPECT_EQ(s.iterations, 4);
+  std::ifstream log(s.log);
+  const std::string text((std::istreambuf_iterator<char>(log)), {});
+  EXPECT_NE(text.find(",cityscapes,"), std::string::npos);
+  EXPECT_NE(text.find(",train,"), std::string::npos);
+}
+
 TEST(LoadSegTrainConfig, TheShippedRecipeLoads) {
   const SegTrainConfig c = LoadSegTrainConfig(std::string(AGRONAV_SOURCE_DIR) + "/configs/train_seg_mobilenetv3.yaml");
   EXPECT_EQ(c.stages.size(), 2u);
