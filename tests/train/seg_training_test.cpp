@@ -42,9 +42,13 @@ TEST(Augment, ImageAndLabelsStayAlignedThroughScaleCropAndFlip) {
       for (int x = 0; x < 48; ++x) {
         const std::uint8_t l = lab.at<std::uint8_t>(y, x);
         const cv::Vec3b p = rgb.at<cv::Vec3b>(y, x);  // RGB
-        if (l == 255) ASSERT_EQ(p, cv::Vec3b(0, 0, 0)) << "padding";
-        else if (p[0] > 200) ASSERT_EQ(l, 1) << seed;  // pure red pixels (not the blended seam)
-        else if (p[2] > 200) ASSERT_EQ(l, 2) << seed;
+        if (l == 255) {
+          ASSERT_EQ(p, cv::Vec3b(0, 0, 0)) << "padding";
+        } else if (p[0] > 200) {
+          ASSERT_EQ(l, 1) << seed;  // pure red pixels (not the blended seam)
+        } else if (p[2] > 200) {
+          ASSERT_EQ(l, 2) << seed;
+        }
       }
   }
 }
