@@ -21,6 +21,7 @@ add_library(agronav
   seg/pseudo_label.cpp
   seg/seg_benchmark.cpp
   seg/nn/depthwise_nhwc.cpp
+  seg/nn/hrnet.cpp
   seg/nn/layers.cpp
   seg/nn/lraspp.cpp
   seg/nn/mobilenetv3.cpp

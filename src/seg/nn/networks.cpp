@@ -1,6 +1,7 @@
 #include "networks.hpp"
 
 #include "agronav/error.hpp"
+#include "hrnet.hpp"
 #include "lraspp.hpp"
 #include "mobilenetv3.hpp"
 
@@ -27,7 +28,9 @@ class MobileNetV3LRASPP : public SegNetwork {
 
 }  // namespace
 
-std::vector<std::string> SegArchitectures() { return {"mobilenetv3-large-lraspp", "mobilenetv3-small-lraspp"}; }
+std::vector<std::string> SegArchitectures() {
+  return {"mobilenetv3-large-lraspp", "mobilenetv3-small-lraspp", "hrnetv2-w18-fcn"};
+}
 
 std::shared_ptr<SegNetwork> MakeSegNetwork(const std::string& architecture, int num_classes) {
   if (num_classes < 1 || num_classes > 254) throw ConfigError("classes = " + std::to_string(num_classes) + ": must be 1..254");
@@ -35,6 +38,7 @@ std::shared_ptr<SegNetwork> MakeSegNetwork(const std::string& architecture, int 
     return std::make_shared<MobileNetV3LRASPP>(MobileNetV3Size::kLarge, num_classes);
   if (architecture == "mobilenetv3-small-lraspp")
     return std::make_shared<MobileNetV3LRASPP>(MobileNetV3Size::kSmall, num_classes);
+  if (architecture == "hrnetv2-w18-fcn") return std::make_shared<HRNetW18FCN>(num_classes);
   std::string known;
   for (const std::string& a : SegArchitectures()) known += (known.empty() ? "" : ", ") + a;
   throw ConfigError("architecture '" + architecture + "' is not known (" + known + ")");
