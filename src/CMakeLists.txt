@@ -26,6 +26,7 @@ add_library(agronav
   seg/nn/lraspp.cpp
   seg/nn/mobilenetv3.cpp
   seg/nn/networks.cpp
+  seg/nn/resnest.cpp
   seg/overlay.cpp
   lines/crop_rows.cpp
   nav/ground_steering.cpp

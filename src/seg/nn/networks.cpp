@@ -4,6 +4,7 @@
 #include "hrnet.hpp"
 #include "lraspp.hpp"
 #include "mobilenetv3.hpp"
+#include "resnest.hpp"
 
 namespace agronav::nn {
 namespace {
@@ -29,7 +30,7 @@ class MobileNetV3LRASPP : public SegNetwork {
 }  // namespace
 
 std::vector<std::string> SegArchitectures() {
-  return {"mobilenetv3-large-lraspp", "mobilenetv3-small-lraspp", "hrnetv2-w18-fcn"};
+  return {"mobilenetv3-large-lraspp", "mobilenetv3-small-lraspp", "hrnetv2-w18-fcn", "resnest50-fcn"};
 }
 
 std::shared_ptr<SegNetwork> MakeSegNetwork(const std::string& architecture, int num_classes) {
@@ -39,6 +40,7 @@ std::shared_ptr<SegNetwork> MakeSegNetwork(const std::string& architecture, int 
   if (architecture == "mobilenetv3-small-lraspp")
     return std::make_shared<MobileNetV3LRASPP>(MobileNetV3Size::kSmall, num_classes);
   if (architecture == "hrnetv2-w18-fcn") return std::make_shared<HRNetW18FCN>(num_classes);
+  if (architecture == "resnest50-fcn") return std::make_shared<ResNeSt50FCN>(num_classes);
   std::string known;
   for (const std::string& a : SegArchitectures()) known += (known.empty() ? "" : ", ") + a;
   throw ConfigError("architecture '" + architecture + "' is not known (" + known + ")");

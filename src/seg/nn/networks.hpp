@@ -15,7 +15,8 @@ class SegNetwork : public torch::nn::Module {
   virtual torch::Tensor forward(const torch::Tensor& x) = 0;
 };
 
-// Architectures: "mobilenetv3-large-lraspp", "mobilenetv3-small-lraspp", "hrnetv2-w18-fcn".
+// Architectures: "mobilenetv3-large-lraspp", "mobilenetv3-small-lraspp",
+// "hrnetv2-w18-fcn", "resnest50-fcn".
 std::shared_ptr<SegNetwork> MakeSegNetwork(const std::string& architecture, int num_classes);
 std::vector<std::string> SegArchitectures();
 
