@@ -27,6 +27,7 @@ add_library(agronav
   seg/nn/mobilenetv3.cpp
   seg/nn/networks.cpp
   seg/nn/resnest.cpp
+  seg/nn/segformer.cpp
   seg/overlay.cpp
   lines/crop_rows.cpp
   nav/ground_steering.cpp

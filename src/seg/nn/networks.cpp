@@ -5,6 +5,7 @@
 #include "lraspp.hpp"
 #include "mobilenetv3.hpp"
 #include "resnest.hpp"
+#include "segformer.hpp"
 
 namespace agronav::nn {
 namespace {
@@ -30,7 +31,8 @@ class MobileNetV3LRASPP : public SegNetwork {
 }  // namespace
 
 std::vector<std::string> SegArchitectures() {
-  return {"mobilenetv3-large-lraspp", "mobilenetv3-small-lraspp", "hrnetv2-w18-fcn", "resnest50-fcn"};
+  return {"mobilenetv3-large-lraspp", "mobilenetv3-small-lraspp", "hrnetv2-w18-fcn", "resnest50-fcn",
+          "segformer-b0", "segformer-b2"};
 }
 
 std::shared_ptr<SegNetwork> MakeSegNetwork(const std::string& architecture, int num_classes) {
@@ -41,6 +43,8 @@ std::shared_ptr<SegNetwork> MakeSegNetwork(const std::string& architecture, int 
     return std::make_shared<MobileNetV3LRASPP>(MobileNetV3Size::kSmall, num_classes);
   if (architecture == "hrnetv2-w18-fcn") return std::make_shared<HRNetW18FCN>(num_classes);
   if (architecture == "resnest50-fcn") return std::make_shared<ResNeSt50FCN>(num_classes);
+  if (architecture == "segformer-b0") return std::make_shared<SegFormer>(SegFormerB0(), num_classes);
+  if (architecture == "segformer-b2") return std::make_shared<SegFormer>(SegFormerB2(), num_classes);
   std::string known;
   for (const std::string& a : SegArchitectures()) known += (known.empty() ? "" : ", ") + a;
   throw ConfigError("architecture '" + architecture + "' is not known (" + known + ")");

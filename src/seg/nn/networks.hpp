@@ -16,7 +16,8 @@ class SegNetwork : public torch::nn::Module {
 };
 
 // Architectures: "mobilenetv3-large-lraspp", "mobilenetv3-small-lraspp",
-// "hrnetv2-w18-fcn", "resnest50-fcn".
+// "hrnetv2-w18-fcn", "resnest50-fcn", "segformer-b0", "segformer-b2" (the
+// transformer teacher).
 std::shared_ptr<SegNetwork> MakeSegNetwork(const std::string& architecture, int num_classes);
 std::vector<std::string> SegArchitectures();
 
