@@ -21,10 +21,8 @@ std::unique_ptr<LearnedSegmenter> LearnedSegmenter::Load(const std::string& path
   net.eval();
   if (options.fold_batchnorm) nn::FoldAllNorms(net);
   torch::NoGradGuard no_grad;
-  for (auto& p : net.parameters()) {
-    p.set_requires_grad(false);
-    if (options.channels_last && p.dim() == 4) p.set_data(p.contiguous(at::MemoryFormat::ChannelsLast));
-  }
+  for (auto& p : net.parameters()) p.set_requires_grad(false);
+  if (options.channels_last) nn::ToChannelsLast(net);
   return std::unique_ptr<LearnedSegmenter>(new LearnedSegmenter(std::move(impl)));
 }
 

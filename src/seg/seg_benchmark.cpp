@@ -23,11 +23,6 @@ double MedianMs(int repeats, F&& run) {
   return times[times.size() / 2];
 }
 
-void ChannelsLast(nn::SegNetwork& net) {
-  for (auto& p : net.parameters())
-    if (p.dim() == 4) p.set_data(p.contiguous(at::MemoryFormat::ChannelsLast));
-}
-
 }  // namespace
 
 std::vector<SegBenchmarkRow> RunSegBenchmark(const SegBenchmarkOptions& options) {
@@ -42,7 +37,7 @@ std::vector<SegBenchmarkRow> RunSegBenchmark(const SegBenchmarkOptions& options)
     for (const auto& p : net->parameters()) row.parameters += p.numel();
     if (options.training) {
       auto train_net = nn::MakeSegNetwork(architecture, 8);
-      ChannelsLast(*train_net);
+      nn::ToChannelsLast(*train_net);
       train_net->train();
       torch::optim::SGD sgd(train_net->parameters(), torch::optim::SGDOptions(0.01).momentum(0.9).weight_decay(5e-4));
       const torch::Tensor x = torch::randn({8, 3, 256, 256}).contiguous(at::MemoryFormat::ChannelsLast);
@@ -57,7 +52,7 @@ std::vector<SegBenchmarkRow> RunSegBenchmark(const SegBenchmarkOptions& options)
     net->eval();
     nn::FoldAllNorms(*net);
     for (auto& p : net->parameters()) p.set_requires_grad(false);
-    ChannelsLast(*net);
+    nn::ToChannelsLast(*net);
     torch::InferenceMode inference;
     for (const auto& [h, w, out] : {std::tuple<int, int, double*>{360, 640, &row.ms_640x360}, {720, 1280, &row.ms_1280x720}}) {
       const torch::Tensor x = torch::randn({1, 3, h, w}).contiguous(at::MemoryFormat::ChannelsLast);

@@ -10,6 +10,7 @@
 
 #include "../core/random.hpp"
 #include "../seg/model_file.hpp"
+#include "../seg/nn/layers.hpp"
 #include "agronav/datasets.hpp"
 #include "agronav/error.hpp"
 #include "agronav/image_io.hpp"
@@ -210,12 +211,6 @@ State LoadCheckpoint(const std::string& path, const std::string& fingerprint, nn
   return state;
 }
 
-// NHWC convolution weights: 15-25% faster convolutions on this CPU.
-void ToChannelsLast(nn::SegNetwork& network) {
-  for (auto& p : network.parameters())
-    if (p.dim() == 4) p.set_data(p.contiguous(at::MemoryFormat::ChannelsLast));
-}
-
 double PolyLr(double base, double min_lr, double power, int iteration, int total) {
   return (base - min_lr) * std::pow(1.0 - static_cast<double>(iteration) / total, power) + min_lr;
 }
@@ -246,7 +241,7 @@ SegTrainSummary TrainSegmentation(const SegTrainConfig& config, const SegTrainRu
   SegModel model{{"", config.architecture, config.classes, num_classes, 0},
                  nn::MakeSegNetwork(config.architecture, num_classes)};
   nn::SegNetwork& network = *model.network;
-  ToChannelsLast(network);
+  nn::ToChannelsLast(network);
   torch::optim::SGD optimizer(network.parameters(), torch::optim::SGDOptions(config.stages[0].lr)
                                                         .momentum(config.momentum)
                                                         .weight_decay(config.weight_decay));
@@ -259,7 +254,7 @@ SegTrainSummary TrainSegmentation(const SegTrainConfig& config, const SegTrainRu
   if (resume) {
     state = LoadCheckpoint(checkpoint, fingerprint, network, optimizer);
     // Loading may change the layout; keep NHWC so that numerics match an uninterrupted run.
-    ToChannelsLast(network);
+    nn::ToChannelsLast(network);
     rows = ReadTrainingLog(summary.log);
   }
   int done_before = 0;  // iterations of earlier stages

@@ -62,6 +62,12 @@ torch::Tensor SqueezeExciteImpl::forward(const torch::Tensor& x) {
   return x * expand_->forward(reduce_->forward(torch::adaptive_avg_pool2d(x, {1, 1})));
 }
 
+void ToChannelsLast(torch::nn::Module& module) {
+  torch::NoGradGuard no_grad;
+  for (auto& p : module.parameters())
+    if (p.dim() == 4) p.set_data(p.contiguous(at::MemoryFormat::ChannelsLast));
+}
+
 void FoldAllNorms(torch::nn::Module& module) {
   // apply() with a reference visits every module without needing a shared_ptr.
   module.apply([](torch::nn::Module& m) {
