@@ -6,6 +6,7 @@ add_library(agronav
   core/image_io.cpp
   core/progress.cpp
   core/threading.cpp
+  core/video_writer.cpp
   data/dataset_spec.cpp
   data/line_formats.cpp
   data/paired_dataset.cpp

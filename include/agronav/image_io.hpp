@@ -33,6 +33,10 @@ bool HasImageExtension(const std::string& path);
 void WriteImageAtomic(const std::string& path, const cv::Mat& image);
 void WriteTextAtomic(const std::string& path, const std::string& text);
 
+// Renames a finished partial file onto `path`, the last step of every
+// atomic write. Throws OutputError.
+void CommitPartial(const std::string& partial, const std::string& path);
+
 // Throws OutputError unless `dir` exists (it is created) and is writable.
 void EnsureWritableDirectory(const std::string& dir);
 

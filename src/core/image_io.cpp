@@ -129,6 +129,10 @@ void WriteTextAtomic(const std::string& path, const std::string& text) {
       throw OutputError(path + ": write failed (disk full?)");
     }
   }
+  CommitPartial(partial, path);
+}
+
+void CommitPartial(const std::string& partial, const std::string& path) {
   std::error_code ec;
   fs::rename(partial, path, ec);
   if (ec) throw OutputError(path + ": cannot rename from " + partial + " (" + ec.message() + ")");

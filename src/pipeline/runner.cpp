@@ -6,7 +6,6 @@
 #include <map>
 
 #include <nlohmann/json.hpp>
-#include <opencv2/videoio.hpp>
 
 #include "agronav/annotate.hpp"
 #include "agronav/error.hpp"
@@ -14,6 +13,7 @@
 #include "agronav/image_io.hpp"
 #include "agronav/progress.hpp"
 #include "agronav/results.hpp"
+#include "agronav/video_writer.hpp"
 
 namespace agronav {
 namespace fs = std::filesystem;
@@ -45,9 +45,7 @@ class PartialFile {
   }
   void Commit() {
     out_.close();
-    std::error_code ec;
-    fs::rename(partial_, path_, ec);
-    if (ec) throw OutputError(path_ + ": cannot rename from " + partial_ + " (" + ec.message() + ")");
+    CommitPartial(partial_, path_);
     committed_ = true;
   }
 
@@ -55,48 +53,6 @@ class PartialFile {
   std::string path_;
   std::string partial_;
   std::ofstream out_;
-  bool committed_ = false;
-};
-
-// The annotated video of a stream: written under a temporary name that keeps
-// the container's extension, renamed when the stream ends.
-class AnnotatedVideo {
- public:
-  AnnotatedVideo(const std::string& dir, double fps) : path_((fs::path(dir) / "annotated.mp4").string()),
-    partial_((fs::path(dir) / ".annotated.partial.mp4").string()), fps_(fps > 0 ? fps : 10.0) {}
-  ~AnnotatedVideo() {
-    if (!committed_) {
-      writer_.release();
-      std::error_code ec;
-      fs::remove(partial_, ec);
-    }
-  }
-  void Write(const cv::Mat& frame) {
-    if (!writer_.isOpened()) {
-      writer_.open(partial_, cv::VideoWriter::fourcc('m', 'p', '4', 'v'), fps_, frame.size());
-      if (!writer_.isOpened()) throw OutputError(path_ + ": cannot open video writer (mp4v)");
-      size_ = frame.size();
-    }
-    if (frame.size() != size_) throw OutputError(path_ + ": frame size changed inside the stream");
-    writer_.write(frame);
-  }
-  bool Commit() {
-    if (!writer_.isOpened()) return false;
-    writer_.release();
-    std::error_code ec;
-    fs::rename(partial_, path_, ec);
-    if (ec) throw OutputError(path_ + ": cannot rename from " + partial_ + " (" + ec.message() + ")");
-    committed_ = true;
-    return true;
-  }
-  const std::string& path() const { return path_; }
-
- private:
-  std::string path_;
-  std::string partial_;
-  double fps_;
-  cv::VideoWriter writer_;
-  cv::Size size_;
   bool committed_ = false;
 };
 
@@ -134,10 +90,10 @@ RunSummary RunPipeline(const std::string& input, const Pipeline& pipeline, const
   summary.results_path = (dir / "results.jsonl").string();
   PartialFile results(summary.results_path);
 
-  std::unique_ptr<AnnotatedVideo> video;
+  std::unique_ptr<AtomicVideoWriter> video;
   const fs::path pictures = dir / "annotated";
   if (options.write_annotated) {
-    if (source->IsStream()) video = std::make_unique<AnnotatedVideo>(options.output_dir, source->Fps());
+    if (source->IsStream()) video = std::make_unique<AtomicVideoWriter>((dir / "annotated.mp4").string(), source->Fps());
     else EnsureWritableDirectory(pictures.string());
   }
   std::map<std::string, int> used_names;

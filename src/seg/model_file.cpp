@@ -6,6 +6,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "agronav/error.hpp"
+#include "agronav/image_io.hpp"
 #include "nn/layers.hpp"
 
 namespace agronav {
@@ -48,9 +49,7 @@ void SaveSegModel(const SegModel& model, const std::string& path) {
   } catch (const c10::Error& e) {
     throw OutputError(path + ": cannot write model (" + e.what_without_backtrace() + ")");
   }
-  std::error_code ec;
-  fs::rename(partial, path, ec);
-  if (ec) throw OutputError(path + ": cannot rename from " + partial + " (" + ec.message() + ")");
+  CommitPartial(partial, path);
 }
 
 SegModel LoadSegModel(const std::string& path) {

@@ -1,11 +1,9 @@
 #include <cmath>
 #include <filesystem>
 
-#include <opencv2/videoio.hpp>
-
-#include "agronav/error.hpp"
-#include "agronav/synth.hpp"
 #include "agronav/image_io.hpp"
+#include "agronav/synth.hpp"
+#include "agronav/video_writer.hpp"
 
 namespace agronav {
 namespace fs = std::filesystem;
@@ -18,9 +16,7 @@ DemoInputs WriteDemoInputs(const std::string& dir, int frames, ImageSize size) {
   scene.seed = 7;
   scene.camera.pitch_deg = 14;  // the horizon and sky in view, as from a tractor cab
 
-  const std::string partial = (fs::path(dir) / ".field.partial.mp4").string();
-  cv::VideoWriter writer(partial, cv::VideoWriter::fourcc('m', 'p', '4', 'v'), 10.0, cv::Size(size.width, size.height));
-  if (!writer.isOpened()) throw OutputError(inputs.video + ": cannot open video writer (mp4v)");
+  AtomicVideoWriter writer(inputs.video, 10.0);
   for (int i = 0; i < frames; ++i) {
     // Half a metre per second at 10 fps, drifting 8 cm and turning 5 degrees.
     const double phase = 6.283185307179586 * i / std::max(1, frames);
@@ -29,12 +25,9 @@ DemoInputs WriteDemoInputs(const std::string& dir, int frames, ImageSize size) {
     scene.camera.yaw_deg = 5.0 * std::sin(phase + 1.0);
     const RenderedField field = RenderFieldScene(scene);
     if (i == 0) WriteImageAtomic(inputs.image, field.image);
-    writer.write(field.image);
+    writer.Write(field.image);
   }
-  writer.release();
-  std::error_code ec;
-  fs::rename(partial, inputs.video, ec);
-  if (ec) throw OutputError(inputs.video + ": cannot rename from " + partial + " (" + ec.message() + ")");
+  writer.Commit();
   return inputs;
 }
 

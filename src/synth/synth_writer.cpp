@@ -6,12 +6,12 @@
 
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
-#include <opencv2/videoio.hpp>
 
 #include "agronav/error.hpp"
 #include "agronav/image_io.hpp"
 #include "agronav/progress.hpp"
 #include "agronav/synth.hpp"
+#include "agronav/video_writer.hpp"
 
 namespace agronav {
 namespace fs = std::filesystem;
@@ -109,13 +109,8 @@ int WriteSynthDataset(const SynthOptions& o) {
   std::vector<FieldScene> scenes;
   if (o.sequence) scenes = SampleSequence(o.preset, o.size, o.seed, o.count, o.fps);
 
-  std::unique_ptr<cv::VideoWriter> video;
-  const std::string partial_video = (dir / ".sequence.partial.mp4").string();
-  if (o.sequence) {
-    video = std::make_unique<cv::VideoWriter>(partial_video, cv::VideoWriter::fourcc('m', 'p', '4', 'v'), o.fps,
-                                              cv::Size(o.size.width, o.size.height));
-    if (!video->isOpened()) throw OutputError(partial_video + ": cannot open video writer");
-  }
+  std::unique_ptr<AtomicVideoWriter> video;
+  if (o.sequence) video = std::make_unique<AtomicVideoWriter>((dir / "sequence.mp4").string(), o.fps);
   std::string train, val;
   const auto bar = MakeProgressBar(o.show_progress, "synth", o.count);
   for (int i = 0; i < o.count; ++i) {
@@ -139,18 +134,13 @@ int WriteSynthDataset(const SynthOptions& o) {
     json truth = TruthJson(scene, field.truth, seed, o.preset);
     if (o.sequence) truth["frame"] = i;
     WriteTextAtomic(truth_path.string(), truth.dump(1) + "\n");
-    if (video) video->write(field.image);
+    if (video) video->Write(field.image);
     if (bar) bar->Update(i + 1);
   }
   if (bar) bar->Finish();
   WriteTextAtomic((dir / "splits" / "train.txt").string(), train);
   WriteTextAtomic((dir / "splits" / "val.txt").string(), val);
-  if (video) {
-    video->release();
-    std::error_code ec;
-    fs::rename(partial_video, dir / "sequence.mp4", ec);
-    if (ec) throw OutputError((dir / "sequence.mp4").string() + ": cannot rename from " + partial_video);
-  }
+  if (video) video->Commit();
   return o.count;
 }
 

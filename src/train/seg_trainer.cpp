@@ -177,9 +177,7 @@ void SaveCheckpoint(const std::string& path, const std::string& fingerprint, con
   archive.write("optimizer", opt);
   const std::string partial = path + ".partial";
   archive.save_to(partial);
-  std::error_code ec;
-  fs::rename(partial, path, ec);
-  if (ec) throw OutputError(path + ": cannot rename from " + partial + " (" + ec.message() + ")");
+  CommitPartial(partial, path);
 }
 
 State LoadCheckpoint(const std::string& path, const std::string& fingerprint, nn::SegNetwork& network,
