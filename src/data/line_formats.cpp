@@ -163,16 +163,8 @@ std::unique_ptr<LineDataset> Crdld(const DatasetSpec& spec) {
 // `agronav synth` output: images/, and NKL lines in `subdir`/ (boundaries/ or rows/).
 std::unique_ptr<LineDataset> Synth(const DatasetSpec& spec, const std::string& subdir, const std::string& kind) {
   RequireDirectory(spec.path + "/" + subdir, "synthetic " + subdir);
-  std::vector<std::string> stems;
-  if (!spec.split.empty()) stems = ReadStemList(spec.path + "/splits/" + spec.split + ".txt");
-  else
-    for (const std::string& name : ListFiles(spec.path + "/" + subdir, ".txt")) stems.push_back(fs::path(name).stem().string());
-  std::vector<FilePair> pairs;
-  for (const std::string& stem : stems) {
-    const std::string image = FindImage(spec.path + "/images", stem);
-    if (image.empty()) throw InputError(spec.path + "/images: no image for '" + stem + "'");
-    pairs.push_back({stem, image, spec.path + "/" + subdir + "/" + stem + ".txt"});
-  }
+  const std::string split = spec.split.empty() ? "" : spec.path + "/splits/" + spec.split + ".txt";
+  std::vector<FilePair> pairs = PairSplit(split, spec.path + "/" + subdir, ".txt", spec.path + "/images");
   // The true centerline, from truth/<stem>.json (null without a lane).
   const std::string truth_dir = spec.path + "/truth";
   auto centerline = [truth_dir](const FilePair& pair) {

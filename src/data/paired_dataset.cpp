@@ -52,7 +52,7 @@ PairedLineDataset::PairedLineDataset(std::string name, std::string line_kind, st
 
 LineSample PairedLineDataset::Get(size_t index) const {
   const FilePair& pair = pairs_.at(index);
-  LineSample sample{pair.id, pair.image, ReadImage(pair.image), {}};
+  LineSample sample{pair.id, pair.image, ReadImage(pair.image), {}, {}};
   sample.lines = decode_(pair.annotation, {sample.image.cols, sample.image.rows});
   if (centerline_) sample.centerline = centerline_(pair);
   return sample;
@@ -97,16 +97,28 @@ void RequireDirectory(const std::string& dir, const std::string& what) {
   if (!fs::is_directory(dir)) throw InputError(dir + ": not a directory (" + what + ")");
 }
 
-std::vector<FilePair> PairByStem(const std::string& annotation_dir, const std::string& suffix,
-                                 const std::string& image_dir) {
+std::vector<FilePair> PairSplit(const std::string& split_file, const std::string& annotation_dir,
+                                const std::string& suffix, const std::string& image_dir) {
+  std::vector<std::string> stems;
+  if (!split_file.empty()) {
+    stems = ReadStemList(split_file);
+  } else {
+    for (const std::string& name : ListFiles(annotation_dir, suffix)) stems.push_back(name.substr(0, name.size() - suffix.size()));
+  }
   std::vector<FilePair> pairs;
-  for (const std::string& name : ListFiles(annotation_dir, suffix)) {
-    const std::string stem = name.substr(0, name.size() - suffix.size());
+  for (const std::string& stem : stems) {
+    const std::string annotation = annotation_dir + "/" + stem + suffix;
     const std::string image = FindImage(image_dir, stem);
-    if (image.empty()) throw InputError(annotation_dir + "/" + name + ": no image with stem '" + stem + "' in " + image_dir);
-    pairs.push_back({stem, image, annotation_dir + "/" + name});
+    if (image.empty()) throw InputError(annotation + ": no image with stem '" + stem + "' in " + image_dir);
+    if (!fs::exists(annotation)) throw InputError(annotation + ": missing label for image " + image);
+    pairs.push_back({stem, image, annotation});
   }
   return pairs;
+}
+
+std::vector<FilePair> PairByStem(const std::string& annotation_dir, const std::string& suffix,
+                                 const std::string& image_dir) {
+  return PairSplit("", annotation_dir, suffix, image_dir);
 }
 
 std::string SpecName(const DatasetSpec& spec) {

@@ -68,8 +68,13 @@ std::vector<std::string> ListFiles(const std::string& dir, const std::string& su
 // Throws InputError unless `dir` is a directory.
 void RequireDirectory(const std::string& dir, const std::string& what);
 
-// One pair per annotation file in `annotation_dir` ending in `suffix`, with
-// the image of the same stem in `image_dir`; a missing image throws.
+// Pairs <stem><suffix> in `annotation_dir` with the image of the same stem
+// in `image_dir`, for the stems listed in `split_file` or, when it is empty,
+// for every annotation file. A missing image or annotation throws.
+std::vector<FilePair> PairSplit(const std::string& split_file, const std::string& annotation_dir,
+                                const std::string& suffix, const std::string& image_dir);
+
+// Every annotation file of `annotation_dir` with its image (PairSplit without a split).
 std::vector<FilePair> PairByStem(const std::string& annotation_dir, const std::string& suffix,
                                  const std::string& image_dir);
 

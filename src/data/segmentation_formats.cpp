@@ -100,21 +100,8 @@ std::unique_ptr<SegDataset> Agroscapes(const DatasetSpec& spec) {
   const std::string images = spec.path + "/images", labels = spec.path + "/labels";
   RequireDirectory(images, "agroscapes images");
   RequireDirectory(labels, "agroscapes labels");
-  std::vector<std::string> stems;
-  if (!spec.split.empty()) {
-    stems = ReadStemList(spec.path + "/splits/" + spec.split + ".txt");
-  } else {
-    for (const char* ext : {".png", ".PNG"})
-      for (const std::string& name : ListFiles(labels, ext)) stems.push_back(fs::path(name).stem().string());
-  }
-  std::vector<FilePair> pairs;
-  for (const std::string& stem : stems) {
-    const std::string image = FindImage(images, stem);
-    if (image.empty()) throw InputError(images + ": no image for label stem '" + stem + "'");
-    const std::string label = labels + "/" + stem + ".png";
-    if (!fs::exists(label)) throw InputError(label + ": missing label for image " + image);
-    pairs.push_back({stem, image, label});
-  }
+  const std::string split = spec.split.empty() ? "" : spec.path + "/splits/" + spec.split + ".txt";
+  std::vector<FilePair> pairs = PairSplit(split, labels, ".png", images);
   // Labels are 8-bit class indices. A palette PNG (which OpenCV reads as
   // colours) is mapped back through the Agroscapes palette.
   std::vector<PaletteEntry> palette;
@@ -134,16 +121,8 @@ std::unique_ptr<SegDataset> Cvat(const DatasetSpec& spec) {
   const std::string masks = spec.path + "/SegmentationClass", images = spec.path + "/JPEGImages";
   RequireDirectory(masks, "CVAT SegmentationClass");
   const std::vector<PaletteEntry> palette = ParseCvatLabelmap(spec.path + "/labelmap.txt");
-  std::vector<std::string> stems;
-  if (!spec.split.empty()) stems = ReadStemList(spec.path + "/ImageSets/Segmentation/" + spec.split + ".txt");
-  else
-    for (const std::string& name : ListFiles(masks, ".png")) stems.push_back(fs::path(name).stem().string());
-  std::vector<FilePair> pairs;
-  for (const std::string& stem : stems) {
-    const std::string image = FindImage(images, stem);
-    if (image.empty()) throw InputError(images + ": no image for mask '" + stem + "'");
-    pairs.push_back({stem, image, masks + "/" + stem + ".png"});
-  }
+  const std::string split = spec.split.empty() ? "" : spec.path + "/ImageSets/Segmentation/" + spec.split + ".txt";
+  std::vector<FilePair> pairs = PairSplit(split, masks, ".png", images);
   return std::make_unique<PairedSegDataset>(SpecName(spec), ClassSet::kAgroscapes, std::move(pairs),
                                             ColourDecoder(palette));
 }
