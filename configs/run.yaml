@@ -4,6 +4,9 @@ method: classical          # classical | learned (learned needs seg_model)
 analysis_width: 640        # wider frames are analysed at this width
 seg_model: ""              # learned: a model file from `agronav train seg`
 seg_input_width: 640       # learned: the width the network sees
+line_model: ""             # a Deep Hough model from `agronav train lines` (else crop-row voting)
+line_threshold: 0.1        # its Hough-map probability threshold (Agronav: 0.1)
+max_lines: 0               # keep the best-scoring lines; 0 = all
 
 excess_green:              # vegetation = ExG (2G - R - B) above Otsu and min_exg
   min_exg: 20              # 8-bit ExG floor, so bare soil is not split in two

@@ -4,6 +4,7 @@ add_library(agronav
   core/contact_sheet.cpp
   core/geometry.cpp
   core/image_io.cpp
+  core/model_archive.cpp
   core/progress.cpp
   core/threading.cpp
   core/video_writer.cpp
@@ -31,6 +32,13 @@ add_library(agronav
   seg/nn/segformer.cpp
   seg/overlay.cpp
   lines/crop_rows.cpp
+  lines/hough_space.cpp
+  lines/learned_line_detector.cpp
+  lines/line_benchmark.cpp
+  lines/line_model_file.cpp
+  lines/nn/deep_hough.cpp
+  lines/nn/line_backbones.cpp
+  lines/nn/line_network.cpp
   nav/ground_steering.cpp
   nav/lane.cpp
   pipeline/annotate.cpp
@@ -45,14 +53,19 @@ add_library(agronav
   synth/objects.cpp
   synth/scene_sampler.cpp
   synth/synth_writer.cpp
+  train/line_train_config.cpp
+  train/line_trainer.cpp
   train/seg_augment.cpp
   train/seg_train_config.cpp
   train/seg_trainer.cpp
   train/training_log.cpp
+  train/training_loop.cpp
 )
 add_library(agronav::agronav ALIAS agronav)
 # The depthwise loop is auto-vectorized; -O3 lets GCC unroll and vectorize it fully.
 set_source_files_properties(seg/nn/depthwise_nhwc.cpp PROPERTIES COMPILE_OPTIONS "-O3")
+# The Hough voting loops vectorize at -O3; no FMA contraction, so table ties round as the reference's.
+set_source_files_properties(lines/nn/deep_hough.cpp PROPERTIES COMPILE_OPTIONS "-O3;-ffp-contract=off")
 target_include_directories(agronav PUBLIC ${PROJECT_SOURCE_DIR}/include)
 target_link_libraries(agronav
   PUBLIC ${OpenCV_LIBS}

@@ -13,6 +13,9 @@ add_executable(agronav_tests
   seg/overlay_test.cpp
   seg/excess_green_test.cpp
   lines/crop_rows_test.cpp
+  lines/hough_space_test.cpp
+  lines/nn/deep_hough_test.cpp
+  lines/nn/line_network_test.cpp
   nav/lane_test.cpp
   pipeline/frame_source_test.cpp
   pipeline/pipeline_config_test.cpp
@@ -22,6 +25,7 @@ add_executable(agronav_tests
   seg/pseudo_label_test.cpp
   synth/camera_test.cpp
   synth/synth_test.cpp
+  train/line_training_test.cpp
   train/seg_training_test.cpp
 )
 # The segmentation and training tests reach into src/ for the network internals.

@@ -4,7 +4,10 @@
 #include <filesystem>
 #include <string>
 
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
+
+#include "agronav/error.hpp"
 
 namespace agronav::test {
 
@@ -22,6 +25,18 @@ inline std::string ScratchDir() {
   std::filesystem::remove_all(dir);
   std::filesystem::create_directories(dir);
   return dir.string();
+}
+
+// `load(path)` must throw an InputError that names the file and the problem.
+template <class Load>
+void ExpectInputError(Load&& load, const std::string& path, const std::string& problem) {
+  try {
+    load(path);
+    ADD_FAILURE() << path << ": no error";
+  } catch (const InputError& e) {
+    EXPECT_THAT(e.what(), ::testing::HasSubstr(path));
+    EXPECT_THAT(e.what(), ::testing::HasSubstr(problem));
+  }
 }
 
 }  // namespace agronav::test

@@ -1,5 +1,6 @@
 #include <cstdio>
 
+#include "agronav/line_benchmark.hpp"
 #include "agronav/seg_benchmark.hpp"
 #include "agronav/threading.hpp"
 #include "commands.hpp"
@@ -11,20 +12,51 @@ struct BenchFlags {
   int threads = 0;
   int repeats = 10;
   bool no_training = false;
-  std::vector<std::string> architectures;
+  std::vector<std::string> networks;  // architectures (seg) or backbones (lines); empty: all
 };
+
+void AddBenchFlags(CLI::App& command, BenchFlags& flags, const std::string& network_flag, const std::string& what) {
+  command.add_option("--repeats", flags.repeats, "Timed runs per case")->check(CLI::Range(1, 1000))->capture_default_str();
+  command.add_option(network_flag, flags.networks, "Only these " + what + " (repeatable)");
+  command.add_flag("--no-training", flags.no_training, "Skip the training measurement");
+  AddThreadsFlag(command, flags.threads);
+}
 
 int BenchSeg(const BenchFlags& flags) {
   const int threads = ConfigureThreads(flags.threads);
   SegBenchmarkOptions options;
   options.repeats = flags.repeats;
   options.training = !flags.no_training;
-  options.architectures = flags.architectures;
+  options.architectures = flags.networks;
   std::printf("segmentation networks, %d threads, median of %d runs (8 classes, random weights)\n", threads, flags.repeats);
   std::printf("%-28s %10s %12s %13s %22s\n", "architecture", "params", "640x360 ms", "1280x720 ms", "train img/s (256, b8)");
   for (const SegBenchmarkRow& r : RunSegBenchmark(options))
     std::printf("%-28s %10lld %12.2f %13.2f %22.1f\n", r.architecture.c_str(), r.parameters, r.ms_640x360, r.ms_1280x720,
                 r.train_images_per_second);
+  return 0;
+}
+
+int BenchLines(const BenchFlags& flags) {
+  const int threads = ConfigureThreads(flags.threads);
+  LineBenchmarkOptions options;
+  options.repeats = flags.repeats;
+  options.training = !flags.no_training;
+  options.backbones = flags.networks;
+  std::printf("Deep Hough line networks at %dx%d, %dx%d bins, %d threads, median of %d runs (random weights)\n",
+              options.input.width, options.input.height, options.numangle, options.numrho, threads, flags.repeats);
+  const std::vector<LineBenchmarkRow> rows = RunLineBenchmark(options);
+  std::printf("%-12s %10s %10s %14s %10s %18s\n", "backbone", "params", "ms/frame", "DHT fwd ms", "DHT share",
+              "train img/s (b8)");
+  for (const LineBenchmarkRow& r : rows)
+    std::printf("%-12s %10lld %10.2f %14.2f %9.1f%% %18.1f\n", r.backbone.c_str(), r.parameters, r.ms_per_frame,
+                r.dht_forward_ms, 100 * r.dht_share, r.train_images_per_second);
+  std::printf("\nDHT operator per level (batch 1)\n%-12s %-6s %12s %8s %7s %11s %12s\n", "backbone", "level", "feature",
+              "channels", "numrho", "forward ms", "backward ms");
+  for (const LineBenchmarkRow& r : rows)
+    for (const DhtLevelTiming& t : r.levels)
+      std::printf("%-12s %-6s %12s %8d %7d %11.3f %12.3f\n", r.backbone.c_str(), t.level.c_str(),
+                  (std::to_string(t.height) + "x" + std::to_string(t.width)).c_str(), t.channels, t.numrho,
+                  t.forward_ms, t.backward_ms);
   return 0;
 }
 
@@ -35,11 +67,12 @@ void AddBenchCommand(CLI::App& app, int& exit_code) {
   CLI::App* bench = app.add_subcommand("bench", "Measure speed");
   bench->require_subcommand(1);
   CLI::App* seg = bench->add_subcommand("seg", "Inference ms/frame at 640x360 and 1280x720, training images/s");
-  seg->add_option("--repeats", flags->repeats, "Timed runs per case")->check(CLI::Range(1, 1000))->capture_default_str();
-  seg->add_option("--architecture", flags->architectures, "Only these architectures (repeatable)");
-  seg->add_flag("--no-training", flags->no_training, "Skip the training measurement");
-  AddThreadsFlag(*seg, flags->threads);
+  AddBenchFlags(*seg, *flags, "--architecture", "architectures");
   seg->callback([flags, &exit_code] { exit_code = BenchSeg(*flags); });
+  CLI::App* lines = bench->add_subcommand(
+      "lines", "DHT operator forward / backward per level, line network ms/frame at 400x400, training images/s");
+  AddBenchFlags(*lines, *flags, "--backbone", "backbones");
+  lines->callback([flags, &exit_code] { exit_code = BenchLines(*flags); });
 }
 
 }  // namespace agronav::cli

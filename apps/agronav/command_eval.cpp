@@ -19,6 +19,8 @@ struct EvalFlags {
   std::string predictions;
   std::string config;
   std::string seg_model;
+  std::string line_model;
+  double line_threshold = 0.1;
   std::string frame = "400";
   std::string space = "vegetation";
   std::string prediction_classes = "adaptation";
@@ -30,6 +32,10 @@ PipelineOptions OptionsFrom(const EvalFlags& flags) {
   PipelineOptions options = flags.config.empty() ? PipelineOptions{} : LoadPipelineOptions(flags.config);
   options.method = ParseMethod(flags.method);
   if (!flags.seg_model.empty()) options.seg_model = flags.seg_model;
+  if (!flags.line_model.empty()) {
+    options.line_model = flags.line_model;
+    options.line_threshold = flags.line_threshold;
+  }
   return options;
 }
 
@@ -47,7 +53,8 @@ std::unique_ptr<LinePredictor> LinePredictorFrom(const EvalFlags& flags, std::un
 }
 
 std::string Source(const EvalFlags& flags) {
-  return flags.predictions.empty() ? "method " + flags.method : "predictions " + flags.predictions;
+  if (!flags.predictions.empty()) return "predictions " + flags.predictions;
+  return "method " + flags.method + (flags.line_model.empty() ? "" : ", line model " + flags.line_model);
 }
 
 int EvalLines(const EvalFlags& flags) {
@@ -118,6 +125,10 @@ CLI::App* AddCommon(CLI::App& parent, const std::string& name, const std::string
       ->capture_default_str();
   c->add_option("--config", flags.config, "YAML pipeline options for --method")->check(CLI::ExistingFile);
   c->add_option("--seg-model", flags.seg_model, "Segmentation model for --method learned");
+  c->add_option("--line-model", flags.line_model, "Deep Hough line model (agronav train lines) instead of crop-row voting");
+  c->add_option("--line-threshold", flags.line_threshold, "Probability threshold of the line model's Hough map")
+      ->check(CLI::Range(0.0, 1.0))
+      ->capture_default_str();
   c->add_option("--worst", flags.worst, "Number of worst-case pictures")->check(CLI::Range(0, 1000))->capture_default_str();
   AddThreadsFlag(*c, flags.threads);
   return c;

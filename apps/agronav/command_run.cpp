@@ -21,6 +21,7 @@ struct RunFlags {
   std::string method = "classical";
   std::string config;
   std::string seg_model;
+  std::string line_model;
   int threads = 0;
   long long max_frames = -1;
   bool no_annotated = false;
@@ -44,6 +45,7 @@ int Run(const RunFlags& flags) {
   PipelineOptions options = flags.config.empty() ? PipelineOptions{} : LoadPipelineOptions(flags.config);
   options.method = ParseMethod(flags.method);
   if (!flags.seg_model.empty()) options.seg_model = flags.seg_model;
+  if (!flags.line_model.empty()) options.line_model = flags.line_model;
   const Pipeline pipeline(options);
 
   RunOptions run;
@@ -85,6 +87,8 @@ void AddRunCommand(CLI::App& app, int& exit_code) {
       ->capture_default_str();
   run->add_option("--config", flags->config, "YAML pipeline options (see configs/run.yaml)")->check(CLI::ExistingFile);
   run->add_option("--seg-model", flags->seg_model, "Segmentation model for --method learned (agronav train seg)");
+  run->add_option("--line-model", flags->line_model,
+                  "Deep Hough line model (agronav train lines); without one, crop rows are voted on the mask");
   run->add_option("--max-frames", flags->max_frames, "Stop after this many frames (-1 = all)")->capture_default_str();
   run->add_flag("--no-annotated", flags->no_annotated, "Write only results.jsonl and summary.json");
   AddThreadsFlag(*run, flags->threads);

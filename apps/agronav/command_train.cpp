@@ -1,5 +1,7 @@
 #include <cstdio>
 
+#include "agronav/line_detector.hpp"
+#include "agronav/line_training.hpp"
 #include "agronav/seg_training.hpp"
 #include "agronav/segmenter.hpp"
 #include "agronav/threading.hpp"
@@ -14,7 +16,22 @@ struct TrainFlags {
   bool resume = false;
   int stop_after = -1;
   int threads = 0;
+
+  TrainRun Run() const {
+    TrainRun run;
+    run.resume = resume;
+    run.stop_after = stop_after;
+    return run;
+  }
 };
+
+void PrintSummary(const TrainSummary& s, const char* metric) {
+  std::printf("trained %d iterations at %.1f images/s\n", s.iterations, s.images_per_second);
+  if (!s.best_model.empty())
+    std::printf("  best validation %s %.4f at iteration %d: %s\n", metric, s.best_metric, s.best_iteration,
+                s.best_model.c_str());
+  std::printf("  last model: %s\n  log: %s\n  curve: %s\n", s.last_model.c_str(), s.log.c_str(), s.curve.c_str());
+}
 
 int TrainSeg(const TrainFlags& flags) {
   const int threads = ConfigureThreads(flags.threads);
@@ -23,15 +40,28 @@ int TrainSeg(const TrainFlags& flags) {
   std::fprintf(stderr, "agronav train seg: %s, %s classes, %zu stage(s), batch %d of %dx%d, %d threads -> %s%s\n",
                config.architecture.c_str(), ToString(config.classes).c_str(), config.stages.size(), config.batch_size,
                config.crop_height, config.crop_width, threads, config.output_dir.c_str(), flags.resume ? " (resuming)" : "");
-  SegTrainRun run;
-  run.resume = flags.resume;
-  run.stop_after = flags.stop_after;
-  const SegTrainSummary s = TrainSegmentation(config, run);
-  std::printf("trained %d iterations at %.1f images/s\n", s.iterations, s.images_per_second);
-  if (!s.best_model.empty())
-    std::printf("  best validation mIoU %.4f at iteration %d: %s\n", s.best_miou, s.best_iteration, s.best_model.c_str());
-  std::printf("  last model: %s\n  log: %s\n  curve: %s\n", s.last_model.c_str(), s.log.c_str(), s.curve.c_str());
+  PrintSummary(TrainSegmentation(config, flags.Run()), "mIoU");
   return 0;
+}
+
+int TrainLineModel(const TrainFlags& flags) {
+  const int threads = ConfigureThreads(flags.threads);
+  LineTrainConfig config = LoadLineTrainConfig(flags.config);
+  if (!flags.output.empty()) config.output_dir = flags.output;
+  std::fprintf(stderr, "agronav train lines: %s, %dx%d bins, %s input at %dx%d, batch %d, %d threads -> %s%s\n",
+               config.backbone.c_str(), config.numangle, config.numrho, config.input_kind.c_str(), config.input.width,
+               config.input.height, config.batch_size, threads, config.output_dir.c_str(),
+               flags.resume ? " (resuming)" : "");
+  PrintSummary(TrainLines(config, flags.Run()), "mean F");
+  return 0;
+}
+
+void AddRunFlags(CLI::App& command, TrainFlags& flags) {
+  command.add_option("-c,--config", flags.config, "YAML training config")->required()->check(CLI::ExistingFile);
+  command.add_option("-o,--output", flags.output, "Output directory (overrides output_dir of the config)");
+  command.add_flag("--resume", flags.resume, "Continue from <output>/checkpoint.pt exactly where it stopped");
+  command.add_option("--stop-after", flags.stop_after, "End this run after N iterations (resume later with --resume)");
+  AddThreadsFlag(command, flags.threads);
 }
 
 }  // namespace
@@ -42,12 +72,13 @@ void AddTrainCommand(CLI::App& app, int& exit_code) {
   train->require_subcommand(1);
   CLI::App* seg = train->add_subcommand(
       "seg", "Train a segmentation network (architectures: " + KnownSegArchitectures() + "); see configs/train_seg_*.yaml");
-  seg->add_option("-c,--config", flags->config, "YAML training config")->required()->check(CLI::ExistingFile);
-  seg->add_option("-o,--output", flags->output, "Output directory (overrides output_dir of the config)");
-  seg->add_flag("--resume", flags->resume, "Continue from <output>/checkpoint.pt exactly where it stopped");
-  seg->add_option("--stop-after", flags->stop_after, "End this run after N iterations (resume later with --resume)");
-  AddThreadsFlag(*seg, flags->threads);
+  AddRunFlags(*seg, *flags);
   seg->callback([flags, &exit_code] { exit_code = TrainSeg(*flags); });
+  CLI::App* lines = train->add_subcommand(
+      "lines", "Train a Deep Hough Transform line network (backbones: " + KnownLineBackbones() +
+                   "); see configs/train_lines_*.yaml");
+  AddRunFlags(*lines, *flags);
+  lines->callback([flags, &exit_code] { exit_code = TrainLineModel(*flags); });
 }
 
 }  // namespace agronav::cli

@@ -23,14 +23,19 @@ std::string ToString(Method method);
 Method ParseMethod(const std::string& name);  // throws ConfigError
 
 class LearnedSegmenter;
+class LearnedLineDetector;
 
 struct PipelineOptions {
   // classical: excess-green segmentation; learned: the network in seg_model.
-  // Lines are crop rows found on the vegetation mask either way, until a
-  // trained line model exists (the Deep Hough Transform).
   Method method = Method::kClassical;
   std::string seg_model;   // model file for method learned (agronav train seg)
   int seg_input_width = 640;  // the width the network sees
+  // Lines: a Deep Hough Transform model (agronav train lines) on the overlay
+  // (or the raw frame, as the model records); without one, crop rows found
+  // on the vegetation mask.
+  std::string line_model;
+  double line_threshold = 0.1;  // probability threshold of its Hough map
+  int max_lines = 0;            // keep the best-scoring lines; 0 = all
   // Frames wider than this are analysed at this width (aspect kept); results
   // are always reported in the input frame's pixels.
   int analysis_width = 640;
@@ -71,11 +76,19 @@ class Pipeline {
   // Processes one 8-bit BGR frame of any size.
   FrameResult Process(const cv::Mat& bgr) const;
 
+  // The overlay of a frame (its size) with this pipeline's segmenter: what
+  // a line model trained on overlays sees.
+  cv::Mat OverlayOf(const cv::Mat& bgr) const;
+
   const PipelineOptions& options() const { return options_; }
 
  private:
+  struct Segmentation;
+  Segmentation Segment(const cv::Mat& bgr) const;
+
   PipelineOptions options_;
   std::shared_ptr<const LearnedSegmenter> segmenter_;
+  std::shared_ptr<const LearnedLineDetector> line_detector_;
 };
 
 }  // namespace agronav

@@ -17,6 +17,7 @@
 #include <vector>
 
 #include "agronav/classes.hpp"
+#include "agronav/training.hpp"
 
 namespace agronav {
 
@@ -64,26 +65,9 @@ struct SegTrainConfig {
 // Reads a training config; unknown keys and wrong types are errors.
 SegTrainConfig LoadSegTrainConfig(const std::string& path);
 
-struct SegTrainSummary {
-  int iterations = 0;
-  double best_miou = 0;
-  int best_iteration = 0;
-  std::string best_model;  // output_dir/best.agronav
-  std::string last_model;  // output_dir/last.agronav
-  std::string log;         // output_dir/train_log.csv
-  std::string curve;       // output_dir/training_curve.png
-  double images_per_second = 0;
-};
-
-struct SegTrainRun {
-  bool resume = false;       // continue from output_dir/checkpoint.pt (same config only)
-  int stop_after = -1;       // end this run after so many iterations (a checkpoint is kept); -1: train to the end
-  bool show_progress = true;
-};
-
 // Trains, writing into config.output_dir: checkpoint.pt (resume state),
 // best.agronav and last.agronav (model files), train_log.csv and
 // training_curve.png.
-SegTrainSummary TrainSegmentation(const SegTrainConfig& config, const SegTrainRun& run = {});
+TrainSummary TrainSegmentation(const SegTrainConfig& config, const TrainRun& run = {});
 
 }  // namespace agronav

@@ -6,6 +6,7 @@
 
 #include "agronav/classes.hpp"
 #include "agronav/error.hpp"
+#include "agronav/line_detector.hpp"
 #include "agronav/overlay.hpp"
 #include "agronav/segmenter.hpp"
 
@@ -32,6 +33,9 @@ void PipelineOptions::Validate() const {
   if (method == Method::kLearned && seg_model.empty())
     throw ConfigError("method = learned needs seg_model (a file made by agronav train seg), e.g. --seg-model models/seg.agronav");
   if (seg_input_width < 32) throw ConfigError("seg_input_width = " + std::to_string(seg_input_width) + ": must be >= 32");
+  if (!(line_threshold > 0 && line_threshold < 1))
+    throw ConfigError("line_threshold = " + std::to_string(line_threshold) + ": must be in (0, 1)");
+  if (max_lines < 0) throw ConfigError("max_lines = " + std::to_string(max_lines) + ": must be >= 0");
   excess_green.Validate();
   rows.Validate();
   lane.Validate();
@@ -44,43 +48,71 @@ Pipeline::Pipeline(PipelineOptions options) : options_(std::move(options)) {
     seg.input_width = options_.seg_input_width;
     segmenter_ = LearnedSegmenter::Load(options_.seg_model, seg);
   }
+  if (!options_.line_model.empty()) {
+    LineDetectorOptions lines;
+    lines.decode.threshold = options_.line_threshold;
+    lines.decode.max_lines = options_.max_lines;
+    line_detector_ = LearnedLineDetector::Load(options_.line_model, lines);
+  }
 }
 
 Pipeline::~Pipeline() = default;
 Pipeline::Pipeline(Pipeline&&) noexcept = default;
 
-FrameResult Pipeline::Process(const cv::Mat& bgr) const {
-  if (bgr.empty() || bgr.type() != CV_8UC3) throw InputError("pipeline input must be a non-empty 8-bit BGR image");
-  const auto start = std::chrono::steady_clock::now();
-  FrameResult result;
-  result.size = {bgr.cols, bgr.rows};
+struct Pipeline::Segmentation {
+  cv::Mat analysed;      // the frame at analysis width
+  cv::Mat small_labels;  // adaptation classes at analysis width
+  cv::Mat labels;        // at the frame's size
+};
 
-  cv::Mat analysed = bgr;
+Pipeline::Segmentation Pipeline::Segment(const cv::Mat& bgr) const {
+  if (bgr.empty() || bgr.type() != CV_8UC3) throw InputError("pipeline input must be a non-empty 8-bit BGR image");
+  Segmentation s;
+  s.analysed = bgr;
   if (bgr.cols > options_.analysis_width) {
     const int height = std::max(1, static_cast<int>(std::lround(double(bgr.rows) * options_.analysis_width / bgr.cols)));
-    cv::resize(bgr, analysed, cv::Size(options_.analysis_width, height), 0, 0, cv::INTER_AREA);
+    cv::resize(bgr, s.analysed, cv::Size(options_.analysis_width, height), 0, 0, cv::INTER_AREA);
   }
-  cv::Mat small_labels;
   if (segmenter_) {
-    small_labels = segmenter_->Segment(analysed);
+    s.small_labels = segmenter_->Segment(s.analysed);
     if (segmenter_->info().classes == ClassSet::kAgroscapes)
-      small_labels = RemapLabels(small_labels, AgroscapesToAdaptation());
+      s.small_labels = RemapLabels(s.small_labels, AgroscapesToAdaptation());
   } else {
-    small_labels = SegmentExcessGreen(analysed, options_.excess_green);
+    s.small_labels = SegmentExcessGreen(s.analysed, options_.excess_green);
   }
-  cv::Mat labels = small_labels;
-  if (labels.size() != bgr.size()) cv::resize(small_labels, labels, bgr.size(), 0, 0, cv::INTER_NEAREST);
-  result.labels = labels;
-  result.overlay = OverlayLabels(bgr, labels, ClassSet::kAdaptation);
+  s.labels = s.small_labels;
+  if (s.labels.size() != bgr.size()) cv::resize(s.small_labels, s.labels, bgr.size(), 0, 0, cv::INTER_NEAREST);
+  return s;
+}
+
+cv::Mat Pipeline::OverlayOf(const cv::Mat& bgr) const {
+  return OverlayLabels(bgr, Segment(bgr).labels, ClassSet::kAdaptation);
+}
+
+FrameResult Pipeline::Process(const cv::Mat& bgr) const {
+  const auto start = std::chrono::steady_clock::now();
+  const Segmentation seg = Segment(bgr);
+  FrameResult result;
+  result.size = {bgr.cols, bgr.rows};
+  result.labels = seg.labels;
+  result.overlay = OverlayLabels(bgr, seg.labels, ClassSet::kAdaptation);
   result.timing.segmentation_ms = MillisecondsSince(start);
 
   const auto lines_start = std::chrono::steady_clock::now();
-  result.line_kind = "row";
-  const ImageSize small{analysed.cols, analysed.rows};
-  for (const ScoredLine& row : DetectCropRows(small_labels == adaptation::kVegetation, options_.rows)) {
-    if (auto line = ClipToImage(ScaleLine(row.line, small, result.size), result.size))
-      result.lines.push_back({*line, row.score});
+  const ImageSize small{seg.analysed.cols, seg.analysed.rows};
+  std::vector<ScoredLine> found;
+  if (line_detector_) {
+    const LineModelInfo& info = line_detector_->info();
+    result.line_kind = info.line_kind;
+    found = line_detector_->Detect(info.input_kind == "overlay"
+                                       ? OverlayLabels(seg.analysed, seg.small_labels, ClassSet::kAdaptation)
+                                       : seg.analysed);
+  } else {
+    result.line_kind = "row";
+    found = DetectCropRows(seg.small_labels == adaptation::kVegetation, options_.rows);
   }
+  for (const ScoredLine& l : found)
+    if (auto line = ClipToImage(ScaleLine(l.line, small, result.size), result.size)) result.lines.push_back({*line, l.score});
   result.lane = EstimateLane(result.lines, result.size, options_.lane);
   result.timing.lines_ms = MillisecondsSince(lines_start);
   result.timing.total_ms = MillisecondsSince(start);

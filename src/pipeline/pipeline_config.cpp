@@ -19,6 +19,9 @@ PipelineOptions LoadPipelineOptions(const std::string& path) {
   top.Read("analysis_width", options.analysis_width);
   top.Read("seg_model", options.seg_model);
   top.Read("seg_input_width", options.seg_input_width);
+  top.Read("line_model", options.line_model);
+  top.Read("line_threshold", options.line_threshold);
+  top.Read("max_lines", options.max_lines);
 
   Section exg = top.Child("excess_green");
   exg.Read("min_exg", options.excess_green.min_exg);

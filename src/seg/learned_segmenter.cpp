@@ -17,12 +17,7 @@ std::unique_ptr<LearnedSegmenter> LearnedSegmenter::Load(const std::string& path
   auto impl = std::make_unique<Impl>();
   impl->model = LoadSegModel(path);
   impl->options = options;
-  nn::SegNetwork& net = *impl->model.network;
-  net.eval();
-  if (options.fold_batchnorm) nn::FoldAllNorms(net);
-  torch::NoGradGuard no_grad;
-  for (auto& p : net.parameters()) p.set_requires_grad(false);
-  if (options.channels_last) nn::ToChannelsLast(net);
+  nn::PrepareForInference(*impl->model.network, options.fold_batchnorm, options.channels_last);
   return std::unique_ptr<LearnedSegmenter>(new LearnedSegmenter(std::move(impl)));
 }
 

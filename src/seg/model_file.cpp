@@ -1,79 +1,38 @@
 #include "model_file.hpp"
 
 #include <cmath>
-#include <filesystem>
 
 #include <opencv2/imgproc.hpp>
 
+#include "../core/model_archive.hpp"
 #include "agronav/error.hpp"
-#include "agronav/image_io.hpp"
 #include "nn/layers.hpp"
 
 namespace agronav {
-namespace fs = std::filesystem;
 namespace {
-
-constexpr int64_t kFormatVersion = 1;
-
-std::string ReadString(torch::serialize::InputArchive& archive, const std::string& key, const std::string& path) {
-  c10::IValue value;
-  if (!archive.try_read(key, value) || !value.isString())
-    throw InputError(path + ": not an agronav segmentation model (no '" + key + "')");
-  return value.toStringRef();
-}
-
-int64_t ReadInt(torch::serialize::InputArchive& archive, const std::string& key, const std::string& path) {
-  c10::IValue value;
-  if (!archive.try_read(key, value) || !value.isInt())
-    throw InputError(path + ": not an agronav segmentation model (no '" + key + "')");
-  return value.toInt();
-}
-
+constexpr const char* kKind = "segmentation";
 }  // namespace
 
 void SaveSegModel(const SegModel& model, const std::string& path) {
-  torch::serialize::OutputArchive archive;
-  archive.write("agronav_model", c10::IValue(std::string("segmentation")));
-  archive.write("format_version", c10::IValue(kFormatVersion));
-  archive.write("architecture", c10::IValue(model.info.architecture));
-  archive.write("class_set", c10::IValue(ToString(model.info.classes)));
-  archive.write("num_classes", c10::IValue(static_cast<int64_t>(model.info.num_classes)));
-  torch::NoGradGuard no_grad;
-  for (const auto& p : model.network->named_parameters())
-    archive.write("weights/" + p.key(), p.value().detach().to(torch::kHalf).contiguous(), /*is_buffer=*/true);
-  for (const auto& b : model.network->named_buffers())
-    archive.write("weights/" + b.key(), b.value().detach().contiguous(), /*is_buffer=*/true);
-  const std::string partial = path + ".partial";
-  try {
-    archive.save_to(partial);
-  } catch (const c10::Error& e) {
-    throw OutputError(path + ": cannot write model (" + e.what_without_backtrace() + ")");
-  }
-  CommitPartial(partial, path);
+  ModelArchiveWriter archive(kKind);
+  archive.Put("architecture", model.info.architecture);
+  archive.Put("class_set", ToString(model.info.classes));
+  archive.Put("num_classes", static_cast<int64_t>(model.info.num_classes));
+  archive.PutWeights(*model.network);
+  archive.Save(path);
 }
 
 SegModel LoadSegModel(const std::string& path) {
-  if (!fs::exists(path)) throw InputError(path + ": no such model file");
-  torch::serialize::InputArchive archive;
-  try {
-    archive.load_from(path);
-  } catch (const c10::Error&) {
-    throw InputError(path + ": not a readable model file (corrupt, truncated or another format)");
-  }
-  if (ReadString(archive, "agronav_model", path) != "segmentation")
-    throw InputError(path + ": an agronav model, but not a segmentation model");
-  if (const int64_t version = ReadInt(archive, "format_version", path); version != kFormatVersion)
-    throw InputError(path + ": model format version " + std::to_string(version) + ", this build reads " +
-                     std::to_string(kFormatVersion));
+  ModelArchiveReader archive(path, kKind);
   SegModel model;
   model.info.path = path;
-  model.info.architecture = ReadString(archive, "architecture", path);
+  model.info.architecture = archive.String("architecture");
   try {
-    model.info.classes = ParseClassSet(ReadString(archive, "class_set", path));
+    model.info.classes = ParseClassSet(archive.String("class_set"));
   } catch (const ConfigError& e) {
     throw InputError(path + ": " + e.what());
   }
-  model.info.num_classes = static_cast<int>(ReadInt(archive, "num_classes", path));
+  model.info.num_classes = static_cast<int>(archive.Int("num_classes"));
   if (model.info.num_classes != static_cast<int>(Classes(model.info.classes).size()))
     throw InputError(path + ": " + std::to_string(model.info.num_classes) + " classes recorded for class set " +
                      ToString(model.info.classes));
@@ -82,21 +41,7 @@ SegModel LoadSegModel(const std::string& path) {
   } catch (const ConfigError& e) {
     throw InputError(path + ": " + e.what());
   }
-  torch::NoGradGuard no_grad;
-  auto load = [&](const std::string& name, torch::Tensor& target) {
-    torch::Tensor stored;
-    try {
-      archive.read("weights/" + name, stored, /*is_buffer=*/true);
-    } catch (const c10::Error&) {
-      throw InputError(path + ": weight '" + name + "' missing (file of another architecture version?)");
-    }
-    if (stored.sizes() != target.sizes())
-      throw InputError(path + ": weight '" + name + "' has shape " + c10::str(stored.sizes()) + ", the network needs " +
-                       c10::str(target.sizes()));
-    target.copy_(stored.to(target.dtype()));
-  };
-  for (auto& p : model.network->named_parameters()) load(p.key(), p.value());
-  for (auto& b : model.network->named_buffers()) load(b.key(), b.value());
+  archive.LoadWeights(*model.network);
   for (const auto& p : model.network->parameters()) model.info.parameters += p.numel();
   return model;
 }

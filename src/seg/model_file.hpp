@@ -1,7 +1,5 @@
-// Internal: the segmentation model file. A torch archive holding
-//   agronav_model = "segmentation", format_version = 1, architecture,
-//   class_set, num_classes, and weights/<name> (parameters as fp16, buffers
-//   as stored), so that a file is half the size of its fp32 weights.
+// Internal: the segmentation model file: a model archive (core/model_archive.hpp)
+// of kind "segmentation" with architecture, class_set and num_classes.
 #pragma once
 
 #include <memory>

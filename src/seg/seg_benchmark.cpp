@@ -1,29 +1,12 @@
 #include "agronav/seg_benchmark.hpp"
 
 #include <algorithm>
-#include <chrono>
 
+#include "../core/median_time.hpp"
 #include "nn/layers.hpp"
 #include "nn/networks.hpp"
 
 namespace agronav {
-namespace {
-
-template <class F>
-double MedianMs(int repeats, F&& run) {
-  run();
-  run();  // warm-up: allocator and oneDNN primitive caches
-  std::vector<double> times;
-  for (int i = 0; i < repeats; ++i) {
-    const auto start = std::chrono::steady_clock::now();
-    run();
-    times.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count());
-  }
-  std::sort(times.begin(), times.end());
-  return times[times.size() / 2];
-}
-
-}  // namespace
 
 std::vector<SegBenchmarkRow> RunSegBenchmark(const SegBenchmarkOptions& options) {
   std::vector<SegBenchmarkRow> rows;
@@ -49,10 +32,7 @@ std::vector<SegBenchmarkRow> RunSegBenchmark(const SegBenchmarkOptions& options)
       });
       row.train_images_per_second = 8 * 1000.0 / ms;
     }
-    net->eval();
-    nn::FoldAllNorms(*net);
-    for (auto& p : net->parameters()) p.set_requires_grad(false);
-    nn::ToChannelsLast(*net);
+    nn::PrepareForInference(*net, true, true);
     torch::InferenceMode inference;
     for (const auto& [h, w, out] : {std::tuple<int, int, double*>{360, 640, &row.ms_640x360}, {720, 1280, &row.ms_1280x720}}) {
       const torch::Tensor x = torch::randn({1, 3, h, w}).contiguous(at::MemoryFormat::ChannelsLast);

@@ -1,9 +1,7 @@
 #include <algorithm>
-#include <chrono>
 #include <cstring>
 #include <cmath>
 #include <filesystem>
-#include <future>
 #include <mutex>
 
 #include <fmt/format.h>
@@ -15,16 +13,13 @@
 #include "agronav/error.hpp"
 #include "agronav/image_io.hpp"
 #include "agronav/metrics.hpp"
-#include "agronav/progress.hpp"
 #include "agronav/seg_training.hpp"
 #include "seg_augment.hpp"
-#include "training_log.hpp"
+#include "training_loop.hpp"
 
 namespace agronav {
 namespace fs = std::filesystem;
 namespace {
-
-constexpr int kLogEvery = 10;  // iterations per log row (mean loss over them)
 
 constexpr size_t kCacheBytesPerSource = size_t(2) << 30;
 
@@ -156,78 +151,14 @@ std::string Fingerprint(const SegTrainConfig& c) {
   return s;
 }
 
-struct State {
-  int stage = 0;
-  int iteration = 0;  // within the stage
-  double best_miou = -1;
-  int best_iteration = 0;
-};
-
-void SaveCheckpoint(const std::string& path, const std::string& fingerprint, const State& state,
-                    nn::SegNetwork& network, torch::optim::SGD& optimizer) {
-  torch::serialize::OutputArchive archive, model, opt;
-  network.save(model);
-  optimizer.save(opt);
-  archive.write("fingerprint", c10::IValue(fingerprint));
-  archive.write("stage", c10::IValue(static_cast<int64_t>(state.stage)));
-  archive.write("iteration", c10::IValue(static_cast<int64_t>(state.iteration)));
-  archive.write("best_miou", c10::IValue(state.best_miou));
-  archive.write("best_iteration", c10::IValue(static_cast<int64_t>(state.best_iteration)));
-  archive.write("model", model);
-  archive.write("optimizer", opt);
-  const std::string partial = path + ".partial";
-  archive.save_to(partial);
-  CommitPartial(partial, path);
-}
-
-State LoadCheckpoint(const std::string& path, const std::string& fingerprint, nn::SegNetwork& network,
-                     torch::optim::SGD& optimizer) {
-  if (!fs::exists(path)) throw InputError(path + ": no checkpoint to resume from");
-  torch::serialize::InputArchive archive, model, opt;
-  c10::IValue value;
-  try {
-    archive.load_from(path);
-    archive.read("fingerprint", value);
-  } catch (const c10::Error&) {
-    throw InputError(path + ": not a readable checkpoint (corrupt or truncated)");
-  }
-  if (value.toStringRef() != fingerprint)
-    throw ConfigError(path + ": the checkpoint was made with another config; resume with the same config or start afresh");
-  State state;
-  archive.read("stage", value);
-  state.stage = static_cast<int>(value.toInt());
-  archive.read("iteration", value);
-  state.iteration = static_cast<int>(value.toInt());
-  archive.read("best_miou", value);
-  state.best_miou = value.toDouble();
-  archive.read("best_iteration", value);
-  state.best_iteration = static_cast<int>(value.toInt());
-  archive.read("model", model);
-  archive.read("optimizer", opt);
-  network.load(model);
-  optimizer.load(opt);
-  return state;
-}
-
 double PolyLr(double base, double min_lr, double power, int iteration, int total) {
   return (base - min_lr) * std::pow(1.0 - static_cast<double>(iteration) / total, power) + min_lr;
 }
 
 }  // namespace
 
-SegTrainSummary TrainSegmentation(const SegTrainConfig& config, const SegTrainRun& run) {
-  const bool resume = run.resume;
+TrainSummary TrainSegmentation(const SegTrainConfig& config, const TrainRun& run) {
   config.Validate();
-  EnsureWritableDirectory(config.output_dir);
-  const fs::path dir(config.output_dir);
-  SegTrainSummary summary;
-  summary.best_model = (dir / "best.agronav").string();
-  summary.last_model = (dir / "last.agronav").string();
-  summary.log = (dir / "train_log.csv").string();
-  summary.curve = (dir / "training_curve.png").string();
-  const std::string checkpoint = (dir / "checkpoint.pt").string();
-  const std::string fingerprint = Fingerprint(config);
-
   // Everything is opened first, so that a bad data set fails before training.
   std::vector<std::vector<Source>> stage_sources;
   for (const SegTrainStage& stage : config.stages) stage_sources.push_back(OpenSources(stage));
@@ -247,106 +178,42 @@ SegTrainSummary TrainSegmentation(const SegTrainConfig& config, const SegTrainRu
   if (!config.class_weights.empty())
     class_weights = torch::tensor(std::vector<float>(config.class_weights.begin(), config.class_weights.end()));
 
-  State state;
-  std::vector<TrainingLogRow> rows;
-  if (resume) {
-    state = LoadCheckpoint(checkpoint, fingerprint, network, optimizer);
-    // Loading may change the layout; keep NHWC so that numerics match an uninterrupted run.
-    nn::ToChannelsLast(network);
-    rows = ReadTrainingLog(summary.log);
-  }
-  int done_before = 0;  // iterations of earlier stages
-  for (int s = 0; s < state.stage; ++s) done_before += config.stages[s].iterations;
-  const int global_start = done_before + state.iteration;
-  rows.erase(std::remove_if(rows.begin(), rows.end(), [&](const TrainingLogRow& r) { return r.iteration > global_start; }),
-             rows.end());
-  int total_iterations = 0;
-  for (const SegTrainStage& st : config.stages) total_iterations += st.iterations;
-
+  TrainingTask task;
+  task.title = "train seg";
+  task.metric = "val_miou";
+  task.fingerprint = Fingerprint(config);
+  for (const SegTrainStage& stage : config.stages) task.stages.push_back({stage.name, stage.iterations});
+  task.batch_size = config.batch_size;
+  task.validate_every = config.validate_every;
+  task.checkpoint_every = config.checkpoint_every;
+  task.seed = config.seed;
+  task.has_validation = !validation.empty();
+  task.make_batch = [&](int stage, int iteration) -> std::any {
+    return MakeBatch(config, stage_sources[stage], stage, iteration);
+  };
+  task.step = [&](std::any& any_batch, int stage, int iteration) {
+    const Batch& batch = std::any_cast<Batch&>(any_batch);
+    const SegTrainStage& st = config.stages[stage];
+    StepResult result;
+    result.lr = PolyLr(st.lr, config.min_lr, config.poly_power, iteration, st.iterations);
+    for (auto& group : optimizer.param_groups()) static_cast<torch::optim::SGDOptions&>(group.options()).lr(result.lr);
+    if (!(batch.labels != 255).any().item<bool>()) return result;
+    optimizer.zero_grad();
+    const torch::Tensor logits = network.forward(batch.images);
+    auto options = torch::nn::functional::CrossEntropyFuncOptions().ignore_index(255);
+    if (class_weights.defined()) options.weight(class_weights);
+    const torch::Tensor loss = torch::nn::functional::cross_entropy(logits, batch.labels, options);
+    loss.backward();
+    optimizer.step();
+    result.trained = true;
+    result.loss = loss.item<double>();
+    return result;
+  };
+  task.validate = [&] { return Validate(network, config, validation); };
+  task.save_model = [&](const std::string& path) { SaveSegModel(model, path); };
+  BindTrainingState(task, network, optimizer);
   network.train();
-  const auto bar = MakeProgressBar(run.show_progress, "train seg", total_iterations);
-  int run_iterations = 0;
-  bool stopped = false;
-  const auto started = std::chrono::steady_clock::now();
-  long long images_seen = 0;
-  double loss_sum = 0;
-  int loss_count = 0;
-  for (; state.stage < static_cast<int>(config.stages.size()); ++state.stage, state.iteration = 0) {
-    const SegTrainStage& stage = config.stages[state.stage];
-    const std::vector<Source>& sources = stage_sources[state.stage];
-    // One batch ahead in a worker thread, so that decoding and augmenting
-    // overlap the training step.
-    std::future<Batch> next;
-    if (state.iteration < stage.iterations)
-      next = std::async(std::launch::async, MakeBatch, std::cref(config), std::cref(sources), state.stage, state.iteration);
-    while (state.iteration < stage.iterations && !stopped) {
-      Batch batch = next.get();
-      if (state.iteration + 1 < stage.iterations)
-        next = std::async(std::launch::async, MakeBatch, std::cref(config), std::cref(sources), state.stage,
-                          state.iteration + 1);
-      const double lr = PolyLr(stage.lr, config.min_lr, config.poly_power, state.iteration, stage.iterations);
-      for (auto& group : optimizer.param_groups()) static_cast<torch::optim::SGDOptions&>(group.options()).lr(lr);
-      const int global = done_before + state.iteration;
-      torch::manual_seed(config.seed * 1000003ULL + static_cast<std::uint64_t>(global));  // dropout
-      double loss_value = 0;
-      if ((batch.labels != 255).any().item<bool>()) {
-        optimizer.zero_grad();
-        const torch::Tensor logits = network.forward(batch.images);
-        auto options = torch::nn::functional::CrossEntropyFuncOptions().ignore_index(255);
-        if (class_weights.defined()) options.weight(class_weights);
-        const torch::Tensor loss = torch::nn::functional::cross_entropy(logits, batch.labels, options);
-        loss.backward();
-        optimizer.step();
-        loss_value = loss.item<double>();
-        loss_sum += loss_value;
-        ++loss_count;
-      }
-      images_seen += config.batch_size;
-      ++state.iteration;
-      stopped = run.stop_after >= 0 && ++run_iterations >= run.stop_after;
-      const int now = done_before + state.iteration;
-      const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
-      summary.images_per_second = images_seen / std::max(seconds, 1e-9);
-
-      const bool stage_end = state.iteration == stage.iterations;
-      double miou = -1;
-      if (!validation.empty() && (now % config.validate_every == 0 || stage_end)) {
-        miou = Validate(network, config, validation);
-        if (miou > state.best_miou) {
-          state.best_miou = miou;
-          state.best_iteration = now;
-          SaveSegModel(model, summary.best_model);
-        }
-      }
-      if (now % kLogEvery == 0 || stage_end || miou >= 0) {
-        rows.push_back({now, stage.name, loss_count ? loss_sum / loss_count : 0.0, lr, summary.images_per_second, miou});
-        loss_sum = 0;
-        loss_count = 0;
-      }
-      if (now % config.checkpoint_every == 0 || stage_end || stopped) {
-        SaveCheckpoint(checkpoint, fingerprint, state, network, optimizer);
-        WriteTrainingLog(rows, "val_miou", summary.log, summary.curve);
-      }
-      if (bar)
-        bar->Update(now, fmt::format("{} loss {:.3f} lr {:.4f} {:.1f} img/s{}", stage.name, loss_value, lr,
-                                     summary.images_per_second,
-                                     state.best_miou >= 0 ? fmt::format(" best mIoU {:.3f}", state.best_miou) : ""));
-    }
-    if (stopped) {
-      // Let the batch prepared for the next iteration finish before leaving.
-      if (next.valid()) next.wait();
-      break;
-    }
-    done_before += stage.iterations;
-  }
-  if (bar) bar->Finish();
-  SaveSegModel(model, summary.last_model);
-  WriteTrainingLog(rows, "val_miou", summary.log, summary.curve);
-  summary.iterations = done_before + (stopped ? state.iteration : 0);
-  summary.best_miou = state.best_miou;
-  summary.best_iteration = state.best_iteration;
-  if (validation.empty()) summary.best_model.clear();
-  return summary;
+  return RunTrainingLoop(task, config.output_dir, run);
 }
 
 }  // namespace agronav

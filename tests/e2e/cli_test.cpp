@@ -48,14 +48,14 @@ std::vector<json> Records(const std::string& path) {
   return records;
 }
 
-void ExpectSchema(const json& r) {
+void ExpectSchema(const json& r, const std::string& line_kind = "row") {
   for (const char* key : {"source", "frame", "width", "height", "status", "reason", "line_kind", "lines", "lane",
                           "centerline", "steering", "timing_ms"})
     ASSERT_TRUE(r.contains(key)) << key << " in " << r.dump();
   const std::string status = r["status"];
   ASSERT_THAT((std::vector<std::string>{"ok", "no_lane", "error"}), ::testing::Contains(status));
   if (status == "error") return;
-  EXPECT_EQ(r["line_kind"], "row");
+  EXPECT_EQ(r["line_kind"], line_kind);
   const double w = r["width"], h = r["height"];
   for (const json& l : r["lines"]) {
     // Border to border: each endpoint lies on the image border.
@@ -96,7 +96,7 @@ double DistanceToLabelledRows(const Line& line, const cv::Mat& label) {
 }
 
 TEST(Cli, EveryCommandHasHelp) {
-  for (const char* command : {"--help", "run --help", "demo --help"}) {
+  for (const char* command : {"--help", "run --help", "demo --help", "train lines --help", "bench lines --help"}) {
     const Outcome o = Agronav(command);
     EXPECT_EQ(o.exit_code, 0) << command;
     EXPECT_THAT(o.output, HasSubstr("--")) << command;
@@ -368,6 +368,55 @@ TEST(Cli, TrainSegThenRunTheLearnedMethod) {
   o = Agronav("bench seg --repeats 1 --no-training --architecture mobilenetv3-small-lraspp");
   ASSERT_EQ(o.exit_code, 0) << o.output;
   EXPECT_THAT(o.output, HasSubstr("mobilenetv3-small-lraspp"));
+}
+
+// Every backbone trains (a few iterations on small synthetic fields) and
+// infers through the commands: train lines, resume, run --line-model, eval
+// lines --line-model; then the benchmark prints its table.
+TEST(Cli, TrainLinesThenRunAndEvalTheLineModel) {
+  const std::string dir = test::ScratchDir();
+  ASSERT_EQ(Agronav("synth --count 10 --out " + dir + "/set --preset ground --size 160x96 --seed 5").exit_code, 0);
+  for (const std::string backbone : {"mobilenetv2", "resnet18", "resnet50"}) {
+    const std::string out = dir + "/" + backbone;
+    std::ofstream(out + ".yaml") << "backbone: " << backbone << "\nnumangle: 40\nnumrho: 48\ninput_size: [96, 96]\n"
+                                 << "input: overlay\ntrain: ['synth:" << dir << "/set:train']\nvalidation: ['synth:" << dir
+                                 << "/set:val']\niterations: 4\nbatch_size: 2\nvalidate_every: 2\ncheckpoint_every: 2\n"
+                                 << "output_dir: " << out << "\n";
+    Outcome o = Agronav("train lines --config " + out + ".yaml --stop-after 2");
+    ASSERT_EQ(o.exit_code, 0) << o.output;
+    o = Agronav("train lines --config " + out + ".yaml --resume");
+    ASSERT_EQ(o.exit_code, 0) << o.output;
+    EXPECT_THAT(o.output, HasSubstr("trained 4 iterations"));
+    EXPECT_THAT(o.output, HasSubstr("best validation mean F"));
+    for (const char* file : {"best.agronav", "last.agronav", "checkpoint.pt", "train_log.csv", "training_curve.png"})
+      EXPECT_TRUE(fs::exists(out + "/" + file)) << backbone << " " << file;
+
+    o = Agronav("run --input " + dir + "/set/images --output " + out + "-run --line-model " + out +
+                "/last.agronav --max-frames 3");
+    ASSERT_EQ(o.exit_code, 0) << o.output;
+    const auto records = Records(out + "-run/results.jsonl");
+    ASSERT_EQ(records.size(), 3u);
+    for (const json& r : records) ExpectSchema(r, "boundary");  // the kind the model records
+
+    o = Agronav("eval lines --dataset synth:" + dir + "/set --line-model " + out + "/last.agronav --output " + out +
+                "-eval --line-threshold 0.3");
+    ASSERT_EQ(o.exit_code, 0) << o.output;
+    EXPECT_THAT(o.output, HasSubstr("line model"));
+    EXPECT_TRUE(fs::exists(out + "-eval/metrics.json"));
+  }
+  std::ofstream(dir + "/broken.agronav") << "junk";
+  Outcome o = Agronav("run --input " + dir + "/set/images --output " + dir + "/bad --line-model " + dir + "/broken.agronav");
+  EXPECT_EQ(o.exit_code, 1);
+  EXPECT_THAT(o.output, HasSubstr("broken.agronav"));
+  std::ofstream(dir + "/bad.yaml") << "backbone: vgg16\ntrain: ['synth:" << dir << "/set']\noutput_dir: " << dir << "/vgg\n";
+  o = Agronav("train lines --config " + dir + "/bad.yaml");
+  EXPECT_EQ(o.exit_code, 1);
+  EXPECT_THAT(o.output, HasSubstr("vgg16"));
+
+  o = Agronav("bench lines --repeats 1 --no-training --backbone mobilenetv2");
+  ASSERT_EQ(o.exit_code, 0) << o.output;
+  EXPECT_THAT(o.output, HasSubstr("DHT share"));
+  EXPECT_THAT(o.output, HasSubstr("p5"));
 }
 
 TEST(Cli, DemoWritesItsOutputs) {

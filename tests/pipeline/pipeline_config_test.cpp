@@ -40,6 +40,11 @@ TEST(LoadPipelineOptions, ReadsNestedKeys) {
   EXPECT_DOUBLE_EQ(options.lane.top_fraction, 0.5);
   EXPECT_EQ(options.lane.centerline_step_px, 4);
   EXPECT_DOUBLE_EQ(options.lane.max_tilt_deg, LaneOptions{}.max_tilt_deg);  // untouched default
+  const PipelineOptions lines =
+      LoadPipelineOptions(WriteConfig("line_model: m.agronav\nline_threshold: 0.25\nmax_lines: 4\n"));
+  EXPECT_EQ(lines.line_model, "m.agronav");
+  EXPECT_DOUBLE_EQ(lines.line_threshold, 0.25);
+  EXPECT_EQ(lines.max_lines, 4);
 }
 
 TEST(LoadPipelineOptions, TheShippedConfigLoads) {
@@ -59,6 +64,8 @@ TEST(LoadPipelineOptions, BadConfigsNameTheKeyAndProblem) {
   ExpectConfigError("rows: [1, 2]\n", "'rows' must be a mapping");
   ExpectConfigError("method: magic\n", "method");
   ExpectConfigError("rows: {max_rows: 3\n", "invalid YAML");
+  ExpectConfigError("line_threshold: 1.5\n", "line_threshold");
+  ExpectConfigError("max_lines: -1\n", "max_lines");
   EXPECT_THROW(LoadPipelineOptions("/no/such/run.yaml"), ConfigError);
 }
 
@@ -73,6 +80,9 @@ TEST(Pipeline, LearnedMethodNeedsAModelFile) {
   }
   options.seg_model = "/no/such/model.agronav";
   EXPECT_THROW(Pipeline pipeline(options), InputError);
+  PipelineOptions lines;
+  lines.line_model = "/no/such/lines.agronav";
+  EXPECT_THROW(Pipeline pipeline(lines), InputError);
 }
 
 }  // namespace

@@ -97,13 +97,7 @@ TEST(SegModelFile, RoundTripsAndSegments) {
 TEST(SegModelFile, BadFilesFailWithTheirProblem) {
   const std::string dir = test::ScratchDir();
   auto expect = [](const std::string& path, const std::string& problem) {
-    try {
-      LoadSegModel(path);
-      FAIL() << path;
-    } catch (const InputError& e) {
-      EXPECT_THAT(e.what(), HasSubstr(path));
-      EXPECT_THAT(e.what(), HasSubstr(problem));
-    }
+    test::ExpectInputError([](const std::string& p) { LoadSegModel(p); }, path, problem);
   };
   expect(dir + "/none.agronav", "no such model file");
   std::ofstream(dir + "/text.agronav") << "not a model";

@@ -107,15 +107,15 @@ SegTrainConfig TinyConfig(const std::string& data, const std::string& out, int i
 TEST(TrainSegmentation, ResumingEqualsTrainingWithoutInterruption) {
   const std::string dir = test::ScratchDir();
   const std::string data = MakeTinySet(dir + "/data");
-  SegTrainRun quiet;
+  TrainRun quiet;
   quiet.show_progress = false;
   TrainSegmentation(TinyConfig(data, dir + "/straight", 4), quiet);
 
-  SegTrainRun first = quiet;
+  TrainRun first = quiet;
   first.stop_after = 2;
-  const SegTrainSummary half = TrainSegmentation(TinyConfig(data, dir + "/resumed", 4), first);
+  const TrainSummary half = TrainSegmentation(TinyConfig(data, dir + "/resumed", 4), first);
   EXPECT_EQ(half.iterations, 2);
-  SegTrainRun second = quiet;
+  TrainRun second = quiet;
   second.resume = true;
   TrainSegmentation(TinyConfig(data, dir + "/resumed", 4), second);
 
@@ -144,9 +144,9 @@ TEST(TrainSegmentation, OverfitsAHandfulOfRealCrops) {
   config.validation = {"agroscapes:" + data};
   config.validate_every = 80;
   config.validation_width = 96;
-  SegTrainRun quiet;
+  TrainRun quiet;
   quiet.show_progress = false;
-  const SegTrainSummary s = TrainSegmentation(config, quiet);
+  const TrainSummary s = TrainSegmentation(config, quiet);
   EXPECT_TRUE(fs::exists(s.curve));
   EXPECT_TRUE(fs::exists(s.best_model));
 
@@ -187,9 +187,9 @@ TEST(TrainSegmentation, PretrainsOnCityscapesThenFineTunes) {
   pretrain.iterations = 2;
   pretrain.sources = {{"cityscapes:" + city + ":train", 1.0}};
   config.stages.insert(config.stages.begin(), pretrain);
-  SegTrainRun quiet;
+  TrainRun quiet;
   quiet.show_progress = false;
-  const SegTrainSummary s = TrainSegmentation(config, quiet);
+  const TrainSummary s = TrainSegmentation(config, quiet);
   EXPECT_EQ(s.iterations, 4);
   std::ifstream log(s.log);
   const std::string text((std::istreambuf_iterator<char>(log)), {});

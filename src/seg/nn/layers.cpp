@@ -10,6 +10,7 @@ torch::Tensor Activate(const torch::Tensor& x, Activation act) {
   switch (act) {
     case Activation::kNone: return x;
     case Activation::kReLU: return torch::relu(x);
+    case Activation::kReLU6: return torch::hardtanh(x, 0.0, 6.0);
     case Activation::kHardSwish: return torch::hardswish(x);
     case Activation::kHardSigmoid: return torch::hardsigmoid(x);
     case Activation::kSigmoid: return torch::sigmoid(x);
@@ -73,6 +74,14 @@ void FoldAllNorms(torch::nn::Module& module) {
   module.apply([](torch::nn::Module& m) {
     if (auto* block = m.as<ConvNormActImpl>()) block->FoldNorm();
   });
+}
+
+void PrepareForInference(torch::nn::Module& module, bool fold_batchnorm, bool channels_last) {
+  module.eval();
+  if (fold_batchnorm) FoldAllNorms(module);
+  torch::NoGradGuard no_grad;
+  for (auto& p : module.parameters()) p.set_requires_grad(false);
+  if (channels_last) ToChannelsLast(module);
 }
 
 void InitializeWeights(torch::nn::Module& module) {

@@ -7,7 +7,7 @@
 
 namespace agronav::nn {
 
-enum class Activation { kNone, kReLU, kHardSwish, kHardSigmoid, kSigmoid };
+enum class Activation { kNone, kReLU, kReLU6, kHardSwish, kHardSigmoid, kSigmoid };
 
 torch::Tensor Activate(const torch::Tensor& x, Activation act);
 
@@ -51,6 +51,10 @@ void ToChannelsLast(torch::nn::Module& module);
 
 // Applies FoldNorm to every ConvNormAct below `module`.
 void FoldAllNorms(torch::nn::Module& module);
+
+// A trained network made ready for inference: eval mode, no gradients, and
+// optionally BatchNorm folded and NHWC weights.
+void PrepareForInference(torch::nn::Module& module, bool fold_batchnorm, bool channels_last);
 
 // The reference initialization: Kaiming normal (fan out) for convolutions,
 // BatchNorm weight 1 and bias 0.

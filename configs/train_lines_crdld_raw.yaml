@@ -1,0 +1,24 @@
+# agronav train lines --config configs/train_lines_crdld_raw.yaml
+#
+# Crop-row lines on CRDLD (row masks -> straight row lines, docs/datasets.md),
+# the paper's raw-versus-overlay comparison: this config trains on the
+# raw images; configs/train_lines_crdld_overlay.yaml on overlays.
+# The two differ only in `input`. Validation: CRDLD ids ending in 7.
+backbone: mobilenetv2
+numangle: 100
+numrho: 100
+input_size: [400, 400]
+input: raw
+overlay: {method: classical}   # used with input: overlay (or method: learned, seg_model: models/....agronav)
+line_kind: row
+train: ["crdld:../shared/data/crdld-train:train"]
+validation: ["crdld:../shared/data/crdld-train:val"]
+iterations: 500            # ~10.7 epochs of 375 images at batch 8
+batch_size: 8
+lr: 0.0002
+flip: true
+threshold: 0.1             # Agronav's decoding threshold
+validate_every: 100
+checkpoint_every: 50
+seed: 1997
+output_dir: runs/lines-crdld-raw

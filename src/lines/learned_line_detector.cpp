@@ -1,0 +1,43 @@
+#include "../seg/nn/layers.hpp"
+#include "agronav/line_detector.hpp"
+#include "line_model_file.hpp"
+
+namespace agronav {
+
+struct LearnedLineDetector::Impl {
+  LineModel model;
+  LineDetectorOptions options;
+};
+
+LearnedLineDetector::LearnedLineDetector(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
+LearnedLineDetector::~LearnedLineDetector() = default;
+
+std::unique_ptr<LearnedLineDetector> LearnedLineDetector::Load(const std::string& path,
+                                                               const LineDetectorOptions& options) {
+  auto impl = std::make_unique<Impl>();
+  impl->model = LoadLineModel(path);
+  impl->options = options;
+  nn::PrepareForInference(*impl->model.network, options.fold_batchnorm, options.channels_last);
+  return std::unique_ptr<LearnedLineDetector>(new LearnedLineDetector(std::move(impl)));
+}
+
+const LineModelInfo& LearnedLineDetector::info() const { return impl_->model.info; }
+
+cv::Mat LearnedLineDetector::Probability(const cv::Mat& input_bgr) const {
+  torch::InferenceMode inference;
+  const cv::Mat resized = ResizeForLines(input_bgr, impl_->model.info.input);
+  return ProbabilityMap(impl_->model.network->forward(LineBatch({resized}, impl_->options.channels_last)), 0);
+}
+
+std::vector<ScoredLine> LearnedLineDetector::Detect(const cv::Mat& input_bgr) const {
+  return LinesFromHoughMap(Probability(input_bgr), impl_->model.info.grid(), impl_->options.decode,
+                           {input_bgr.cols, input_bgr.rows});
+}
+
+std::string KnownLineBackbones() {
+  std::string known;
+  for (const std::string& b : nn::LineBackbones()) known += (known.empty() ? "" : ", ") + b;
+  return known;
+}
+
+}  // namespace agronav

@@ -1,0 +1,83 @@
+#include "agronav/line_benchmark.hpp"
+
+#include <opencv2/core.hpp>
+
+#include "../core/median_time.hpp"
+#include "../seg/nn/layers.hpp"
+#include "agronav/hough_space.hpp"
+#include "line_model_file.hpp"
+#include "nn/deep_hough.hpp"
+
+namespace agronav {
+namespace {
+
+// The DHT levels of a backbone: feature sizes from a forward pass, channels
+// and numrho as the network builds them.
+std::vector<DhtLevelTiming> TimeLevels(nn::LineBackbone& backbone, const LineBenchmarkOptions& o, int channels,
+                                       int repeats) {
+  torch::NoGradGuard no_grad;
+  backbone.eval();
+  const nn::FeaturePyramid maps = backbone.forward(torch::zeros({1, 3, o.input.height, o.input.width}));
+  const int divisors[4] = {1, 2, 4, backbone.output_stride() / 4};
+  std::vector<DhtLevelTiming> levels;
+  for (int i = 0; i < 4; ++i) {
+    DhtLevelTiming t;
+    t.level = "p" + std::to_string(i + 2);
+    t.height = static_cast<int>(maps[i].size(2));
+    t.width = static_cast<int>(maps[i].size(3));
+    t.channels = channels;
+    t.numrho = o.numrho / divisors[i];
+    const nn::HoughVotingTable& table = nn::VotingTableFor(t.height, t.width, o.numangle, t.numrho);
+    const torch::Tensor x = torch::randn({1, channels, t.height, t.width}).contiguous(at::MemoryFormat::ChannelsLast);
+    const torch::Tensor dy = torch::randn({1, channels, o.numangle, t.numrho}).contiguous(at::MemoryFormat::ChannelsLast);
+    t.forward_ms = MedianMs(repeats, [&] { nn::HoughVote(x, table); });
+    t.backward_ms = MedianMs(repeats, [&] { nn::HoughVoteTranspose(dy, table); });
+    levels.push_back(t);
+  }
+  return levels;
+}
+
+}  // namespace
+
+std::vector<LineBenchmarkRow> RunLineBenchmark(const LineBenchmarkOptions& o) {
+  std::vector<LineBenchmarkRow> rows;
+  for (const std::string& backbone : o.backbones.empty() ? nn::LineBackbones() : o.backbones) {
+    LineBenchmarkRow row;
+    row.backbone = backbone;
+    LineModelInfo info;
+    info.backbone = backbone;
+    info.numangle = o.numangle;
+    info.numrho = o.numrho;
+    info.input = o.input;
+    torch::manual_seed(0);
+    if (o.training) {
+      LineModel train = MakeLineModel(info);
+      nn::ToChannelsLast(*train.network);
+      train.network->train();
+      torch::optim::Adam adam(train.network->parameters(), torch::optim::AdamOptions(2e-4));
+      const torch::Tensor x = torch::randn({8, 3, o.input.height, o.input.width}).contiguous(at::MemoryFormat::ChannelsLast);
+      const torch::Tensor target = torch::rand({8, 1, o.numangle, o.numrho});
+      const double ms = MedianMs(std::max(3, o.repeats / 3), [&] {
+        adam.zero_grad();
+        torch::nn::functional::binary_cross_entropy_with_logits(train.network->forward(x), target).backward();
+        adam.step();
+      });
+      row.train_images_per_second = 8 * 1000.0 / ms;
+    }
+    LineModel model = MakeLineModel(info);
+    row.parameters = model.info.parameters;
+    row.levels = TimeLevels(*nn::MakeLineBackbone(backbone), o, backbone == "mobilenetv2" ? 32 : 128, o.repeats);
+    for (const DhtLevelTiming& t : row.levels) row.dht_forward_ms += t.forward_ms;
+    nn::LineNetworkImpl& net = *model.network;
+    nn::PrepareForInference(net, true, true);
+    torch::InferenceMode inference;
+    const torch::Tensor x = torch::randn({1, 3, o.input.height, o.input.width}).contiguous(at::MemoryFormat::ChannelsLast);
+    const HoughGrid grid = info.grid();
+    row.ms_per_frame = MedianMs(o.repeats, [&] { LinesFromHoughMap(ProbabilityMap(net.forward(x), 0), grid, {}, o.input); });
+    row.dht_share = row.dht_forward_ms / row.ms_per_frame;
+    rows.push_back(row);
+  }
+  return rows;
+}
+
+}  // namespace agronav
