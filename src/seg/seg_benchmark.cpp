@@ -27,7 +27,7 @@ std::vector<SegBenchmarkRow> RunSegBenchmark(const SegBenchmarkOptions& options)
       const torch::Tensor y = torch::randint(0, 8, {8, 256, 256}, torch::kLong);
       const double ms = MedianMs(std::max(3, options.repeats / 2), [&] {
         sgd.zero_grad();
-        torch::nn::functional::cross_entropy(train_net->forward(x), y).backward();
+        nn::SegTrainingLoss(*train_net, x, y).backward();
         sgd.step();
       });
       row.train_images_per_second = 8 * 1000.0 / ms;

@@ -130,6 +130,16 @@ std::string Fingerprint(const LineTrainConfig& c) {
 
 TrainSummary TrainLines(const LineTrainConfig& config, const TrainRun& run) {
   config.Validate();
+  torch::manual_seed(config.seed);
+  LineModelInfo info;
+  info.backbone = config.backbone;
+  info.numangle = config.numangle;
+  info.numrho = config.numrho;
+  info.input = config.input;
+  info.line_kind = config.line_kind.empty() ? "semantic" : config.line_kind;  // the data's kind when not set (below)
+  info.input_kind = config.input_kind;
+  LineModel model = MakeLineModel(info);  // a wrong backbone fails here, before the data is read
+
   std::unique_ptr<Pipeline> overlay;
   if (config.input_kind == "overlay") {
     PipelineOptions options;
@@ -141,16 +151,8 @@ TrainSummary TrainLines(const LineTrainConfig& config, const TrainRun& run) {
   const PreparedSet train = Prepare(config.train, config, overlay.get(), run.show_progress);
   const PreparedSet validation =
       config.validation.empty() ? PreparedSet{} : Prepare(config.validation, config, overlay.get(), run.show_progress);
+  if (config.line_kind.empty()) model.info.line_kind = train.line_kind;
 
-  torch::manual_seed(config.seed);
-  LineModelInfo info;
-  info.backbone = config.backbone;
-  info.numangle = config.numangle;
-  info.numrho = config.numrho;
-  info.input = config.input;
-  info.line_kind = config.line_kind.empty() ? train.line_kind : config.line_kind;
-  info.input_kind = config.input_kind;
-  LineModel model = MakeLineModel(info);
   nn::LineNetworkImpl& network = *model.network;
   nn::ToChannelsLast(network);
   torch::optim::Adam optimizer(network.parameters(), torch::optim::AdamOptions(config.lr));

@@ -199,10 +199,9 @@ TrainSummary TrainSegmentation(const SegTrainConfig& config, const TrainRun& run
     for (auto& group : optimizer.param_groups()) static_cast<torch::optim::SGDOptions&>(group.options()).lr(result.lr);
     if (!(batch.labels != 255).any().item<bool>()) return result;
     optimizer.zero_grad();
-    const torch::Tensor logits = network.forward(batch.images);
     auto options = torch::nn::functional::CrossEntropyFuncOptions().ignore_index(255);
     if (class_weights.defined()) options.weight(class_weights);
-    const torch::Tensor loss = torch::nn::functional::cross_entropy(logits, batch.labels, options);
+    const torch::Tensor loss = nn::SegTrainingLoss(network, batch.images, batch.labels, options);
     loss.backward();
     optimizer.step();
     result.trained = true;

@@ -30,8 +30,8 @@ TEST_P(EveryArchitecture, LogitsAtInputSizeAndGradientsReachEveryParameter) {
     EXPECT_EQ(y.sizes(), (std::vector<int64_t>{2, 5, h, w}));
   }
   net->zero_grad();
-  const torch::Tensor y = net->forward(torch::randn({2, 3, 64, 64}));
-  torch::nn::functional::cross_entropy(y, torch::randint(0, 5, {2, 64, 64}, torch::kLong)).backward();
+  // The training loss reaches auxiliary heads too (ResNeSt's, weight 0.4).
+  nn::SegTrainingLoss(*net, torch::randn({2, 3, 64, 64}), torch::randint(0, 5, {2, 64, 64}, torch::kLong)).backward();
   for (const auto& p : net->named_parameters()) {
     ASSERT_TRUE(p.value().grad().defined()) << p.key();
     EXPECT_GT(p.value().grad().abs().sum().item<double>(), 0) << p.key();
@@ -55,6 +55,24 @@ TEST_P(EveryArchitecture, FoldingBatchNormKeepsTheOutput) {
   const torch::Tensor after = net->forward(x);
   // Float32 re-association only: relative to the logits' scale.
   EXPECT_LT((before - after).abs().max().item<double>(), 1e-4 * (1 + before.abs().max().item<double>()));
+}
+
+TEST(ResNeSt50FCN, AuxiliaryHeadOnStage3TrainsWithWeight04) {
+  torch::manual_seed(4);
+  auto net = nn::MakeSegNetwork("resnest50-fcn", 3);
+  net->eval();  // no dropout: the two paths must agree exactly
+  torch::NoGradGuard no_grad;
+  const torch::Tensor x = torch::randn({1, 3, 48, 48});
+  const auto out = net->ForwardForTraining(x);
+  ASSERT_TRUE(out.auxiliary.defined());
+  EXPECT_EQ(out.auxiliary.sizes(), (std::vector<int64_t>{1, 3, 48, 48}));
+  EXPECT_TRUE(torch::allclose(out.logits, net->forward(x)));
+  EXPECT_DOUBLE_EQ(net->AuxiliaryLossWeight(), 0.4);
+  const torch::Tensor labels = torch::randint(0, 3, {1, 48, 48}, torch::kLong);
+  const double expected = torch::nn::functional::cross_entropy(out.logits, labels).item<double>() +
+                          0.4 * torch::nn::functional::cross_entropy(out.auxiliary, labels).item<double>();
+  EXPECT_NEAR(nn::SegTrainingLoss(*net, x, labels).item<double>(), expected, 1e-5);
+  EXPECT_FALSE(nn::MakeSegNetwork("mobilenetv3-small-lraspp", 3)->ForwardForTraining(x).auxiliary.defined());
 }
 
 INSTANTIATE_TEST_SUITE_P(Seg, EveryArchitecture, ::testing::ValuesIn(nn::SegArchitectures()),

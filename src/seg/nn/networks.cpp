@@ -30,6 +30,15 @@ class MobileNetV3LRASPP : public SegNetwork {
 
 }  // namespace
 
+torch::Tensor SegTrainingLoss(SegNetwork& network, const torch::Tensor& images, const torch::Tensor& labels,
+                              const torch::nn::functional::CrossEntropyFuncOptions& options) {
+  const SegNetwork::TrainingOutputs out = network.ForwardForTraining(images);
+  torch::Tensor loss = torch::nn::functional::cross_entropy(out.logits, labels, options);
+  if (out.auxiliary.defined())
+    loss = loss + network.AuxiliaryLossWeight() * torch::nn::functional::cross_entropy(out.auxiliary, labels, options);
+  return loss;
+}
+
 std::vector<std::string> SegArchitectures() {
   return {"mobilenetv3-large-lraspp", "mobilenetv3-small-lraspp", "hrnetv2-w18-fcn", "resnest50-fcn",
           "segformer-b0", "segformer-b2"};

@@ -74,15 +74,33 @@ ResNeSt50FCN::ResNeSt50FCN(int num_classes) {
   head_cat_ = register_module("head_conv_cat", Conv(2048 + 512, 512, 3, 1, 1, Activation::kReLU));
   dropout_ = register_module("dropout", torch::nn::Dropout(0.1));
   classifier_ = register_module("conv_seg", torch::nn::Conv2d(torch::nn::Conv2dOptions(512, num_classes, 1)));
+  aux_conv_ = register_module("auxiliary_conv", Conv(1024, 256, 3, 1, 1, Activation::kReLU));
+  aux_classifier_ =
+      register_module("auxiliary_conv_seg", torch::nn::Conv2d(torch::nn::Conv2dOptions(256, num_classes, 1)));
   InitializeWeights(*this);
 }
 
-torch::Tensor ResNeSt50FCN::forward(const torch::Tensor& input) {
+torch::Tensor ResNeSt50FCN::Logits(const torch::Tensor& input, torch::Tensor* stage3) {
+  constexpr size_t kStage3End = 3 + 4 + 6;  // blocks of stages 1-3
   torch::Tensor x = torch::max_pool2d(stem_->forward(input), 3, 2, 1);
-  x = layers_->forward(x);
+  for (size_t i = 0; i < layers_->size(); ++i) {
+    x = layers_->ptr<ResNeStBottleneckImpl>(i)->forward(x);
+    if (stage3 && i + 1 == kStage3End) *stage3 = x;
+  }
   const torch::Tensor y = head2_->forward(head1_->forward(x));
   const torch::Tensor fused = head_cat_->forward(torch::cat({x, y}, 1));
   return Resize(classifier_->forward(dropout_->forward(fused)), {input.size(2), input.size(3)});
+}
+
+torch::Tensor ResNeSt50FCN::forward(const torch::Tensor& input) { return Logits(input, nullptr); }
+
+SegNetwork::TrainingOutputs ResNeSt50FCN::ForwardForTraining(const torch::Tensor& input) {
+  torch::Tensor stage3;
+  TrainingOutputs out;
+  out.logits = Logits(input, &stage3);
+  out.auxiliary = Resize(aux_classifier_->forward(dropout_->forward(aux_conv_->forward(stage3))),
+                         {input.size(2), input.size(3)});
+  return out;
 }
 
 }  // namespace agronav::nn

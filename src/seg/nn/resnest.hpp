@@ -42,12 +42,17 @@ class ResNeSt50FCN : public SegNetwork {
  public:
   explicit ResNeSt50FCN(int num_classes);
   torch::Tensor forward(const torch::Tensor& x) override;
+  TrainingOutputs ForwardForTraining(const torch::Tensor& x) override;
+  double AuxiliaryLossWeight() const override { return 0.4; }
 
  private:
+  // The decode head's logits; with `stage3`, also stage 3's features.
+  torch::Tensor Logits(const torch::Tensor& input, torch::Tensor* stage3);
+
   torch::nn::Sequential stem_{nullptr}, layers_{nullptr};
-  ConvNormAct head1_{nullptr}, head2_{nullptr}, head_cat_{nullptr};
+  ConvNormAct head1_{nullptr}, head2_{nullptr}, head_cat_{nullptr}, aux_conv_{nullptr};
   torch::nn::Dropout dropout_{nullptr};
-  torch::nn::Conv2d classifier_{nullptr};
+  torch::nn::Conv2d classifier_{nullptr}, aux_classifier_{nullptr};
 };
 
 }  // namespace agronav::nn

@@ -1,9 +1,12 @@
 #include "../../../src/lines/nn/deep_hough.hpp"
 
 #include <cmath>
+#include <fstream>
+#include <sstream>
 
 #include <gtest/gtest.h>
 
+#include "../../test_support.hpp"
 #include "agronav/geometry.hpp"
 
 namespace agronav::nn {
@@ -48,6 +51,32 @@ TEST(DeepHough, ForwardEqualsBruteForceOnRandomInputs) {
     ASSERT_EQ(fast.sizes(), brute.sizes());
     EXPECT_TRUE(torch::equal(fast.contiguous(), brute)) << c.h << "x" << c.w << " " << c.angles << "/" << c.rhos;
   }
+}
+
+TEST(DeepHough, VoteCountsMatchTheIndependentPythonReference) {
+  // tests/reference/dht_reference.py: numpy float32, written apart from this
+  // code. A last-bit difference between numpy's and libm's cos / sin could
+  // move a pixel at an exact .5 tie: allow a handful of pixels per shape.
+  std::ifstream in(test::TestData("dht_cases.txt"));
+  ASSERT_TRUE(in) << "tests/data/dht_cases.txt";
+  std::string line;
+  std::getline(in, line);  // header
+  int shapes = 0;
+  int h, w, angles, rhos;
+  while (in >> h >> w >> angles >> rhos) {
+    const torch::Tensor votes = HoughVote(torch::ones({1, 1, h, w}), VotingTableFor(h, w, angles, rhos)).contiguous();
+    auto got = votes.accessor<float, 4>();
+    long moved = 0;
+    for (int k = 0; k < angles; ++k)
+      for (int r = 0; r < rhos; ++r) {
+        long expected;
+        in >> expected;
+        moved += std::labs(expected - static_cast<long>(got[0][0][k][r]));
+      }
+    EXPECT_LE(moved, 4) << h << "x" << w << " " << angles << "/" << rhos;
+    ++shapes;
+  }
+  EXPECT_EQ(shapes, 5);
 }
 
 TEST(DeepHough, EveryPixelVotesOncePerAngle) {
