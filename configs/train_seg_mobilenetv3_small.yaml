@@ -1,8 +1,10 @@
-# agronav train seg --config configs/train_seg_mobilenetv3_small.yaml  (the recipe of train_seg_mobilenetv3.yaml, shortened to fit a few CPU hours)
+# agronav train seg --config configs/train_seg_mobilenetv3_small.yaml
+# (the recipe of train_seg_mobilenetv3.yaml with MobileNetV3-Small and 1400
+# iterations instead of 6000, to fit a few CPU hours; models/seg-mobilenetv3-small.md)
 #
 # The paper's two-stage recipe on data this project has: stage 1 on many
-# synthetic fields (every class labelled exactly; make them first with (1500 suffice here)
-#   agronav synth --count 2000 --out data/synth-mixed --preset mixed --seed 1),
+# synthetic fields (every class labelled exactly; make them first with
+#   agronav synth --count 1500 --out data/synth-mixed --preset mixed --seed 1),
 # stage 2 fine-tuning on the real manual labels (CWFID and Peanut train
 # splits: soil, crop, weed). Validation: the held-out real test splits.
 # With pseudo-labels (agronav pseudo-label), put them in stage 1 instead.
