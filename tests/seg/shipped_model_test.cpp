@@ -1,0 +1,29 @@
+// The model committed under models/ still loads and still does its job.
+#include <gtest/gtest.h>
+
+#include "../test_support.hpp"
+#include "agronav/datasets.hpp"
+#include "agronav/metrics.hpp"
+#include "agronav/segmenter.hpp"
+
+namespace agronav {
+namespace {
+
+TEST(ShippedModel, SegMobileNetV3SmallFindsVegetationOnRealImages) {
+  const std::string path = std::string(AGRONAV_SOURCE_DIR) + "/models/seg-mobilenetv3-small.agronav";
+  const auto segmenter = LearnedSegmenter::Load(path);
+  EXPECT_EQ(segmenter->info().architecture, "mobilenetv3-small-lraspp");
+  EXPECT_EQ(segmenter->info().classes, ClassSet::kAdaptation);
+  // Six CWFID test images; the card reports vegetation IoU 0.79 on all 21.
+  const auto data = OpenSegDataset({"cwfid", test::SharedData("cwfid"), "test"});
+  ConfusionMatrix matrix(2);
+  for (size_t i = 0; i < data->size(); i += 4) {
+    const SegSample sample = data->Get(i);
+    matrix.Add(VegetationLabels(segmenter->Segment(sample.image), ClassSet::kAdaptation),
+               VegetationLabels(sample.labels, data->classes()));
+  }
+  EXPECT_GT(matrix.IoU()[1], 0.7);
+}
+
+}  // namespace
+}  // namespace agronav
