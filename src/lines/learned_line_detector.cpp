@@ -1,3 +1,5 @@
+#include <fmt/format.h>
+
 #include "../seg/nn/layers.hpp"
 #include "agronav/line_detector.hpp"
 #include "line_model_file.hpp"
@@ -35,9 +37,7 @@ std::vector<ScoredLine> LearnedLineDetector::Detect(const cv::Mat& input_bgr) co
 }
 
 std::string KnownLineBackbones() {
-  std::string known;
-  for (const std::string& b : nn::LineBackbones()) known += (known.empty() ? "" : ", ") + b;
-  return known;
+  return fmt::format("{}", fmt::join(nn::LineBackbones(), ", "));
 }
 
 }  // namespace agronav

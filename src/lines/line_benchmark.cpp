@@ -11,27 +11,25 @@
 namespace agronav {
 namespace {
 
-// The DHT levels of a backbone: feature sizes from a forward pass, channels
-// and numrho as the network builds them.
-std::vector<DhtLevelTiming> TimeLevels(nn::LineBackbone& backbone, const LineBenchmarkOptions& o, int channels,
-                                       int repeats) {
+// The DHT levels of a network: feature sizes from a pass of its backbone,
+// channels and numrho as the network built its layers.
+std::vector<DhtLevelTiming> TimeLevels(nn::LineNetworkImpl& network, const LineBenchmarkOptions& o) {
   torch::NoGradGuard no_grad;
-  backbone.eval();
-  const nn::FeaturePyramid maps = backbone.forward(torch::zeros({1, 3, o.input.height, o.input.width}));
-  const int divisors[4] = {1, 2, 4, backbone.output_stride() / 4};
+  network.eval();
+  const nn::FeaturePyramid maps = network.backbone().forward(torch::zeros({1, 3, o.input.height, o.input.width}));
   std::vector<DhtLevelTiming> levels;
   for (int i = 0; i < 4; ++i) {
     DhtLevelTiming t;
     t.level = "p" + std::to_string(i + 2);
     t.height = static_cast<int>(maps[i].size(2));
     t.width = static_cast<int>(maps[i].size(3));
-    t.channels = channels;
-    t.numrho = o.numrho / divisors[i];
+    t.channels = network.dht_channels();
+    t.numrho = network.level_numrho()[i];
     const nn::HoughVotingTable& table = nn::VotingTableFor(t.height, t.width, o.numangle, t.numrho);
-    const torch::Tensor x = torch::randn({1, channels, t.height, t.width}).contiguous(at::MemoryFormat::ChannelsLast);
-    const torch::Tensor dy = torch::randn({1, channels, o.numangle, t.numrho}).contiguous(at::MemoryFormat::ChannelsLast);
-    t.forward_ms = MedianMs(repeats, [&] { nn::HoughVote(x, table); });
-    t.backward_ms = MedianMs(repeats, [&] { nn::HoughVoteTranspose(dy, table); });
+    const torch::Tensor x = torch::randn({1, t.channels, t.height, t.width}).contiguous(at::MemoryFormat::ChannelsLast);
+    const torch::Tensor dy = torch::randn({1, t.channels, o.numangle, t.numrho}).contiguous(at::MemoryFormat::ChannelsLast);
+    t.forward_ms = MedianMs(o.repeats, [&] { nn::HoughVote(x, table); });
+    t.backward_ms = MedianMs(o.repeats, [&] { nn::HoughVoteTranspose(dy, table); });
     levels.push_back(t);
   }
   return levels;
@@ -66,7 +64,7 @@ std::vector<LineBenchmarkRow> RunLineBenchmark(const LineBenchmarkOptions& o) {
     }
     LineModel model = MakeLineModel(info);
     row.parameters = model.info.parameters;
-    row.levels = TimeLevels(*nn::MakeLineBackbone(backbone), o, backbone == "mobilenetv2" ? 32 : 128, o.repeats);
+    row.levels = TimeLevels(*model.network, o);
     for (const DhtLevelTiming& t : row.levels) row.dht_forward_ms += t.forward_ms;
     nn::LineNetworkImpl& net = *model.network;
     nn::PrepareForInference(net, true, true);

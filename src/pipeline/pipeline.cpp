@@ -104,9 +104,11 @@ FrameResult Pipeline::Process(const cv::Mat& bgr) const {
   if (line_detector_) {
     const LineModelInfo& info = line_detector_->info();
     result.line_kind = info.line_kind;
-    found = line_detector_->Detect(info.input_kind == "overlay"
-                                       ? OverlayLabels(seg.analysed, seg.small_labels, ClassSet::kAdaptation)
-                                       : seg.analysed);
+    cv::Mat input = seg.analysed;
+    if (info.input_kind == "overlay")  // the frame's own overlay, unless it was analysed smaller
+      input = seg.analysed.size() == bgr.size() ? result.overlay
+                                                : OverlayLabels(seg.analysed, seg.small_labels, ClassSet::kAdaptation);
+    found = line_detector_->Detect(input);
   } else {
     result.line_kind = "row";
     found = DetectCropRows(seg.small_labels == adaptation::kVegetation, options_.rows);

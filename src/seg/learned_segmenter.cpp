@@ -1,3 +1,5 @@
+#include <fmt/format.h>
+
 #include "agronav/error.hpp"
 #include "agronav/segmenter.hpp"
 #include "model_file.hpp"
@@ -33,9 +35,7 @@ cv::Mat LearnedSegmenter::Segment(const cv::Mat& frame_bgr, cv::Mat& confidence)
 }
 
 std::string KnownSegArchitectures() {
-  std::string known;
-  for (const std::string& a : nn::SegArchitectures()) known += (known.empty() ? "" : ", ") + a;
-  return known;
+  return fmt::format("{}", fmt::join(nn::SegArchitectures(), ", "));
 }
 
 }  // namespace agronav

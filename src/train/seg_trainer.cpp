@@ -1,7 +1,6 @@
 #include <algorithm>
 #include <cstring>
 #include <cmath>
-#include <filesystem>
 #include <mutex>
 
 #include <fmt/format.h>
@@ -18,7 +17,6 @@
 #include "training_loop.hpp"
 
 namespace agronav {
-namespace fs = std::filesystem;
 namespace {
 
 constexpr size_t kCacheBytesPerSource = size_t(2) << 30;

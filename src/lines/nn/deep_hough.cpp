@@ -24,27 +24,6 @@ void CheckFeatures(const torch::Tensor& t, int64_t h, int64_t w, const char* wha
   TORCH_CHECK(t.size(2) == h && t.size(3) == w, what, " has size ", t.sizes(), ", the table is for ", h, "x", w);
 }
 
-// The rho table in pixel-major order, [H * W][numangle], for the backward
-// gather (each pixel reads its numangle bins in a row).
-struct PixelMajorTable {
-  std::vector<std::uint16_t> rho;
-};
-
-const PixelMajorTable& PixelMajorFor(const HoughVotingTable& table) {
-  static std::mutex mutex;
-  static std::map<const HoughVotingTable*, std::unique_ptr<PixelMajorTable>> cache;
-  std::lock_guard<std::mutex> lock(mutex);
-  auto& entry = cache[&table];
-  if (!entry) {
-    entry = std::make_unique<PixelMajorTable>();
-    const int64_t pixels = static_cast<int64_t>(table.height) * table.width;
-    entry->rho.resize(static_cast<size_t>(pixels) * table.numangle);
-    for (int k = 0; k < table.numangle; ++k)
-      for (int64_t p = 0; p < pixels; ++p) entry->rho[p * table.numangle + k] = table.rho[k * pixels + p];
-  }
-  return *entry;
-}
-
 class DeepHoughFunction : public torch::autograd::Function<DeepHoughFunction> {
  public:
   static torch::Tensor forward(torch::autograd::AutogradContext* ctx, const torch::Tensor& features, int64_t numangle,
@@ -87,6 +66,10 @@ HoughVotingTable::HoughVotingTable(int h, int w, int angles, int rhos)
       }
     }
   }
+  const size_t pixels = static_cast<size_t>(h) * w;
+  rho_by_pixel.resize(rho.size());
+  for (size_t k = 0; k < static_cast<size_t>(angles); ++k)
+    for (size_t p = 0; p < pixels; ++p) rho_by_pixel[p * angles + k] = rho[k * pixels + p];
 }
 
 const HoughVotingTable& VotingTableFor(int height, int width, int numangle, int numrho) {
@@ -125,7 +108,6 @@ torch::Tensor HoughVoteTranspose(const torch::Tensor& votes, const HoughVotingTa
   CheckFeatures(votes, table.numangle, table.numrho, "DHT gradient");
   const int64_t n = votes.size(0), channels = votes.size(1);
   const int64_t pixels = static_cast<int64_t>(table.height) * table.width;
-  const PixelMajorTable& by_pixel = PixelMajorFor(table);
   const torch::Tensor in = votes.permute({0, 2, 3, 1}).contiguous();
   torch::Tensor out = torch::zeros({n, table.height, table.width, channels}, votes.options());
   const float* src = in.data_ptr<float>();
@@ -136,7 +118,7 @@ torch::Tensor HoughVoteTranspose(const torch::Tensor& votes, const HoughVotingTa
     // Each pixel gathers its numangle bins into its own vector.
     at::parallel_for(0, pixels, 64, [&](int64_t begin, int64_t end) {
       for (int64_t p = begin; p < end; ++p) {
-        const std::uint16_t* bins = by_pixel.rho.data() + p * table.numangle;
+        const std::uint16_t* bins = table.rho_by_pixel.data() + p * table.numangle;
         float* pixel = image + p * channels;
         for (int64_t k = 0; k < table.numangle; ++k)
           AddInto(pixel, grid + (k * table.numrho + bins[k]) * channels, channels);

@@ -20,7 +20,8 @@ namespace agronav::nn {
 // float irho, round half away from zero.
 struct HoughVotingTable {
   int height = 0, width = 0, numangle = 0, numrho = 0;
-  std::vector<std::uint16_t> rho;  // [numangle][height][width]
+  std::vector<std::uint16_t> rho;           // [numangle][height][width], for the forward scatter
+  std::vector<std::uint16_t> rho_by_pixel;  // [height * width][numangle], for the backward gather
 
   HoughVotingTable(int height, int width, int numangle, int numrho);
   int RhoBin(int angle, int y, int x) const { return rho[(static_cast<size_t>(angle) * height + y) * width + x]; }

@@ -1,5 +1,7 @@
 #include "line_backbones.hpp"
 
+#include <fmt/format.h>
+
 #include "agronav/error.hpp"
 
 namespace agronav::nn {
@@ -143,9 +145,7 @@ std::shared_ptr<LineBackbone> MakeLineBackbone(const std::string& name) {
   if (name == "resnet50") return std::make_shared<ResNetBackbone>(true, std::array<int, 4>{3, 4, 6, 3}, std::vector<int>{2, 4, 8});
   if (name == "resnet18") return std::make_shared<ResNetBackbone>(false, std::array<int, 4>{2, 2, 2, 2}, std::vector<int>{});
   if (name == "mobilenetv2") return std::make_shared<MobileNetV2Backbone>();
-  std::string known;
-  for (const std::string& b : LineBackbones()) known += (known.empty() ? "" : ", ") + b;
-  throw ConfigError("unknown line backbone '" + name + "' (known: " + known + ")");
+  throw ConfigError(fmt::format("unknown line backbone '{}' (known: {})", name, fmt::join(LineBackbones(), ", ")));
 }
 
 }  // namespace agronav::nn

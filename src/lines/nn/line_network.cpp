@@ -58,17 +58,20 @@ LineNetworkImpl::LineNetworkImpl(const LineNetworkOptions& options) : options_(o
   backbone_ = register_module("backbone", MakeLineBackbone(options.backbone));
   const bool light = options.backbone == "mobilenetv2";
   // The reference's channel counts: 256 -> 128 per level, 32 -> 32 for MobileNetV2.
-  const int fpn_channels = light ? 32 : 256, dht_channels = light ? 32 : 128;
+  const int fpn_channels = light ? 32 : 256;
+  dht_channels_ = light ? 32 : 128;
   fpn_ = register_module("fpn", Fpn(backbone_->channels(), fpn_channels, /*align_corners=*/light));
   InitializeWeights(*fpn_);
   const int divisors[4] = {1, 2, 4, backbone_->output_stride() / 4};
   for (int i = 0; i < 4; ++i) {
-    const int numrho = options.numrho / divisors[i];
-    if (numrho < 2) throw ConfigError("numrho " + std::to_string(options.numrho) + " is too small for level " + std::to_string(i + 2));
+    level_numrho_[i] = options.numrho / divisors[i];
+    if (level_numrho_[i] < 2)
+      throw ConfigError("numrho " + std::to_string(options.numrho) + " is too small for level " + std::to_string(i + 2));
     // The DHT layers keep libtorch's default initialization, as the reference's.
-    dht_[i] = register_module("dht" + std::to_string(i + 2), DhtLayer(fpn_channels, dht_channels, options.numangle, numrho));
+    dht_[i] = register_module("dht" + std::to_string(i + 2),
+                              DhtLayer(fpn_channels, dht_channels_, options.numangle, level_numrho_[i]));
   }
-  fusion_ = register_module("fusion", torch::nn::Conv2d(torch::nn::Conv2dOptions(4 * dht_channels, 1, 1)));
+  fusion_ = register_module("fusion", torch::nn::Conv2d(torch::nn::Conv2dOptions(4 * dht_channels_, 1, 1)));
 }
 
 torch::Tensor LineNetworkImpl::forward(const torch::Tensor& x) {

@@ -48,9 +48,15 @@ class LineNetworkImpl : public torch::nn::Module {
   // x: normalized RGB [N, 3, H, W]; returns logits [N, 1, numangle, numrho].
   torch::Tensor forward(const torch::Tensor& x);
   const LineNetworkOptions& options() const { return options_; }
+  LineBackbone& backbone() { return *backbone_; }
+  // Channels of every DHT layer, and numrho of each level (p2..p5).
+  int dht_channels() const { return dht_channels_; }
+  const std::array<int, 4>& level_numrho() const { return level_numrho_; }
 
  private:
   LineNetworkOptions options_;
+  int dht_channels_ = 0;
+  std::array<int, 4> level_numrho_{};
   std::shared_ptr<LineBackbone> backbone_;
   Fpn fpn_{nullptr};
   std::array<DhtLayer, 4> dht_{nullptr, nullptr, nullptr, nullptr};

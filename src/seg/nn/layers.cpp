@@ -13,8 +13,8 @@ torch::Tensor Activate(const torch::Tensor& x, Activation act) {
   torch::Tensor y = x;  // a handle to the same map, for the in-place functions
   switch (act) {
     case Activation::kNone: return x;
-    case Activation::kReLU: return in_place ? x.relu_() : torch::relu(x);
-    case Activation::kReLU6: return in_place ? x.clamp_(0.0, 6.0) : torch::clamp(x, 0.0, 6.0);
+    case Activation::kReLU: return in_place ? torch::relu_(y) : torch::relu(x);
+    case Activation::kReLU6: return in_place ? torch::clamp_(y, 0.0, 6.0) : torch::clamp(x, 0.0, 6.0);
     case Activation::kHardSwish: return in_place ? torch::hardswish_(y) : torch::hardswish(x);
     case Activation::kHardSigmoid: return in_place ? torch::hardsigmoid_(y) : torch::hardsigmoid(x);
     case Activation::kSigmoid: return torch::sigmoid(x);

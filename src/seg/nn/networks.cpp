@@ -1,5 +1,7 @@
 #include "networks.hpp"
 
+#include <fmt/format.h>
+
 #include "agronav/error.hpp"
 #include "hrnet.hpp"
 #include "lraspp.hpp"
@@ -54,9 +56,8 @@ std::shared_ptr<SegNetwork> MakeSegNetwork(const std::string& architecture, int 
   if (architecture == "resnest50-fcn") return std::make_shared<ResNeSt50FCN>(num_classes);
   if (architecture == "segformer-b0") return std::make_shared<SegFormer>(SegFormerB0(), num_classes);
   if (architecture == "segformer-b2") return std::make_shared<SegFormer>(SegFormerB2(), num_classes);
-  std::string known;
-  for (const std::string& a : SegArchitectures()) known += (known.empty() ? "" : ", ") + a;
-  throw ConfigError("architecture '" + architecture + "' is not known (" + known + ")");
+  throw ConfigError(
+      fmt::format("architecture '{}' is not known ({})", architecture, fmt::join(SegArchitectures(), ", ")));
 }
 
 }  // namespace agronav::nn
