@@ -58,6 +58,17 @@ class Section {
     return items;
   }
 
+  // A two-element list, e.g. "crop: [256, 256]"; `shape` names its elements
+  // for the error ("[height, width]").
+  template <class T>
+  void ReadPair(const std::string& key, T& first, T& second, const std::string& shape) {
+    std::vector<T> pair = {first, second};
+    Read(key, pair);
+    if (pair.size() != 2) Fail(key, "must be " + shape);
+    first = pair[0];
+    second = pair[1];
+  }
+
   // ConfigError naming this section's `key` and the rule it breaks.
   [[noreturn]] void Fail(const std::string& key, const std::string& rule) const {
     throw ConfigError(file_ + ": '" + Name(key) + "' " + rule);

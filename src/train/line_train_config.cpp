@@ -29,10 +29,7 @@ LineTrainConfig LoadLineTrainConfig(const std::string& path) {
   top.Read("backbone", c.backbone);
   top.Read("numangle", c.numangle);
   top.Read("numrho", c.numrho);
-  std::vector<int> size = {c.input.height, c.input.width};
-  top.Read("input_size", size);
-  if (size.size() != 2) top.Fail("input_size", "must be [height, width]");
-  c.input = {size[1], size[0]};
+  top.ReadPair("input_size", c.input.height, c.input.width, "[height, width]");
   top.Read("line_kind", c.line_kind);
   top.Read("input", c.input_kind);
   Section overlay = top.Child("overlay");

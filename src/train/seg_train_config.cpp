@@ -54,17 +54,9 @@ SegTrainConfig LoadSegTrainConfig(const std::string& path) {
   }
   top.Read("validation", c.validation);
   top.Read("batch_size", c.batch_size);
-  std::vector<int> crop = {c.crop_height, c.crop_width};
-  top.Read("crop", crop);
-  if (crop.size() != 2) top.Fail("crop", "must be [height, width]");
-  c.crop_height = crop[0];
-  c.crop_width = crop[1];
+  top.ReadPair("crop", c.crop_height, c.crop_width, "[height, width]");
   top.Read("base_short_side", c.base_short_side);
-  std::vector<double> scale = {c.scale_min, c.scale_max};
-  top.Read("scale", scale);
-  if (scale.size() != 2) top.Fail("scale", "must be [min, max]");
-  c.scale_min = scale[0];
-  c.scale_max = scale[1];
+  top.ReadPair("scale", c.scale_min, c.scale_max, "[min, max]");
   top.Read("cat_max_ratio", c.cat_max_ratio);
   top.Read("flip", c.flip);
   top.Read("photometric", c.photometric);
