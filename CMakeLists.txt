@@ -28,6 +28,7 @@ find_package(nlohmann_json REQUIRED)
 find_package(yaml-cpp REQUIRED)
 find_package(fmt REQUIRED)
 find_package(Threads REQUIRED)
+find_package(OpenMP REQUIRED)
 
 add_compile_options(-Wall -Wextra -Wno-unused-parameter)
 if(AGRONAV_SANITIZE)

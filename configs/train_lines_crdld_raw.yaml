@@ -17,6 +17,7 @@ iterations: 500            # ~10.7 epochs of 375 images at batch 8
 batch_size: 8
 lr: 0.0002
 flip: true
+prior_bias: true           # fusion bias starts at the logit of the targets' mean (from scratch; the reference starts from ImageNet)
 threshold: 0.1             # Agronav's decoding threshold
 validate_every: 100
 checkpoint_every: 50

@@ -15,6 +15,7 @@ iterations: 1500           # ~8.6 epochs of 1388 images at batch 8 (the referenc
 batch_size: 8
 lr: 0.0002
 flip: true
+prior_bias: true           # fusion bias starts at the logit of the targets' mean (from scratch; the reference starts from ImageNet)
 threshold: 0.01            # the DHT paper's decoding threshold for SEL
 validate_every: 250
 checkpoint_every: 100

@@ -5,6 +5,7 @@ add_library(agronav
   core/geometry.cpp
   core/image_io.cpp
   core/model_archive.cpp
+  core/precision.cpp
   core/progress.cpp
   core/threading.cpp
   core/video_writer.cpp
@@ -22,6 +23,7 @@ add_library(agronav
   seg/model_file.cpp
   seg/pseudo_label.cpp
   seg/seg_benchmark.cpp
+  seg/nn/clamp_in_place.cpp
   seg/nn/depthwise_nhwc.cpp
   seg/nn/hrnet.cpp
   seg/nn/layers.cpp
@@ -67,6 +69,8 @@ set_source_files_properties(seg/nn/depthwise_nhwc.cpp PROPERTIES COMPILE_OPTIONS
 # The Hough voting loops vectorize at -O3; no FMA contraction, so table ties round as the reference's.
 set_source_files_properties(lines/nn/deep_hough.cpp PROPERTIES COMPILE_OPTIONS "-O3;-ffp-contract=off")
 target_include_directories(agronav PUBLIC ${PROJECT_SOURCE_DIR}/include)
+# at::parallel_for is a header template over OpenMP (libtorch's backend): a
+# file built without OpenMP runs its "parallel" loops on one thread.
 target_link_libraries(agronav
   PUBLIC ${OpenCV_LIBS}
-  PRIVATE ${TORCH_LIBRARIES} nlohmann_json::nlohmann_json yaml-cpp fmt::fmt Threads::Threads)
+  PRIVATE ${TORCH_LIBRARIES} nlohmann_json::nlohmann_json yaml-cpp fmt::fmt Threads::Threads OpenMP::OpenMP_CXX)

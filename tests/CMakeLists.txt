@@ -20,6 +20,7 @@ add_executable(agronav_tests
   pipeline/frame_source_test.cpp
   pipeline/pipeline_config_test.cpp
   pipeline/runner_test.cpp
+  seg/clamp_in_place_test.cpp
   seg/depthwise_nhwc_test.cpp
   seg/networks_test.cpp
   seg/pseudo_label_test.cpp

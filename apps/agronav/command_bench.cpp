@@ -1,6 +1,8 @@
 #include <cstdio>
+#include <cstdlib>
 
 #include "agronav/line_benchmark.hpp"
+#include "agronav/precision.hpp"
 #include "agronav/seg_benchmark.hpp"
 #include "agronav/threading.hpp"
 #include "commands.hpp"
@@ -12,6 +14,7 @@ struct BenchFlags {
   int threads = 0;
   int repeats = 10;
   bool no_training = false;
+  bool no_bf16 = false;
   std::vector<std::string> networks;  // architectures (seg) or backbones (lines); empty: all
 };
 
@@ -19,7 +22,18 @@ void AddBenchFlags(CLI::App& command, BenchFlags& flags, const std::string& netw
   command.add_option("--repeats", flags.repeats, "Timed runs per case")->check(CLI::Range(1, 1000))->capture_default_str();
   command.add_option(network_flag, flags.networks, "Only these " + what + " (repeatable)");
   command.add_flag("--no-training", flags.no_training, "Skip the training measurement");
+  command.add_flag("--no-bf16", flags.no_bf16, "Skip the bf16 inference measurement");
   AddThreadsFlag(command, flags.threads);
+}
+
+// The kernels in use, and whether the bf16 columns are emulated, so that
+// nobody reads them as the hardware's speed.
+std::string KernelNote(bool bf16_measured) {
+  const char* capability = std::getenv("ATEN_CPU_CAPABILITY");
+  std::string note = std::string("; element-wise kernels: ") + (capability ? capability : "libtorch's default");
+  if (bf16_measured)
+    note += CpuHasBFloat16() ? "; bf16 on the CPU's bfloat16 units" : "; this CPU has no bfloat16 units: bf16 is emulated";
+  return note;
 }
 
 int BenchSeg(const BenchFlags& flags) {
@@ -28,11 +42,14 @@ int BenchSeg(const BenchFlags& flags) {
   options.repeats = flags.repeats;
   options.training = !flags.no_training;
   options.architectures = flags.networks;
-  std::printf("segmentation networks, %d threads, median of %d runs (8 classes, random weights)\n", threads, flags.repeats);
-  std::printf("%-28s %10s %12s %13s %22s\n", "architecture", "params", "640x360 ms", "1280x720 ms", "train img/s (256, b8)");
+  options.bfloat16 = !flags.no_bf16;
+  std::printf("segmentation networks, %d threads, median of %d runs (8 classes, random weights)%s\n", threads,
+              flags.repeats, KernelNote(options.bfloat16).c_str());
+  std::printf("%-28s %10s %12s %13s %11s %14s %22s\n", "architecture", "params", "640x360 ms", "1280x720 ms",
+              "bf16 640", "bf16 1280", "train img/s (256, b8)");
   for (const SegBenchmarkRow& r : RunSegBenchmark(options))
-    std::printf("%-28s %10lld %12.2f %13.2f %22.1f\n", r.architecture.c_str(), r.parameters, r.ms_640x360, r.ms_1280x720,
-                r.train_images_per_second);
+    std::printf("%-28s %10lld %12.2f %13.2f %11.2f %14.2f %22.1f\n", r.architecture.c_str(), r.parameters, r.ms_640x360,
+                r.ms_1280x720, r.ms_640x360_bf16, r.ms_1280x720_bf16, r.train_images_per_second);
   return 0;
 }
 
@@ -42,14 +59,16 @@ int BenchLines(const BenchFlags& flags) {
   options.repeats = flags.repeats;
   options.training = !flags.no_training;
   options.backbones = flags.networks;
-  std::printf("Deep Hough line networks at %dx%d, %dx%d bins, %d threads, median of %d runs (random weights)\n",
-              options.input.width, options.input.height, options.numangle, options.numrho, threads, flags.repeats);
+  options.bfloat16 = !flags.no_bf16;
+  std::printf("Deep Hough line networks at %dx%d, %dx%d bins, %d threads, median of %d runs (random weights)%s\n",
+              options.input.width, options.input.height, options.numangle, options.numrho, threads, flags.repeats,
+              KernelNote(options.bfloat16).c_str());
   const std::vector<LineBenchmarkRow> rows = RunLineBenchmark(options);
-  std::printf("%-12s %10s %10s %14s %10s %18s\n", "backbone", "params", "ms/frame", "DHT fwd ms", "DHT share",
-              "train img/s (b8)");
+  std::printf("%-12s %10s %10s %14s %10s %14s %18s\n", "backbone", "params", "ms/frame", "DHT fwd ms", "DHT share",
+              "bf16 ms/frame", "train img/s (b8)");
   for (const LineBenchmarkRow& r : rows)
-    std::printf("%-12s %10lld %10.2f %14.2f %9.1f%% %18.1f\n", r.backbone.c_str(), r.parameters, r.ms_per_frame,
-                r.dht_forward_ms, 100 * r.dht_share, r.train_images_per_second);
+    std::printf("%-12s %10lld %10.2f %14.2f %9.1f%% %14.2f %18.1f\n", r.backbone.c_str(), r.parameters, r.ms_per_frame,
+                r.dht_forward_ms, 100 * r.dht_share, r.ms_per_frame_bf16, r.train_images_per_second);
   std::printf("\nDHT operator per level (batch 1)\n%-12s %-6s %12s %8s %7s %11s %12s\n", "backbone", "level", "feature",
               "channels", "numrho", "forward ms", "backward ms");
   for (const LineBenchmarkRow& r : rows)

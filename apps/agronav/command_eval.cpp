@@ -21,6 +21,7 @@ struct EvalFlags {
   std::string seg_model;
   std::string line_model;
   double line_threshold = 0.1;
+  std::string precision;
   std::string frame = "400";
   std::string space = "vegetation";
   std::string prediction_classes = "adaptation";
@@ -36,6 +37,7 @@ PipelineOptions OptionsFrom(const EvalFlags& flags) {
     options.line_model = flags.line_model;
     options.line_threshold = flags.line_threshold;
   }
+  if (!flags.precision.empty()) options.precision = ParsePrecision(flags.precision);
   return options;
 }
 
@@ -130,6 +132,7 @@ CLI::App* AddCommon(CLI::App& parent, const std::string& name, const std::string
       ->check(CLI::Range(0.0, 1.0))
       ->capture_default_str();
   c->add_option("--worst", flags.worst, "Number of worst-case pictures")->check(CLI::Range(0, 1000))->capture_default_str();
+  AddPrecisionFlag(*c, flags.precision);
   AddThreadsFlag(*c, flags.threads);
   return c;
 }

@@ -13,6 +13,7 @@ struct PseudoFlags {
   std::string images;
   PseudoLabelOptions options;
   int input_width = 640;
+  std::string precision;
   int threads = 0;
 };
 
@@ -20,6 +21,7 @@ int Run(const PseudoFlags& flags) {
   ConfigureThreads(flags.threads);
   SegmenterOptions seg;
   seg.input_width = flags.input_width;
+  if (!flags.precision.empty()) seg.precision = ParsePrecision(flags.precision);
   const auto teacher = LearnedSegmenter::Load(flags.model, seg);
   const PseudoLabelReport r = PseudoLabel(*teacher, flags.images, flags.options);
   std::printf("%zu images labelled by %s, %d kept (%s)\n", r.scores.size(), flags.model.c_str(), r.kept,
@@ -48,6 +50,7 @@ void AddPseudoLabelCommand(CLI::App& app, int& exit_code) {
                 "Instead keep this fraction of images with the highest mean confidence")
       ->check(CLI::Range(0.0, 1.0));
   c->add_option("--input-width", flags->input_width, "Width the teacher sees")->check(CLI::Range(32, 8192))->capture_default_str();
+  AddPrecisionFlag(*c, flags->precision);
   AddThreadsFlag(*c, flags->threads);
   c->callback([flags, &exit_code] { exit_code = Run(*flags); });
 }

@@ -22,6 +22,7 @@ struct RunFlags {
   std::string config;
   std::string seg_model;
   std::string line_model;
+  std::string precision;
   int threads = 0;
   long long max_frames = -1;
   bool no_annotated = false;
@@ -46,6 +47,7 @@ int Run(const RunFlags& flags) {
   options.method = ParseMethod(flags.method);
   if (!flags.seg_model.empty()) options.seg_model = flags.seg_model;
   if (!flags.line_model.empty()) options.line_model = flags.line_model;
+  if (!flags.precision.empty()) options.precision = ParsePrecision(flags.precision);
   const Pipeline pipeline(options);
 
   RunOptions run;
@@ -74,6 +76,13 @@ void AddThreadsFlag(CLI::App& command, int& threads) {
       ->check(CLI::NonNegativeNumber);
 }
 
+void AddPrecisionFlag(CLI::App& command, std::string& precision) {
+  command
+      .add_option("--precision", precision,
+                  "Network arithmetic: fp32, or bf16 (faster on CPUs with bfloat16 units; default: the config's, else fp32)")
+      ->check(CLI::IsMember({"fp32", "bf16"}));
+}
+
 void AddRunCommand(CLI::App& app, int& exit_code) {
   auto flags = std::make_shared<RunFlags>();
   CLI::App* run = app.add_subcommand(
@@ -91,6 +100,7 @@ void AddRunCommand(CLI::App& app, int& exit_code) {
                   "Deep Hough line model (agronav train lines); without one, crop rows are voted on the mask");
   run->add_option("--max-frames", flags->max_frames, "Stop after this many frames (-1 = all)")->capture_default_str();
   run->add_flag("--no-annotated", flags->no_annotated, "Write only results.jsonl and summary.json");
+  AddPrecisionFlag(*run, flags->precision);
   AddThreadsFlag(*run, flags->threads);
   run->callback([flags, &exit_code] { exit_code = Run(*flags); });
 }

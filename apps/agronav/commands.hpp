@@ -17,5 +17,7 @@ void AddPseudoLabelCommand(CLI::App& app, int& exit_code);
 
 // --threads, shared by every command that computes.
 void AddThreadsFlag(CLI::App& command, int& threads);
+// --precision fp32|bf16 into `precision` (left empty when not given).
+void AddPrecisionFlag(CLI::App& command, std::string& precision);
 
 }  // namespace agronav::cli

@@ -13,6 +13,7 @@ namespace agronav {
 struct LineBenchmarkOptions {
   int repeats = 10;      // timed runs per case (after 2 warm-up runs)
   bool training = true;  // also time Adam steps, batch 8
+  bool bfloat16 = true;  // also time inference in bf16 (precision.hpp)
   std::vector<std::string> backbones;  // empty: all
   ImageSize input{400, 400};
   int numangle = 100, numrho = 100;
@@ -30,6 +31,7 @@ struct LineBenchmarkRow {
   double ms_per_frame = 0;      // inference, batch 1, BatchNorm folded, NHWC, decoding included
   double dht_forward_ms = 0;    // the four levels' forward voting, batch 1
   double dht_share = 0;         // dht_forward_ms / ms_per_frame
+  double ms_per_frame_bf16 = 0;  // the same in bf16, voting in float32 (0 when not measured)
   double train_images_per_second = 0;  // batch 8 (0 when not measured)
   std::vector<DhtLevelTiming> levels;
 };

@@ -13,6 +13,7 @@
 
 #include "agronav/geometry.hpp"
 #include "agronav/hough_space.hpp"
+#include "agronav/precision.hpp"
 
 namespace agronav {
 
@@ -33,6 +34,7 @@ struct LineDetectorOptions {
   HoughDecodeOptions decode;
   bool fold_batchnorm = true;  // inference speed-ups
   bool channels_last = true;
+  Precision precision = Precision::kFloat32;  // bf16: see precision.hpp
 };
 
 class LearnedLineDetector {

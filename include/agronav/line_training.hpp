@@ -37,6 +37,11 @@ struct LineTrainConfig {
   int batch_size = 8;
   double lr = 2e-4;
   bool flip = true;
+  // Starts the fusion bias at the logit of the training targets' mean instead
+  // of libtorch's default (a deviation from the reference, which starts from
+  // ImageNet weights): from scratch, hundreds of iterations otherwise go into
+  // pushing ~10^4 background bins down to the ~0.5% foreground rate.
+  bool prior_bias = true;
   double threshold = 0.1;  // decoding threshold for validation
   int validate_every = 500;
   int checkpoint_every = 100;

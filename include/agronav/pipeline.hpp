@@ -15,6 +15,7 @@
 #include "agronav/classical.hpp"
 #include "agronav/geometry.hpp"
 #include "agronav/lane.hpp"
+#include "agronav/precision.hpp"
 
 namespace agronav {
 
@@ -36,6 +37,7 @@ struct PipelineOptions {
   std::string line_model;
   double line_threshold = 0.1;  // probability threshold of its Hough map
   int max_lines = 0;            // keep the best-scoring lines; 0 = all
+  Precision precision = Precision::kFloat32;  // of both networks (precision.hpp)
   // Frames wider than this are analysed at this width (aspect kept); results
   // are always reported in the input frame's pixels.
   int analysis_width = 640;

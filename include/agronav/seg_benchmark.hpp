@@ -10,6 +10,7 @@ namespace agronav {
 struct SegBenchmarkOptions {
   int repeats = 10;        // timed runs per case (after 2 warm-up runs)
   bool training = true;    // also time SGD steps at 256x256, batch 8
+  bool bfloat16 = true;    // also time inference in bf16 (precision.hpp)
   std::vector<std::string> architectures;  // empty: all
 };
 
@@ -18,6 +19,7 @@ struct SegBenchmarkRow {
   long long parameters = 0;
   double ms_640x360 = 0;   // median inference, batch 1, BatchNorm folded, NHWC
   double ms_1280x720 = 0;
+  double ms_640x360_bf16 = 0, ms_1280x720_bf16 = 0;  // the same in bf16 (0 when not measured)
   double train_images_per_second = 0;  // 256x256, batch 8 (0 when not measured)
 };
 

@@ -11,6 +11,7 @@
 #include <opencv2/core.hpp>
 
 #include "agronav/classes.hpp"
+#include "agronav/precision.hpp"
 
 namespace agronav {
 
@@ -29,6 +30,7 @@ struct SegmenterOptions {
   // Inference speed-ups: BatchNorm folded into convolutions, NHWC layout.
   bool fold_batchnorm = true;
   bool channels_last = true;
+  Precision precision = Precision::kFloat32;  // bf16: see precision.hpp
 };
 
 class LearnedSegmenter {

@@ -19,7 +19,7 @@ std::unique_ptr<LearnedLineDetector> LearnedLineDetector::Load(const std::string
   auto impl = std::make_unique<Impl>();
   impl->model = LoadLineModel(path);
   impl->options = options;
-  nn::PrepareForInference(*impl->model.network, options.fold_batchnorm, options.channels_last);
+  nn::PrepareForInference(*impl->model.network, options.fold_batchnorm, options.channels_last, options.precision);
   return std::unique_ptr<LearnedLineDetector>(new LearnedLineDetector(std::move(impl)));
 }
 
@@ -28,7 +28,9 @@ const LineModelInfo& LearnedLineDetector::info() const { return impl_->model.inf
 cv::Mat LearnedLineDetector::Probability(const cv::Mat& input_bgr) const {
   torch::InferenceMode inference;
   const cv::Mat resized = ResizeForLines(input_bgr, impl_->model.info.input);
-  return ProbabilityMap(impl_->model.network->forward(LineBatch({resized}, impl_->options.channels_last)), 0);
+  nn::LineNetworkImpl& network = *impl_->model.network;
+  const torch::Tensor x = LineBatch({resized}, impl_->options.channels_last).to(nn::WeightType(network));
+  return ProbabilityMap(network.forward(x), 0);
 }
 
 std::vector<ScoredLine> LearnedLineDetector::Detect(const cv::Mat& input_bgr) const {

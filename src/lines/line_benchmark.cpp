@@ -66,13 +66,24 @@ std::vector<LineBenchmarkRow> RunLineBenchmark(const LineBenchmarkOptions& o) {
     row.parameters = model.info.parameters;
     row.levels = TimeLevels(*model.network, o);
     for (const DhtLevelTiming& t : row.levels) row.dht_forward_ms += t.forward_ms;
-    nn::LineNetworkImpl& net = *model.network;
-    nn::PrepareForInference(net, true, true);
-    torch::InferenceMode inference;
+    // One network per precision, timed in turn, decoding included.
+    std::vector<std::function<void()>> runs;
     const torch::Tensor x = torch::randn({1, 3, o.input.height, o.input.width}).contiguous(at::MemoryFormat::ChannelsLast);
     const HoughGrid grid = info.grid();
-    row.ms_per_frame = MedianMs(o.repeats, [&] { LinesFromHoughMap(ProbabilityMap(net.forward(x), 0), grid, {}, o.input); });
+    for (Precision precision : {Precision::kFloat32, Precision::kBFloat16}) {
+      if (precision == Precision::kBFloat16 && !o.bfloat16) break;
+      nn::LineNetwork net = MakeLineModel(info).network;
+      nn::PrepareForInference(*net, true, true, precision);
+      const torch::Tensor input = x.to(nn::WeightType(*net));
+      runs.push_back([net = net.ptr(), input, grid, &o] {
+        torch::InferenceMode inference;
+        LinesFromHoughMap(ProbabilityMap(net->forward(input), 0), grid, {}, o.input);
+      });
+    }
+    const std::vector<double> ms = InterleavedMedianMs(o.repeats, runs);
+    row.ms_per_frame = ms[0];
     row.dht_share = row.dht_forward_ms / row.ms_per_frame;
+    if (ms.size() > 1) row.ms_per_frame_bf16 = ms[1];
     rows.push_back(row);
   }
   return rows;

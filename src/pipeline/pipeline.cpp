@@ -46,12 +46,14 @@ Pipeline::Pipeline(PipelineOptions options) : options_(std::move(options)) {
   if (options_.method == Method::kLearned) {
     SegmenterOptions seg;
     seg.input_width = options_.seg_input_width;
+    seg.precision = options_.precision;
     segmenter_ = LearnedSegmenter::Load(options_.seg_model, seg);
   }
   if (!options_.line_model.empty()) {
     LineDetectorOptions lines;
     lines.decode.threshold = options_.line_threshold;
     lines.decode.max_lines = options_.max_lines;
+    lines.precision = options_.precision;
     line_detector_ = LearnedLineDetector::Load(options_.line_model, lines);
   }
 }

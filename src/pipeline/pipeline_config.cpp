@@ -22,6 +22,8 @@ PipelineOptions LoadPipelineOptions(const std::string& path) {
   top.Read("line_model", options.line_model);
   top.Read("line_threshold", options.line_threshold);
   top.Read("max_lines", options.max_lines);
+  std::string precision = ToString(options.precision);
+  top.Read("precision", precision);
 
   Section exg = top.Child("excess_green");
   exg.Read("min_exg", options.excess_green.min_exg);
@@ -48,6 +50,7 @@ PipelineOptions LoadPipelineOptions(const std::string& path) {
 
   try {
     options.method = ParseMethod(method);
+    options.precision = ParsePrecision(precision);
     options.Validate();
   } catch (const ConfigError& e) {
     throw ConfigError(path + ": " + e.what());

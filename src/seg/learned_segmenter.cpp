@@ -19,7 +19,7 @@ std::unique_ptr<LearnedSegmenter> LearnedSegmenter::Load(const std::string& path
   auto impl = std::make_unique<Impl>();
   impl->model = LoadSegModel(path);
   impl->options = options;
-  nn::PrepareForInference(*impl->model.network, options.fold_batchnorm, options.channels_last);
+  nn::PrepareForInference(*impl->model.network, options.fold_batchnorm, options.channels_last, options.precision);
   return std::unique_ptr<LearnedSegmenter>(new LearnedSegmenter(std::move(impl)));
 }
 

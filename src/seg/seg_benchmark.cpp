@@ -16,8 +16,7 @@ std::vector<SegBenchmarkRow> RunSegBenchmark(const SegBenchmarkOptions& options)
     SegBenchmarkRow row;
     row.architecture = architecture;
     torch::manual_seed(0);
-    auto net = nn::MakeSegNetwork(architecture, 8);
-    for (const auto& p : net->parameters()) row.parameters += p.numel();
+    for (const auto& p : nn::MakeSegNetwork(architecture, 8)->parameters()) row.parameters += p.numel();
     if (options.training) {
       auto train_net = nn::MakeSegNetwork(architecture, 8);
       nn::ToChannelsLast(*train_net);
@@ -32,11 +31,26 @@ std::vector<SegBenchmarkRow> RunSegBenchmark(const SegBenchmarkOptions& options)
       });
       row.train_images_per_second = 8 * 1000.0 / ms;
     }
-    nn::PrepareForInference(*net, true, true);
+    // One network per precision, timed in turn; as LearnedSegmenter runs
+    // them, the logits are scored in float32.
+    std::vector<std::shared_ptr<nn::SegNetwork>> nets;
+    for (Precision precision : {Precision::kFloat32, Precision::kBFloat16}) {
+      if (precision == Precision::kBFloat16 && !options.bfloat16) break;
+      nets.push_back(nn::MakeSegNetwork(architecture, 8));
+      nn::PrepareForInference(*nets.back(), true, true, precision);
+    }
     torch::InferenceMode inference;
-    for (const auto& [h, w, out] : {std::tuple<int, int, double*>{360, 640, &row.ms_640x360}, {720, 1280, &row.ms_1280x720}}) {
+    for (const auto& [h, w, fp32, bf16] : {std::tuple<int, int, double*, double*>{360, 640, &row.ms_640x360, &row.ms_640x360_bf16},
+                                          {720, 1280, &row.ms_1280x720, &row.ms_1280x720_bf16}}) {
       const torch::Tensor x = torch::randn({1, 3, h, w}).contiguous(at::MemoryFormat::ChannelsLast);
-      *out = MedianMs(options.repeats, [&] { net->forward(x).argmax(1); });
+      std::vector<std::function<void()>> runs;
+      for (const auto& net : nets) {
+        const torch::Tensor input = x.to(nn::WeightType(*net));
+        runs.push_back([net, input] { net->forward(input).to(torch::kFloat).argmax(1); });
+      }
+      const std::vector<double> ms = InterleavedMedianMs(options.repeats, runs);
+      *fp32 = ms[0];
+      if (ms.size() > 1) *bf16 = ms[1];
     }
     rows.push_back(row);
   }

@@ -42,6 +42,7 @@ LineTrainConfig LoadLineTrainConfig(const std::string& path) {
   top.Read("batch_size", c.batch_size);
   top.Read("lr", c.lr);
   top.Read("flip", c.flip);
+  top.Read("prior_bias", c.prior_bias);
   top.Read("threshold", c.threshold);
   top.Read("validate_every", c.validate_every);
   top.Read("checkpoint_every", c.checkpoint_every);

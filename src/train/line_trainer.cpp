@@ -118,10 +118,17 @@ LineMetrics Evaluate(nn::LineNetworkImpl& network, const LineTrainConfig& config
   return LineMetricsFrom(counts);
 }
 
+// The mean of the training targets: the share of parameter space that is a line.
+double MeanTarget(const PreparedSet& set) {
+  double sum = 0;
+  for (const PreparedSample& s : set.samples) sum += cv::mean(s.target)[0];
+  return sum / static_cast<double>(set.samples.size());
+}
+
 std::string Fingerprint(const LineTrainConfig& c) {
-  std::string s = fmt::format("lines|{}|{}x{}|{}x{}|{}|{}|{}|{}|{}|{}|{}|{}|{}", c.backbone, c.numangle, c.numrho,
+  std::string s = fmt::format("lines|{}|{}x{}|{}x{}|{}|{}|{}|{}|{}|{}|{}|{}|{}|{}", c.backbone, c.numangle, c.numrho,
                               c.input.width, c.input.height, c.line_kind, c.input_kind, c.overlay_method,
-                              c.overlay_seg_model, c.iterations, c.batch_size, c.lr, c.flip, c.seed);
+                              c.overlay_seg_model, c.iterations, c.batch_size, c.lr, c.flip, c.prior_bias, c.seed);
   for (const std::string& t : c.train) s += "|" + t;
   return s;
 }
@@ -154,6 +161,9 @@ TrainSummary TrainLines(const LineTrainConfig& config, const TrainRun& run) {
   if (config.line_kind.empty()) model.info.line_kind = train.line_kind;
 
   nn::LineNetworkImpl& network = *model.network;
+  // A set without a single line leaves the default (the logit would be -inf).
+  const double prior = MeanTarget(train);
+  if (config.prior_bias && prior > 0 && prior < 1) network.SetOutputPrior(prior);
   nn::ToChannelsLast(network);
   torch::optim::Adam optimizer(network.parameters(), torch::optim::AdamOptions(config.lr));
 

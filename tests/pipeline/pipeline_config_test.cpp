@@ -38,6 +38,8 @@ TEST(LoadPipelineOptions, ReadsNestedKeys) {
   EXPECT_EQ(options.rows.max_rows, 6);
   EXPECT_DOUBLE_EQ(options.rows.roi_top_fraction, 0.45);
   EXPECT_DOUBLE_EQ(options.lane.top_fraction, 0.5);
+  EXPECT_EQ(options.precision, Precision::kFloat32);
+  EXPECT_EQ(LoadPipelineOptions(WriteConfig("precision: bf16\n")).precision, Precision::kBFloat16);
   EXPECT_EQ(options.lane.centerline_step_px, 4);
   EXPECT_DOUBLE_EQ(options.lane.max_tilt_deg, LaneOptions{}.max_tilt_deg);  // untouched default
   const PipelineOptions lines =
@@ -66,6 +68,7 @@ TEST(LoadPipelineOptions, BadConfigsNameTheKeyAndProblem) {
   ExpectConfigError("rows: {max_rows: 3\n", "invalid YAML");
   ExpectConfigError("line_threshold: 1.5\n", "line_threshold");
   ExpectConfigError("max_lines: -1\n", "max_lines");
+  ExpectConfigError("precision: fp16\n", "precision 'fp16': must be fp32 or bf16");
   EXPECT_THROW(LoadPipelineOptions("/no/such/run.yaml"), ConfigError);
 }
 

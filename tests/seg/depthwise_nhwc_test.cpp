@@ -1,6 +1,8 @@
 // The NHWC depthwise loop against libtorch's convolution (the reference).
 #include "../../src/seg/nn/depthwise_nhwc.hpp"
 
+#include <cmath>
+
 #include <gtest/gtest.h>
 
 namespace agronav::nn {
@@ -22,6 +24,27 @@ TEST(DepthwiseConvNhwc, EqualsTorchConvolutionOverShapesStridesAndDilations) {
     EXPECT_TRUE(actual.is_contiguous(at::MemoryFormat::ChannelsLast));
     // Sums of k*k products in another order: float32 rounding only.
     EXPECT_LT((actual - expected).abs().max().item<double>(), 1e-4) << t.c << " channels, dilation " << t.dilation;
+  }
+}
+
+TEST(DepthwiseConvNhwc, BFloat16InputGivesTheRoundedFloat32Result) {
+  // Same bf16 inputs and weights, computed in float32 by libtorch, then
+  // rounded once: ours may differ by the float sums' order, so by at most
+  // one bfloat16 step (2^-8 relative) where a sum sits next to a rounding edge.
+  torch::manual_seed(12);
+  torch::NoGradGuard no_grad;
+  for (const int64_t c : {960, 40, 7}) {
+    const torch::Tensor x = torch::randn({1, c, 11, 14}).to(torch::kBFloat16).contiguous(at::MemoryFormat::ChannelsLast);
+    const torch::Tensor w = torch::randn({c, 1, 5, 5}).to(torch::kBFloat16);
+    const torch::Tensor b = torch::randn({c}).to(torch::kBFloat16);
+    const torch::Tensor expected = torch::conv2d(x.to(torch::kFloat), w.to(torch::kFloat), b.to(torch::kFloat), 1, 4, 2, c);
+    const torch::Tensor actual = DepthwiseConvNhwc(x, w, b, 1, 4, 2);
+    ASSERT_EQ(actual.scalar_type(), torch::kBFloat16);
+    EXPECT_TRUE(actual.is_contiguous(at::MemoryFormat::ChannelsLast));
+    const torch::Tensor error = (actual.to(torch::kFloat) - expected).abs();
+    EXPECT_TRUE((error <= expected.abs() * std::ldexp(1.0, -8) + 1e-6).all().item<bool>()) << c << " channels";
+    // Most values are the correctly rounded result itself.
+    EXPECT_GT(torch::eq(actual, expected.to(torch::kBFloat16)).to(torch::kFloat).mean().item<double>(), 0.95);
   }
 }
 

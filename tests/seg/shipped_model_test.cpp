@@ -25,5 +25,19 @@ TEST(ShippedModel, SegMobileNetV3SmallFindsVegetationOnRealImages) {
   EXPECT_GT(matrix.IoU()[1], 0.7);
 }
 
+TEST(ShippedModel, BFloat16LabelsAgreeWithFloat32OnRealImages) {
+  const std::string path = std::string(AGRONAV_SOURCE_DIR) + "/models/seg-mobilenetv3-small.agronav";
+  SegmenterOptions low;
+  low.precision = Precision::kBFloat16;
+  const auto fp32 = LearnedSegmenter::Load(path), bf16 = LearnedSegmenter::Load(path, low);
+  const auto data = OpenSegDataset({"cwfid", test::SharedData("cwfid"), "test"});
+  ConfusionMatrix agreement(static_cast<int>(fp32->info().num_classes));
+  for (size_t i = 1; i < data->size(); i += 4) {
+    const SegSample sample = data->Get(i);
+    agreement.Add(bf16->Segment(sample.image), fp32->Segment(sample.image));
+  }
+  EXPECT_GT(agreement.PixelAccuracy(), 0.98);
+}
+
 }  // namespace
 }  // namespace agronav

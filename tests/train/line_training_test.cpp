@@ -1,5 +1,6 @@
 #include "agronav/line_training.hpp"
 
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 
@@ -13,6 +14,7 @@
 #include "../test_support.hpp"
 #include "agronav/datasets.hpp"
 #include "agronav/error.hpp"
+#include "agronav/hough_space.hpp"
 #include "agronav/line_detector.hpp"
 #include "agronav/metrics.hpp"
 
@@ -86,6 +88,36 @@ TEST(TrainLines, ResumingEqualsTrainingWithoutInterruption) {
   } catch (const ConfigError& e) {
     EXPECT_THAT(e.what(), HasSubstr("another config"));
   }
+}
+
+TEST(TrainLines, PriorBiasStartsTheFusionAtTheTargetsMeanLogit) {
+  const std::string dir = test::ScratchDir();
+  const std::string data = MakeDrawnLines(dir + "/data", 6, 4);
+  // The expected prior, from the public label functions: the mean bin value
+  // of every training target.
+  const HoughGrid grid{{64, 64}, 32, 32};
+  const auto set = OpenLineDataset({"nkl", data, ""});
+  double sum = 0;
+  for (size_t i = 0; i < set->size(); ++i) {
+    const LineSample sample = set->Get(i);
+    sum += cv::mean(HoughLabelMap(LinesToGridImage(sample.lines, {64, 64}, grid), grid))[0];
+  }
+  const double prior = sum / static_cast<double>(set->size());
+  ASSERT_GT(prior, 0.001);
+  ASSERT_LT(prior, 0.2);
+
+  TrainRun quiet;
+  quiet.show_progress = false;
+  auto fusion_bias = [&](bool prior_bias, const std::string& out) {
+    LineTrainConfig c = TinyConfig(data, dir + out, 1);
+    c.lr = 1e-9;  // one step that leaves the start as it was
+    c.prior_bias = prior_bias;
+    TrainLines(c, quiet);
+    return LoadLineModel(dir + out + "/last.agronav").network->named_parameters()["fusion.bias"].item<double>();
+  };
+  EXPECT_NEAR(fusion_bias(true, "/prior"), std::log(prior / (1 - prior)), 4e-3);  // fp16 in the file
+  // libtorch's default: uniform within 1/sqrt(fan in) = 1/sqrt(4 * 32).
+  EXPECT_LT(std::abs(fusion_bias(false, "/default")), 1 / std::sqrt(128.0) + 1e-3);
 }
 
 TEST(TrainLines, ATinyModelLearnsToFindDrawnLines) {

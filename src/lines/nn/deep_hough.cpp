@@ -18,6 +18,43 @@ inline void AddInto(float* __restrict dst, const float* __restrict src, int64_t 
   for (int64_t c = 0; c < count; ++c) dst[c] += src[c];
 }
 
+// One angle of the forward vote: row[bins[p]] += image[p] over all pixels.
+// In raster order neighbouring pixels often share a bin, so a run is summed
+// in registers (kChannels floats) and the row is touched once per run. Sums
+// are re-associated: exact for integer inputs, float rounding otherwise.
+template <int kChannels>
+inline __attribute__((always_inline)) void VoteRuns(const float* __restrict image, const std::uint16_t* __restrict bins,
+                                                    int64_t pixels, float* __restrict row) {
+  float run[kChannels];
+  int bin = bins[0];
+  for (int c = 0; c < kChannels; ++c) run[c] = image[c];
+  for (int64_t p = 1; p < pixels; ++p) {
+    const float* __restrict pixel = image + p * kChannels;
+    if (bins[p] == bin) {
+      for (int c = 0; c < kChannels; ++c) run[c] += pixel[c];
+      continue;
+    }
+    float* __restrict votes = row + bin * kChannels;
+    for (int c = 0; c < kChannels; ++c) {
+      votes[c] += run[c];
+      run[c] = pixel[c];
+    }
+    bin = bins[p];
+  }
+  float* __restrict votes = row + bin * kChannels;
+  for (int c = 0; c < kChannels; ++c) votes[c] += run[c];
+}
+
+// Built for AVX-512, AVX2 and the baseline, picked at run time. 32 channels
+// (the MobileNetV2 network's DHT layers) keep a run in two AVX-512 registers;
+// other counts scatter pixel by pixel.
+__attribute__((target_clones("avx512f", "avx2", "default"))) void VoteAngle(const float* image,
+                                                                          const std::uint16_t* bins, int64_t pixels,
+                                                                          int64_t channels, float* row) {
+  if (channels == 32) return VoteRuns<32>(image, bins, pixels, row);
+  for (int64_t p = 0; p < pixels; ++p) AddInto(row + bins[p] * channels, image + p * channels, channels);
+}
+
 void CheckFeatures(const torch::Tensor& t, int64_t h, int64_t w, const char* what) {
   TORCH_CHECK(t.dim() == 4, what, " must be [N, C, H, W], got ", t.sizes());
   TORCH_CHECK(t.scalar_type() == torch::kFloat, what, " must be float32");
@@ -94,11 +131,8 @@ torch::Tensor HoughVote(const torch::Tensor& features, const HoughVotingTable& t
     float* votes = dst + b * table.numangle * table.numrho * channels;
     // Each angle writes its own rows of the output: no two threads meet.
     at::parallel_for(0, table.numangle, 1, [&](int64_t begin, int64_t end) {
-      for (int64_t k = begin; k < end; ++k) {
-        const std::uint16_t* bins = table.rho.data() + k * pixels;
-        float* row = votes + k * table.numrho * channels;
-        for (int64_t p = 0; p < pixels; ++p) AddInto(row + bins[p] * channels, image + p * channels, channels);
-      }
+      for (int64_t k = begin; k < end; ++k)
+        VoteAngle(image, table.rho.data() + k * pixels, pixels, channels, votes + k * table.numrho * channels);
     });
   }
   return out.permute({0, 3, 1, 2});

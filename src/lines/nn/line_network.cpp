@@ -1,5 +1,8 @@
 #include "line_network.hpp"
 
+#include <cassert>
+#include <cmath>
+
 #include "agronav/error.hpp"
 #include "deep_hough.hpp"
 
@@ -49,7 +52,10 @@ DhtLayerImpl::DhtLayerImpl(int in, int out, int numangle, int numrho) : numangle
 }
 
 torch::Tensor DhtLayerImpl::forward(const torch::Tensor& x) {
-  return context2_->forward(context1_->forward(DeepHoughTransform(reduce_->forward(x), numangle_, numrho_)));
+  // The votes add up to hundreds of pixels per bin: summed in float32 even
+  // when the convolutions run in bfloat16.
+  const torch::Tensor votes = DeepHoughTransform(reduce_->forward(x).to(torch::kFloat), numangle_, numrho_);
+  return context2_->forward(context1_->forward(votes.to(x.scalar_type())));
 }
 
 LineNetworkImpl::LineNetworkImpl(const LineNetworkOptions& options) : options_(options) {
@@ -80,6 +86,12 @@ torch::Tensor LineNetworkImpl::forward(const torch::Tensor& x) {
   for (int i = 0; i < 4; ++i)
     levels.push_back(Upsample(dht_[i]->forward(p[i]), options_.numangle, options_.numrho, /*align_corners=*/false));
   return fusion_->forward(torch::cat(levels, 1));
+}
+
+void LineNetworkImpl::SetOutputPrior(double probability) {
+  assert(probability > 0 && probability < 1);
+  torch::NoGradGuard no_grad;
+  fusion_->bias.fill_(std::log(probability / (1 - probability)));
 }
 
 torch::Tensor NormalizeForLines(const torch::Tensor& rgb) {

@@ -52,6 +52,8 @@ class LineNetworkImpl : public torch::nn::Module {
   // Channels of every DHT layer, and numrho of each level (p2..p5).
   int dht_channels() const { return dht_channels_; }
   const std::array<int, 4>& level_numrho() const { return level_numrho_; }
+  // Sets the fusion bias to logit(probability), probability in (0, 1).
+  void SetOutputPrior(double probability);
 
  private:
   LineNetworkOptions options_;

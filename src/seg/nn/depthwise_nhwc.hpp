@@ -1,18 +1,19 @@
 // Internal: a depthwise convolution on channels-last (NHWC) tensors, for
-// inference. oneDNN's kernels for *dilated* depthwise convolutions run ~20x
-// slower than its plain ones on this CPU (55 ms against 2.3 ms for 960
-// channels at 45x80, 5x5, dilation 4), and the reference MobileNetV3 is
-// dilated in its deepest stages. This loop keeps the channels innermost, so
-// every tap is one contiguous multiply-add over C.
+// inference. oneDNN's depthwise kernels fall off a cliff beyond dilation 2 on
+// this CPU (960 channels at 45x80, 5x5, 2 threads: 1.9 ms at dilation 2, 24 ms
+// float32 / 44 ms bfloat16 at dilation 4), and the reference MobileNetV3 is
+// dilated by 4 in its deepest stage. This loop keeps the channels innermost,
+// so every tap is one contiguous multiply-add over C.
 #pragma once
 
 #include <torch/torch.h>
 
 namespace agronav::nn {
 
-// x: [N, C, H, W] float, channels-last; weight: [C, 1, K, K]; bias: [C] or
-// undefined. Zero padding `padding`, the given stride and dilation. Returns
-// [N, C, H', W'] channels-last. No autograd: inference only.
+// x: [N, C, H, W] float or bfloat16, channels-last; weight: [C, 1, K, K];
+// bias: [C] or undefined. Zero padding `padding`, the given stride and
+// dilation; accumulated in float32. Returns [N, C, H', W'] channels-last, of x's
+// type. No autograd: inference only.
 torch::Tensor DepthwiseConvNhwc(const torch::Tensor& x, const torch::Tensor& weight, const torch::Tensor& bias,
                                 int64_t stride, int64_t padding, int64_t dilation);
 

@@ -1,8 +1,10 @@
 #include "layers.hpp"
 
+#include "clamp_in_place.hpp"
 #include "depthwise_nhwc.hpp"
 
 #include <cmath>
+#include <limits>
 
 namespace agronav::nn {
 
@@ -13,8 +15,9 @@ torch::Tensor Activate(const torch::Tensor& x, Activation act) {
   torch::Tensor y = x;  // a handle to the same map, for the in-place functions
   switch (act) {
     case Activation::kNone: return x;
-    case Activation::kReLU: return in_place ? torch::relu_(y) : torch::relu(x);
-    case Activation::kReLU6: return in_place ? torch::clamp_(y, 0.0, 6.0) : torch::clamp(x, 0.0, 6.0);
+    case Activation::kReLU:
+      return in_place ? ClampInPlace(y, 0.0f, std::numeric_limits<float>::infinity()) : torch::relu(x);
+    case Activation::kReLU6: return in_place ? ClampInPlace(y, 0.0f, 6.0f) : torch::clamp(x, 0.0, 6.0);
     case Activation::kHardSwish: return in_place ? torch::hardswish_(y) : torch::hardswish(x);
     case Activation::kHardSigmoid: return in_place ? torch::hardsigmoid_(y) : torch::hardsigmoid(x);
     case Activation::kSigmoid: return torch::sigmoid(x);
@@ -37,9 +40,9 @@ torch::Tensor ConvNormActImpl::forward(const torch::Tensor& x) {
   const ConvNormActOptions& o = options_;
   const torch::Tensor& bias = folded_ ? folded_bias_ : conv_->bias;
   const int64_t padding = (o.kernel - 1) / 2 * o.dilation;
-  // Dilated depthwise convolutions at inference: the NHWC loop (see
+  // Depthwise convolutions dilated beyond 2 at inference: the NHWC loop (see
   // depthwise_nhwc.hpp); everything else through libtorch.
-  const bool fast_depthwise = !torch::GradMode::is_enabled() && o.groups == o.in && o.in == o.out && o.dilation > 1 &&
+  const bool fast_depthwise = !torch::GradMode::is_enabled() && o.groups == o.in && o.in == o.out && o.dilation > 2 &&
                               x.is_contiguous(at::MemoryFormat::ChannelsLast);
   torch::Tensor y = fast_depthwise ? DepthwiseConvNhwc(x, conv_->weight, bias, o.stride, padding, o.dilation)
                                    : torch::conv2d(x, conv_->weight, bias, o.stride, padding, o.dilation, o.groups);
@@ -55,6 +58,10 @@ void ConvNormActImpl::FoldNorm() {
   conv_->weight.set_data(conv_->weight * scale.view({-1, 1, 1, 1}));
   folded_bias_ = conv_->options.bias() ? conv_->bias * scale + shift : shift;
   folded_ = true;
+}
+
+void ConvNormActImpl::CastFoldedBias(torch::ScalarType type) {
+  if (folded_bias_.defined()) folded_bias_ = folded_bias_.to(type);
 }
 
 SqueezeExciteImpl::SqueezeExciteImpl(int channels, int squeezed) {
@@ -80,12 +87,24 @@ void FoldAllNorms(torch::nn::Module& module) {
   });
 }
 
-void PrepareForInference(torch::nn::Module& module, bool fold_batchnorm, bool channels_last) {
+void PrepareForInference(torch::nn::Module& module, bool fold_batchnorm, bool channels_last, Precision precision) {
   module.eval();
   if (fold_batchnorm) FoldAllNorms(module);
   torch::NoGradGuard no_grad;
   for (auto& p : module.parameters()) p.set_requires_grad(false);
+  if (precision == Precision::kBFloat16) {
+    module.to(torch::kBFloat16);
+    module.apply([](torch::nn::Module& m) {
+      if (auto* block = m.as<ConvNormActImpl>()) block->CastFoldedBias(torch::kBFloat16);
+    });
+  }
+  // After the cast: to() may hand back contiguous (NCHW) copies.
   if (channels_last) ToChannelsLast(module);
+}
+
+torch::ScalarType WeightType(const torch::nn::Module& module) {
+  const auto parameters = module.parameters();
+  return parameters.empty() ? torch::kFloat : parameters.front().scalar_type();
 }
 
 void InitializeWeights(torch::nn::Module& module) {

@@ -5,6 +5,8 @@
 
 #include <torch/torch.h>
 
+#include "agronav/precision.hpp"
+
 namespace agronav::nn {
 
 enum class Activation { kNone, kReLU, kReLU6, kHardSwish, kHardSigmoid, kSigmoid };
@@ -24,6 +26,8 @@ class ConvNormActImpl : public torch::nn::Module {
   torch::Tensor forward(const torch::Tensor& x);
   // Folds the BatchNorm into the convolution (inference only).
   void FoldNorm();
+  // Module::to() converts parameters and buffers; the folded bias is neither.
+  void CastFoldedBias(torch::ScalarType type);
 
  private:
   ConvNormActOptions options_;
@@ -53,8 +57,13 @@ void ToChannelsLast(torch::nn::Module& module);
 void FoldAllNorms(torch::nn::Module& module);
 
 // A trained network made ready for inference: eval mode, no gradients, and
-// optionally BatchNorm folded and NHWC weights.
-void PrepareForInference(torch::nn::Module& module, bool fold_batchnorm, bool channels_last);
+// optionally BatchNorm folded, NHWC weights and bfloat16 weights (fold first:
+// the norm's statistics are folded in float32).
+void PrepareForInference(torch::nn::Module& module, bool fold_batchnorm, bool channels_last,
+                         Precision precision = Precision::kFloat32);
+
+// The type of a network's weights: what its input must be cast to.
+torch::ScalarType WeightType(const torch::nn::Module& module);
 
 // The reference initialization: Kaiming normal (fan out) for convolutions,
 // BatchNorm weight 1 and bias 0.

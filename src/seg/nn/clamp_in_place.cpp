@@ -1,0 +1,46 @@
+#include "clamp_in_place.hpp"
+
+#include <ATen/Parallel.h>
+
+#include <algorithm>
+#include <cstdint>
+#include <cstring>
+
+namespace agronav::nn {
+namespace {
+
+__attribute__((target_clones("avx512f", "avx2", "default"))) void ClampFloat(float* x, int64_t n, float lo, float hi) {
+  for (int64_t i = 0; i < n; ++i) x[i] = std::min(std::max(x[i], lo), hi);
+}
+
+__attribute__((target_clones("avx512f", "avx2", "default"))) void ClampBFloat16(std::uint16_t* x, int64_t n, float lo,
+                                                                              float hi) {
+  for (int64_t i = 0; i < n; ++i) {
+    const std::uint32_t wide = static_cast<std::uint32_t>(x[i]) << 16;
+    float v;
+    std::memcpy(&v, &wide, sizeof v);
+    v = std::min(std::max(v, lo), hi);
+    std::uint32_t bits;
+    std::memcpy(&bits, &v, sizeof bits);
+    x[i] = static_cast<std::uint16_t>(bits >> 16);
+  }
+}
+
+}  // namespace
+
+torch::Tensor& ClampInPlace(torch::Tensor& x, float lo, float hi) {
+  const bool dense = x.is_non_overlapping_and_dense() && x.device().is_cpu();
+  if (!dense || (x.scalar_type() != torch::kFloat && x.scalar_type() != torch::kBFloat16)) return x.clamp_(lo, hi);
+  const int64_t n = x.numel();
+  constexpr int64_t kGrain = 1 << 16;  // elements per task: small maps stay on one thread
+  if (x.scalar_type() == torch::kFloat) {
+    float* data = x.data_ptr<float>();
+    at::parallel_for(0, n, kGrain, [&](int64_t begin, int64_t end) { ClampFloat(data + begin, end - begin, lo, hi); });
+  } else {
+    auto* data = reinterpret_cast<std::uint16_t*>(x.data_ptr<at::BFloat16>());
+    at::parallel_for(0, n, kGrain, [&](int64_t begin, int64_t end) { ClampBFloat16(data + begin, end - begin, lo, hi); });
+  }
+  return x;
+}
+
+}  // namespace agronav::nn
