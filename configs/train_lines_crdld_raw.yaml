@@ -9,7 +9,7 @@ numangle: 100
 numrho: 100
 input_size: [400, 400]
 input: raw
-overlay: {method: classical}   # used with input: overlay (or method: learned, seg_model: models/....agronav)
+overlay: {method: classical}   # with input: overlay; or learned (seg_model: models/....agronav), or labels (the set's class masks: synthetic sets)
 line_kind: row
 train: ["crdld:../shared/data/crdld-train:train"]
 validation: ["crdld:../shared/data/crdld-train:val"]

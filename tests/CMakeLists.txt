@@ -16,6 +16,7 @@ add_executable(agronav_tests
   lines/hough_space_test.cpp
   lines/nn/deep_hough_test.cpp
   lines/nn/line_network_test.cpp
+  lines/shipped_line_model_test.cpp
   nav/lane_test.cpp
   pipeline/frame_source_test.cpp
   pipeline/pipeline_config_test.cpp

@@ -57,6 +57,9 @@ struct LineSample {
   cv::Mat image;            // BGR
   std::vector<Line> lines;  // in the image's pixels
   std::vector<Point> centerline;  // the true lane centre, where the data set has one
+  // Adaptation-set class indices at the image's size, where the data set has
+  // class masks (the synthetic sets); empty otherwise.
+  cv::Mat labels;
 };
 
 class LineDataset {

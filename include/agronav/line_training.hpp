@@ -8,7 +8,8 @@
 // the mean F over the 99 EA thresholds; the best model is kept.
 //
 // The input is the raw image or the overlay (image and colour mask blended)
-// of a segmenter, so the paper's raw-versus-overlay comparison can be rerun.
+// of a segmenter or of the ground-truth class masks, so the paper's
+// raw-versus-overlay comparison can be rerun.
 #pragma once
 
 #include <cstdint>
@@ -25,8 +26,10 @@ struct LineTrainConfig {
   int numangle = 100, numrho = 100;
   ImageSize input{400, 400};
   std::string line_kind;  // recorded in the model; empty: the training set's kind
-  // raw: the image as it is; overlay: blended with the mask of `overlay_method`
-  // (classical excess green, or learned with `overlay_seg_model`).
+  // raw: the image as it is; overlay: blended with the mask of `overlay_method`:
+  // classical (excess green), learned (the model `overlay_seg_model`) or
+  // labels (the data set's own class masks: the ground-truth overlay; the
+  // synthetic sets have them). At inference the pipeline's segmenter makes it.
   std::string input_kind = "raw";
   std::string overlay_method = "classical";
   std::string overlay_seg_model;

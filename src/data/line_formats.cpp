@@ -9,6 +9,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "agronav/classes.hpp"
 #include "agronav/error.hpp"
 #include "formats.hpp"
 #include "paired_dataset.hpp"
@@ -181,7 +182,17 @@ std::unique_ptr<LineDataset> Synth(const DatasetSpec& spec, const std::string& s
       throw InputError(path + ": malformed ground truth (" + e.what() + ")");
     }
   };
-  return std::make_unique<PairedLineDataset>(SpecName(spec), kind, std::move(pairs), ReadNklLines, centerline);
+  // The class mask, labels/<stem>.png in Agroscapes ids, as adaptation classes.
+  const std::string label_dir = spec.path + "/labels";
+  auto labels = [label_dir](const FilePair& pair, ImageSize size) {
+    const std::string path = label_dir + "/" + pair.id + ".png";
+    const cv::Mat raw = cv::imread(path, cv::IMREAD_UNCHANGED);
+    if (raw.empty()) throw InputError(path + ": missing or undecodable class mask");
+    if (raw.type() != CV_8UC1 || raw.cols != size.width || raw.rows != size.height)
+      throw InputError(path + ": class mask must be 8-bit class indices at its image's size");
+    return RemapLabels(raw, AgroscapesToAdaptation());
+  };
+  return std::make_unique<PairedLineDataset>(SpecName(spec), kind, std::move(pairs), ReadNklLines, centerline, labels);
 }
 
 }  // namespace

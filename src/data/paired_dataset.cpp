@@ -41,12 +41,13 @@ SegSample PairedSegDataset::Get(size_t index) const {
 }
 
 PairedLineDataset::PairedLineDataset(std::string name, std::string line_kind, std::vector<FilePair> pairs,
-                                     LineDecoder decode, CenterlineDecoder centerline)
+                                     LineDecoder decode, CenterlineDecoder centerline, SampleLabelDecoder labels)
     : name_(std::move(name)),
       kind_(std::move(line_kind)),
       pairs_(std::move(pairs)),
       decode_(std::move(decode)),
-      centerline_(std::move(centerline)) {
+      centerline_(std::move(centerline)),
+      labels_(std::move(labels)) {
   if (pairs_.empty()) throw InputError(name_ + ": no samples found");
 }
 
@@ -55,6 +56,7 @@ LineSample PairedLineDataset::Get(size_t index) const {
   LineSample sample{pair.id, pair.image, ReadImage(pair.image), {}, {}};
   sample.lines = decode_(pair.annotation, {sample.image.cols, sample.image.rows});
   if (centerline_) sample.centerline = centerline_(pair);
+  if (labels_) sample.labels = labels_(pair, {sample.image.cols, sample.image.rows});
   return sample;
 }
 

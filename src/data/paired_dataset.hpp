@@ -22,6 +22,8 @@ using LabelDecoder = std::function<cv::Mat(const std::string& path, ImageSize si
 using LineDecoder = std::function<std::vector<Line>(const std::string& path, ImageSize size)>;
 // Reads the true centerline of a sample, where the format has one.
 using CenterlineDecoder = std::function<std::vector<Point>(const FilePair& pair)>;
+// Reads the class mask of a sample (adaptation set), where the format has one.
+using SampleLabelDecoder = std::function<cv::Mat(const FilePair& pair, ImageSize size)>;
 
 class PairedSegDataset : public SegDataset {
  public:
@@ -41,7 +43,7 @@ class PairedSegDataset : public SegDataset {
 class PairedLineDataset : public LineDataset {
  public:
   PairedLineDataset(std::string name, std::string line_kind, std::vector<FilePair> pairs, LineDecoder decode,
-                    CenterlineDecoder centerline = {});
+                    CenterlineDecoder centerline = {}, SampleLabelDecoder labels = {});
   std::string name() const override { return name_; }
   std::string line_kind() const override { return kind_; }
   size_t size() const override { return pairs_.size(); }
@@ -53,6 +55,7 @@ class PairedLineDataset : public LineDataset {
   std::vector<FilePair> pairs_;
   LineDecoder decode_;
   CenterlineDecoder centerline_;
+  SampleLabelDecoder labels_;
 };
 
 // The image next to `stem` in `dir` with any usual extension (.jpg, .JPG,

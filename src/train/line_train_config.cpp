@@ -9,7 +9,8 @@ void LineTrainConfig::Validate() const {
   if (numangle < 4 || numrho < 8) fail("numangle / numrho", "must be >= 4 / >= 8");
   if (input.width < 32 || input.height < 32) fail("input_size", "must be at least 32x32");
   if (input_kind != "raw" && input_kind != "overlay") fail("input", "must be raw or overlay");
-  if (overlay_method != "classical" && overlay_method != "learned") fail("overlay.method", "must be classical or learned");
+  if (overlay_method != "classical" && overlay_method != "learned" && overlay_method != "labels")
+    fail("overlay.method", "must be classical, learned or labels");
   if (input_kind == "overlay" && overlay_method == "learned" && overlay_seg_model.empty())
     fail("overlay.seg_model", "is required for overlay.method learned (a file made by agronav train seg)");
   if (!line_kind.empty() && line_kind != "boundary" && line_kind != "row" && line_kind != "semantic")

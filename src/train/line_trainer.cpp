@@ -1,5 +1,6 @@
 #include <algorithm>
 #include <cstring>
+#include <functional>
 
 #include <fmt/format.h>
 
@@ -11,6 +12,7 @@
 #include "agronav/hough_space.hpp"
 #include "agronav/line_training.hpp"
 #include "agronav/metrics.hpp"
+#include "agronav/overlay.hpp"
 #include "agronav/pipeline.hpp"
 #include "agronav/progress.hpp"
 #include "training_loop.hpp"
@@ -31,9 +33,30 @@ struct PreparedSet {
   std::vector<PreparedSample> samples;
 };
 
+// The network's input of a sample at the sample's size: the frame, or its
+// overlay with a segmenter's mask or with the data set's own class mask.
+using InputMaker = std::function<cv::Mat(const LineSample& sample, const LineDataset& data)>;
+
+InputMaker MakeInputMaker(const LineTrainConfig& config, std::unique_ptr<Pipeline>& segmenter) {
+  if (config.input_kind == "raw") return [](const LineSample& s, const LineDataset&) { return s.image; };
+  if (config.overlay_method == "labels")
+    return [](const LineSample& s, const LineDataset& data) {
+      if (s.labels.empty())
+        throw InputError(data.name() + ": overlay.method labels needs class masks, and this data set has none "
+                         "(synthetic sets have them; use classical or learned)");
+      return OverlayLabels(s.image, s.labels, ClassSet::kAdaptation);
+    };
+  PipelineOptions options;
+  options.method = ParseMethod(config.overlay_method);
+  options.seg_model = config.overlay_seg_model;
+  segmenter = std::make_unique<Pipeline>(options);
+  const Pipeline* pipeline = segmenter.get();
+  return [pipeline](const LineSample& s, const LineDataset&) { return pipeline->OverlayOf(s.image); };
+}
+
 // Decodes, overlays and resizes every image once: the sets are small, and a
 // training step costs less than preparing its inputs again.
-PreparedSet Prepare(const std::vector<std::string>& specs, const LineTrainConfig& config, const Pipeline* overlay,
+PreparedSet Prepare(const std::vector<std::string>& specs, const LineTrainConfig& config, const InputMaker& make_input,
                     bool show_progress) {
   const HoughGrid grid{config.input, config.numangle, config.numrho};
   PreparedSet set;
@@ -44,7 +67,7 @@ PreparedSet Prepare(const std::vector<std::string>& specs, const LineTrainConfig
     for (size_t i = 0; i < data->size(); ++i) {
       const LineSample sample = data->Get(i);
       PreparedSample p;
-      p.input = ResizeForLines(overlay ? overlay->OverlayOf(sample.image) : sample.image, config.input);
+      p.input = ResizeForLines(make_input(sample, *data), config.input);
       p.lines = LinesToGridImage(sample.lines, {sample.image.cols, sample.image.rows}, grid);
       p.target = HoughLabelMap(p.lines, grid);
       std::vector<Line> mirrored;
@@ -147,17 +170,12 @@ TrainSummary TrainLines(const LineTrainConfig& config, const TrainRun& run) {
   info.input_kind = config.input_kind;
   LineModel model = MakeLineModel(info);  // a wrong backbone fails here, before the data is read
 
-  std::unique_ptr<Pipeline> overlay;
-  if (config.input_kind == "overlay") {
-    PipelineOptions options;
-    options.method = ParseMethod(config.overlay_method);
-    options.seg_model = config.overlay_seg_model;
-    overlay = std::make_unique<Pipeline>(options);
-  }
+  std::unique_ptr<Pipeline> segmenter;
+  const InputMaker make_input = MakeInputMaker(config, segmenter);
   // Everything is read first, so that bad data fails before training.
-  const PreparedSet train = Prepare(config.train, config, overlay.get(), run.show_progress);
+  const PreparedSet train = Prepare(config.train, config, make_input, run.show_progress);
   const PreparedSet validation =
-      config.validation.empty() ? PreparedSet{} : Prepare(config.validation, config, overlay.get(), run.show_progress);
+      config.validation.empty() ? PreparedSet{} : Prepare(config.validation, config, make_input, run.show_progress);
   if (config.line_kind.empty()) model.info.line_kind = train.line_kind;
 
   nn::LineNetworkImpl& network = *model.network;

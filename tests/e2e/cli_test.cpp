@@ -360,6 +360,9 @@ TEST(Cli, TrainSegThenRunTheLearnedMethod) {
   EXPECT_TRUE(fs::exists(dir + "/pseudo/report.csv"));
   EXPECT_TRUE(fs::exists(dir + "/pseudo/splits/train.txt"));
 
+  Outcome wrong = Agronav("run --input " + dir + "/set/images --output " + dir + "/fp16 --precision fp16");
+  EXPECT_NE(wrong.exit_code, 0);
+  EXPECT_THAT(wrong.output, HasSubstr("--precision"));
   std::ofstream(dir + "/broken.agronav") << "junk";
   o = Agronav("run --input " + dir + "/set/images --output " + dir + "/run2 --method learned --seg-model " + dir +
               "/broken.agronav");
@@ -391,8 +394,9 @@ TEST(Cli, TrainLinesThenRunAndEvalTheLineModel) {
     for (const char* file : {"best.agronav", "last.agronav", "checkpoint.pt", "train_log.csv", "training_curve.png"})
       EXPECT_TRUE(fs::exists(out + "/" + file)) << backbone << " " << file;
 
+    // The ResNets run in bfloat16: both precisions go through the pipeline.
     o = Agronav("run --input " + dir + "/set/images --output " + out + "-run --line-model " + out +
-                "/last.agronav --max-frames 3");
+                "/last.agronav --max-frames 3" + (backbone == "mobilenetv2" ? "" : " --precision bf16"));
     ASSERT_EQ(o.exit_code, 0) << o.output;
     const auto records = Records(out + "-run/results.jsonl");
     ASSERT_EQ(records.size(), 3u);
@@ -404,6 +408,9 @@ TEST(Cli, TrainLinesThenRunAndEvalTheLineModel) {
     EXPECT_THAT(o.output, HasSubstr("line model"));
     EXPECT_TRUE(fs::exists(out + "-eval/metrics.json"));
   }
+  Outcome wrong = Agronav("run --input " + dir + "/set/images --output " + dir + "/fp16 --precision fp16");
+  EXPECT_NE(wrong.exit_code, 0);
+  EXPECT_THAT(wrong.output, HasSubstr("--precision"));
   std::ofstream(dir + "/broken.agronav") << "junk";
   Outcome o = Agronav("run --input " + dir + "/set/images --output " + dir + "/bad --line-model " + dir + "/broken.agronav");
   EXPECT_EQ(o.exit_code, 1);

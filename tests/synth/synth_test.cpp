@@ -157,6 +157,16 @@ TEST(WriteSynthDataset, WritesReadableGroundTruthAndResumes) {
     EXPECT_EQ(sample.lines.size() == 2, !sample.centerline.empty()) << sample.id;  // the truth's centerline
   }
   EXPECT_GT(with_lane, 0);
+  // Line samples carry the class mask too (for ground-truth overlays): the
+  // segmentation reader's labels, in the adaptation classes.
+  const auto all_seg = OpenSegDataset({"agroscapes", dir, ""});
+  for (size_t i : {0u, 7u}) {
+    const cv::Mat expected = RemapLabels(all_seg->Get(i).labels, AgroscapesToAdaptation());
+    const cv::Mat labels = boundaries->Get(i).labels;
+    ASSERT_EQ(labels.size(), expected.size());
+    EXPECT_EQ(cv::countNonZero(labels != expected), 0) << i;
+    EXPECT_GT(cv::countNonZero(labels == adaptation::kVegetation), 0) << i;
+  }
   const auto truth = nlohmann::json::parse(std::ifstream(dir + "/truth/000003.json"));
   for (const char* key : {"seed", "preset", "scene", "camera_offset_m", "camera_heading_deg", "lane_visible", "steering"})
     EXPECT_TRUE(truth.contains(key)) << key;

@@ -17,6 +17,7 @@
 #include "agronav/hough_space.hpp"
 #include "agronav/line_detector.hpp"
 #include "agronav/metrics.hpp"
+#include "agronav/synth.hpp"
 
 namespace agronav {
 namespace {
@@ -147,6 +148,34 @@ TEST(TrainLines, ATinyModelLearnsToFindDrawnLines) {
   const LineMetrics m = LineMetricsFrom(counts);
   EXPECT_NEAR(m.mean_f, s.best_metric, 0.05);  // the detector decodes as validation does
   EXPECT_GT(m.mean_f, 0.7) << "P " << m.mean_precision << " R " << m.mean_recall;
+}
+
+TEST(TrainLines, OverlaysFromTheDataSetsOwnClassMasks) {
+  const std::string dir = test::ScratchDir();
+  SynthOptions synth;
+  synth.output_dir = dir + "/set";
+  synth.count = 4;
+  synth.size = {96, 64};
+  synth.show_progress = false;
+  WriteSynthDataset(synth);
+  TrainRun quiet;
+  quiet.show_progress = false;
+  LineTrainConfig c = TinyConfig("", dir + "/gt", 1);
+  c.train = {"synth:" + dir + "/set"};
+  c.input_kind = "overlay";
+  c.overlay_method = "labels";
+  EXPECT_EQ(TrainLines(c, quiet).iterations, 1);
+  EXPECT_EQ(LoadLineModel(dir + "/gt/last.agronav").info.input_kind, "overlay");
+  // A set without class masks says so, naming itself.
+  c.train = {"nkl:" + MakeDrawnLines(dir + "/drawn", 2, 6)};
+  c.output_dir = dir + "/nkl";
+  try {
+    TrainLines(c, quiet);
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_THAT(e.what(), HasSubstr("drawn"));
+    EXPECT_THAT(e.what(), HasSubstr("class masks"));
+  }
 }
 
 TEST(LineTrainConfig, BadConfigsNameTheField) {
