@@ -22,8 +22,7 @@ bool CpuHasBFloat16();
 // (AVX-512 lowers the clock of older ones). On CPUs with bfloat16 units that
 // cost is gone: measured here, the MobileNetV2 line network runs 14% faster
 // in fp32 and 25% in bf16 with them. Opts in on such CPUs unless the user
-// set ATEN_CPU_CAPABILITY; returns the capability asked for ("" = libtorch's
-// choice). Takes effect only before the first tensor operation.
-std::string PreferAvx512Kernels();
+// set ATEN_CPU_CAPABILITY. Takes effect only before the first tensor operation.
+void PreferAvx512Kernels();
 
 }  // namespace agronav

@@ -22,11 +22,9 @@ bool CpuHasBFloat16() {
 #endif
 }
 
-std::string PreferAvx512Kernels() {
-  if (const char* set = std::getenv("ATEN_CPU_CAPABILITY")) return set;
-  if (!CpuHasBFloat16()) return "";
-  setenv("ATEN_CPU_CAPABILITY", "avx512", 0);
-  return "avx512";
+void PreferAvx512Kernels() {
+  // setenv's last argument 0 keeps a value the user set.
+  if (CpuHasBFloat16()) setenv("ATEN_CPU_CAPABILITY", "avx512", 0);
 }
 
 }  // namespace agronav

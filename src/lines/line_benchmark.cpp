@@ -72,7 +72,7 @@ std::vector<LineBenchmarkRow> RunLineBenchmark(const LineBenchmarkOptions& o) {
     const HoughGrid grid = info.grid();
     for (Precision precision : {Precision::kFloat32, Precision::kBFloat16}) {
       if (precision == Precision::kBFloat16 && !o.bfloat16) break;
-      nn::LineNetwork net = MakeLineModel(info).network;
+      nn::LineNetwork net = precision == Precision::kFloat32 ? model.network : MakeLineModel(info).network;
       nn::PrepareForInference(*net, true, true, precision);
       const torch::Tensor input = x.to(nn::WeightType(*net));
       runs.push_back([net = net.ptr(), input, grid, &o] {

@@ -16,7 +16,6 @@ std::vector<SegBenchmarkRow> RunSegBenchmark(const SegBenchmarkOptions& options)
     SegBenchmarkRow row;
     row.architecture = architecture;
     torch::manual_seed(0);
-    for (const auto& p : nn::MakeSegNetwork(architecture, 8)->parameters()) row.parameters += p.numel();
     if (options.training) {
       auto train_net = nn::MakeSegNetwork(architecture, 8);
       nn::ToChannelsLast(*train_net);
@@ -39,6 +38,7 @@ std::vector<SegBenchmarkRow> RunSegBenchmark(const SegBenchmarkOptions& options)
       nets.push_back(nn::MakeSegNetwork(architecture, 8));
       nn::PrepareForInference(*nets.back(), true, true, precision);
     }
+    for (const auto& p : nets.front()->parameters()) row.parameters += p.numel();  // folding keeps them all
     torch::InferenceMode inference;
     for (const auto& [h, w, fp32, bf16] : {std::tuple<int, int, double*, double*>{360, 640, &row.ms_640x360, &row.ms_640x360_bf16},
                                           {720, 1280, &row.ms_1280x720, &row.ms_1280x720_bf16}}) {

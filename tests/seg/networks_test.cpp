@@ -8,6 +8,7 @@
 #include "../../src/seg/model_file.hpp"
 #include "../../src/seg/nn/layers.hpp"
 #include "../../src/seg/nn/networks.hpp"
+#include "../nn_test_support.hpp"
 #include "../test_support.hpp"
 #include "agronav/error.hpp"
 #include "agronav/segmenter.hpp"
@@ -58,30 +59,11 @@ TEST_P(EveryArchitecture, FoldingBatchNormKeepsTheOutput) {
 }
 
 TEST_P(EveryArchitecture, BFloat16InferenceFollowsFloat32) {
-  // Two copies of one network (same seed, same running statistics), one
-  // prepared in each precision.
-  auto make = [&](Precision precision) {
-    torch::manual_seed(3);
-    auto net = nn::MakeSegNetwork(GetParam(), 4);
-    net->train();
-    {
-      torch::NoGradGuard no_grad;
-      for (int i = 0; i < 2; ++i) net->forward(torch::randn({2, 3, 64, 64}) * 2 + 0.5);
-    }
-    nn::PrepareForInference(*net, true, true, precision);
-    return net;
-  };
-  auto fp32 = make(Precision::kFloat32), bf16 = make(Precision::kBFloat16);
-  ASSERT_EQ(nn::WeightType(*bf16), torch::kBFloat16);
-  torch::InferenceMode inference;
   torch::manual_seed(4);
-  const torch::Tensor x = torch::randn({1, 3, 72, 88}).contiguous(at::MemoryFormat::ChannelsLast);
-  const torch::Tensor reference = fp32->forward(x);
-  const torch::Tensor low = bf16->forward(x.to(torch::kBFloat16));
-  ASSERT_EQ(low.scalar_type(), torch::kBFloat16);
+  const torch::Tensor x = torch::randn({1, 3, 72, 88});
+  const std::function<std::shared_ptr<nn::SegNetwork>()> make = [&] { return nn::MakeSegNetwork(GetParam(), 4); };
   // bfloat16 keeps 8 bits of mantissa: a few per cent after dozens of layers.
-  const double relative = (low.to(torch::kFloat) - reference).norm().item<double>() / reference.norm().item<double>();
-  EXPECT_LT(relative, 0.05);
+  EXPECT_LT(test::BFloat16RelativeError(make, 64, x), 0.05);
 }
 
 TEST(ResNeSt50FCN, AuxiliaryHeadOnStage3TrainsWithWeight04) {

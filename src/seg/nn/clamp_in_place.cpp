@@ -4,7 +4,8 @@
 
 #include <algorithm>
 #include <cstdint>
-#include <cstring>
+
+#include "bfloat16_bits.hpp"
 
 namespace agronav::nn {
 namespace {
@@ -15,15 +16,9 @@ __attribute__((target_clones("avx512f", "avx2", "default"))) void ClampFloat(flo
 
 __attribute__((target_clones("avx512f", "avx2", "default"))) void ClampBFloat16(std::uint16_t* x, int64_t n, float lo,
                                                                               float hi) {
-  for (int64_t i = 0; i < n; ++i) {
-    const std::uint32_t wide = static_cast<std::uint32_t>(x[i]) << 16;
-    float v;
-    std::memcpy(&v, &wide, sizeof v);
-    v = std::min(std::max(v, lo), hi);
-    std::uint32_t bits;
-    std::memcpy(&bits, &v, sizeof bits);
-    x[i] = static_cast<std::uint16_t>(bits >> 16);
-  }
+  // The clamped value is the input or a bound, both bfloat16 numbers: the
+  // narrowing rounds nothing.
+  for (int64_t i = 0; i < n; ++i) x[i] = FloatToBFloat16(std::min(std::max(BFloat16ToFloat(x[i]), lo), hi));
 }
 
 }  // namespace

@@ -4,28 +4,13 @@
 
 #include <algorithm>
 #include <cstdint>
-#include <cstring>
 #include <type_traits>
 #include <vector>
 
+#include "bfloat16_bits.hpp"
+
 namespace agronav::nn {
 namespace {
-
-// Element access for float32 and for bfloat16 kept as its raw bits.
-inline float Widen(float v) { return v; }
-inline float Widen(std::uint16_t bits) {
-  const std::uint32_t wide = static_cast<std::uint32_t>(bits) << 16;
-  float v;
-  std::memcpy(&v, &wide, sizeof v);
-  return v;
-}
-inline void Narrow(float v, float& out) { out = v; }
-// Round to nearest even, NaN kept: libtorch's float -> bfloat16 conversion.
-inline void Narrow(float v, std::uint16_t& out) {
-  std::uint32_t bits;
-  std::memcpy(&bits, &v, sizeof bits);
-  out = v != v ? std::uint16_t{0x7FC0} : static_cast<std::uint16_t>((bits + 0x7FFF + ((bits >> 16) & 1)) >> 16);
-}
 
 struct Geometry {
   int64_t h, w, c, kh, kw, ho, wo, stride, padding, dilation;
@@ -41,7 +26,7 @@ __attribute__((target_clones("avx2,fma", "default"))) void MultiplyAdd(float* __
 __attribute__((target_clones("avx2,fma", "default"))) void MultiplyAdd(float* __restrict acc, const float* __restrict w,
                                                                     const std::uint16_t* __restrict in,
                                                                     int64_t channels) {
-  for (int64_t i = 0; i < channels; ++i) acc[i] += w[i] * Widen(in[i]);
+  for (int64_t i = 0; i < channels; ++i) acc[i] += w[i] * BFloat16ToFloat(in[i]);
 }
 
 // One output row of one batch item. Float32 output pixels are their own
@@ -62,7 +47,7 @@ void Row(const T* in, const float* taps, const float* bias, const Geometry& g, i
       }
     }
     if constexpr (!std::is_same_v<T, float>)
-      for (int64_t i = 0; i < g.c; ++i) Narrow(acc[i], pixel[i]);
+      for (int64_t i = 0; i < g.c; ++i) pixel[i] = FloatToBFloat16(acc[i]);
   }
 }
 
@@ -86,20 +71,21 @@ torch::Tensor DepthwiseConvNhwc(const torch::Tensor& x_in, const torch::Tensor& 
   const float* tp = taps.data_ptr<float>();
   const float* bp = b.data_ptr<float>();
   const int64_t in_item = h * w * c, out_item = g.ho * g.wo * c;
-  at::parallel_for(0, n * g.ho, 1, [&](int64_t begin, int64_t end) {
-    std::vector<float> acc(bf16 ? static_cast<size_t>(c) : 0);
-    for (int64_t row = begin; row < end; ++row) {
-      const int64_t item = row / g.ho, oy = row % g.ho;
-      if (bf16) {
-        const auto* in = reinterpret_cast<const std::uint16_t*>(x.data_ptr<at::BFloat16>()) + item * in_item;
-        auto* dst = reinterpret_cast<std::uint16_t*>(out.data_ptr<at::BFloat16>()) + item * out_item + oy * g.wo * c;
-        Row(in, tp, bp, g, oy, dst, acc.data());
-      } else {
-        Row(x.data_ptr<float>() + item * in_item, tp, bp, g, oy, out.data_ptr<float>() + item * out_item + oy * g.wo * c,
-            acc.data());
+  // One loop for both types; T is float or the raw bits of a bfloat16.
+  auto run = [&](const auto* in, auto* dst) {
+    at::parallel_for(0, n * g.ho, 1, [&](int64_t begin, int64_t end) {
+      std::vector<float> acc(bf16 ? static_cast<size_t>(c) : 0);
+      for (int64_t row = begin; row < end; ++row) {
+        const int64_t item = row / g.ho, oy = row % g.ho;
+        Row(in + item * in_item, tp, bp, g, oy, dst + item * out_item + oy * g.wo * c, acc.data());
       }
-    }
-  });
+    });
+  };
+  if (bf16)
+    run(reinterpret_cast<const std::uint16_t*>(x.data_ptr<at::BFloat16>()),
+        reinterpret_cast<std::uint16_t*>(out.data_ptr<at::BFloat16>()));
+  else
+    run(x.data_ptr<float>(), out.data_ptr<float>());
   return out.permute({0, 3, 1, 2});  // channels-last strides
 }
 

@@ -8,6 +8,7 @@
 #include <gtest/gtest.h>
 
 #include "../../../src/lines/line_model_file.hpp"
+#include "../../nn_test_support.hpp"
 #include "../../test_support.hpp"
 #include "agronav/error.hpp"
 #include "agronav/line_detector.hpp"
@@ -64,27 +65,10 @@ TEST_P(EveryBackbone, FoldingBatchNormAndChannelsLastKeepTheOutput) {
 }
 
 TEST_P(EveryBackbone, BFloat16InferenceFollowsFloat32) {
-  auto make = [&](Precision precision) {
-    torch::manual_seed(3);
-    nn::LineNetwork net(nn::LineNetworkOptions{GetParam(), 20, 24});
-    net->train();
-    {
-      torch::NoGradGuard no_grad;
-      for (int i = 0; i < 2; ++i) net->forward(torch::randn({2, 3, 96, 96}) * 2 + 0.5);
-    }
-    nn::PrepareForInference(*net, true, true, precision);
-    return net;
-  };
-  nn::LineNetwork fp32 = make(Precision::kFloat32), bf16 = make(Precision::kBFloat16);
-  ASSERT_EQ(nn::WeightType(*bf16), torch::kBFloat16);
-  torch::InferenceMode inference;
   torch::manual_seed(4);
-  const torch::Tensor x = torch::randn({1, 3, 96, 96}).contiguous(at::MemoryFormat::ChannelsLast);
-  const torch::Tensor reference = fp32->forward(x);
-  const torch::Tensor low = bf16->forward(x.to(torch::kBFloat16));
-  ASSERT_EQ(low.scalar_type(), torch::kBFloat16);
-  const double relative = (low.to(torch::kFloat) - reference).norm().item<double>() / reference.norm().item<double>();
-  EXPECT_LT(relative, 0.05);
+  const torch::Tensor x = torch::randn({1, 3, 96, 96});
+  const std::function<nn::LineNetwork()> make = [&] { return nn::LineNetwork(nn::LineNetworkOptions{GetParam(), 20, 24}); };
+  EXPECT_LT(test::BFloat16RelativeError(make, 96, x), 0.05);
 }
 
 INSTANTIATE_TEST_SUITE_P(Lines, EveryBackbone, ::testing::ValuesIn(nn::LineBackbones()),

@@ -1,0 +1,41 @@
+// Test helpers for the libtorch networks (segmentation and lines).
+#pragma once
+
+#include <functional>
+
+#include <gtest/gtest.h>
+#include <torch/torch.h>
+
+#include "../src/seg/nn/layers.hpp"
+
+namespace agronav::test {
+
+// Two copies of one network, built by `make` (same seed), their BatchNorm
+// statistics moved away from (0, 1) by a few training passes on inputs of
+// `warm_size`, one prepared for inference in each precision. Returns the
+// relative L2 distance of the bf16 copy's output on `x` from the fp32 one's;
+// checks that the bf16 copy really computes in bfloat16.
+template <class Network>
+double BFloat16RelativeError(const std::function<Network()>& make, int warm_size, const torch::Tensor& x) {
+  auto prepared = [&](Precision precision) {
+    torch::manual_seed(3);
+    Network net = make();
+    net->train();
+    {
+      torch::NoGradGuard no_grad;
+      for (int i = 0; i < 2; ++i) net->forward(torch::randn({2, 3, warm_size, warm_size}) * 2 + 0.5);
+    }
+    nn::PrepareForInference(*net, true, true, precision);
+    return net;
+  };
+  Network fp32 = prepared(Precision::kFloat32), bf16 = prepared(Precision::kBFloat16);
+  EXPECT_EQ(nn::WeightType(*bf16), torch::kBFloat16);
+  torch::InferenceMode inference;
+  const torch::Tensor input = x.contiguous(at::MemoryFormat::ChannelsLast);
+  const torch::Tensor reference = fp32->forward(input);
+  const torch::Tensor low = bf16->forward(input.to(torch::kBFloat16));
+  EXPECT_EQ(low.scalar_type(), torch::kBFloat16);
+  return (low.to(torch::kFloat) - reference).norm().item<double>() / reference.norm().item<double>();
+}
+
+}  // namespace agronav::test
