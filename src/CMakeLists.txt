@@ -24,6 +24,7 @@ add_library(agronav
   seg/pseudo_label.cpp
   seg/seg_benchmark.cpp
   seg/nn/clamp_in_place.cpp
+  seg/nn/add_resized.cpp
   seg/nn/depthwise_nhwc.cpp
   seg/nn/hrnet.cpp
   seg/nn/layers.cpp

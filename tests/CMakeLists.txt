@@ -22,6 +22,8 @@ add_executable(agronav_tests
   pipeline/pipeline_config_test.cpp
   pipeline/runner_test.cpp
   seg/clamp_in_place_test.cpp
+  seg/add_resized_test.cpp
+  seg/layers_test.cpp
   seg/depthwise_nhwc_test.cpp
   seg/networks_test.cpp
   seg/pseudo_label_test.cpp

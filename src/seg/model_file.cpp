@@ -66,9 +66,8 @@ cv::Mat SegmentWith(nn::SegNetwork& network, const cv::Mat& frame_bgr, int input
   torch::Tensor x = torch::from_blob(rgb.data, {1, size.height, size.width, 3}, torch::kUInt8).permute({0, 3, 1, 2});
   x = NormalizeForSegmentation(x).to(nn::WeightType(network));
   if (channels_last) x = x.contiguous(at::MemoryFormat::ChannelsLast);
-  // Resized and scored in float32: bfloat16 logits would tie in the argmax.
-  const torch::Tensor logits =
-      nn::Resize(network.forward(x).to(torch::kFloat), {frame_bgr.rows, frame_bgr.cols});
+  // The network's logits are float32 (bfloat16 ones would tie in the argmax).
+  const torch::Tensor logits = nn::Resize(network.forward(x), {frame_bgr.rows, frame_bgr.cols});
   const torch::Tensor labels = logits.argmax(1).squeeze(0).to(torch::kUInt8).contiguous();
   if (confidence) {
     const torch::Tensor top = std::get<0>(torch::softmax(logits, 1).max(1)).squeeze(0).contiguous();

@@ -46,7 +46,7 @@ std::vector<SegBenchmarkRow> RunSegBenchmark(const SegBenchmarkOptions& options)
       std::vector<std::function<void()>> runs;
       for (const auto& net : nets) {
         const torch::Tensor input = x.to(nn::WeightType(*net));
-        runs.push_back([net, input] { net->forward(input).to(torch::kFloat).argmax(1); });
+        runs.push_back([net, input] { net->forward(input).argmax(1); });
       }
       const std::vector<double> ms = InterleavedMedianMs(options.repeats, runs);
       *fp32 = ms[0];

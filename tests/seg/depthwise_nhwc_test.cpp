@@ -8,7 +8,9 @@
 namespace agronav::nn {
 namespace {
 
-TEST(DepthwiseConvNhwc, EqualsTorchConvolutionOverShapesStridesAndDilations) {
+class EveryLoop : public ::testing::TestWithParam<DepthwiseLoop> {};
+
+TEST_P(EveryLoop, EqualsTorchConvolutionOverShapesStridesAndDilations) {
   torch::manual_seed(11);
   torch::NoGradGuard no_grad;
   struct Case { int64_t n, c, h, w, k, stride, dilation; bool bias; };
@@ -19,7 +21,7 @@ TEST(DepthwiseConvNhwc, EqualsTorchConvolutionOverShapesStridesAndDilations) {
     const torch::Tensor b = t.bias ? torch::randn({t.c}) : torch::Tensor();
     const int64_t padding = (t.k - 1) / 2 * t.dilation;
     const torch::Tensor expected = torch::conv2d(x, w, b, t.stride, padding, t.dilation, t.c);
-    const torch::Tensor actual = DepthwiseConvNhwc(x, w, b, t.stride, padding, t.dilation);
+    const torch::Tensor actual = DepthwiseConvNhwc(x, w, b, t.stride, padding, t.dilation, GetParam());
     ASSERT_EQ(actual.sizes(), expected.sizes()) << t.c << " channels, dilation " << t.dilation;
     EXPECT_TRUE(actual.is_contiguous(at::MemoryFormat::ChannelsLast));
     // Sums of k*k products in another order: float32 rounding only.
@@ -27,7 +29,7 @@ TEST(DepthwiseConvNhwc, EqualsTorchConvolutionOverShapesStridesAndDilations) {
   }
 }
 
-TEST(DepthwiseConvNhwc, BFloat16InputGivesTheRoundedFloat32Result) {
+TEST_P(EveryLoop, BFloat16InputGivesTheRoundedFloat32Result) {
   // Same bf16 inputs and weights, computed in float32 by libtorch, then
   // rounded once: ours may differ by the float sums' order, so by at most
   // one bfloat16 step (2^-8 relative) where a sum sits next to a rounding edge.
@@ -38,7 +40,7 @@ TEST(DepthwiseConvNhwc, BFloat16InputGivesTheRoundedFloat32Result) {
     const torch::Tensor w = torch::randn({c, 1, 5, 5}).to(torch::kBFloat16);
     const torch::Tensor b = torch::randn({c}).to(torch::kBFloat16);
     const torch::Tensor expected = torch::conv2d(x.to(torch::kFloat), w.to(torch::kFloat), b.to(torch::kFloat), 1, 4, 2, c);
-    const torch::Tensor actual = DepthwiseConvNhwc(x, w, b, 1, 4, 2);
+    const torch::Tensor actual = DepthwiseConvNhwc(x, w, b, 1, 4, 2, GetParam());
     ASSERT_EQ(actual.scalar_type(), torch::kBFloat16);
     EXPECT_TRUE(actual.is_contiguous(at::MemoryFormat::ChannelsLast));
     const torch::Tensor error = (actual.to(torch::kFloat) - expected).abs();
@@ -47,6 +49,9 @@ TEST(DepthwiseConvNhwc, BFloat16InputGivesTheRoundedFloat32Result) {
     EXPECT_GT(torch::eq(actual, expected.to(torch::kBFloat16)).to(torch::kFloat).mean().item<double>(), 0.95);
   }
 }
+
+INSTANTIATE_TEST_SUITE_P(DepthwiseConvNhwc, EveryLoop, ::testing::Values(DepthwiseLoop::kFastest, DepthwiseLoop::kPortable),
+                         [](const auto& info) { return info.param == DepthwiseLoop::kFastest ? "fastest" : "portable"; });
 
 }  // namespace
 }  // namespace agronav::nn

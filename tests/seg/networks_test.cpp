@@ -1,4 +1,4 @@
-// The segmentation networks: shapes, gradients, BatchNorm folding, model files.
+// The segmentation networks: shapes, gradients, the inference form, model files.
 #include <filesystem>
 #include <fstream>
 
@@ -39,7 +39,7 @@ TEST_P(EveryArchitecture, LogitsAtInputSizeAndGradientsReachEveryParameter) {
   }
 }
 
-TEST_P(EveryArchitecture, FoldingBatchNormKeepsTheOutput) {
+TEST_P(EveryArchitecture, InferenceFormKeepsTheOutput) {
   torch::manual_seed(2);
   auto net = nn::MakeSegNetwork(GetParam(), 4);
   // Running statistics away from (0, 1), so that folding has work to do.
@@ -50,12 +50,20 @@ TEST_P(EveryArchitecture, FoldingBatchNormKeepsTheOutput) {
   }
   net->eval();
   torch::NoGradGuard no_grad;
-  const torch::Tensor x = torch::randn({1, 3, 72, 88});
-  const torch::Tensor before = net->forward(x);
-  nn::FoldAllNorms(*net);
-  const torch::Tensor after = net->forward(x);
-  // Float32 re-association only: relative to the logits' scale.
-  EXPECT_LT((before - after).abs().max().item<double>(), 1e-4 * (1 + before.abs().max().item<double>()));
+  // 72x88 halves evenly down to 1/8; 70x90 does not (35x45, 18x23, 9x12), so
+  // the LR-ASPP head's merged steps resize by other factors than 2.
+  const std::vector<torch::Tensor> inputs = {torch::randn({1, 3, 72, 88}), torch::randn({1, 3, 70, 90})};
+  std::vector<torch::Tensor> before;
+  for (const torch::Tensor& x : inputs) before.push_back(net->forward(x));
+  // Norms folded, and the convolutions that folding leaves linear merged.
+  nn::PrepareForInference(*net, true, false);
+  for (size_t i = 0; i < inputs.size(); ++i) {
+    const torch::Tensor after = net->forward(inputs[i]);
+    EXPECT_EQ(after.scalar_type(), torch::kFloat);
+    // Float32 re-association only: relative to the logits' scale.
+    EXPECT_LT((before[i] - after).abs().max().item<double>(), 1e-4 * (1 + before[i].abs().max().item<double>()))
+        << inputs[i].sizes();
+  }
 }
 
 TEST_P(EveryArchitecture, BFloat16InferenceFollowsFloat32) {

@@ -1,6 +1,7 @@
 #include "clamp_in_place.hpp"
 
 #include <ATen/Parallel.h>
+#include <ATen/record_function.h>
 
 #include <algorithm>
 #include <cstdint>
@@ -24,6 +25,7 @@ __attribute__((target_clones("avx512f", "avx2", "default"))) void ClampBFloat16(
 }  // namespace
 
 torch::Tensor& ClampInPlace(torch::Tensor& x, float lo, float hi) {
+  RECORD_FUNCTION("agronav::ClampInPlace", std::vector<c10::IValue>({x}));
   const bool dense = x.is_non_overlapping_and_dense() && x.device().is_cpu();
   if (!dense || (x.scalar_type() != torch::kFloat && x.scalar_type() != torch::kBFloat16)) return x.clamp_(lo, hi);
   const int64_t n = x.numel();

@@ -1,6 +1,9 @@
 #include "depthwise_nhwc.hpp"
 
 #include <ATen/Parallel.h>
+#include <ATen/record_function.h>
+
+#include <immintrin.h>
 
 #include <algorithm>
 #include <cstdint>
@@ -17,8 +20,8 @@ struct Geometry {
 };
 
 // acc[i] += w[i] * in[i] over the channels: one contiguous multiply-add per
-// tap. Built for AVX2 and the baseline, picked at run time (an AVX-512 build
-// measured slower here: the loop waits on memory, not on arithmetic).
+// tap. Built for AVX2 and the baseline, picked at run time: the portable loop,
+// for CPUs without AVX-512.
 __attribute__((target_clones("avx2,fma", "default"))) void MultiplyAdd(float* __restrict acc, const float* __restrict w,
                                                                     const float* __restrict in, int64_t channels) {
   for (int64_t i = 0; i < channels; ++i) acc[i] += w[i] * in[i];
@@ -51,10 +54,89 @@ void Row(const T* in, const float* taps, const float* bias, const Geometry& g, i
   }
 }
 
+// The same row with AVX-512: 16 channels at a time, their sums kept in
+// registers over all taps (the portable loop sums in memory, one pass over C
+// per tap; written as plain C++ with a channel block, GCC keeps the sums in
+// memory too). Channels inside, pixels outside: each pixel's taps are read
+// front to back. Pixels go in fours where all their taps are inside the
+// image, so that each weight load serves four pixels; channel counts that
+// are not a multiple of 16 are masked. (A 64-channel tile with the pixels
+// inside measured no faster.)
+#define AGRONAV_AVX512 __attribute__((target("avx512f,avx512bw,avx512vl")))
+
+AGRONAV_AVX512 inline __m512 Load16(const float* p, __mmask16 m) { return _mm512_maskz_loadu_ps(m, p); }
+AGRONAV_AVX512 inline __m512 Load16(const std::uint16_t* p, __mmask16 m) {
+  const __m512i wide = _mm512_cvtepu16_epi32(_mm256_maskz_loadu_epi16(m, p));
+  return _mm512_castsi512_ps(_mm512_slli_epi32(wide, 16));  // a bfloat16 is the top half of a float32
+}
+AGRONAV_AVX512 inline void Store16(float* p, __mmask16 m, __m512 v) { _mm512_mask_storeu_ps(p, m, v); }
+AGRONAV_AVX512 inline void Store16(std::uint16_t* p, __mmask16 m, __m512 v) {
+  // Round to nearest even as FloatToBFloat16 does, NaN kept quiet.
+  const __m512i bits = _mm512_castps_si512(v);
+  const __m512i odd = _mm512_and_si512(_mm512_srli_epi32(bits, 16), _mm512_set1_epi32(1));
+  __m512i rounded = _mm512_srli_epi32(_mm512_add_epi32(bits, _mm512_add_epi32(odd, _mm512_set1_epi32(0x7FFF))), 16);
+  rounded = _mm512_mask_mov_epi32(rounded, _mm512_cmp_ps_mask(v, v, _CMP_UNORD_Q), _mm512_set1_epi32(0x7FC0));
+  _mm256_mask_storeu_epi16(p, m, _mm512_cvtepi32_epi16(rounded));
+}
+
+// Output pixels ox .. ox + kPixels - 1 of one row; rows [ky_begin, ky_end)
+// are inside the image. With kPixels > 1 every column tap must be inside too.
+template <int kPixels, typename T>
+AGRONAV_AVX512 inline void PixelsAvx512(const T* in, const float* taps, const float* bias, const Geometry& g,
+                                        int64_t y0, int64_t ky_begin, int64_t ky_end, int64_t ox, T* out) {
+  const int64_t x0 = ox * g.stride - g.padding;
+  for (int64_t c0 = 0; c0 < g.c; c0 += 16) {
+    const __mmask16 m = static_cast<__mmask16>((1u << std::min<int64_t>(16, g.c - c0)) - 1);
+    __m512 acc[kPixels];
+    for (int p = 0; p < kPixels; ++p) acc[p] = Load16(bias + c0, m);
+    for (int64_t ky = ky_begin; ky < ky_end; ++ky) {
+      const T* row = in + (y0 + ky * g.dilation) * g.w * g.c + c0;
+      const float* tap = taps + ky * g.kw * g.c + c0;
+      for (int64_t kx = 0; kx < g.kw; ++kx) {
+        const int64_t ix = x0 + kx * g.dilation;
+        if (kPixels == 1 && (ix < 0 || ix >= g.w)) continue;
+        const __m512 w = Load16(tap + kx * g.c, m);
+        for (int p = 0; p < kPixels; ++p)
+          acc[p] = _mm512_fmadd_ps(Load16(row + (ix + p * g.stride) * g.c, m), w, acc[p]);
+      }
+    }
+    for (int p = 0; p < kPixels; ++p) Store16(out + (ox + p) * g.c + c0, m, acc[p]);
+  }
+}
+
+template <typename T>
+AGRONAV_AVX512 void RowAvx512(const T* in, const float* taps, const float* bias, const Geometry& g, int64_t oy, T* out) {
+  const int64_t y0 = oy * g.stride - g.padding;
+  int64_t ky_begin = 0, ky_end = g.kh;
+  while (ky_begin < ky_end && y0 + ky_begin * g.dilation < 0) ++ky_begin;
+  while (ky_end > ky_begin && y0 + (ky_end - 1) * g.dilation >= g.h) --ky_end;
+  auto inside = [&](int64_t ox) {
+    const int64_t x0 = ox * g.stride - g.padding;
+    return x0 >= 0 && x0 + (g.kw - 1) * g.dilation < g.w;
+  };
+  constexpr int kGroup = 4;
+  for (int64_t ox = 0; ox < g.wo;) {
+    if (ox + kGroup <= g.wo && inside(ox) && inside(ox + kGroup - 1)) {
+      PixelsAvx512<kGroup>(in, taps, bias, g, y0, ky_begin, ky_end, ox, out);
+      ox += kGroup;
+    } else {
+      PixelsAvx512<1>(in, taps, bias, g, y0, ky_begin, ky_end, ox, out);
+      ox += 1;
+    }
+  }
+}
+
+bool HasAvx512() {
+  static const bool has = __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512bw") &&
+                          __builtin_cpu_supports("avx512vl");
+  return has;
+}
+
 }  // namespace
 
 torch::Tensor DepthwiseConvNhwc(const torch::Tensor& x_in, const torch::Tensor& weight, const torch::Tensor& bias,
-                                int64_t stride, int64_t padding, int64_t dilation) {
+                                int64_t stride, int64_t padding, int64_t dilation, DepthwiseLoop loop) {
+  RECORD_FUNCTION("agronav::DepthwiseConvNhwc", std::vector<c10::IValue>({x_in}));
   TORCH_CHECK(x_in.dim() == 4 && weight.dim() == 4 && weight.size(1) == 1 && weight.size(0) == x_in.size(1),
               "DepthwiseConvNhwc: weight [C, 1, K, K] for input [N, C, H, W]");
   const bool bf16 = x_in.scalar_type() == torch::kBFloat16;
@@ -71,13 +153,18 @@ torch::Tensor DepthwiseConvNhwc(const torch::Tensor& x_in, const torch::Tensor& 
   const float* tp = taps.data_ptr<float>();
   const float* bp = b.data_ptr<float>();
   const int64_t in_item = h * w * c, out_item = g.ho * g.wo * c;
+  const bool avx512 = loop == DepthwiseLoop::kFastest && HasAvx512();
   // One loop for both types; T is float or the raw bits of a bfloat16.
   auto run = [&](const auto* in, auto* dst) {
     at::parallel_for(0, n * g.ho, 1, [&](int64_t begin, int64_t end) {
-      std::vector<float> acc(bf16 ? static_cast<size_t>(c) : 0);
+      std::vector<float> acc(bf16 && !avx512 ? static_cast<size_t>(c) : 0);
       for (int64_t row = begin; row < end; ++row) {
         const int64_t item = row / g.ho, oy = row % g.ho;
-        Row(in + item * in_item, tp, bp, g, oy, dst + item * out_item + oy * g.wo * c, acc.data());
+        auto* out_row = dst + item * out_item + oy * g.wo * c;
+        if (avx512)
+          RowAvx512(in + item * in_item, tp, bp, g, oy, out_row);
+        else
+          Row(in + item * in_item, tp, bp, g, oy, out_row, acc.data());
       }
     });
   };

@@ -10,11 +10,16 @@
 
 namespace agronav::nn {
 
+// kFastest: AVX-512 where the CPU has it, else the portable loop (which the
+// tests also run on AVX-512 machines).
+enum class DepthwiseLoop { kFastest, kPortable };
+
 // x: [N, C, H, W] float or bfloat16, channels-last; weight: [C, 1, K, K];
 // bias: [C] or undefined. Zero padding `padding`, the given stride and
 // dilation; accumulated in float32. Returns [N, C, H', W'] channels-last, of x's
 // type. No autograd: inference only.
 torch::Tensor DepthwiseConvNhwc(const torch::Tensor& x, const torch::Tensor& weight, const torch::Tensor& bias,
-                                int64_t stride, int64_t padding, int64_t dilation);
+                                int64_t stride, int64_t padding, int64_t dilation,
+                                DepthwiseLoop loop = DepthwiseLoop::kFastest);
 
 }  // namespace agronav::nn

@@ -126,7 +126,7 @@ torch::Tensor HRNetW18FCN::forward(const torch::Tensor& input) {
   std::vector<torch::Tensor> resized;
   for (const torch::Tensor& branch : x) resized.push_back(Resize(branch, {x[0].size(2), x[0].size(3)}));
   const torch::Tensor logits = classifier_->forward(head_conv_->forward(torch::cat(resized, 1)));
-  return Resize(logits, {input.size(2), input.size(3)});
+  return LogitsAtInputSize(logits, input);
 }
 
 }  // namespace agronav::nn

@@ -36,16 +36,25 @@ ConvNormActImpl::ConvNormActImpl(const ConvNormActOptions& o) : options_(o) {
   if (o.norm) norm_ = register_module("bn", torch::nn::BatchNorm2d(torch::nn::BatchNorm2dOptions(o.out).eps(1e-5)));
 }
 
-torch::Tensor ConvNormActImpl::forward(const torch::Tensor& x) {
+torch::Tensor ConvNormActImpl::forward(const torch::Tensor& x) { return Apply(x, conv_->weight); }
+
+torch::Tensor ConvNormActImpl::ForwardScaled(const torch::Tensor& x, const torch::Tensor& channel_scale) {
   const ConvNormActOptions& o = options_;
-  const torch::Tensor& bias = folded_ ? folded_bias_ : conv_->bias;
+  const bool into_weights = !torch::GradMode::is_enabled() && x.size(0) == 1 && o.kernel == 1 && o.groups == 1;
+  if (!into_weights) return forward(x * channel_scale);
+  return Apply(x, conv_->weight * channel_scale.view({1, o.in, 1, 1}));
+}
+
+torch::Tensor ConvNormActImpl::Apply(const torch::Tensor& x, const torch::Tensor& weight) {
+  const ConvNormActOptions& o = options_;
+  const torch::Tensor& applied_bias = bias();
   const int64_t padding = (o.kernel - 1) / 2 * o.dilation;
   // Depthwise convolutions dilated beyond 2 at inference: the NHWC loop (see
   // depthwise_nhwc.hpp); everything else through libtorch.
   const bool fast_depthwise = !torch::GradMode::is_enabled() && o.groups == o.in && o.in == o.out && o.dilation > 2 &&
                               x.is_contiguous(at::MemoryFormat::ChannelsLast);
-  torch::Tensor y = fast_depthwise ? DepthwiseConvNhwc(x, conv_->weight, bias, o.stride, padding, o.dilation)
-                                   : torch::conv2d(x, conv_->weight, bias, o.stride, padding, o.dilation, o.groups);
+  torch::Tensor y = fast_depthwise ? DepthwiseConvNhwc(x, weight, applied_bias, o.stride, padding, o.dilation)
+                                   : torch::conv2d(x, weight, applied_bias, o.stride, padding, o.dilation, o.groups);
   if (norm_ && !folded_) y = norm_->forward(y);
   return Activate(y, o.act);
 }
@@ -70,8 +79,8 @@ SqueezeExciteImpl::SqueezeExciteImpl(int channels, int squeezed) {
       "conv2", ConvNormAct(ConvNormActOptions{squeezed, channels, 1, 1, 1, 1, false, true, Activation::kHardSigmoid}));
 }
 
-torch::Tensor SqueezeExciteImpl::forward(const torch::Tensor& x) {
-  return x * expand_->forward(reduce_->forward(torch::adaptive_avg_pool2d(x, {1, 1})));
+torch::Tensor SqueezeExciteImpl::Scale(const torch::Tensor& x) {
+  return expand_->forward(reduce_->forward(torch::adaptive_avg_pool2d(x, {1, 1})));
 }
 
 void ToChannelsLast(torch::nn::Module& module) {
@@ -89,8 +98,13 @@ void FoldAllNorms(torch::nn::Module& module) {
 
 void PrepareForInference(torch::nn::Module& module, bool fold_batchnorm, bool channels_last, Precision precision) {
   module.eval();
-  if (fold_batchnorm) FoldAllNorms(module);
   torch::NoGradGuard no_grad;
+  if (fold_batchnorm) {
+    FoldAllNorms(module);
+    module.apply([](torch::nn::Module& m) {
+      if (auto* fusing = dynamic_cast<FusesForInference*>(&m)) fusing->Fuse();
+    });
+  }
   for (auto& p : module.parameters()) p.set_requires_grad(false);
   if (precision == Precision::kBFloat16) {
     module.to(torch::kBFloat16);
@@ -100,6 +114,11 @@ void PrepareForInference(torch::nn::Module& module, bool fold_batchnorm, bool ch
   }
   // After the cast: to() may hand back contiguous (NCHW) copies.
   if (channels_last) ToChannelsLast(module);
+  const torch::ScalarType type = WeightType(module);
+  const at::MemoryFormat format = channels_last ? at::MemoryFormat::ChannelsLast : at::MemoryFormat::Contiguous;
+  module.apply([&](torch::nn::Module& m) {
+    if (auto* fusing = dynamic_cast<FusesForInference*>(&m)) fusing->ConvertFused(type, format);
+  });
 }
 
 torch::ScalarType WeightType(const torch::nn::Module& module) {
@@ -135,6 +154,10 @@ torch::Tensor Resize(const torch::Tensor& x, torch::IntArrayRef size) {
              .size(std::vector<int64_t>(size.begin(), size.end()))
              .mode(torch::kBilinear)
              .align_corners(false));
+}
+
+torch::Tensor LogitsAtInputSize(const torch::Tensor& logits, const torch::Tensor& input) {
+  return Resize(logits.to(torch::kFloat), {input.size(2), input.size(3)});
 }
 
 }  // namespace agronav::nn

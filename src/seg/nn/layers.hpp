@@ -24,12 +24,24 @@ class ConvNormActImpl : public torch::nn::Module {
  public:
   explicit ConvNormActImpl(const ConvNormActOptions& options);
   torch::Tensor forward(const torch::Tensor& x);
+  // forward(x * channel_scale), channel_scale [N, C, 1, 1]. At inference, for
+  // a 1x1 convolution of one image, the scale goes into the weights instead
+  // (W diag(s) x = W (s x)): a few thousand products instead of writing a
+  // scaled copy of the whole map.
+  torch::Tensor ForwardScaled(const torch::Tensor& x, const torch::Tensor& channel_scale);
   // Folds the BatchNorm into the convolution (inference only).
   void FoldNorm();
   // Module::to() converts parameters and buffers; the folded bias is neither.
   void CastFoldedBias(torch::ScalarType type);
+  // The convolution as it is applied: after FoldNorm, with the norm in it.
+  const torch::Tensor& weight() const { return conv_->weight; }
+  const torch::Tensor& bias() const { return folded_ ? folded_bias_ : conv_->bias; }
+  bool folded() const { return folded_ || !norm_; }
+  Activation activation() const { return options_.act; }
 
  private:
+  torch::Tensor Apply(const torch::Tensor& x, const torch::Tensor& weight);
+
   ConvNormActOptions options_;
   torch::nn::Conv2d conv_{nullptr};
   torch::nn::BatchNorm2d norm_{nullptr};
@@ -42,12 +54,26 @@ TORCH_MODULE(ConvNormAct);
 class SqueezeExciteImpl : public torch::nn::Module {
  public:
   SqueezeExciteImpl(int channels, int squeezed);
-  torch::Tensor forward(const torch::Tensor& x);
+  // The per-channel scale [N, C, 1, 1] to multiply x by: the block after it
+  // applies it (ConvNormAct::ForwardScaled).
+  torch::Tensor Scale(const torch::Tensor& x);
 
  private:
   ConvNormAct reduce_{nullptr}, expand_{nullptr};
 };
 TORCH_MODULE(SqueezeExcite);
+
+// A module whose inference form merges weights (linear layers that meet with
+// no nonlinearity between them once the norms are folded). The merged
+// weights are not parameters: the module keeps them and converts them to the
+// parameters' type and layout itself.
+class FusesForInference {
+ public:
+  virtual ~FusesForInference() = default;
+  // After FoldAllNorms, in float32.
+  virtual void Fuse() = 0;
+  virtual void ConvertFused(torch::ScalarType type, at::MemoryFormat format) = 0;
+};
 
 // Convolution weights in NHWC (channels-last) layout: 15-25% faster
 // convolutions here, and 10x faster depthwise ones.
@@ -57,8 +83,9 @@ void ToChannelsLast(torch::nn::Module& module);
 void FoldAllNorms(torch::nn::Module& module);
 
 // A trained network made ready for inference: eval mode, no gradients, and
-// optionally BatchNorm folded, NHWC weights and bfloat16 weights (fold first:
-// the norm's statistics are folded in float32).
+// optionally BatchNorm folded (and the layers that folding leaves linear
+// merged, see FusesForInference), NHWC weights and bfloat16 weights (fold
+// first: the norm's statistics are folded in float32).
 void PrepareForInference(torch::nn::Module& module, bool fold_batchnorm, bool channels_last,
                          Precision precision = Precision::kFloat32);
 
@@ -74,5 +101,11 @@ int MakeDivisible(double value, int divisor = 8);
 
 // Bilinear resize, align_corners = false (the reference's `resize`).
 torch::Tensor Resize(const torch::Tensor& x, torch::IntArrayRef size);
+
+// A network's logits resized to its input's size, in float32 whatever the
+// network computes in: they are scored in float32, and 8 channels resize 2x
+// faster in float32 than in bfloat16. The layout stays: libtorch's argmax
+// over the channels is 10x slower on planar (NCHW) logits than on NHWC ones.
+torch::Tensor LogitsAtInputSize(const torch::Tensor& logits, const torch::Tensor& input);
 
 }  // namespace agronav::nn

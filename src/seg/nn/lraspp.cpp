@@ -1,6 +1,9 @@
 #include "lraspp.hpp"
 
 #include <algorithm>
+#include <cassert>
+
+#include "add_resized.hpp"
 
 namespace agronav::nn {
 
@@ -28,6 +31,11 @@ torch::Tensor LRASPPHeadImpl::forward(const std::vector<torch::Tensor>& features
   const int64_t kh = std::min<int64_t>(49, deep.size(2)), kw = std::min<int64_t>(49, deep.size(3));
   const torch::Tensor pooled = torch::avg_pool2d(deep, {kh, kw}, {16, 20});
   torch::Tensor x = aspp_conv_->forward(deep) * Resize(pool_conv_->forward(pooled), {deep.size(2), deep.size(3)});
+  x = fused_.empty() ? Refine(x, features) : RefineFused(x, features);
+  return classifier_->forward(dropout_->forward(x));
+}
+
+torch::Tensor LRASPPHeadImpl::Refine(torch::Tensor x, const std::vector<torch::Tensor>& features) {
   x = conv_up_input_->forward(x);
   for (int i = static_cast<int>(skip_convs_.size()) - 1; i >= 0; --i) {
     const torch::Tensor& skip = features[i];
@@ -35,7 +43,47 @@ torch::Tensor LRASPPHeadImpl::forward(const std::vector<torch::Tensor>& features
     x = torch::cat({x, skip_convs_[i]->forward(skip)}, 1);
     x = conv_ups_[i]->forward(x);
   }
-  return classifier_->forward(dropout_->forward(x));
+  return x;
+}
+
+torch::Tensor LRASPPHeadImpl::RefineFused(torch::Tensor x, const std::vector<torch::Tensor>& features) {
+  for (int i = static_cast<int>(fused_.size()) - 1; i >= 0; --i) {
+    const torch::Tensor& skip = features[i];
+    const FusedStep& step = fused_[i];
+    torch::Tensor y = torch::conv2d(skip, step.skip_weight);
+    x = Activate(AddResizedInPlace(y, torch::conv2d(x, step.coarse_weight, step.coarse_bias)), conv_ups_[i]->activation());
+  }
+  return x;
+}
+
+void LRASPPHeadImpl::Fuse() {
+  if (!fused_.empty()) return;
+  torch::NoGradGuard no_grad;
+  // Merged in float64, so that the merge itself adds no rounding to speak of.
+  auto matrix = [](const torch::Tensor& w) { return w.to(torch::kDouble).flatten(1); };
+  auto as_conv = [](const torch::Tensor& m) { return m.to(torch::kFloat).view({m.size(0), m.size(1), 1, 1}); };
+  const int64_t channels = classifier_->weight.size(1);
+  const int last = static_cast<int>(conv_ups_.size()) - 1;
+  fused_.resize(conv_ups_.size());
+  for (int i = last; i >= 0; --i) {
+    const ConvNormActImpl& up = *conv_ups_[i];
+    assert(up.folded());
+    const torch::Tensor w = matrix(up.weight());
+    const torch::Tensor on_coarse = w.slice(1, 0, channels), on_skip = w.slice(1, channels);
+    torch::Tensor coarse = on_coarse, bias = up.bias().to(torch::kDouble);
+    if (i == last) {  // conv_up_input runs just before the first step
+      coarse = on_coarse.mm(matrix(conv_up_input_->weight));
+      bias = bias + on_coarse.mv(conv_up_input_->bias.to(torch::kDouble));
+    }
+    fused_[i] = {as_conv(coarse), bias.to(torch::kFloat), as_conv(on_skip.mm(matrix(skip_convs_[i]->weight)))};
+  }
+}
+
+void LRASPPHeadImpl::ConvertFused(torch::ScalarType type, at::MemoryFormat format) {
+  for (FusedStep& step : fused_) {
+    step.coarse_bias = step.coarse_bias.to(type);
+    for (torch::Tensor* w : {&step.coarse_weight, &step.skip_weight}) *w = w->to(type).contiguous(format);
+  }
 }
 
 }  // namespace agronav::nn

@@ -7,7 +7,7 @@
 
 namespace agronav::nn {
 
-class LRASPPHeadImpl : public torch::nn::Module {
+class LRASPPHeadImpl : public torch::nn::Module, public FusesForInference {
  public:
   // in_channels: the backbone's three outputs (1/2, 1/4, 1/8);
   // branch_channels: the skip projections of the 1/2 and 1/4 features.
@@ -15,13 +15,32 @@ class LRASPPHeadImpl : public torch::nn::Module {
   // Logits at 1/2 of the input.
   torch::Tensor forward(const std::vector<torch::Tensor>& features);
 
+  // Each up-step resizes the coarse map, concatenates the projected skip and
+  // applies a 1x1 convolution: with the norm folded that convolution splits
+  // into a part on the coarse map, which commutes with the (linear, weights
+  // summing to 1) bilinear resize and so runs at the coarse resolution, merged
+  // with conv_up_input before it; and a part on the skip, merged with the
+  // skip's projection. No concatenation, 4x fewer multiply-adds at the fine
+  // resolution. Exact up to float rounding.
+  void Fuse() override;
+  void ConvertFused(torch::ScalarType type, at::MemoryFormat format) override;
+
  private:
+  torch::Tensor Refine(torch::Tensor x, const std::vector<torch::Tensor>& features);
+  torch::Tensor RefineFused(torch::Tensor x, const std::vector<torch::Tensor>& features);
+
   ConvNormAct aspp_conv_{nullptr}, pool_conv_{nullptr};
   torch::nn::Conv2d conv_up_input_{nullptr};
   std::vector<torch::nn::Conv2d> skip_convs_;
   std::vector<ConvNormAct> conv_ups_;
   torch::nn::Dropout dropout_{nullptr};
   torch::nn::Conv2d classifier_{nullptr};
+
+  struct FusedStep {
+    torch::Tensor coarse_weight, coarse_bias;  // on the coarse map, before the resize
+    torch::Tensor skip_weight;                 // on the skip feature
+  };
+  std::vector<FusedStep> fused_;  // per branch, after Fuse
 };
 TORCH_MODULE(LRASPPHead);
 

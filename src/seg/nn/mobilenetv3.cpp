@@ -43,8 +43,7 @@ InvertedResidualImpl::InvertedResidualImpl(int in, int mid, int out, int kernel,
 torch::Tensor InvertedResidualImpl::forward(const torch::Tensor& x) {
   torch::Tensor y = expand_ ? expand_->forward(x) : x;
   y = depthwise_->forward(y);
-  if (se_) y = se_->forward(y);
-  y = project_->forward(y);
+  y = se_ ? project_->ForwardScaled(y, se_->Scale(y)) : project_->forward(y);
   return residual_ ? x + y : y;
 }
 

@@ -22,7 +22,7 @@ class MobileNetV3LRASPP : public SegNetwork {
     head_ = register_module("decode_head", LRASPPHead(backbone_->out_channels(), branch, 128, num_classes));
   }
   torch::Tensor forward(const torch::Tensor& x) override {
-    return Resize(head_->forward(backbone_->forward(x)), {x.size(2), x.size(3)});
+    return LogitsAtInputSize(head_->forward(backbone_->forward(x)), x);
   }
 
  private:

@@ -1,5 +1,5 @@
 // Internal: segmentation networks by name. Each maps a normalized RGB batch
-// [N, 3, H, W] to logits [N, classes, H, W] at the input's resolution.
+// [N, 3, H, W] to float32 logits [N, classes, H, W] at the input's resolution.
 #pragma once
 
 #include <memory>

@@ -89,7 +89,7 @@ torch::Tensor ResNeSt50FCN::Logits(const torch::Tensor& input, torch::Tensor* st
   }
   const torch::Tensor y = head2_->forward(head1_->forward(x));
   const torch::Tensor fused = head_cat_->forward(torch::cat({x, y}, 1));
-  return Resize(classifier_->forward(dropout_->forward(fused)), {input.size(2), input.size(3)});
+  return LogitsAtInputSize(classifier_->forward(dropout_->forward(fused)), input);
 }
 
 torch::Tensor ResNeSt50FCN::forward(const torch::Tensor& input) { return Logits(input, nullptr); }
@@ -98,8 +98,7 @@ SegNetwork::TrainingOutputs ResNeSt50FCN::ForwardForTraining(const torch::Tensor
   torch::Tensor stage3;
   TrainingOutputs out;
   out.logits = Logits(input, &stage3);
-  out.auxiliary = Resize(aux_classifier_->forward(dropout_->forward(aux_conv_->forward(stage3))),
-                         {input.size(2), input.size(3)});
+  out.auxiliary = LogitsAtInputSize(aux_classifier_->forward(dropout_->forward(aux_conv_->forward(stage3))), input);
   return out;
 }
 

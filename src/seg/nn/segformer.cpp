@@ -102,7 +102,7 @@ torch::Tensor SegFormer::forward(const torch::Tensor& input) {
   for (int s = static_cast<int>(features.size()) - 1; s >= 0; --s)
     decoded.push_back(Resize(decoder_linear_[s]->forward(features[s]), {h4, w4}));
   const torch::Tensor fused = fuse_->forward(torch::cat(decoded, 1));
-  return Resize(classifier_->forward(dropout_->forward(fused)), {input.size(2), input.size(3)});
+  return LogitsAtInputSize(classifier_->forward(dropout_->forward(fused)), input);
 }
 
 }  // namespace agronav::nn

@@ -1,0 +1,56 @@
+#include "../../src/seg/nn/add_resized.hpp"
+
+#include <gtest/gtest.h>
+
+namespace agronav {
+namespace {
+
+torch::Tensor Resized(const torch::Tensor& x, int64_t h, int64_t w) {
+  namespace F = torch::nn::functional;
+  return F::interpolate(x, F::InterpolateFuncOptions().size(std::vector<int64_t>{h, w}).mode(torch::kBilinear).align_corners(false));
+}
+
+// Against libtorch's resize and add, for exact doubling, the odd sizes of
+// frames that do not halve evenly, a shrink, equal sizes, and a channel count
+// that is not a multiple of the vector width.
+TEST(AddResizedInPlace, IsTorchResizeThenAdd) {
+  torch::manual_seed(8);
+  const auto cl = at::MemoryFormat::ChannelsLast;
+  struct Case {
+    int64_t h, w, coarse_h, coarse_w;
+  };
+  for (const Case& k : {Case{36, 44, 18, 22}, Case{35, 45, 18, 23}, Case{9, 12, 18, 23}, Case{7, 5, 7, 5}}) {
+    const torch::Tensor y = torch::randn({2, 21, k.h, k.w}).contiguous(cl);
+    const torch::Tensor coarse = torch::randn({2, 21, k.coarse_h, k.coarse_w}).contiguous(cl);
+    const torch::Tensor expected = y + Resized(coarse, k.h, k.w);
+
+    torch::Tensor out = y.clone();
+    nn::AddResizedInPlace(out, coarse);
+    EXPECT_TRUE(out.is_contiguous(cl));
+    EXPECT_LT((out - expected).abs().max().item<float>(), 1e-5f) << k.h << "x" << k.w;
+
+    // bfloat16: the float32 result rounded once, to within one unit in the
+    // last place plus the float32 tolerance above (where y and the resized
+    // value cancel, float32 differences of 1e-6 can round either way).
+    const torch::Tensor yb = y.to(torch::kBFloat16), coarse_b = coarse.to(torch::kBFloat16);
+    const torch::Tensor expected_b =
+        (yb.to(torch::kFloat) + Resized(coarse_b.to(torch::kFloat), k.h, k.w)).to(torch::kBFloat16).to(torch::kFloat);
+    torch::Tensor out_b = yb.clone();
+    nn::AddResizedInPlace(out_b, coarse_b);
+    EXPECT_EQ(out_b.scalar_type(), torch::kBFloat16);
+    const torch::Tensor error = (out_b.to(torch::kFloat) - expected_b).abs();
+    EXPECT_TRUE((error <= expected_b.abs() / 128 + 1e-5).all().item<bool>()) << k.h << "x" << k.w;
+  }
+}
+
+// NCHW maps go through libtorch.
+TEST(AddResizedInPlace, PlanarMapsTakeLibtorchsPath) {
+  torch::manual_seed(9);
+  const torch::Tensor y = torch::randn({1, 3, 10, 12}), coarse = torch::randn({1, 3, 5, 6});
+  torch::Tensor out = y.clone();
+  nn::AddResizedInPlace(out, coarse);
+  EXPECT_TRUE(torch::allclose(out, y + Resized(coarse, 10, 12)));
+}
+
+}  // namespace
+}  // namespace agronav
