@@ -12,7 +12,9 @@ namespace agronav {
 class ProgressBar {
  public:
   // total < 0: unknown (a camera or a video without a frame count).
-  ProgressBar(std::string label, long long total, std::FILE* out = stderr);
+  // resumed_from: items done by an earlier run (a resumed training): they
+  // count in the bar, not in the rate.
+  ProgressBar(std::string label, long long total, std::FILE* out = stderr, long long resumed_from = 0);
   ~ProgressBar();
   ProgressBar(const ProgressBar&) = delete;
   ProgressBar& operator=(const ProgressBar&) = delete;
@@ -22,9 +24,10 @@ class ProgressBar {
   // Prints the final line once.
   void Finish();
 
-  // One rendered line, for tests: "label  12/40 [====>    ]  3.1 it/s  ETA 00:09".
+  // One rendered line, for tests: "label  12/40 [====>    ]  3.1 it/s  ETA 00:09";
+  // the rate is that of the items after resumed_from, over `seconds`.
   static std::string Render(const std::string& label, long long done, long long total, double seconds,
-                            const std::string& note, int bar_width);
+                            const std::string& note, int bar_width, long long resumed_from = 0);
 
  private:
   void Print(bool final);
@@ -34,13 +37,15 @@ class ProgressBar {
   std::FILE* out_;
   bool terminal_;
   bool finished_ = false;
-  long long done_ = 0;
+  long long resumed_from_;
+  long long done_;
   std::string note_;
   std::chrono::steady_clock::time_point start_;
   std::chrono::steady_clock::time_point last_print_;
 };
 
 // A bar when `enabled`, else nothing (callers test the pointer).
-std::unique_ptr<ProgressBar> MakeProgressBar(bool enabled, std::string label, long long total);
+std::unique_ptr<ProgressBar> MakeProgressBar(bool enabled, std::string label, long long total,
+                                             long long resumed_from = 0);
 
 }  // namespace agronav

@@ -18,19 +18,21 @@ std::string Clock(double seconds) {
 
 }  // namespace
 
-ProgressBar::ProgressBar(std::string label, long long total, std::FILE* out)
+ProgressBar::ProgressBar(std::string label, long long total, std::FILE* out, long long resumed_from)
     : label_(std::move(label)),
       total_(total),
       out_(out),
       terminal_(isatty(fileno(out)) != 0),
+      resumed_from_(resumed_from),
+      done_(resumed_from),
       start_(std::chrono::steady_clock::now()),
       last_print_(start_) {}
 
 ProgressBar::~ProgressBar() { Finish(); }
 
 std::string ProgressBar::Render(const std::string& label, long long done, long long total, double seconds,
-                                const std::string& note, int bar_width) {
-  const double rate = seconds > 0 ? done / seconds : 0.0;
+                                const std::string& note, int bar_width, long long resumed_from) {
+  const double rate = seconds > 0 ? (done - resumed_from) / seconds : 0.0;
   std::string line = label + "  ";
   if (total >= 0) {
     const double fraction = total > 0 ? std::min(1.0, static_cast<double>(done) / total) : 1.0;
@@ -66,14 +68,15 @@ void ProgressBar::Finish() {
 
 void ProgressBar::Print(bool final) {
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
-  const std::string line = Render(label_, done_, total_, seconds, note_, 30);
+  const std::string line = Render(label_, done_, total_, seconds, note_, 30, resumed_from_);
   if (terminal_) std::fprintf(out_, "\r%s\033[K%s", line.c_str(), final ? "\n" : "");
   else std::fprintf(out_, "%s\n", line.c_str());
   std::fflush(out_);
 }
 
-std::unique_ptr<ProgressBar> MakeProgressBar(bool enabled, std::string label, long long total) {
-  return enabled ? std::make_unique<ProgressBar>(std::move(label), total) : nullptr;
+std::unique_ptr<ProgressBar> MakeProgressBar(bool enabled, std::string label, long long total,
+                                             long long resumed_from) {
+  return enabled ? std::make_unique<ProgressBar>(std::move(label), total, stderr, resumed_from) : nullptr;
 }
 
 }  // namespace agronav

@@ -111,7 +111,7 @@ TrainSummary RunTrainingLoop(const TrainingTask& task, const std::string& output
   int total_iterations = 0;
   for (const LoopStage& st : task.stages) total_iterations += st.iterations;
 
-  const auto bar = MakeProgressBar(run.show_progress, task.title, total_iterations);
+  const auto bar = MakeProgressBar(run.show_progress, task.title, total_iterations, global_start);
   int run_iterations = 0;
   bool stopped = false;
   const auto started = std::chrono::steady_clock::now();

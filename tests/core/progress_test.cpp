@@ -20,5 +20,11 @@ TEST(ProgressBar, LongEtaUsesHours) {
   EXPECT_NE(line.find("ETA 2:46:40"), std::string::npos) << line;
 }
 
+TEST(ProgressBar, ResumedItemsCountInTheBarNotInTheRate) {
+  // Resumed at 1100 of 1800, 20 more in 10 s: 2 it/s, 680 left -> 5:40.
+  const std::string line = ProgressBar::Render("train", 1120, 1800, 10.0, "", 10, 1100);
+  EXPECT_EQ(line, "train  1120/1800 [======>   ]   2.0 it/s  ETA 05:40");
+}
+
 }  // namespace
 }  // namespace agronav
