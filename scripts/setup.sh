@@ -15,7 +15,7 @@ packages=(build-essential cmake ninja-build ccache pkg-config
   libtorch-dev libopenblas0-openmp libopencv-dev
   libgtest-dev libgmock-dev libbenchmark-dev libcli11-dev nlohmann-json3-dev
   libyaml-cpp-dev libspdlog-dev libfmt-dev libeigen3-dev
-  python3 python3-numpy)
+  python3 python3-numpy python3-torch)
 
 install_packages() {
   local missing=()

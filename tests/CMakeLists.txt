@@ -24,6 +24,7 @@ add_executable(agronav_tests
   seg/clamp_in_place_test.cpp
   seg/add_resized_test.cpp
   seg/layers_test.cpp
+  seg/lraspp_reference_test.cpp
   seg/depthwise_nhwc_test.cpp
   seg/networks_test.cpp
   seg/pseudo_label_test.cpp
