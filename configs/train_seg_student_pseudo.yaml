@@ -19,7 +19,7 @@ stages:
     iterations: 900
     lr: 0.01
     sources:
-      - {dataset: "agroscapes:data/pseudo-crdld", weight: 1.0}
+      - {dataset: "agroscapes:data/pseudo-crdld:train", weight: 1.0}
       - {dataset: "agroscapes:data/synth-mixed:train", weight: 0.5}
   - name: manual
     iterations: 500
@@ -27,7 +27,7 @@ stages:
     sources:
       - {dataset: "cwfid:../shared/data/cwfid:train", weight: 1.0}
       - {dataset: "peanut:../shared/data/peanut:train", weight: 1.0}
-      - {dataset: "agroscapes:data/pseudo-crdld", weight: 0.5}
+      - {dataset: "agroscapes:data/pseudo-crdld:train", weight: 0.5}
       - {dataset: "agroscapes:data/synth-mixed:train", weight: 0.5}
 validation:
   - "cwfid:../shared/data/cwfid:test"
