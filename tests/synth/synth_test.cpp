@@ -70,7 +70,9 @@ TEST(RenderFieldScene, RowLinesRunThroughCrop) {
       ++samples;
       crop += f.labels.at<std::uint8_t>(y, x) == agroscapes::kCrop;
     }
-    if (samples > 10) EXPECT_GT(crop, 0.9 * samples);
+    if (samples > 10) {
+      EXPECT_GT(crop, 0.9 * samples);
+    }
   }
 }
 
@@ -107,7 +109,9 @@ TEST(RenderFieldScene, OffsetAndHeadingRecoveredFromTheBoundaries) {
     EXPECT_NEAR(ground->heading_deg, -p.yaw, 0.05);
     // Without yaw, the image offset has the sign of the ground offset.
     const Steering& s = *f.truth.image_lane.steering;
-    if (p.yaw == 0 && std::abs(p.offset) > 0.01) EXPECT_EQ(s.offset_px < 0, p.offset > 0);
+    if (p.yaw == 0 && std::abs(p.offset) > 0.01) {
+      EXPECT_EQ(s.offset_px < 0, p.offset > 0);
+    }
   }
 }
 

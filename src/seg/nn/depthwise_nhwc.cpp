@@ -63,6 +63,11 @@ void Row(const T* in, const float* taps, const float* bias, const Geometry& g, i
 // are not a multiple of 16 are masked. (A 64-channel tile with the pixels
 // inside measured no faster.)
 #define AGRONAV_AVX512 __attribute__((target("avx512f,avx512bw,avx512vl")))
+// GCC 12 warns inside its own intrinsics (the self-initialized
+// _mm512_undefined_epi32 of the unmasked shifts and widenings, GCC bug
+// 105593, fixed in 13); nothing here reads an undefined value.
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
 
 AGRONAV_AVX512 inline __m512 Load16(const float* p, __mmask16 m) { return _mm512_maskz_loadu_ps(m, p); }
 AGRONAV_AVX512 inline __m512 Load16(const std::uint16_t* p, __mmask16 m) {
@@ -125,6 +130,8 @@ AGRONAV_AVX512 void RowAvx512(const T* in, const float* taps, const float* bias,
     }
   }
 }
+
+#pragma GCC diagnostic pop
 
 bool HasAvx512() {
   static const bool has = __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512bw") &&
