@@ -11,6 +11,7 @@
 
 #include "agronav/classes.hpp"
 #include "agronav/error.hpp"
+#include "agronav/image_io.hpp"
 #include "formats.hpp"
 #include "paired_dataset.hpp"
 
@@ -186,10 +187,9 @@ std::unique_ptr<LineDataset> Synth(const DatasetSpec& spec, const std::string& s
   const std::string label_dir = spec.path + "/labels";
   auto labels = [label_dir](const FilePair& pair, ImageSize size) {
     const std::string path = label_dir + "/" + pair.id + ".png";
-    const cv::Mat raw = cv::imread(path, cv::IMREAD_UNCHANGED);
-    if (raw.empty()) throw InputError(path + ": missing or undecodable class mask");
-    if (raw.type() != CV_8UC1 || raw.cols != size.width || raw.rows != size.height)
-      throw InputError(path + ": class mask must be 8-bit class indices at its image's size");
+    const cv::Mat raw = ReadLabelImage(path);  // missing, truncated or not 8-bit indices: an InputError naming it
+    if (raw.cols != size.width || raw.rows != size.height)
+      throw InputError(path + ": class mask must be at its image's size");
     return RemapLabels(raw, AgroscapesToAdaptation());
   };
   return std::make_unique<PairedLineDataset>(SpecName(spec), kind, std::move(pairs), ReadNklLines, centerline, labels);

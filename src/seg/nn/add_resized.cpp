@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "bfloat16_bits.hpp"
+#include "layers.hpp"
 
 namespace agronav::nn {
 namespace {
@@ -87,10 +88,7 @@ torch::Tensor& AddResizedInPlace(torch::Tensor& y, const torch::Tensor& coarse) 
   assert(y.dim() == 4 && coarse.dim() == 4 && y.size(0) == coarse.size(0) && y.size(1) == coarse.size(1));
   assert(y.scalar_type() == coarse.scalar_type());
   if (!y.is_contiguous(cl) || (y.scalar_type() != torch::kFloat && y.scalar_type() != torch::kBFloat16))
-    return y.add_(torch::nn::functional::interpolate(coarse, torch::nn::functional::InterpolateFuncOptions()
-                                                                  .size(std::vector<int64_t>{y.size(2), y.size(3)})
-                                                                  .mode(torch::kBilinear)
-                                                                  .align_corners(false)));
+    return y.add_(Resize(coarse, {y.size(2), y.size(3)}));
   const torch::Tensor source = coarse.contiguous(cl);
   const int64_t n = y.size(0), c = y.size(1);
   if (y.scalar_type() == torch::kFloat) {
