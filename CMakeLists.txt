@@ -29,6 +29,9 @@ find_package(yaml-cpp REQUIRED)
 find_package(fmt REQUIRED)
 find_package(Threads REQUIRED)
 find_package(OpenMP REQUIRED)
+# oneDNN, the library libtorch runs its CPU convolutions on, called directly at
+# inference (src/seg/nn/inference_convolution.cpp); the same libdnnl libtorch loads.
+find_package(dnnl CONFIG REQUIRED)
 
 add_compile_options(-Wall -Wextra -Wno-unused-parameter)
 if(AGRONAV_SANITIZE)

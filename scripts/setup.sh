@@ -12,7 +12,7 @@ build=${AGRONAV_BUILD_DIR:-$root/build}
 jobs=${AGRONAV_JOBS:-$(nproc)}
 
 packages=(build-essential cmake ninja-build ccache pkg-config
-  libtorch-dev libopenblas0-openmp libopencv-dev
+  libtorch-dev libdnnl-dev libopenblas0-openmp libopencv-dev
   libgtest-dev libgmock-dev libbenchmark-dev libcli11-dev nlohmann-json3-dev
   libyaml-cpp-dev libspdlog-dev libfmt-dev libeigen3-dev
   python3 python3-numpy python3-torch)

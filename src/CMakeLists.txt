@@ -5,6 +5,7 @@ add_library(agronav
   core/geometry.cpp
   core/image_io.cpp
   core/model_archive.cpp
+  core/operator_profile.cpp
   core/precision.cpp
   core/progress.cpp
   core/threading.cpp
@@ -24,9 +25,11 @@ add_library(agronav
   seg/pseudo_label.cpp
   seg/seg_benchmark.cpp
   seg/nn/clamp_in_place.cpp
+  seg/nn/activation.cpp
   seg/nn/add_resized.cpp
   seg/nn/depthwise_nhwc.cpp
   seg/nn/hrnet.cpp
+  seg/nn/inference_convolution.cpp
   seg/nn/layers.cpp
   seg/nn/lraspp.cpp
   seg/nn/mobilenetv3.cpp
@@ -74,4 +77,4 @@ target_include_directories(agronav PUBLIC ${PROJECT_SOURCE_DIR}/include)
 # file built without OpenMP runs its "parallel" loops on one thread.
 target_link_libraries(agronav
   PUBLIC ${OpenCV_LIBS}
-  PRIVATE ${TORCH_LIBRARIES} nlohmann_json::nlohmann_json yaml-cpp fmt::fmt Threads::Threads OpenMP::OpenMP_CXX)
+  PRIVATE ${TORCH_LIBRARIES} DNNL::dnnl nlohmann_json::nlohmann_json yaml-cpp fmt::fmt Threads::Threads OpenMP::OpenMP_CXX)

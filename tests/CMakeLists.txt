@@ -23,6 +23,7 @@ add_executable(agronav_tests
   pipeline/runner_test.cpp
   seg/clamp_in_place_test.cpp
   seg/add_resized_test.cpp
+  seg/inference_convolution_test.cpp
   seg/layers_test.cpp
   seg/lraspp_reference_test.cpp
   seg/depthwise_nhwc_test.cpp

@@ -5,6 +5,8 @@
 #include <string>
 #include <vector>
 
+#include "agronav/operator_profile.hpp"
+
 namespace agronav {
 
 struct SegBenchmarkOptions {
@@ -12,6 +14,7 @@ struct SegBenchmarkOptions {
   bool training = true;    // also time SGD steps at 256x256, batch 8
   bool bfloat16 = true;    // also time inference in bf16 (precision.hpp)
   std::vector<std::string> architectures;  // empty: all
+  bool profile = false;    // also profile the operators at 640x360
 };
 
 struct SegBenchmarkRow {
@@ -21,6 +24,8 @@ struct SegBenchmarkRow {
   double ms_1280x720 = 0;
   double ms_640x360_bf16 = 0, ms_1280x720_bf16 = 0;  // the same in bf16 (0 when not measured)
   double train_images_per_second = 0;  // 256x256, batch 8 (0 when not measured)
+  // With `profile`: at 640x360, per precision measured (fp32, then bf16).
+  std::vector<std::vector<OperatorTime>> profiles;
 };
 
 std::vector<SegBenchmarkRow> RunSegBenchmark(const SegBenchmarkOptions& options);

@@ -51,6 +51,8 @@ std::vector<SegBenchmarkRow> RunSegBenchmark(const SegBenchmarkOptions& options)
       const std::vector<double> ms = InterleavedMedianMs(options.repeats, runs);
       *fp32 = ms[0];
       if (ms.size() > 1) *bf16 = ms[1];
+      if (options.profile && h == 360)
+        for (const auto& run : runs) row.profiles.push_back(ProfileOperators(options.repeats, run));
     }
     rows.push_back(row);
   }

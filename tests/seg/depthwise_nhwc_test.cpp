@@ -21,7 +21,7 @@ TEST_P(EveryLoop, EqualsTorchConvolutionOverShapesStridesAndDilations) {
     const torch::Tensor b = t.bias ? torch::randn({t.c}) : torch::Tensor();
     const int64_t padding = (t.k - 1) / 2 * t.dilation;
     const torch::Tensor expected = torch::conv2d(x, w, b, t.stride, padding, t.dilation, t.c);
-    const torch::Tensor actual = DepthwiseConvNhwc(x, w, b, t.stride, padding, t.dilation, GetParam());
+    const torch::Tensor actual = DepthwiseConvNhwc(x, w, b, t.stride, padding, t.dilation, Activation::kNone, GetParam());
     ASSERT_EQ(actual.sizes(), expected.sizes()) << t.c << " channels, dilation " << t.dilation;
     EXPECT_TRUE(actual.is_contiguous(at::MemoryFormat::ChannelsLast));
     // Sums of k*k products in another order: float32 rounding only.
@@ -40,13 +40,42 @@ TEST_P(EveryLoop, BFloat16InputGivesTheRoundedFloat32Result) {
     const torch::Tensor w = torch::randn({c, 1, 5, 5}).to(torch::kBFloat16);
     const torch::Tensor b = torch::randn({c}).to(torch::kBFloat16);
     const torch::Tensor expected = torch::conv2d(x.to(torch::kFloat), w.to(torch::kFloat), b.to(torch::kFloat), 1, 4, 2, c);
-    const torch::Tensor actual = DepthwiseConvNhwc(x, w, b, 1, 4, 2, GetParam());
+    const torch::Tensor actual = DepthwiseConvNhwc(x, w, b, 1, 4, 2, Activation::kNone, GetParam());
     ASSERT_EQ(actual.scalar_type(), torch::kBFloat16);
     EXPECT_TRUE(actual.is_contiguous(at::MemoryFormat::ChannelsLast));
     const torch::Tensor error = (actual.to(torch::kFloat) - expected).abs();
     EXPECT_TRUE((error <= expected.abs() * std::ldexp(1.0, -8) + 1e-6).all().item<bool>()) << c << " channels";
     // Most values are the correctly rounded result itself.
     EXPECT_GT(torch::eq(actual, expected.to(torch::kBFloat16)).to(torch::kFloat).mean().item<double>(), 0.95);
+  }
+}
+
+// The activation on the float32 sums equals libtorch's activation of the
+// float32 convolution; in bfloat16, within the rounding.
+TEST_P(EveryLoop, AppliesTheActivationToTheSums) {
+  torch::manual_seed(13);
+  torch::NoGradGuard no_grad;
+  for (const Activation act : {Activation::kReLU, Activation::kReLU6, Activation::kHardSwish, Activation::kHardSigmoid,
+                               Activation::kSigmoid}) {
+    for (const torch::ScalarType type : {torch::kFloat, torch::kBFloat16}) {
+      const torch::Tensor x = (torch::randn({1, 40, 9, 21}) * 2).to(type).contiguous(at::MemoryFormat::ChannelsLast);
+      const torch::Tensor w = torch::randn({40, 1, 5, 5}).to(type);
+      const torch::Tensor b = torch::randn({40}).to(type);
+      const torch::Tensor plain = torch::conv2d(x.to(torch::kFloat), w.to(torch::kFloat), b.to(torch::kFloat), 1, 8, 4, 40);
+      torch::Tensor expected = plain.clone();
+      expected = Activate(expected, act);
+      const torch::Tensor actual = DepthwiseConvNhwc(x, w, b, 1, 8, 4, act, GetParam());
+      ASSERT_EQ(actual.scalar_type(), type);
+      // bfloat16: one rounding of the result. The sigmoid runs after the loop,
+      // on the rounded sum: that rounding passes through its slope (at most 1/4).
+      const double step = type == torch::kFloat ? 1e-5 : std::ldexp(1.0, -8);
+      const torch::Tensor bound = act == Activation::kSigmoid ? expected.abs() + plain.abs() * 0.25 : expected.abs();
+      const torch::Tensor error = (actual.to(torch::kFloat) - expected).abs();
+      EXPECT_TRUE((error <= bound * step + 1e-4).all().item<bool>())
+          << static_cast<int>(act) << " " << c10::toString(type) << " max error " << error.max().item<double>();
+      // Not the identity: the activation changed a good share of the values.
+      EXPECT_GT(torch::ne(expected, plain).to(torch::kFloat).mean().item<double>(), 0.2) << static_cast<int>(act);
+    }
   }
 }
 

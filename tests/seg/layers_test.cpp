@@ -24,7 +24,7 @@ TEST(ConvNormAct, ScaledInputFoldsIntoTheWeights) {
     const torch::Tensor x = torch::randn({batch, 24, 13, 17}).contiguous(at::MemoryFormat::ChannelsLast);
     const torch::Tensor scale = torch::rand({batch, 24, 1, 1});
     const torch::Tensor expected = conv->forward(x * scale);
-    const torch::Tensor got = conv->ForwardScaled(x, scale);
+    const torch::Tensor got = conv->ForwardScaledPlus(x, scale, {});
     EXPECT_LT((got - expected).abs().max().item<double>(), 1e-5 * (1 + expected.abs().max().item<double>())) << batch;
     EXPECT_GT(expected.abs().max().item<double>(), 0.1);
   }

@@ -17,7 +17,21 @@ namespace {
 
 struct Geometry {
   int64_t h, w, c, kh, kw, ho, wo, stride, padding, dilation;
+  Activation act;  // on the float32 sums, before any rounding
 };
+
+// The activations the loops apply themselves (the others run after them).
+bool LoopActivates(Activation act) { return act != Activation::kSigmoid; }
+
+float Activated(float v, Activation act) {
+  switch (act) {
+    case Activation::kReLU: return std::max(v, 0.0f);
+    case Activation::kReLU6: return std::min(std::max(v, 0.0f), 6.0f);
+    case Activation::kHardSwish: return v * std::min(std::max(v + 3.0f, 0.0f), 6.0f) / 6.0f;
+    case Activation::kHardSigmoid: return std::min(std::max(v + 3.0f, 0.0f), 6.0f) / 6.0f;
+    default: return v;
+  }
+}
 
 // acc[i] += w[i] * in[i] over the channels: one contiguous multiply-add per
 // tap. Built for AVX2 and the baseline, picked at run time: the portable loop,
@@ -49,6 +63,8 @@ void Row(const T* in, const float* taps, const float* bias, const Geometry& g, i
         MultiplyAdd(acc, taps + (ky * g.kw + kx) * g.c, in + (iy * g.w + ix) * g.c, g.c);
       }
     }
+    if (g.act != Activation::kNone)
+      for (int64_t i = 0; i < g.c; ++i) acc[i] = Activated(acc[i], g.act);
     if constexpr (!std::is_same_v<T, float>)
       for (int64_t i = 0; i < g.c; ++i) pixel[i] = FloatToBFloat16(acc[i]);
   }
@@ -84,6 +100,21 @@ AGRONAV_AVX512 inline void Store16(std::uint16_t* p, __mmask16 m, __m512 v) {
   _mm256_mask_storeu_epi16(p, m, _mm512_cvtepi32_epi16(rounded));
 }
 
+AGRONAV_AVX512 inline __m512 Relu6(__m512 v) {
+  return _mm512_min_ps(_mm512_max_ps(v, _mm512_setzero_ps()), _mm512_set1_ps(6.0f));
+}
+// In the order of Activated (and libtorch): hardswish is v * relu6(v + 3) / 6.
+AGRONAV_AVX512 inline __m512 Activated16(__m512 v, Activation act) {
+  const __m512 six = _mm512_set1_ps(6.0f);
+  switch (act) {
+    case Activation::kReLU: return _mm512_max_ps(v, _mm512_setzero_ps());
+    case Activation::kReLU6: return Relu6(v);
+    case Activation::kHardSwish: return _mm512_div_ps(_mm512_mul_ps(v, Relu6(_mm512_add_ps(v, _mm512_set1_ps(3.0f)))), six);
+    case Activation::kHardSigmoid: return _mm512_div_ps(Relu6(_mm512_add_ps(v, _mm512_set1_ps(3.0f))), six);
+    default: return v;
+  }
+}
+
 // Output pixels ox .. ox + kPixels - 1 of one row; rows [ky_begin, ky_end)
 // are inside the image. With kPixels > 1 every column tap must be inside too.
 template <int kPixels, typename T>
@@ -105,7 +136,7 @@ AGRONAV_AVX512 inline void PixelsAvx512(const T* in, const float* taps, const fl
           acc[p] = _mm512_fmadd_ps(Load16(row + (ix + p * g.stride) * g.c, m), w, acc[p]);
       }
     }
-    for (int p = 0; p < kPixels; ++p) Store16(out + (ox + p) * g.c + c0, m, acc[p]);
+    for (int p = 0; p < kPixels; ++p) Store16(out + (ox + p) * g.c + c0, m, Activated16(acc[p], g.act));
   }
 }
 
@@ -142,7 +173,8 @@ bool HasAvx512() {
 }  // namespace
 
 torch::Tensor DepthwiseConvNhwc(const torch::Tensor& x_in, const torch::Tensor& weight, const torch::Tensor& bias,
-                                int64_t stride, int64_t padding, int64_t dilation, DepthwiseLoop loop) {
+                                int64_t stride, int64_t padding, int64_t dilation, Activation act,
+                                DepthwiseLoop loop) {
   RECORD_FUNCTION("agronav::DepthwiseConvNhwc", std::vector<c10::IValue>({x_in}));
   TORCH_CHECK(x_in.dim() == 4 && weight.dim() == 4 && weight.size(1) == 1 && weight.size(0) == x_in.size(1),
               "DepthwiseConvNhwc: weight [C, 1, K, K] for input [N, C, H, W]");
@@ -151,7 +183,8 @@ torch::Tensor DepthwiseConvNhwc(const torch::Tensor& x_in, const torch::Tensor& 
   const int64_t n = x_in.size(0), c = x_in.size(1), h = x_in.size(2), w = x_in.size(3);
   const int64_t kh = weight.size(2), kw = weight.size(3);
   const Geometry g{h, w, c, kh, kw, (h + 2 * padding - dilation * (kh - 1) - 1) / stride + 1,
-                   (w + 2 * padding - dilation * (kw - 1) - 1) / stride + 1, stride, padding, dilation};
+                   (w + 2 * padding - dilation * (kw - 1) - 1) / stride + 1, stride, padding, dilation,
+                   LoopActivates(act) ? act : Activation::kNone};
   // NHWC views: [N, H, W, C] contiguous (a copy only if x was not channels-last).
   const torch::Tensor x = x_in.permute({0, 2, 3, 1}).contiguous();
   const torch::Tensor taps = weight.to(torch::kFloat).reshape({c, kh * kw}).t().contiguous();  // [K*K, C]
@@ -180,7 +213,8 @@ torch::Tensor DepthwiseConvNhwc(const torch::Tensor& x_in, const torch::Tensor& 
         reinterpret_cast<std::uint16_t*>(out.data_ptr<at::BFloat16>()));
   else
     run(x.data_ptr<float>(), out.data_ptr<float>());
-  return out.permute({0, 3, 1, 2});  // channels-last strides
+  const torch::Tensor y = out.permute({0, 3, 1, 2});  // channels-last strides
+  return LoopActivates(act) ? y : Activate(y, act);
 }
 
 }  // namespace agronav::nn

@@ -6,6 +6,8 @@
 // so every tap is one contiguous multiply-add over C.
 #pragma once
 
+#include "activation.hpp"
+
 #include <torch/torch.h>
 
 namespace agronav::nn {
@@ -16,10 +18,11 @@ enum class DepthwiseLoop { kFastest, kPortable };
 
 // x: [N, C, H, W] float or bfloat16, channels-last; weight: [C, 1, K, K];
 // bias: [C] or undefined. Zero padding `padding`, the given stride and
-// dilation; accumulated in float32. Returns [N, C, H', W'] channels-last, of x's
-// type. No autograd: inference only.
+// dilation; accumulated in float32, `act` applied to the float32 sums (one
+// pass over the map fewer, one rounding fewer). Returns [N, C, H', W']
+// channels-last, of x's type. No autograd: inference only.
 torch::Tensor DepthwiseConvNhwc(const torch::Tensor& x, const torch::Tensor& weight, const torch::Tensor& bias,
                                 int64_t stride, int64_t padding, int64_t dilation,
-                                DepthwiseLoop loop = DepthwiseLoop::kFastest);
+                                Activation act = Activation::kNone, DepthwiseLoop loop = DepthwiseLoop::kFastest);
 
 }  // namespace agronav::nn

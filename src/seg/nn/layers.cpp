@@ -1,29 +1,10 @@
 #include "layers.hpp"
 
-#include "clamp_in_place.hpp"
 #include "depthwise_nhwc.hpp"
 
 #include <cmath>
-#include <limits>
 
 namespace agronav::nn {
-
-torch::Tensor Activate(const torch::Tensor& x, Activation act) {
-  // At inference the fresh convolution output can be clamped in place: no
-  // second map of the same size to allocate and write.
-  const bool in_place = !torch::GradMode::is_enabled();
-  torch::Tensor y = x;  // a handle to the same map, for the in-place functions
-  switch (act) {
-    case Activation::kNone: return x;
-    case Activation::kReLU:
-      return in_place ? ClampInPlace(y, 0.0f, std::numeric_limits<float>::infinity()) : torch::relu(x);
-    case Activation::kReLU6: return in_place ? ClampInPlace(y, 0.0f, 6.0f) : torch::clamp(x, 0.0, 6.0);
-    case Activation::kHardSwish: return in_place ? torch::hardswish_(y) : torch::hardswish(x);
-    case Activation::kHardSigmoid: return in_place ? torch::hardsigmoid_(y) : torch::hardsigmoid(x);
-    case Activation::kSigmoid: return torch::sigmoid(x);
-  }
-  return x;
-}
 
 ConvNormActImpl::ConvNormActImpl(const ConvNormActOptions& o) : options_(o) {
   const int padding = (o.kernel - 1) / 2 * o.dilation;
@@ -36,26 +17,35 @@ ConvNormActImpl::ConvNormActImpl(const ConvNormActOptions& o) : options_(o) {
   if (o.norm) norm_ = register_module("bn", torch::nn::BatchNorm2d(torch::nn::BatchNorm2dOptions(o.out).eps(1e-5)));
 }
 
-torch::Tensor ConvNormActImpl::forward(const torch::Tensor& x) { return Apply(x, conv_->weight); }
+torch::Tensor ConvNormActImpl::forward(const torch::Tensor& x) { return Apply(x, conv_->weight, {}, true); }
 
-torch::Tensor ConvNormActImpl::ForwardScaled(const torch::Tensor& x, const torch::Tensor& channel_scale) {
+torch::Tensor ConvNormActImpl::ForwardScaledPlus(const torch::Tensor& x, const torch::Tensor& channel_scale,
+                                                 const torch::Tensor& residual) {
   const ConvNormActOptions& o = options_;
+  if (!channel_scale.defined()) return Apply(x, conv_->weight, residual, true);
   const bool into_weights = !torch::GradMode::is_enabled() && x.size(0) == 1 && o.kernel == 1 && o.groups == 1;
-  if (!into_weights) return forward(x * channel_scale);
-  return Apply(x, conv_->weight * channel_scale.view({1, o.in, 1, 1}));
+  if (!into_weights) return Apply(x * channel_scale, conv_->weight, residual, true);
+  return Apply(x, conv_->weight * channel_scale.view({1, o.in, 1, 1}), residual, false);
 }
 
-torch::Tensor ConvNormActImpl::Apply(const torch::Tensor& x, const torch::Tensor& weight) {
+torch::Tensor ConvNormActImpl::Apply(const torch::Tensor& x, const torch::Tensor& weight, const torch::Tensor& residual,
+                                     bool weight_is_fixed) {
   const ConvNormActOptions& o = options_;
   const torch::Tensor& applied_bias = bias();
-  const int64_t padding = (o.kernel - 1) / 2 * o.dilation;
+  const ConvolutionGeometry geometry{o.stride, (o.kernel - 1) / 2 * o.dilation, o.dilation, o.groups};
   // Depthwise convolutions dilated beyond 2 at inference: the NHWC loop (see
-  // depthwise_nhwc.hpp); everything else through libtorch.
+  // depthwise_nhwc.hpp); other folded ones through oneDNN directly.
   const bool fast_depthwise = !torch::GradMode::is_enabled() && o.groups == o.in && o.in == o.out && o.dilation > 2 &&
                               x.is_contiguous(at::MemoryFormat::ChannelsLast);
-  torch::Tensor y = fast_depthwise ? DepthwiseConvNhwc(x, weight, applied_bias, o.stride, padding, o.dilation)
-                                   : torch::conv2d(x, weight, applied_bias, o.stride, padding, o.dilation, o.groups);
+  if (!fast_depthwise && folded() && InferenceConvolution::Accepts(x, weight))
+    return inference_.Run(x, weight, applied_bias, geometry, o.act, residual, weight_is_fixed);
+  // The loop applies the activation itself where nothing comes between.
+  if (fast_depthwise && folded() && !residual.defined())
+    return DepthwiseConvNhwc(x, weight, applied_bias, o.stride, geometry.padding, o.dilation, o.act);
+  torch::Tensor y = fast_depthwise ? DepthwiseConvNhwc(x, weight, applied_bias, o.stride, geometry.padding, o.dilation)
+                                   : torch::conv2d(x, weight, applied_bias, o.stride, geometry.padding, o.dilation, o.groups);
   if (norm_ && !folded_) y = norm_->forward(y);
+  if (residual.defined()) y = y + residual;
   return Activate(y, o.act);
 }
 

@@ -5,13 +5,11 @@
 
 #include <torch/torch.h>
 
+#include "activation.hpp"
 #include "agronav/precision.hpp"
+#include "inference_convolution.hpp"
 
 namespace agronav::nn {
-
-enum class Activation { kNone, kReLU, kReLU6, kHardSwish, kHardSigmoid, kSigmoid };
-
-torch::Tensor Activate(const torch::Tensor& x, Activation act);
 
 struct ConvNormActOptions {
   int in = 0, out = 0, kernel = 1, stride = 1, dilation = 1, groups = 1;
@@ -24,11 +22,14 @@ class ConvNormActImpl : public torch::nn::Module {
  public:
   explicit ConvNormActImpl(const ConvNormActOptions& options);
   torch::Tensor forward(const torch::Tensor& x);
-  // forward(x * channel_scale), channel_scale [N, C, 1, 1]. At inference, for
-  // a 1x1 convolution of one image, the scale goes into the weights instead
-  // (W diag(s) x = W (s x)): a few thousand products instead of writing a
-  // scaled copy of the whole map.
-  torch::Tensor ForwardScaled(const torch::Tensor& x, const torch::Tensor& channel_scale);
+  // act(conv_norm(x * channel_scale) + residual): a scaled input (channel_scale
+  // [N, C, 1, 1], undefined for none) and a residual (undefined for none) in
+  // one call. At inference, for a 1x1 convolution of one image, the scale goes
+  // into the weights (W diag(s) x = W (s x)): a few thousand products instead
+  // of writing a scaled copy of the whole map; the add runs inside the
+  // convolution (InferenceConvolution).
+  torch::Tensor ForwardScaledPlus(const torch::Tensor& x, const torch::Tensor& channel_scale,
+                                  const torch::Tensor& residual);
   // Folds the BatchNorm into the convolution (inference only).
   void FoldNorm();
   // Module::to() converts parameters and buffers; the folded bias is neither.
@@ -40,13 +41,15 @@ class ConvNormActImpl : public torch::nn::Module {
   Activation activation() const { return options_.act; }
 
  private:
-  torch::Tensor Apply(const torch::Tensor& x, const torch::Tensor& weight);
+  torch::Tensor Apply(const torch::Tensor& x, const torch::Tensor& weight, const torch::Tensor& residual,
+                      bool weight_is_fixed);
 
   ConvNormActOptions options_;
   torch::nn::Conv2d conv_{nullptr};
   torch::nn::BatchNorm2d norm_{nullptr};
   torch::Tensor folded_bias_;  // the norm's shift (and any conv bias) after FoldNorm
   bool folded_ = false;
+  InferenceConvolution inference_;  // the oneDNN route, once folded
 };
 TORCH_MODULE(ConvNormAct);
 

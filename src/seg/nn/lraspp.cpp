@@ -31,8 +31,9 @@ torch::Tensor LRASPPHeadImpl::forward(const std::vector<torch::Tensor>& features
   const int64_t kh = std::min<int64_t>(49, deep.size(2)), kw = std::min<int64_t>(49, deep.size(3));
   const torch::Tensor pooled = torch::avg_pool2d(deep, {kh, kw}, {16, 20});
   torch::Tensor x = aspp_conv_->forward(deep) * Resize(pool_conv_->forward(pooled), {deep.size(2), deep.size(3)});
-  x = fused_.empty() ? Refine(x, features) : RefineFused(x, features);
-  return classifier_->forward(dropout_->forward(x));
+  if (fused_.empty()) return classifier_->forward(dropout_->forward(Refine(x, features)));
+  // Fused: inference, where dropout passes its input through.
+  return classify_.Run(RefineFused(x, features), classifier_->weight, classifier_->bias, {}, Activation::kNone);
 }
 
 torch::Tensor LRASPPHeadImpl::Refine(torch::Tensor x, const std::vector<torch::Tensor>& features) {
@@ -49,9 +50,10 @@ torch::Tensor LRASPPHeadImpl::Refine(torch::Tensor x, const std::vector<torch::T
 torch::Tensor LRASPPHeadImpl::RefineFused(torch::Tensor x, const std::vector<torch::Tensor>& features) {
   for (int i = static_cast<int>(fused_.size()) - 1; i >= 0; --i) {
     const torch::Tensor& skip = features[i];
-    const FusedStep& step = fused_[i];
-    torch::Tensor y = torch::conv2d(skip, step.skip_weight);
-    x = Activate(AddResizedInPlace(y, torch::conv2d(x, step.coarse_weight, step.coarse_bias)), conv_ups_[i]->activation());
+    FusedStep& step = fused_[i];
+    torch::Tensor y = step.on_skip.Run(skip, step.skip_weight, {}, {}, Activation::kNone);
+    const torch::Tensor coarse = step.on_coarse.Run(x, step.coarse_weight, step.coarse_bias, {}, Activation::kNone);
+    x = Activate(AddResizedInPlace(y, coarse), conv_ups_[i]->activation());
   }
   return x;
 }
@@ -75,7 +77,9 @@ void LRASPPHeadImpl::Fuse() {
       coarse = on_coarse.mm(matrix(conv_up_input_->weight));
       bias = bias + on_coarse.mv(conv_up_input_->bias.to(torch::kDouble));
     }
-    fused_[i] = {as_conv(coarse), bias.to(torch::kFloat), as_conv(on_skip.mm(matrix(skip_convs_[i]->weight)))};
+    fused_[i].coarse_weight = as_conv(coarse);
+    fused_[i].coarse_bias = bias.to(torch::kFloat);
+    fused_[i].skip_weight = as_conv(on_skip.mm(matrix(skip_convs_[i]->weight)));
   }
 }
 

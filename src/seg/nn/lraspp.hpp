@@ -39,8 +39,10 @@ class LRASPPHeadImpl : public torch::nn::Module, public FusesForInference {
   struct FusedStep {
     torch::Tensor coarse_weight, coarse_bias;  // on the coarse map, before the resize
     torch::Tensor skip_weight;                 // on the skip feature
+    InferenceConvolution on_coarse, on_skip;
   };
   std::vector<FusedStep> fused_;  // per branch, after Fuse
+  InferenceConvolution classify_;   // the classifier, after Fuse
 };
 TORCH_MODULE(LRASPPHead);
 

@@ -43,8 +43,7 @@ InvertedResidualImpl::InvertedResidualImpl(int in, int mid, int out, int kernel,
 torch::Tensor InvertedResidualImpl::forward(const torch::Tensor& x) {
   torch::Tensor y = expand_ ? expand_->forward(x) : x;
   y = depthwise_->forward(y);
-  y = se_ ? project_->ForwardScaled(y, se_->Scale(y)) : project_->forward(y);
-  return residual_ ? x + y : y;
+  return project_->ForwardScaledPlus(y, se_ ? se_->Scale(y) : torch::Tensor(), residual_ ? x : torch::Tensor());
 }
 
 MobileNetV3Impl::MobileNetV3Impl(MobileNetV3Size size) {
