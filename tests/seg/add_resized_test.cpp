@@ -20,26 +20,33 @@ TEST(AddResizedInPlace, IsTorchResizeThenAdd) {
     int64_t h, w, coarse_h, coarse_w;
   };
   for (const Case& k : {Case{36, 44, 18, 22}, Case{35, 45, 18, 23}, Case{9, 12, 18, 23}, Case{7, 5, 7, 5}}) {
-    const torch::Tensor y = torch::randn({2, 21, k.h, k.w}).contiguous(cl);
-    const torch::Tensor coarse = torch::randn({2, 21, k.coarse_h, k.coarse_w}).contiguous(cl);
-    const torch::Tensor expected = y + Resized(coarse, k.h, k.w);
+    // ReLU runs in the same pass, hardswish after it.
+    for (const nn::Activation act : {nn::Activation::kNone, nn::Activation::kReLU, nn::Activation::kHardSwish}) {
+      const std::string what = std::to_string(k.h) + "x" + std::to_string(k.w) + " act " + std::to_string(static_cast<int>(act));
+      const torch::Tensor y = torch::randn({2, 21, k.h, k.w}).contiguous(cl);
+      const torch::Tensor coarse = torch::randn({2, 21, k.coarse_h, k.coarse_w}).contiguous(cl);
+      const torch::Tensor expected = nn::Activate(y + Resized(coarse, k.h, k.w), act);
 
-    torch::Tensor out = y.clone();
-    nn::AddResizedInPlace(out, coarse);
-    EXPECT_TRUE(out.is_contiguous(cl));
-    EXPECT_LT((out - expected).abs().max().item<float>(), 1e-5f) << k.h << "x" << k.w;
+      torch::Tensor out = y.clone();
+      nn::AddResizedInPlace(out, coarse, act);
+      EXPECT_TRUE(out.is_contiguous(cl));
+      EXPECT_LT((out - expected).abs().max().item<float>(), 1e-5f) << what;
+      if (act == nn::Activation::kHardSwish) continue;  // bfloat16: rounded twice, nothing new to check
 
-    // bfloat16: the float32 result rounded once, to within one unit in the
-    // last place plus the float32 tolerance above (where y and the resized
-    // value cancel, float32 differences of 1e-6 can round either way).
-    const torch::Tensor yb = y.to(torch::kBFloat16), coarse_b = coarse.to(torch::kBFloat16);
-    const torch::Tensor expected_b =
-        (yb.to(torch::kFloat) + Resized(coarse_b.to(torch::kFloat), k.h, k.w)).to(torch::kBFloat16).to(torch::kFloat);
-    torch::Tensor out_b = yb.clone();
-    nn::AddResizedInPlace(out_b, coarse_b);
-    EXPECT_EQ(out_b.scalar_type(), torch::kBFloat16);
-    const torch::Tensor error = (out_b.to(torch::kFloat) - expected_b).abs();
-    EXPECT_TRUE((error <= expected_b.abs() / 128 + 1e-5).all().item<bool>()) << k.h << "x" << k.w;
+      // bfloat16: the float32 result rounded once, to within one unit in the
+      // last place plus the float32 tolerance above (where y and the resized
+      // value cancel, float32 differences of 1e-6 can round either way).
+      const torch::Tensor yb = y.to(torch::kBFloat16), coarse_b = coarse.to(torch::kBFloat16);
+      const torch::Tensor expected_b =
+          nn::Activate(yb.to(torch::kFloat) + Resized(coarse_b.to(torch::kFloat), k.h, k.w), act)
+              .to(torch::kBFloat16)
+              .to(torch::kFloat);
+      torch::Tensor out_b = yb.clone();
+      nn::AddResizedInPlace(out_b, coarse_b, act);
+      EXPECT_EQ(out_b.scalar_type(), torch::kBFloat16);
+      const torch::Tensor error = (out_b.to(torch::kFloat) - expected_b).abs();
+      EXPECT_TRUE((error <= expected_b.abs() / 128 + 1e-5).all().item<bool>()) << what;
+    }
   }
 }
 
@@ -48,8 +55,8 @@ TEST(AddResizedInPlace, PlanarMapsTakeLibtorchsPath) {
   torch::manual_seed(9);
   const torch::Tensor y = torch::randn({1, 3, 10, 12}), coarse = torch::randn({1, 3, 5, 6});
   torch::Tensor out = y.clone();
-  nn::AddResizedInPlace(out, coarse);
-  EXPECT_TRUE(torch::allclose(out, y + Resized(coarse, 10, 12)));
+  nn::AddResizedInPlace(out, coarse, nn::Activation::kReLU);
+  EXPECT_TRUE(torch::allclose(out, torch::relu(y + Resized(coarse, 10, 12))));
 }
 
 }  // namespace

@@ -35,12 +35,16 @@ TEST_P(EveryLoop, BFloat16InputGivesTheRoundedFloat32Result) {
   // one bfloat16 step (2^-8 relative) where a sum sits next to a rounding edge.
   torch::manual_seed(12);
   torch::NoGradGuard no_grad;
-  for (const int64_t c : {960, 40, 7}) {
+  struct Case { int64_t c, stride; bool bias; };
+  for (const Case& t : {Case{960, 1, true}, Case{40, 1, true}, Case{7, 1, false}, Case{33, 2, true}}) {
+    const int64_t c = t.c;
     const torch::Tensor x = torch::randn({1, c, 11, 14}).to(torch::kBFloat16).contiguous(at::MemoryFormat::ChannelsLast);
     const torch::Tensor w = torch::randn({c, 1, 5, 5}).to(torch::kBFloat16);
-    const torch::Tensor b = torch::randn({c}).to(torch::kBFloat16);
-    const torch::Tensor expected = torch::conv2d(x.to(torch::kFloat), w.to(torch::kFloat), b.to(torch::kFloat), 1, 4, 2, c);
-    const torch::Tensor actual = DepthwiseConvNhwc(x, w, b, 1, 4, 2, Activation::kNone, GetParam());
+    const torch::Tensor b = t.bias ? torch::randn({c}).to(torch::kBFloat16) : torch::Tensor();
+    const torch::Tensor expected =
+        torch::conv2d(x.to(torch::kFloat), w.to(torch::kFloat), t.bias ? b.to(torch::kFloat) : b, t.stride, 4, 2, c);
+    const torch::Tensor actual = DepthwiseConvNhwc(x, w, b, t.stride, 4, 2, Activation::kNone, GetParam());
+    ASSERT_EQ(actual.sizes(), expected.sizes());
     ASSERT_EQ(actual.scalar_type(), torch::kBFloat16);
     EXPECT_TRUE(actual.is_contiguous(at::MemoryFormat::ChannelsLast));
     const torch::Tensor error = (actual.to(torch::kFloat) - expected).abs();
@@ -79,8 +83,15 @@ TEST_P(EveryLoop, AppliesTheActivationToTheSums) {
   }
 }
 
-INSTANTIATE_TEST_SUITE_P(DepthwiseConvNhwc, EveryLoop, ::testing::Values(DepthwiseLoop::kFastest, DepthwiseLoop::kPortable),
-                         [](const auto& info) { return info.param == DepthwiseLoop::kFastest ? "fastest" : "portable"; });
+INSTANTIATE_TEST_SUITE_P(DepthwiseConvNhwc, EveryLoop,
+                         ::testing::Values(DepthwiseLoop::kFastest, DepthwiseLoop::kAvx512, DepthwiseLoop::kPortable),
+                         [](const auto& info) {
+                           switch (info.param) {
+                             case DepthwiseLoop::kFastest: return "fastest";
+                             case DepthwiseLoop::kAvx512: return "avx512";
+                             default: return "portable";
+                           }
+                         });
 
 }  // namespace
 }  // namespace agronav::nn

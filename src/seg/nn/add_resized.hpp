@@ -5,14 +5,16 @@
 // and read it back.
 #pragma once
 
+#include "activation.hpp"
+
 #include <torch/torch.h>
 
 namespace agronav::nn {
 
 // y: [N, C, H, W], coarse: [N, C, h, w], both channels-last and of one type,
 // float32 or bfloat16. The resize is libtorch's bilinear one with
-// align_corners = false, computed in float32; y + resized is rounded once.
-// Returns y.
-torch::Tensor& AddResizedInPlace(torch::Tensor& y, const torch::Tensor& coarse);
+// align_corners = false, computed in float32; act(y + resized) is rounded
+// once (ReLU in the same pass, other activations after it). Returns y.
+torch::Tensor& AddResizedInPlace(torch::Tensor& y, const torch::Tensor& coarse, Activation act = Activation::kNone);
 
 }  // namespace agronav::nn

@@ -140,8 +140,12 @@ AGRONAV_AVX512 inline void PixelsAvx512(const T* in, const float* taps, const fl
   }
 }
 
-template <typename T>
-AGRONAV_AVX512 void RowAvx512(const T* in, const float* taps, const float* bias, const Geometry& g, int64_t oy, T* out) {
+// Walks one output row: pixels in groups of kGroup where all their taps are
+// inside the image (each weight load serves the group), one at a time
+// elsewhere. pixels(std::integral_constant<int, P>, y0, ky_begin, ky_end, ox)
+// computes P pixels from ox on, with kernel rows [ky_begin, ky_end) inside.
+template <int kGroup, class Pixels>
+void WalkRow(const Geometry& g, int64_t oy, const Pixels& pixels) {
   const int64_t y0 = oy * g.stride - g.padding;
   int64_t ky_begin = 0, ky_end = g.kh;
   while (ky_begin < ky_end && y0 + ky_begin * g.dilation < 0) ++ky_begin;
@@ -150,14 +154,87 @@ AGRONAV_AVX512 void RowAvx512(const T* in, const float* taps, const float* bias,
     const int64_t x0 = ox * g.stride - g.padding;
     return x0 >= 0 && x0 + (g.kw - 1) * g.dilation < g.w;
   };
-  constexpr int kGroup = 4;
   for (int64_t ox = 0; ox < g.wo;) {
     if (ox + kGroup <= g.wo && inside(ox) && inside(ox + kGroup - 1)) {
-      PixelsAvx512<kGroup>(in, taps, bias, g, y0, ky_begin, ky_end, ox, out);
+      pixels(std::integral_constant<int, kGroup>{}, y0, ky_begin, ky_end, ox);
       ox += kGroup;
     } else {
-      PixelsAvx512<1>(in, taps, bias, g, y0, ky_begin, ky_end, ox, out);
+      pixels(std::integral_constant<int, 1>{}, y0, ky_begin, ky_end, ox);
       ox += 1;
+    }
+  }
+}
+
+// bfloat16 with the CPU's bfloat16 dot products (AVX512_BF16), which take
+// bfloat16 inputs as they are: no widening of each input (two instructions
+// per 16 values, the bound of the loop above). A dot product sums pairs of
+// neighbouring lanes, which here are two channels; so each tap's weights come
+// twice, once with the odd channels' lanes zeroed and once with the even
+// ones', and two float32 sums, of the even and of the odd channels, take 32
+// channels per input load. Products of bfloat16 numbers are exact in float32.
+#define AGRONAV_AVX512_BF16 __attribute__((target("avx512f,avx512bw,avx512vl,avx512bf16")))
+
+struct PairedTaps {
+  std::vector<std::uint16_t> even, odd;  // [K*K][C rounded up to 32], bfloat16 bits
+  std::vector<float> bias_even, bias_odd;  // [C rounded up to 32 / 2]
+  int64_t stride = 0;                      // C rounded up to 32
+};
+
+PairedTaps PairTaps(const torch::Tensor& weight, const torch::Tensor& bias, int64_t c) {
+  PairedTaps t;
+  const int64_t taps = weight.size(2) * weight.size(3);
+  t.stride = (c + 31) / 32 * 32;
+  t.even.assign(taps * t.stride, 0);
+  t.odd.assign(taps * t.stride, 0);
+  t.bias_even.assign(t.stride / 2, 0.0f);
+  t.bias_odd.assign(t.stride / 2, 0.0f);
+  const torch::Tensor w = weight.to(torch::kBFloat16).reshape({c, taps}).contiguous();
+  const auto* wp = reinterpret_cast<const std::uint16_t*>(w.data_ptr<at::BFloat16>());
+  for (int64_t ch = 0; ch < c; ++ch)
+    for (int64_t k = 0; k < taps; ++k) (ch % 2 ? t.odd : t.even)[k * t.stride + ch] = wp[ch * taps + k];
+  if (bias.defined()) {
+    const torch::Tensor b = bias.to(torch::kFloat).contiguous();
+    for (int64_t ch = 0; ch < c; ++ch) (ch % 2 ? t.bias_odd : t.bias_even)[ch / 2] = b.data_ptr<float>()[ch];
+  }
+  return t;
+}
+
+template <int kPixels>
+AGRONAV_AVX512_BF16 inline void PixelsBFloat16Dot(const std::uint16_t* in, const PairedTaps& t, const Geometry& g,
+                                                  int64_t y0, int64_t ky_begin, int64_t ky_end, int64_t ox,
+                                                  std::uint16_t* out) {
+  const int64_t x0 = ox * g.stride - g.padding;
+  // Lanes 0-15 of the packed result are the even channels, 16-31 the odd
+  // ones; this puts channel 2i at lane 2i and 2i + 1 at lane 2i + 1.
+  alignas(64) static const std::uint16_t kInterleave[32] = {0, 16, 1, 17, 2,  18, 3,  19, 4,  20, 5,  21, 6,  22, 7,  23,
+                                                            8, 24, 9, 25, 10, 26, 11, 27, 12, 28, 13, 29, 14, 30, 15, 31};
+  const __m512i interleave = _mm512_load_si512(kInterleave);
+  for (int64_t c0 = 0; c0 < g.c; c0 += 32) {
+    const int64_t left = std::min<int64_t>(32, g.c - c0);
+    const __mmask32 m = left == 32 ? ~__mmask32{0} : static_cast<__mmask32>((1u << left) - 1);
+    __m512 even[kPixels], odd[kPixels];
+    for (int p = 0; p < kPixels; ++p) {
+      even[p] = _mm512_loadu_ps(t.bias_even.data() + c0 / 2);
+      odd[p] = _mm512_loadu_ps(t.bias_odd.data() + c0 / 2);
+    }
+    for (int64_t ky = ky_begin; ky < ky_end; ++ky) {
+      const std::uint16_t* row = in + (y0 + ky * g.dilation) * g.w * g.c + c0;
+      const int64_t tap_row = ky * g.kw * t.stride + c0;
+      for (int64_t kx = 0; kx < g.kw; ++kx) {
+        const int64_t ix = x0 + kx * g.dilation;
+        if (kPixels == 1 && (ix < 0 || ix >= g.w)) continue;
+        const __m512bh we = (__m512bh)_mm512_loadu_si512(t.even.data() + tap_row + kx * t.stride);
+        const __m512bh wo = (__m512bh)_mm512_loadu_si512(t.odd.data() + tap_row + kx * t.stride);
+        for (int p = 0; p < kPixels; ++p) {
+          const __m512bh v = (__m512bh)_mm512_maskz_loadu_epi16(m, row + (ix + p * g.stride) * g.c);
+          even[p] = _mm512_dpbf16_ps(even[p], v, we);
+          odd[p] = _mm512_dpbf16_ps(odd[p], v, wo);
+        }
+      }
+    }
+    for (int p = 0; p < kPixels; ++p) {
+      const __m512i packed = (__m512i)_mm512_cvtne2ps_pbh(Activated16(odd[p], g.act), Activated16(even[p], g.act));
+      _mm512_mask_storeu_epi16(out + (ox + p) * g.c + c0, m, _mm512_permutexvar_epi16(interleave, packed));
     }
   }
 }
@@ -167,6 +244,11 @@ AGRONAV_AVX512 void RowAvx512(const T* in, const float* taps, const float* bias,
 bool HasAvx512() {
   static const bool has = __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512bw") &&
                           __builtin_cpu_supports("avx512vl");
+  return has;
+}
+
+bool HasAvx512BFloat16() {
+  static const bool has = HasAvx512() && __builtin_cpu_supports("avx512bf16");
   return has;
 }
 
@@ -193,7 +275,23 @@ torch::Tensor DepthwiseConvNhwc(const torch::Tensor& x_in, const torch::Tensor& 
   const float* tp = taps.data_ptr<float>();
   const float* bp = b.data_ptr<float>();
   const int64_t in_item = h * w * c, out_item = g.ho * g.wo * c;
-  const bool avx512 = loop == DepthwiseLoop::kFastest && HasAvx512();
+  const bool avx512 = loop != DepthwiseLoop::kPortable && HasAvx512();
+  if (bf16 && loop == DepthwiseLoop::kFastest && HasAvx512BFloat16()) {
+    const PairedTaps paired = PairTaps(weight, bias, c);
+    const auto* in = reinterpret_cast<const std::uint16_t*>(x.data_ptr<at::BFloat16>());
+    auto* dst = reinterpret_cast<std::uint16_t*>(out.data_ptr<at::BFloat16>());
+    at::parallel_for(0, n * g.ho, 1, [&](int64_t begin, int64_t end) {
+      for (int64_t row = begin; row < end; ++row) {
+        const int64_t item = row / g.ho, oy = row % g.ho;
+        std::uint16_t* out_row = dst + item * out_item + oy * g.wo * c;
+        WalkRow<8>(g, oy, [&](auto group, int64_t y0, int64_t ky_begin, int64_t ky_end, int64_t ox) {
+          PixelsBFloat16Dot<decltype(group)::value>(in + item * in_item, paired, g, y0, ky_begin, ky_end, ox, out_row);
+        });
+      }
+    });
+    const torch::Tensor y = out.permute({0, 3, 1, 2});
+    return LoopActivates(act) ? y : Activate(y, act);
+  }
   // One loop for both types; T is float or the raw bits of a bfloat16.
   auto run = [&](const auto* in, auto* dst) {
     at::parallel_for(0, n * g.ho, 1, [&](int64_t begin, int64_t end) {
@@ -202,7 +300,9 @@ torch::Tensor DepthwiseConvNhwc(const torch::Tensor& x_in, const torch::Tensor& 
         const int64_t item = row / g.ho, oy = row % g.ho;
         auto* out_row = dst + item * out_item + oy * g.wo * c;
         if (avx512)
-          RowAvx512(in + item * in_item, tp, bp, g, oy, out_row);
+          WalkRow<8>(g, oy, [&](auto group, int64_t y0, int64_t ky_begin, int64_t ky_end, int64_t ox) {
+            PixelsAvx512<decltype(group)::value>(in + item * in_item, tp, bp, g, y0, ky_begin, ky_end, ox, out_row);
+          });
         else
           Row(in + item * in_item, tp, bp, g, oy, out_row, acc.data());
       }

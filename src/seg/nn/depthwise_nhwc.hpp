@@ -1,9 +1,9 @@
 // Internal: a depthwise convolution on channels-last (NHWC) tensors, for
-// inference. oneDNN's depthwise kernels fall off a cliff beyond dilation 2 on
-// this CPU (960 channels at 45x80, 5x5, 2 threads: 1.9 ms at dilation 2, 24 ms
-// float32 / 44 ms bfloat16 at dilation 4), and the reference MobileNetV3 is
-// dilated by 4 in its deepest stage. This loop keeps the channels innermost,
-// so every tap is one contiguous multiply-add over C.
+// inference. oneDNN's fast depthwise kernel takes paddings up to 7 only, and
+// the reference MobileNetV3's deepest stage is a 5x5 kernel dilated by 4
+// (padding 8): there oneDNN falls back to a generic kernel (960 channels at
+// 45x80, 2 threads: 25 ms float32, 44 ms bfloat16). This loop keeps the
+// channels innermost, so every tap is one contiguous multiply-add over C.
 #pragma once
 
 #include "activation.hpp"
@@ -12,9 +12,10 @@
 
 namespace agronav::nn {
 
-// kFastest: AVX-512 where the CPU has it, else the portable loop (which the
-// tests also run on AVX-512 machines).
-enum class DepthwiseLoop { kFastest, kPortable };
+// kFastest: for bfloat16, the CPU's bfloat16 dot products where it has them;
+// else AVX-512 where it has it; else the portable loop. The tests run every
+// loop the CPU has.
+enum class DepthwiseLoop { kFastest, kAvx512, kPortable };
 
 // x: [N, C, H, W] float or bfloat16, channels-last; weight: [C, 1, K, K];
 // bias: [C] or undefined. Zero padding `padding`, the given stride and

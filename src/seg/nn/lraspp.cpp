@@ -53,7 +53,7 @@ torch::Tensor LRASPPHeadImpl::RefineFused(torch::Tensor x, const std::vector<tor
     FusedStep& step = fused_[i];
     torch::Tensor y = step.on_skip.Run(skip, step.skip_weight, {}, {}, Activation::kNone);
     const torch::Tensor coarse = step.on_coarse.Run(x, step.coarse_weight, step.coarse_bias, {}, Activation::kNone);
-    x = Activate(AddResizedInPlace(y, coarse), conv_ups_[i]->activation());
+    x = AddResizedInPlace(y, coarse, conv_ups_[i]->activation());
   }
   return x;
 }

@@ -1,0 +1,64 @@
+// The inference kernels against the routes they replace, at the shapes of
+// MobileNetV3-Large LR-ASPP at 640x360 (its 1/8 feature map, 45x80):
+//   build/bin/agronav_bench --benchmark_filter='Depthwise|Convolution' --benchmark_repetitions=7
+//     --benchmark_enable_random_interleaving=true --benchmark_report_aggregates_only=true (one line)
+// Ratios between cases of one run hold on a noisy machine; absolute times drift.
+#include <benchmark/benchmark.h>
+
+#include "../src/seg/nn/depthwise_nhwc.hpp"
+#include "../src/seg/nn/inference_convolution.hpp"
+
+namespace agronav {
+namespace {
+
+torch::Tensor Map(int64_t channels, torch::ScalarType type) {
+  return torch::randn({1, channels, 45, 80}).to(type).contiguous(at::MemoryFormat::ChannelsLast);
+}
+
+// The deepest stage's 5x5 depthwise convolution, dilation 4, hardswish:
+// range(0) = loop (0 fastest, 1 AVX-512, 2 portable, 3 libtorch), range(1) = bf16.
+void BM_DepthwiseDilated4(benchmark::State& state) {
+  at::set_num_threads(2);
+  torch::NoGradGuard no_grad;
+  const torch::ScalarType type = state.range(1) ? torch::kBFloat16 : torch::kFloat;
+  const torch::Tensor x = Map(960, type);
+  const torch::Tensor w = torch::randn({960, 1, 5, 5}).to(type).contiguous(at::MemoryFormat::ChannelsLast);
+  const torch::Tensor b = torch::randn({960}).to(type);
+  const auto loop = static_cast<nn::DepthwiseLoop>(std::min<int64_t>(state.range(0), 2));
+  for (auto _ : state) {
+    if (state.range(0) == 3)
+      benchmark::DoNotOptimize(torch::hardswish(torch::conv2d(x, w, b, 1, 8, 4, 960)));
+    else
+      benchmark::DoNotOptimize(nn::DepthwiseConvNhwc(x, w, b, 1, 8, 4, nn::Activation::kHardSwish, loop));
+  }
+}
+BENCHMARK(BM_DepthwiseDilated4)
+    ->ArgsProduct({{0, 1, 2, 3}, {0, 1}})
+    ->ArgNames({"loop", "bf16"})
+    ->Unit(benchmark::kMillisecond);
+
+// An expansion 1x1 convolution (160 -> 960) with hardswish: range(0) = 0 for
+// InferenceConvolution (weights reordered once, activation fused), 1 for
+// libtorch's conv2d + hardswish_; range(1) = bf16.
+void BM_ExpansionConvolution(benchmark::State& state) {
+  at::set_num_threads(2);
+  torch::NoGradGuard no_grad;
+  const torch::ScalarType type = state.range(1) ? torch::kBFloat16 : torch::kFloat;
+  const torch::Tensor x = Map(160, type);
+  const torch::Tensor w = torch::randn({960, 160, 1, 1}).to(type).contiguous(at::MemoryFormat::ChannelsLast);
+  const torch::Tensor b = torch::randn({960}).to(type);
+  nn::InferenceConvolution conv;
+  for (auto _ : state) {
+    if (state.range(0) == 0)
+      benchmark::DoNotOptimize(conv.Run(x, w, b, {}, nn::Activation::kHardSwish));
+    else
+      benchmark::DoNotOptimize(torch::hardswish_(*std::make_unique<torch::Tensor>(torch::conv2d(x, w, b))));
+  }
+}
+BENCHMARK(BM_ExpansionConvolution)
+    ->ArgsProduct({{0, 1}, {0, 1}})
+    ->ArgNames({"libtorch", "bf16"})
+    ->Unit(benchmark::kMillisecond);
+
+}  // namespace
+}  // namespace agronav
