@@ -1,10 +1,11 @@
 // The inference kernels against the routes they replace, at the shapes of
 // MobileNetV3-Large LR-ASPP at 640x360 (its 1/8 feature map, 45x80):
-//   build/bin/agronav_bench --benchmark_filter='Depthwise|Convolution' --benchmark_repetitions=7
+//   build/bin/agronav_bench --benchmark_filter='Depthwise|Convolution|ResizeAdd' --benchmark_repetitions=7
 //     --benchmark_enable_random_interleaving=true --benchmark_report_aggregates_only=true (one line)
 // Ratios between cases of one run hold on a noisy machine; absolute times drift.
 #include <benchmark/benchmark.h>
 
+#include "../src/seg/nn/add_resized.hpp"
 #include "../src/seg/nn/depthwise_nhwc.hpp"
 #include "../src/seg/nn/inference_convolution.hpp"
 
@@ -59,6 +60,32 @@ BENCHMARK(BM_ExpansionConvolution)
     ->ArgsProduct({{0, 1}, {0, 1}})
     ->ArgNames({"libtorch", "bf16"})
     ->Unit(benchmark::kMillisecond);
+
+// The head's last up-step: 128 channels at 1/2 of 640x360 plus the 1/4 map
+// resized, then ReLU: range(0) = 0 for AddResizedInPlace, 1 for libtorch's
+// resize, add_ and relu_; range(1) = bf16.
+void BM_HeadResizeAdd(benchmark::State& state) {
+  at::set_num_threads(2);
+  torch::NoGradGuard no_grad;
+  const torch::ScalarType type = state.range(1) ? torch::kBFloat16 : torch::kFloat;
+  const auto cl = at::MemoryFormat::ChannelsLast;
+  const torch::Tensor fine = torch::randn({1, 128, 180, 320}).to(type).contiguous(cl);
+  const torch::Tensor coarse = torch::randn({1, 128, 90, 160}).to(type).contiguous(cl);
+  for (auto _ : state) {
+    state.PauseTiming();
+    torch::Tensor y = fine.clone(cl);
+    state.ResumeTiming();
+    if (state.range(0) == 0) {
+      benchmark::DoNotOptimize(nn::AddResizedInPlace(y, coarse, nn::Activation::kReLU));
+    } else {
+      namespace F = torch::nn::functional;
+      const torch::Tensor resized = F::interpolate(
+          coarse, F::InterpolateFuncOptions().size(std::vector<int64_t>{180, 320}).mode(torch::kBilinear).align_corners(false));
+      benchmark::DoNotOptimize(y.add_(resized).relu_());
+    }
+  }
+}
+BENCHMARK(BM_HeadResizeAdd)->ArgsProduct({{0, 1}, {0, 1}})->ArgNames({"libtorch", "bf16"})->Unit(benchmark::kMillisecond);
 
 }  // namespace
 }  // namespace agronav
