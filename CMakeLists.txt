@@ -30,8 +30,11 @@ find_package(fmt REQUIRED)
 find_package(Threads REQUIRED)
 find_package(OpenMP REQUIRED)
 # oneDNN, the library libtorch runs its CPU convolutions on, called directly at
-# inference (src/seg/nn/inference_convolution.cpp); the same libdnnl libtorch loads.
-find_package(dnnl CONFIG REQUIRED)
+# inference (src/seg/nn/inference_convolution.cpp); the same libdnnl libtorch
+# loads. Found directly: Debian's CMake package for it also demands OpenCL (its
+# GPU runtime), which the CPU API does not use.
+find_path(DNNL_INCLUDE_DIR oneapi/dnnl/dnnl.hpp REQUIRED)
+find_library(DNNL_LIBRARY dnnl REQUIRED)
 
 add_compile_options(-Wall -Wextra -Wno-unused-parameter)
 if(AGRONAV_SANITIZE)

@@ -72,9 +72,9 @@ add_library(agronav::agronav ALIAS agronav)
 set_source_files_properties(seg/nn/depthwise_nhwc.cpp PROPERTIES COMPILE_OPTIONS "-O3")
 # The Hough voting loops vectorize at -O3; no FMA contraction, so table ties round as the reference's.
 set_source_files_properties(lines/nn/deep_hough.cpp PROPERTIES COMPILE_OPTIONS "-O3;-ffp-contract=off")
-target_include_directories(agronav PUBLIC ${PROJECT_SOURCE_DIR}/include)
+target_include_directories(agronav PUBLIC ${PROJECT_SOURCE_DIR}/include PRIVATE ${DNNL_INCLUDE_DIR})
 # at::parallel_for is a header template over OpenMP (libtorch's backend): a
 # file built without OpenMP runs its "parallel" loops on one thread.
 target_link_libraries(agronav
   PUBLIC ${OpenCV_LIBS}
-  PRIVATE ${TORCH_LIBRARIES} DNNL::dnnl nlohmann_json::nlohmann_json yaml-cpp fmt::fmt Threads::Threads OpenMP::OpenMP_CXX)
+  PRIVATE ${TORCH_LIBRARIES} ${DNNL_LIBRARY} nlohmann_json::nlohmann_json yaml-cpp fmt::fmt Threads::Threads OpenMP::OpenMP_CXX)

@@ -33,7 +33,8 @@ class InferenceConvolution {
   // reordered weights are kept for the last input shape (video frames share
   // one); `weight_is_fixed` = false for weights made anew on every call, which
   // are then reordered every call. Calls that oneDNN has no fast kernel for,
-  // or that Accepts refuses, go through libtorch with the same result.
+  // or that Accepts refuses, go through libtorch with the same result. One
+  // call at a time per object, as for a module's forward.
   torch::Tensor Run(const torch::Tensor& x, const torch::Tensor& weight, const torch::Tensor& bias,
                     const ConvolutionGeometry& geometry, Activation act, const torch::Tensor& residual = {},
                     bool weight_is_fixed = true);

@@ -58,7 +58,7 @@ class SqueezeExciteImpl : public torch::nn::Module {
  public:
   SqueezeExciteImpl(int channels, int squeezed);
   // The per-channel scale [N, C, 1, 1] to multiply x by: the block after it
-  // applies it (ConvNormAct::ForwardScaled).
+  // applies it (ConvNormAct::ForwardScaledPlus).
   torch::Tensor Scale(const torch::Tensor& x);
 
  private:
