@@ -6,6 +6,7 @@ add_executable(agronav_tests
   core/classes_test.cpp
   core/contact_sheet_test.cpp
   core/image_io_test.cpp
+  core/operator_profile_test.cpp
   core/progress_test.cpp
   data_formats/datasets_test.cpp
   eval/evaluation_test.cpp

@@ -368,9 +368,11 @@ TEST(Cli, TrainSegThenRunTheLearnedMethod) {
               "/broken.agronav");
   EXPECT_EQ(o.exit_code, 1);
   EXPECT_THAT(o.output, HasSubstr("broken.agronav"));
-  o = Agronav("bench seg --repeats 1 --no-training --architecture mobilenetv3-small-lraspp");
+  o = Agronav("bench seg --repeats 1 --no-training --architecture mobilenetv3-small-lraspp --profile 40");
   ASSERT_EQ(o.exit_code, 0) << o.output;
   EXPECT_THAT(o.output, HasSubstr("mobilenetv3-small-lraspp"));
+  // The profile names the convolutions run through oneDNN directly.
+  EXPECT_THAT(o.output, HasSubstr("agronav::InferenceConvolution"));
 }
 
 // Every backbone trains (a few iterations on small synthetic fields) and
