@@ -1,5 +1,6 @@
 #include <cstdio>
 
+#include "agronav/error.hpp"
 #include "agronav/pseudo_label.hpp"
 #include "agronav/segmenter.hpp"
 #include "agronav/threading.hpp"
@@ -12,13 +13,31 @@ struct PseudoFlags {
   std::string model;
   std::string images;
   PseudoLabelOptions options;
+  std::vector<std::string> class_thresholds;  // NAME=VALUE
   int input_width = 640;
   std::string precision;
   int threads = 0;
 };
 
-int Run(const PseudoFlags& flags) {
+// "vegetation=0.6" -> options.class_thresholds["vegetation"] = 0.6.
+void ParseClassThresholds(const std::vector<std::string>& pairs, PseudoLabelOptions& options) {
+  for (const std::string& pair : pairs) {
+    const size_t eq = pair.find('=');
+    double value = -1;
+    try {
+      if (eq != std::string::npos) value = std::stod(pair.substr(eq + 1));
+    } catch (const std::exception&) {
+      value = -1;
+    }
+    if (eq == std::string::npos || eq == 0 || !(value >= 0 && value <= 1))
+      throw ConfigError("--class-threshold " + pair + ": expected CLASS=VALUE with VALUE in [0, 1], e.g. vegetation=0.6");
+    options.class_thresholds[pair.substr(0, eq)] = value;
+  }
+}
+
+int Run(PseudoFlags flags) {
   ConfigureThreads(flags.threads);
+  ParseClassThresholds(flags.class_thresholds, flags.options);
   SegmenterOptions seg;
   seg.input_width = flags.input_width;
   if (!flags.precision.empty()) seg.precision = ParsePrecision(flags.precision);
@@ -43,6 +62,8 @@ void AddPseudoLabelCommand(CLI::App& app, int& exit_code) {
   c->add_option("--threshold", flags->options.confidence_threshold, "Pixels whose softmax maximum is below become ignore")
       ->check(CLI::Range(0.0, 1.0))
       ->capture_default_str();
+  c->add_option("--class-threshold", flags->class_thresholds,
+                "CLASS=VALUE: another threshold for pixels the teacher gives CLASS (repeatable), e.g. vegetation=0.6");
   c->add_option("--min-share", flags->options.min_confident_share, "Keep images with at least this share of confident pixels")
       ->check(CLI::Range(0.0, 1.0))
       ->capture_default_str();

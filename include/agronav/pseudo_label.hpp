@@ -10,6 +10,7 @@
 // pseudo/contact_sheet.jpg (kept and rejected frames with their labels).
 #pragma once
 
+#include <map>
 #include <string>
 #include <vector>
 
@@ -21,6 +22,10 @@ namespace agronav {
 
 struct PseudoLabelOptions {
   double confidence_threshold = 0.9;  // softmax maximum below this -> ignore
+  // Per class the teacher gives a pixel (by name, e.g. "vegetation"), another
+  // threshold: a teacher unsure of hard cases of one class (shadowed plants)
+  // would otherwise leave only that class's easy pixels labelled.
+  std::map<std::string, double> class_thresholds;
   double min_confident_share = 0.8;   // keep an image when this share of its pixels is confident
   double keep_top_fraction = 0.0;     // > 0: keep this fraction with the highest mean confidence instead
   std::string output_dir = "pseudo";
@@ -36,8 +41,10 @@ struct PseudoLabelScore {
   bool kept = false;
 };
 
-// Labels with the pixels of confidence < threshold set to 255.
-cv::Mat ConfidentLabels(const cv::Mat& labels, const cv::Mat& confidence, double threshold);
+// Labels with the pixels of confidence < threshold set to 255;
+// class_thresholds[label] replaces the threshold for pixels of that label.
+cv::Mat ConfidentLabels(const cv::Mat& labels, const cv::Mat& confidence, double threshold,
+                        const std::map<int, double>& class_thresholds = {});
 
 // Which images to keep (fills `kept`), by share threshold or top fraction.
 void SelectPseudoLabels(std::vector<PseudoLabelScore>& scores, const PseudoLabelOptions& options);

@@ -27,13 +27,43 @@ void PseudoLabelOptions::Validate() const {
     throw ConfigError("min_confident_share = " + std::to_string(min_confident_share) + ": must be in [0, 1]");
   if (!(keep_top_fraction >= 0 && keep_top_fraction <= 1))
     throw ConfigError("keep_top_fraction = " + std::to_string(keep_top_fraction) + ": must be in [0, 1]");
+  for (const auto& [name, threshold] : class_thresholds)
+    if (!(threshold >= 0 && threshold <= 1))
+      throw ConfigError("class threshold " + name + " = " + std::to_string(threshold) + ": must be in [0, 1]");
 }
 
-cv::Mat ConfidentLabels(const cv::Mat& labels, const cv::Mat& confidence, double threshold) {
+cv::Mat ConfidentLabels(const cv::Mat& labels, const cv::Mat& confidence, double threshold,
+                        const std::map<int, double>& class_thresholds) {
   cv::Mat out = labels.clone();
-  out.setTo(255, confidence < threshold);
+  cv::Mat unsure = confidence < threshold;
+  for (const auto& [label, class_threshold] : class_thresholds) {
+    const cv::Mat of_class = labels == label;
+    unsure.setTo(0, of_class);
+    unsure.setTo(255, of_class & (confidence < class_threshold));
+  }
+  out.setTo(kIgnoreLabel, unsure);
   return out;
 }
+
+namespace {
+
+// Class names to label ids of the teacher's class set.
+std::map<int, double> ClassThresholdsById(const PseudoLabelOptions& options, ClassSet set) {
+  const std::vector<ClassInfo>& classes = Classes(set);
+  std::map<int, double> by_id;
+  for (const auto& [name, threshold] : options.class_thresholds) {
+    const auto it = std::find_if(classes.begin(), classes.end(), [&](const ClassInfo& c) { return c.name == name; });
+    if (it == classes.end()) {
+      std::string known;
+      for (const ClassInfo& c : classes) known += (known.empty() ? "" : ", ") + c.name;
+      throw ConfigError("class threshold for '" + name + "': the teacher's classes (" + ToString(set) + ") are " + known);
+    }
+    by_id[static_cast<int>(it - classes.begin())] = threshold;
+  }
+  return by_id;
+}
+
+}  // namespace
 
 void SelectPseudoLabels(std::vector<PseudoLabelScore>& scores, const PseudoLabelOptions& options) {
   if (options.keep_top_fraction > 0) {
@@ -54,6 +84,7 @@ PseudoLabelReport PseudoLabel(const LearnedSegmenter& teacher, const std::string
   if (!fs::is_directory(images_dir)) throw InputError(images_dir + ": not a directory of images");
   const fs::path out(options.output_dir);
   for (const char* sub : {"images", "labels", "splits"}) EnsureWritableDirectory((out / sub).string());
+  const std::map<int, double> class_thresholds = ClassThresholdsById(options, teacher.info().classes);
   const auto source = OpenFrameSource(images_dir);
 
   PseudoLabelReport report;
@@ -68,8 +99,8 @@ PseudoLabelReport PseudoLabel(const LearnedSegmenter& teacher, const std::string
     cv::Mat confidence;
     const cv::Mat labels = teacher.Segment(item.bgr, confidence);
     score.mean_confidence = cv::mean(confidence)[0];
-    score.confident_share = cv::countNonZero(confidence >= options.confidence_threshold) / double(confidence.total());
-    const cv::Mat kept_labels = ConfidentLabels(labels, confidence, options.confidence_threshold);
+    const cv::Mat kept_labels = ConfidentLabels(labels, confidence, options.confidence_threshold, class_thresholds);
+    score.confident_share = cv::countNonZero(kept_labels != kIgnoreLabel) / double(kept_labels.total());
     // Written for every image; the split lists only the kept ones.
     WriteImageAtomic((out / "images" / (score.id + ".png")).string(), item.bgr);
     WriteImageAtomic((out / "labels" / (score.id + ".png")).string(), kept_labels);

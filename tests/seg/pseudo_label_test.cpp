@@ -26,6 +26,19 @@ TEST(ConfidentLabels, UnsurePixelsBecomeIgnore) {
   EXPECT_EQ(out.at<std::uint8_t>(0, 3), 255);
 }
 
+TEST(ConfidentLabels, AClassCanHaveItsOwnThreshold) {
+  // Labels 0 1 1 2 1; vegetation (1) needs only 0.6, the rest 0.9.
+  const cv::Mat labels = (cv::Mat_<std::uint8_t>(1, 5) << 0, 1, 1, 2, 1);
+  const cv::Mat confidence = (cv::Mat_<float>(1, 5) << 0.7f, 0.7f, 0.59f, 0.95f, 0.95f);
+  const cv::Mat out = ConfidentLabels(labels, confidence, 0.9, {{1, 0.6}});
+  const std::vector<int> expected = {255, 1, 255, 2, 1};
+  for (int i = 0; i < 5; ++i) EXPECT_EQ(out.at<std::uint8_t>(0, i), expected[i]) << i;
+  // A class threshold above the global one is stricter for that class.
+  const cv::Mat strict = ConfidentLabels(labels, confidence, 0.5, {{2, 0.99}});
+  EXPECT_EQ(strict.at<std::uint8_t>(0, 3), 255);
+  EXPECT_EQ(strict.at<std::uint8_t>(0, 0), 0);
+}
+
 TEST(SelectPseudoLabels, ByConfidentShareOrTopFraction) {
   std::vector<PseudoLabelScore> scores = {{"a", "", 0.95, 0.90}, {"b", "", 0.70, 0.40}, {"c", "", 0.85, 0.80},
                                           {"d", "", 0.99, 0.79}};
@@ -73,6 +86,20 @@ TEST(PseudoLabel, WritesATrainableSetAndAReport) {
     const cv::Mat labels = ReadLabelImage(dir + "/pseudo/labels/" + s.id + ".png");
     const double ignored = cv::countNonZero(labels == 255) / double(labels.total());
     EXPECT_NEAR(ignored, 1 - s.confident_share, 1e-9) << s.id;
+  }
+  // Class thresholds by name: 0 for every class keeps every pixel, whatever
+  // the global threshold; a name the teacher does not have is an error.
+  options.confidence_threshold = 1.0;
+  for (const ClassInfo& c : Classes(ClassSet::kAdaptation)) options.class_thresholds[c.name] = 0.0;
+  for (const PseudoLabelScore& s : PseudoLabel(*teacher, dir + "/frames", options).scores)
+    EXPECT_DOUBLE_EQ(s.confident_share, 1.0) << s.id;
+  options.class_thresholds = {{"tree", 0.5}};
+  try {
+    PseudoLabel(*teacher, dir + "/frames", options);
+    ADD_FAILURE() << "an unknown class name was accepted";
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("tree"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("vegetation"), std::string::npos) << e.what();
   }
 }
 
