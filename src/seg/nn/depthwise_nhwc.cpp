@@ -74,8 +74,8 @@ void Row(const T* in, const float* taps, const float* bias, const Geometry& g, i
 // registers over all taps (the portable loop sums in memory, one pass over C
 // per tap; written as plain C++ with a channel block, GCC keeps the sums in
 // memory too). Channels inside, pixels outside: each pixel's taps are read
-// front to back. Pixels go in fours where all their taps are inside the
-// image, so that each weight load serves four pixels; channel counts that
+// front to back. Pixels go in eights (WalkRow) where all their taps are inside the
+// image, so that each weight load serves eight pixels; channel counts that
 // are not a multiple of 16 are masked. (A 64-channel tile with the pixels
 // inside measured no faster.)
 #define AGRONAV_AVX512 __attribute__((target("avx512f,avx512bw,avx512vl")))
@@ -140,12 +140,13 @@ AGRONAV_AVX512 inline void PixelsAvx512(const T* in, const float* taps, const fl
   }
 }
 
-// Walks one output row: pixels in groups of kGroup where all their taps are
-// inside the image (each weight load serves the group), one at a time
+// Walks one output row: pixels in groups of kGroup (8) where all their taps
+// are inside the image (each weight load serves the group), one at a time
 // elsewhere. pixels(std::integral_constant<int, P>, y0, ky_begin, ky_end, ox)
 // computes P pixels from ox on, with kernel rows [ky_begin, ky_end) inside.
-template <int kGroup, class Pixels>
+template <class Pixels>
 void WalkRow(const Geometry& g, int64_t oy, const Pixels& pixels) {
+  constexpr int kGroup = 8;
   const int64_t y0 = oy * g.stride - g.padding;
   int64_t ky_begin = 0, ky_end = g.kh;
   while (ky_begin < ky_end && y0 + ky_begin * g.dilation < 0) ++ky_begin;
@@ -269,11 +270,7 @@ torch::Tensor DepthwiseConvNhwc(const torch::Tensor& x_in, const torch::Tensor& 
                    LoopActivates(act) ? act : Activation::kNone};
   // NHWC views: [N, H, W, C] contiguous (a copy only if x was not channels-last).
   const torch::Tensor x = x_in.permute({0, 2, 3, 1}).contiguous();
-  const torch::Tensor taps = weight.to(torch::kFloat).reshape({c, kh * kw}).t().contiguous();  // [K*K, C]
-  const torch::Tensor b = bias.defined() ? bias.to(torch::kFloat).contiguous() : torch::zeros({c});
   torch::Tensor out = torch::empty({n, g.ho, g.wo, c}, x.options());
-  const float* tp = taps.data_ptr<float>();
-  const float* bp = b.data_ptr<float>();
   const int64_t in_item = h * w * c, out_item = g.ho * g.wo * c;
   const bool avx512 = loop != DepthwiseLoop::kPortable && HasAvx512();
   if (bf16 && loop == DepthwiseLoop::kFastest && HasAvx512BFloat16()) {
@@ -284,7 +281,7 @@ torch::Tensor DepthwiseConvNhwc(const torch::Tensor& x_in, const torch::Tensor& 
       for (int64_t row = begin; row < end; ++row) {
         const int64_t item = row / g.ho, oy = row % g.ho;
         std::uint16_t* out_row = dst + item * out_item + oy * g.wo * c;
-        WalkRow<8>(g, oy, [&](auto group, int64_t y0, int64_t ky_begin, int64_t ky_end, int64_t ox) {
+        WalkRow(g, oy, [&](auto group, int64_t y0, int64_t ky_begin, int64_t ky_end, int64_t ox) {
           PixelsBFloat16Dot<decltype(group)::value>(in + item * in_item, paired, g, y0, ky_begin, ky_end, ox, out_row);
         });
       }
@@ -292,6 +289,10 @@ torch::Tensor DepthwiseConvNhwc(const torch::Tensor& x_in, const torch::Tensor& 
     const torch::Tensor y = out.permute({0, 3, 1, 2});
     return LoopActivates(act) ? y : Activate(y, act);
   }
+  const torch::Tensor taps = weight.to(torch::kFloat).reshape({c, kh * kw}).t().contiguous();  // [K*K, C]
+  const torch::Tensor b = bias.defined() ? bias.to(torch::kFloat).contiguous() : torch::zeros({c});
+  const float* tp = taps.data_ptr<float>();
+  const float* bp = b.data_ptr<float>();
   // One loop for both types; T is float or the raw bits of a bfloat16.
   auto run = [&](const auto* in, auto* dst) {
     at::parallel_for(0, n * g.ho, 1, [&](int64_t begin, int64_t end) {
@@ -300,7 +301,7 @@ torch::Tensor DepthwiseConvNhwc(const torch::Tensor& x_in, const torch::Tensor& 
         const int64_t item = row / g.ho, oy = row % g.ho;
         auto* out_row = dst + item * out_item + oy * g.wo * c;
         if (avx512)
-          WalkRow<8>(g, oy, [&](auto group, int64_t y0, int64_t ky_begin, int64_t ky_end, int64_t ox) {
+          WalkRow(g, oy, [&](auto group, int64_t y0, int64_t ky_begin, int64_t ky_end, int64_t ox) {
             PixelsAvx512<decltype(group)::value>(in + item * in_item, tp, bp, g, y0, ky_begin, ky_end, ox, out_row);
           });
         else
