@@ -1,11 +1,12 @@
 // The inference kernels against the routes they replace, at the shapes of
 // MobileNetV3-Large LR-ASPP at 640x360 (its 1/8 feature map, 45x80):
-//   build/bin/agronav_bench --benchmark_filter='Depthwise|Convolution|ResizeAdd' --benchmark_repetitions=7
+//   build/bin/agronav_bench --benchmark_filter='Depthwise|Convolution|ResizeAdd|Labels' --benchmark_repetitions=7
 //     --benchmark_enable_random_interleaving=true --benchmark_report_aggregates_only=true (one line)
 // Ratios between cases of one run hold on a noisy machine; absolute times drift.
 #include <benchmark/benchmark.h>
 
 #include "../src/seg/nn/add_resized.hpp"
+#include "../src/seg/nn/argmax_of_resized.hpp"
 #include "../src/seg/nn/depthwise_nhwc.hpp"
 #include "../src/seg/nn/inference_convolution.hpp"
 
@@ -86,6 +87,26 @@ void BM_HeadResizeAdd(benchmark::State& state) {
   }
 }
 BENCHMARK(BM_HeadResizeAdd)->ArgsProduct({{0, 1}, {0, 1}})->ArgNames({"libtorch", "bf16"})->Unit(benchmark::kMillisecond);
+
+// The segmenter's labels: the head's 8 float32 logits at 1/2 of 640x360
+// resized to 640x360, then argmax: range(0) = 0 for ArgmaxOfResized, 1 for
+// libtorch's resize and argmax.
+void BM_LogitsToLabels(benchmark::State& state) {
+  at::set_num_threads(2);
+  torch::NoGradGuard no_grad;
+  const torch::Tensor logits = torch::randn({1, 8, 180, 320}).contiguous(at::MemoryFormat::ChannelsLast);
+  for (auto _ : state) {
+    if (state.range(0) == 0) {
+      benchmark::DoNotOptimize(nn::ArgmaxOfResized(logits, {{360, 640}}));
+    } else {
+      namespace F = torch::nn::functional;
+      const torch::Tensor resized = F::interpolate(
+          logits, F::InterpolateFuncOptions().size(std::vector<int64_t>{360, 640}).mode(torch::kBilinear).align_corners(false));
+      benchmark::DoNotOptimize(resized.argmax(1).to(torch::kUInt8));
+    }
+  }
+}
+BENCHMARK(BM_LogitsToLabels)->Arg(0)->Arg(1)->ArgName("libtorch")->Unit(benchmark::kMillisecond);
 
 }  // namespace
 }  // namespace agronav

@@ -4,6 +4,7 @@ add_library(agronav
   core/contact_sheet.cpp
   core/geometry.cpp
   core/image_io.cpp
+  core/memory.cpp
   core/model_archive.cpp
   core/operator_profile.cpp
   core/precision.cpp
@@ -27,6 +28,8 @@ add_library(agronav
   seg/nn/clamp_in_place.cpp
   seg/nn/activation.cpp
   seg/nn/add_resized.cpp
+  seg/nn/argmax_of_resized.cpp
+  seg/nn/bilinear_taps.cpp
   seg/nn/depthwise_nhwc.cpp
   seg/nn/hrnet.cpp
   seg/nn/inference_convolution.cpp
@@ -70,6 +73,9 @@ add_library(agronav
 add_library(agronav::agronav ALIAS agronav)
 # The depthwise loop is auto-vectorized; -O3 lets GCC unroll and vectorize it fully.
 set_source_files_properties(seg/nn/depthwise_nhwc.cpp PROPERTIES COMPILE_OPTIONS "-O3")
+# -O3's unroll-and-jam pairs the label pass's class loop and leaves the
+# pair scalar: 2x slower than its vectorized select.
+set_source_files_properties(seg/nn/argmax_of_resized.cpp PROPERTIES COMPILE_OPTIONS "-fno-loop-unroll-and-jam")
 # The Hough voting loops vectorize at -O3; no FMA contraction, so table ties round as the reference's.
 set_source_files_properties(lines/nn/deep_hough.cpp PROPERTIES COMPILE_OPTIONS "-O3;-ffp-contract=off")
 target_include_directories(agronav PUBLIC ${PROJECT_SOURCE_DIR}/include PRIVATE ${DNNL_INCLUDE_DIR})

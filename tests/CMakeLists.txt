@@ -6,6 +6,7 @@ add_executable(agronav_tests
   core/classes_test.cpp
   core/contact_sheet_test.cpp
   core/image_io_test.cpp
+  core/memory_test.cpp
   core/operator_profile_test.cpp
   core/progress_test.cpp
   data_formats/datasets_test.cpp
@@ -24,6 +25,7 @@ add_executable(agronav_tests
   pipeline/runner_test.cpp
   seg/clamp_in_place_test.cpp
   seg/add_resized_test.cpp
+  seg/argmax_of_resized_test.cpp
   seg/inference_convolution_test.cpp
   seg/layers_test.cpp
   seg/lraspp_reference_test.cpp

@@ -5,11 +5,13 @@
 #include <CLI/CLI.hpp>
 
 #include "agronav/error.hpp"
+#include "agronav/memory.hpp"
 #include "agronav/precision.hpp"
 #include "commands.hpp"
 
 int main(int argc, char** argv) {
   agronav::PreferAvx512Kernels();  // before any tensor exists
+  agronav::KeepFreedMemory();
   CLI::App app{"agronav: crop-row navigation from one RGB camera (segmentation, semantic lines, centerline)"};
   app.require_subcommand(1);
   app.set_version_flag("--version", "agronav 0.1.0");

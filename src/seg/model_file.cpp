@@ -66,13 +66,18 @@ cv::Mat SegmentWith(nn::SegNetwork& network, const cv::Mat& frame_bgr, int input
   torch::Tensor x = torch::from_blob(rgb.data, {1, size.height, size.width, 3}, torch::kUInt8).permute({0, 3, 1, 2});
   x = NormalizeForSegmentation(x).to(nn::WeightType(network));
   if (channels_last) x = x.contiguous(at::MemoryFormat::ChannelsLast);
-  // The network's logits are float32 (bfloat16 ones would tie in the argmax).
-  const torch::Tensor logits = nn::Resize(network.forward(x), {frame_bgr.rows, frame_bgr.cols});
-  const torch::Tensor labels = logits.argmax(1).squeeze(0).to(torch::kUInt8).contiguous();
+  torch::Tensor labels;
   if (confidence) {
+    // The resized logits themselves, for their softmax; float32 (bfloat16
+    // ones would tie in the argmax).
+    const torch::Tensor logits = nn::Resize(network.forward(x), {frame_bgr.rows, frame_bgr.cols});
+    labels = logits.argmax(1).to(torch::kUInt8);
     const torch::Tensor top = std::get<0>(torch::softmax(logits, 1).max(1)).squeeze(0).contiguous();
     *confidence = cv::Mat(frame_bgr.rows, frame_bgr.cols, CV_32FC1, top.data_ptr<float>()).clone();
+  } else {
+    labels = nn::LabelsAt(network, x, {frame_bgr.rows, frame_bgr.cols});
   }
+  labels = labels.squeeze(0).contiguous();
   return cv::Mat(frame_bgr.rows, frame_bgr.cols, CV_8UC1, labels.data_ptr<std::uint8_t>()).clone();
 }
 

@@ -30,8 +30,8 @@ std::vector<SegBenchmarkRow> RunSegBenchmark(const SegBenchmarkOptions& options)
       });
       row.train_images_per_second = 8 * 1000.0 / ms;
     }
-    // One network per precision, timed in turn; as LearnedSegmenter runs
-    // them, the logits are scored in float32.
+    // One network per precision, timed in turn, to class indices at the
+    // input's size as LearnedSegmenter computes them.
     std::vector<std::shared_ptr<nn::SegNetwork>> nets;
     for (Precision precision : {Precision::kFloat32, Precision::kBFloat16}) {
       if (precision == Precision::kBFloat16 && !options.bfloat16) break;
@@ -46,7 +46,7 @@ std::vector<SegBenchmarkRow> RunSegBenchmark(const SegBenchmarkOptions& options)
       std::vector<std::function<void()>> runs;
       for (const auto& net : nets) {
         const torch::Tensor input = x.to(nn::WeightType(*net));
-        runs.push_back([net, input] { net->forward(input).argmax(1); });
+        runs.push_back([net, input, h = h, w = w] { nn::LabelsAt(*net, input, {h, w}); });
       }
       const std::vector<double> ms = InterleavedMedianMs(options.repeats, runs);
       *fp32 = ms[0];

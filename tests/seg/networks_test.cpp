@@ -129,6 +129,33 @@ TEST(SegModelFile, RoundTripsAndSegments) {
   EXPECT_LT(max_label, 8);
 }
 
+// SegmentWith's labels come from one pass over the coarse logits
+// (ArgmaxOfResized); with `confidence` it resizes the logits themselves, for
+// their softmax. Both give the same labels, through the segmenter's two
+// resizes (to the input's size, then to the frame's), in both precisions.
+TEST(SegmentWith, OnePassLabelsAreTheResizedLogitsArgmax) {
+  torch::manual_seed(5);
+  for (Precision precision : {Precision::kFloat32, Precision::kBFloat16}) {
+    auto net = nn::MakeSegNetwork("mobilenetv3-small-lraspp", 8);
+    net->train();
+    {
+      torch::NoGradGuard no_grad;  // BatchNorm statistics away from (0, 1): labels that vary
+      for (int i = 0; i < 3; ++i) net->forward(torch::randn({2, 3, 64, 64}) * 2 + 0.5);
+    }
+    nn::PrepareForInference(*net, true, true, precision);
+    cv::Mat frame(120, 200, CV_8UC3);
+    cv::randu(frame, 0, 255);
+    cv::Mat confidence;
+    const cv::Mat fast = SegmentWith(*net, frame, 96, true);
+    const cv::Mat reference = SegmentWith(*net, frame, 96, true, &confidence);
+    ASSERT_EQ(fast.size(), frame.size());
+    double max_label = 0;
+    cv::minMaxLoc(reference, nullptr, &max_label);
+    EXPECT_GT(max_label, 0) << "a constant map would make the comparison empty";
+    EXPECT_LE(cv::countNonZero(fast != reference), frame.total() / 1000);
+  }
+}
+
 TEST(SegModelFile, BadFilesFailWithTheirProblem) {
   const std::string dir = test::ScratchDir();
   auto expect = [](const std::string& path, const std::string& problem) {

@@ -10,29 +10,11 @@
 #include <vector>
 
 #include "bfloat16_bits.hpp"
+#include "bilinear_taps.hpp"
 #include "layers.hpp"
 
 namespace agronav::nn {
 namespace {
-
-// libtorch's source index and weight for align_corners = false: the pixel
-// centre mapped back, clamped at 0, and its right (lower) neighbour unless
-// at the border.
-struct Tap {
-  int64_t lo, hi;
-  float w_hi;
-};
-
-std::vector<Tap> Taps(int64_t in, int64_t out) {
-  std::vector<Tap> taps(out);
-  const float scale = static_cast<float>(in) / static_cast<float>(out);
-  for (int64_t o = 0; o < out; ++o) {
-    const float source = std::max(scale * (static_cast<float>(o) + 0.5f) - 0.5f, 0.0f);
-    const int64_t lo = static_cast<int64_t>(source);
-    taps[o] = {lo, lo + (lo < in - 1 ? 1 : 0), source - static_cast<float>(lo)};
-  }
-  return taps;
-}
 
 inline float Load(const float* p) { return *p; }
 inline float Load(const std::uint16_t* p) { return BFloat16ToFloat(*p); }
@@ -66,16 +48,16 @@ __attribute__((target_clones("avx512f", "avx2", "default"))) void AddBlendBFloat
 template <class T, class Blend>
 void AddResized(T* y, const T* coarse, int64_t n, int64_t channels, int64_t height, int64_t width, int64_t coarse_height,
                 int64_t coarse_width, float floor, Blend blend) {
-  const std::vector<Tap> rows = Taps(coarse_height, height), cols = Taps(coarse_width, width);
+  const std::vector<BilinearTap> rows = BilinearTaps(coarse_height, height), cols = BilinearTaps(coarse_width, width);
   at::parallel_for(0, n * height, 1, [&](int64_t begin, int64_t end) {
     for (int64_t row = begin; row < end; ++row) {
       const int64_t image = row / height;
-      const Tap& r = rows[row % height];
+      const BilinearTap& r = rows[row % height];
       const T* top = coarse + (image * coarse_height + r.lo) * coarse_width * channels;
       const T* bottom = coarse + (image * coarse_height + r.hi) * coarse_width * channels;
       T* out = y + row * width * channels;
       for (int64_t x = 0; x < width; ++x) {
-        const Tap& c = cols[x];
+        const BilinearTap& c = cols[x];
         blend(out + x * channels, top + c.lo * channels, top + c.hi * channels, bottom + c.lo * channels,
               bottom + c.hi * channels, r.w_hi, c.w_hi, floor, channels);
       }

@@ -111,7 +111,7 @@ HRNetW18FCN::HRNetW18FCN(int num_classes) {
   InitializeWeights(*this);
 }
 
-torch::Tensor HRNetW18FCN::forward(const torch::Tensor& input) {
+torch::Tensor HRNetW18FCN::CoarseLogits(const torch::Tensor& input) {
   std::vector<torch::Tensor> x = {layer1_->forward(stem2_->forward(stem1_->forward(input)))};
   for (size_t s = 0; s < stages_.size(); ++s) {
     std::vector<torch::Tensor> next;
@@ -125,8 +125,7 @@ torch::Tensor HRNetW18FCN::forward(const torch::Tensor& input) {
   }
   std::vector<torch::Tensor> resized;
   for (const torch::Tensor& branch : x) resized.push_back(Resize(branch, {x[0].size(2), x[0].size(3)}));
-  const torch::Tensor logits = classifier_->forward(head_conv_->forward(torch::cat(resized, 1)));
-  return LogitsAtInputSize(logits, input);
+  return classifier_->forward(head_conv_->forward(torch::cat(resized, 1)));
 }
 
 }  // namespace agronav::nn

@@ -50,7 +50,7 @@ TORCH_MODULE(HRModule);
 class HRNetW18FCN : public SegNetwork {
  public:
   explicit HRNetW18FCN(int num_classes);
-  torch::Tensor forward(const torch::Tensor& x) override;
+  torch::Tensor CoarseLogits(const torch::Tensor& x) override;
 
  private:
   ConvNormAct stem1_{nullptr}, stem2_{nullptr};

@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 
 #include "agronav/error.hpp"
+#include "argmax_of_resized.hpp"
 #include "hrnet.hpp"
 #include "lraspp.hpp"
 #include "mobilenetv3.hpp"
@@ -21,9 +22,7 @@ class MobileNetV3LRASPP : public SegNetwork {
     const std::vector<int> branch = {32, 64};  // the reference head's branch channels, for both sizes
     head_ = register_module("decode_head", LRASPPHead(backbone_->out_channels(), branch, 128, num_classes));
   }
-  torch::Tensor forward(const torch::Tensor& x) override {
-    return LogitsAtInputSize(head_->forward(backbone_->forward(x)), x);
-  }
+  torch::Tensor CoarseLogits(const torch::Tensor& x) override { return head_->forward(backbone_->forward(x)); }
 
  private:
   MobileNetV3 backbone_{nullptr};
@@ -31,6 +30,12 @@ class MobileNetV3LRASPP : public SegNetwork {
 };
 
 }  // namespace
+
+torch::Tensor SegNetwork::forward(const torch::Tensor& x) { return LogitsAtInputSize(CoarseLogits(x), x); }
+
+torch::Tensor LabelsAt(SegNetwork& network, const torch::Tensor& x, std::array<int64_t, 2> frame) {
+  return ArgmaxOfResized(network.CoarseLogits(x), {{x.size(2), x.size(3)}, frame});
+}
 
 torch::Tensor SegTrainingLoss(SegNetwork& network, const torch::Tensor& images, const torch::Tensor& labels,
                               const torch::nn::functional::CrossEntropyFuncOptions& options) {

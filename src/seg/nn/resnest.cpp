@@ -89,15 +89,15 @@ torch::Tensor ResNeSt50FCN::Logits(const torch::Tensor& input, torch::Tensor* st
   }
   const torch::Tensor y = head2_->forward(head1_->forward(x));
   const torch::Tensor fused = head_cat_->forward(torch::cat({x, y}, 1));
-  return LogitsAtInputSize(classifier_->forward(dropout_->forward(fused)), input);
+  return classifier_->forward(dropout_->forward(fused));
 }
 
-torch::Tensor ResNeSt50FCN::forward(const torch::Tensor& input) { return Logits(input, nullptr); }
+torch::Tensor ResNeSt50FCN::CoarseLogits(const torch::Tensor& input) { return Logits(input, nullptr); }
 
 SegNetwork::TrainingOutputs ResNeSt50FCN::ForwardForTraining(const torch::Tensor& input) {
   torch::Tensor stage3;
   TrainingOutputs out;
-  out.logits = Logits(input, &stage3);
+  out.logits = LogitsAtInputSize(Logits(input, &stage3), input);
   out.auxiliary = LogitsAtInputSize(aux_classifier_->forward(dropout_->forward(aux_conv_->forward(stage3))), input);
   return out;
 }

@@ -41,7 +41,7 @@ TORCH_MODULE(ResNeStBottleneck);
 class ResNeSt50FCN : public SegNetwork {
  public:
   explicit ResNeSt50FCN(int num_classes);
-  torch::Tensor forward(const torch::Tensor& x) override;
+  torch::Tensor CoarseLogits(const torch::Tensor& x) override;
   TrainingOutputs ForwardForTraining(const torch::Tensor& x) override;
   double AuxiliaryLossWeight() const override { return 0.4; }
 

@@ -85,7 +85,7 @@ SegFormer::SegFormer(const MixTransformerSize& size, int num_classes) {
   });
 }
 
-torch::Tensor SegFormer::forward(const torch::Tensor& input) {
+torch::Tensor SegFormer::CoarseLogits(const torch::Tensor& input) {
   torch::Tensor map = input;
   std::vector<torch::Tensor> features;
   for (size_t s = 0; s < embed_.size(); ++s) {
@@ -102,7 +102,7 @@ torch::Tensor SegFormer::forward(const torch::Tensor& input) {
   for (int s = static_cast<int>(features.size()) - 1; s >= 0; --s)
     decoded.push_back(Resize(decoder_linear_[s]->forward(features[s]), {h4, w4}));
   const torch::Tensor fused = fuse_->forward(torch::cat(decoded, 1));
-  return LogitsAtInputSize(classifier_->forward(dropout_->forward(fused)), input);
+  return classifier_->forward(dropout_->forward(fused));
 }
 
 }  // namespace agronav::nn

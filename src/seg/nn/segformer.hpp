@@ -36,7 +36,7 @@ TORCH_MODULE(TransformerBlock);
 class SegFormer : public SegNetwork {
  public:
   SegFormer(const MixTransformerSize& size, int num_classes);
-  torch::Tensor forward(const torch::Tensor& x) override;
+  torch::Tensor CoarseLogits(const torch::Tensor& x) override;
 
  private:
   std::vector<torch::nn::Conv2d> embed_;
