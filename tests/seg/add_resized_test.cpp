@@ -11,8 +11,8 @@ torch::Tensor Resized(const torch::Tensor& x, int64_t h, int64_t w) {
 }
 
 // Against libtorch's resize and add, for exact doubling, the odd sizes of
-// frames that do not halve evenly, a shrink, equal sizes, and a channel count
-// that is not a multiple of the vector width.
+// frames that do not halve evenly, a shrink, equal sizes, and channel counts
+// that are not a multiple of the vector width.
 TEST(AddResizedInPlace, IsTorchResizeThenAdd) {
   torch::manual_seed(8);
   const auto cl = at::MemoryFormat::ChannelsLast;
@@ -20,32 +20,35 @@ TEST(AddResizedInPlace, IsTorchResizeThenAdd) {
     int64_t h, w, coarse_h, coarse_w;
   };
   for (const Case& k : {Case{36, 44, 18, 22}, Case{35, 45, 18, 23}, Case{9, 12, 18, 23}, Case{7, 5, 7, 5}}) {
-    // ReLU runs in the same pass, hardswish after it.
-    for (const nn::Activation act : {nn::Activation::kNone, nn::Activation::kReLU, nn::Activation::kHardSwish}) {
-      const std::string what = std::to_string(k.h) + "x" + std::to_string(k.w) + " act " + std::to_string(static_cast<int>(act));
-      const torch::Tensor y = torch::randn({2, 21, k.h, k.w}).contiguous(cl);
-      const torch::Tensor coarse = torch::randn({2, 21, k.coarse_h, k.coarse_w}).contiguous(cl);
-      const torch::Tensor expected = nn::Activate(y + Resized(coarse, k.h, k.w), act);
+    for (const int64_t channels : {21, 40}) {  // under one vector of bfloat16, and one and a part
+      // ReLU runs in the same pass, hardswish after it.
+      for (const nn::Activation act : {nn::Activation::kNone, nn::Activation::kReLU, nn::Activation::kHardSwish}) {
+        const std::string what = std::to_string(k.h) + "x" + std::to_string(k.w) + " act " +
+                                 std::to_string(static_cast<int>(act)) + " channels " + std::to_string(channels);
+        const torch::Tensor y = torch::randn({2, channels, k.h, k.w}).contiguous(cl);
+        const torch::Tensor coarse = torch::randn({2, channels, k.coarse_h, k.coarse_w}).contiguous(cl);
+        const torch::Tensor expected = nn::Activate(y + Resized(coarse, k.h, k.w), act);
 
-      torch::Tensor out = y.clone();
-      nn::AddResizedInPlace(out, coarse, act);
-      EXPECT_TRUE(out.is_contiguous(cl));
-      EXPECT_LT((out - expected).abs().max().item<float>(), 1e-5f) << what;
-      if (act == nn::Activation::kHardSwish) continue;  // bfloat16: rounded twice, nothing new to check
+        torch::Tensor out = y.clone();
+        nn::AddResizedInPlace(out, coarse, act);
+        EXPECT_TRUE(out.is_contiguous(cl));
+        EXPECT_LT((out - expected).abs().max().item<float>(), 1e-5f) << what;
+        if (act == nn::Activation::kHardSwish) continue;  // bfloat16: rounded twice, nothing new to check
 
-      // bfloat16: the float32 result rounded once, to within one unit in the
-      // last place plus the float32 tolerance above (where y and the resized
-      // value cancel, float32 differences of 1e-6 can round either way).
-      const torch::Tensor yb = y.to(torch::kBFloat16), coarse_b = coarse.to(torch::kBFloat16);
-      const torch::Tensor expected_b =
-          nn::Activate(yb.to(torch::kFloat) + Resized(coarse_b.to(torch::kFloat), k.h, k.w), act)
-              .to(torch::kBFloat16)
-              .to(torch::kFloat);
-      torch::Tensor out_b = yb.clone();
-      nn::AddResizedInPlace(out_b, coarse_b, act);
-      EXPECT_EQ(out_b.scalar_type(), torch::kBFloat16);
-      const torch::Tensor error = (out_b.to(torch::kFloat) - expected_b).abs();
-      EXPECT_TRUE((error <= expected_b.abs() / 128 + 1e-5).all().item<bool>()) << what;
+        // bfloat16: the float32 result rounded once, to within one unit in the
+        // last place plus the float32 tolerance above (where y and the resized
+        // value cancel, float32 differences of 1e-6 can round either way).
+        const torch::Tensor yb = y.to(torch::kBFloat16), coarse_b = coarse.to(torch::kBFloat16);
+        const torch::Tensor expected_b =
+            nn::Activate(yb.to(torch::kFloat) + Resized(coarse_b.to(torch::kFloat), k.h, k.w), act)
+                .to(torch::kBFloat16)
+                .to(torch::kFloat);
+        torch::Tensor out_b = yb.clone();
+        nn::AddResizedInPlace(out_b, coarse_b, act);
+        EXPECT_EQ(out_b.scalar_type(), torch::kBFloat16);
+        const torch::Tensor error = (out_b.to(torch::kFloat) - expected_b).abs();
+        EXPECT_TRUE((error <= expected_b.abs() / 128 + 1e-5).all().item<bool>()) << what;
+      }
     }
   }
 }

@@ -9,6 +9,7 @@
 #include <limits>
 #include <vector>
 
+#include "avx512_lanes.hpp"
 #include "bfloat16_bits.hpp"
 #include "bilinear_taps.hpp"
 #include "layers.hpp"
@@ -33,17 +34,85 @@ inline void AddBlend(T* out, const T* a, const T* b, const T* c, const T* d, flo
   }
 }
 
-__attribute__((target_clones("avx512f", "avx2", "default"))) void AddBlendFloat(
-    float* out, const float* a, const float* b, const float* c, const float* d, float wy, float wx, float floor,
-    int64_t channels) {
+// The portable loop, for CPUs without AVX-512.
+__attribute__((target_clones("avx2", "default"))) void AddBlendFloat(float* out, const float* a, const float* b,
+                                                                   const float* c, const float* d, float wy, float wx,
+                                                                   float floor, int64_t channels) {
   AddBlend(out, a, b, c, d, wy, wx, floor, channels);
 }
 
-__attribute__((target_clones("avx512f", "avx2", "default"))) void AddBlendBFloat16(
+__attribute__((target_clones("avx2", "default"))) void AddBlendBFloat16(
     std::uint16_t* out, const std::uint16_t* a, const std::uint16_t* b, const std::uint16_t* c, const std::uint16_t* d,
     float wy, float wx, float floor, int64_t channels) {
   AddBlend(out, a, b, c, d, wy, wx, floor, channels);
 }
+
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"  // GCC 12 inside its intrinsics, see avx512_lanes.hpp
+
+// The same with AVX-512, on 16 float32 lanes: the blend of the four source
+// vectors added to `out`, floored.
+AGRONAV_AVX512 inline __m512 Blended(__m512 out, __m512 a, __m512 b, __m512 c, __m512 d, __m512 wy, __m512 wx,
+                                     __m512 lowest) {
+  const __m512 one = _mm512_set1_ps(1.0f);
+  const __m512 wy0 = _mm512_sub_ps(one, wy), wx0 = _mm512_sub_ps(one, wx);
+  const __m512 top = _mm512_add_ps(_mm512_mul_ps(wx0, a), _mm512_mul_ps(wx, b));
+  const __m512 bottom = _mm512_add_ps(_mm512_mul_ps(wx0, c), _mm512_mul_ps(wx, d));
+  const __m512 v = _mm512_add_ps(_mm512_mul_ps(wy0, top), _mm512_mul_ps(wy, bottom));
+  // max(lowest, sum) keeps a NaN sum, as std::max(sum, floor) does.
+  return _mm512_max_ps(lowest, _mm512_add_ps(out, v));
+}
+
+AGRONAV_AVX512 void AddBlendAvx512(float* out, const float* a, const float* b, const float* c, const float* d,
+                                   float wy, float wx, float floor, int64_t channels) {
+  const __m512 vy = _mm512_set1_ps(wy), vx = _mm512_set1_ps(wx), lowest = _mm512_set1_ps(floor);
+  for (int64_t k = 0; k < channels; k += 16) {
+    const __mmask16 m = FirstLanes(channels - k);
+    const __m512 v = Blended(_mm512_maskz_loadu_ps(m, out + k), _mm512_maskz_loadu_ps(m, a + k),
+                             _mm512_maskz_loadu_ps(m, b + k), _mm512_maskz_loadu_ps(m, c + k),
+                             _mm512_maskz_loadu_ps(m, d + k), vy, vx, lowest);
+    _mm512_mask_storeu_ps(out + k, m, v);
+  }
+}
+
+// bfloat16: 32 channels a load, as two float32 vectors without shuffles: a
+// bfloat16 is the top half of a float32, so the odd channels are the 32-bit
+// lanes with their low half cleared, the even ones the lanes shifted up.
+// (GCC's vectorization of the portable loop, a widening per 16 values, ran
+// at half the float32 speed though it moves half the bytes.)
+AGRONAV_AVX512 inline __m512 OddChannels(__m512i x) {
+  return _mm512_castsi512_ps(_mm512_and_si512(x, _mm512_set1_epi32(static_cast<int>(0xFFFF0000u))));
+}
+AGRONAV_AVX512 inline __m512 EvenChannels(__m512i x) { return _mm512_castsi512_ps(_mm512_slli_epi32(x, 16)); }
+
+// Rounded to the nearest even bfloat16, in the top half (as FloatToBFloat16).
+AGRONAV_AVX512 inline __m512i RoundedHigh(__m512 v) {
+  const __m512i bits = _mm512_castps_si512(v);
+  const __m512i odd = _mm512_and_si512(_mm512_srli_epi32(bits, 16), _mm512_set1_epi32(1));
+  const __m512i rounded = _mm512_add_epi32(bits, _mm512_add_epi32(odd, _mm512_set1_epi32(0x7FFF)));
+  return _mm512_mask_mov_epi32(rounded, _mm512_cmp_ps_mask(v, v, _CMP_UNORD_Q), _mm512_set1_epi32(0x7FC00000));
+}
+
+AGRONAV_AVX512 void AddBlendAvx512(std::uint16_t* out, const std::uint16_t* a, const std::uint16_t* b,
+                                   const std::uint16_t* c, const std::uint16_t* d, float wy, float wx, float floor,
+                                   int64_t channels) {
+  const __m512 vy = _mm512_set1_ps(wy), vx = _mm512_set1_ps(wx), lowest = _mm512_set1_ps(floor);
+  for (int64_t k = 0; k < channels; k += 32) {
+    const int64_t left = channels - k;
+    const __mmask32 m = left >= 32 ? ~__mmask32{0} : static_cast<__mmask32>((1u << left) - 1);
+    const __m512i o = _mm512_maskz_loadu_epi16(m, out + k), pa = _mm512_maskz_loadu_epi16(m, a + k);
+    const __m512i pb = _mm512_maskz_loadu_epi16(m, b + k), pc = _mm512_maskz_loadu_epi16(m, c + k);
+    const __m512i pd = _mm512_maskz_loadu_epi16(m, d + k);
+    const __m512i odd = RoundedHigh(Blended(OddChannels(o), OddChannels(pa), OddChannels(pb), OddChannels(pc),
+                                            OddChannels(pd), vy, vx, lowest));
+    const __m512i even = RoundedHigh(Blended(EvenChannels(o), EvenChannels(pa), EvenChannels(pb), EvenChannels(pc),
+                                             EvenChannels(pd), vy, vx, lowest));
+    const __m512i high = _mm512_set1_epi32(static_cast<int>(0xFFFF0000u));
+    _mm512_mask_storeu_epi16(out + k, m, _mm512_or_si512(_mm512_and_si512(odd, high), _mm512_srli_epi32(even, 16)));
+  }
+}
+
+#pragma GCC diagnostic pop
 
 template <class T, class Blend>
 void AddResized(T* y, const T* coarse, int64_t n, int64_t channels, int64_t height, int64_t width, int64_t coarse_height,
@@ -82,11 +151,11 @@ torch::Tensor& AddResizedInPlace(torch::Tensor& y, const torch::Tensor& coarse, 
   const int64_t n = y.size(0), c = y.size(1);
   if (y.scalar_type() == torch::kFloat) {
     AddResized(y.data_ptr<float>(), source.data_ptr<float>(), n, c, y.size(2), y.size(3), source.size(2),
-               source.size(3), floor, AddBlendFloat);
+               source.size(3), floor, HasAvx512() ? static_cast<decltype(&AddBlendFloat)>(AddBlendAvx512) : AddBlendFloat);
   } else {
     AddResized(reinterpret_cast<std::uint16_t*>(y.data_ptr<at::BFloat16>()),
                reinterpret_cast<const std::uint16_t*>(source.data_ptr<at::BFloat16>()), n, c, y.size(2), y.size(3),
-               source.size(2), source.size(3), floor, AddBlendBFloat16);
+               source.size(2), source.size(3), floor, HasAvx512() ? static_cast<decltype(&AddBlendBFloat16)>(AddBlendAvx512) : AddBlendBFloat16);
   }
   if (!relu) y = Activate(y, act);
   return y;

@@ -3,13 +3,12 @@
 #include <ATen/Parallel.h>
 #include <ATen/record_function.h>
 
-#include <immintrin.h>
-
 #include <algorithm>
 #include <cstdint>
 #include <type_traits>
 #include <vector>
 
+#include "avx512_lanes.hpp"
 #include "bfloat16_bits.hpp"
 
 namespace agronav::nn {
@@ -78,27 +77,9 @@ void Row(const T* in, const float* taps, const float* bias, const Geometry& g, i
 // image, so that each weight load serves eight pixels; channel counts that
 // are not a multiple of 16 are masked. (A 64-channel tile with the pixels
 // inside measured no faster.)
-#define AGRONAV_AVX512 __attribute__((target("avx512f,avx512bw,avx512vl")))
-// GCC 12 warns inside its own intrinsics (the self-initialized
-// _mm512_undefined_epi32 of the unmasked shifts and widenings, GCC bug
-// 105593, fixed in 13); nothing here reads an undefined value.
+// GCC 12's false warning inside its intrinsics (see avx512_lanes.hpp).
 #pragma GCC diagnostic push
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
-
-AGRONAV_AVX512 inline __m512 Load16(const float* p, __mmask16 m) { return _mm512_maskz_loadu_ps(m, p); }
-AGRONAV_AVX512 inline __m512 Load16(const std::uint16_t* p, __mmask16 m) {
-  const __m512i wide = _mm512_cvtepu16_epi32(_mm256_maskz_loadu_epi16(m, p));
-  return _mm512_castsi512_ps(_mm512_slli_epi32(wide, 16));  // a bfloat16 is the top half of a float32
-}
-AGRONAV_AVX512 inline void Store16(float* p, __mmask16 m, __m512 v) { _mm512_mask_storeu_ps(p, m, v); }
-AGRONAV_AVX512 inline void Store16(std::uint16_t* p, __mmask16 m, __m512 v) {
-  // Round to nearest even as FloatToBFloat16 does, NaN kept quiet.
-  const __m512i bits = _mm512_castps_si512(v);
-  const __m512i odd = _mm512_and_si512(_mm512_srli_epi32(bits, 16), _mm512_set1_epi32(1));
-  __m512i rounded = _mm512_srli_epi32(_mm512_add_epi32(bits, _mm512_add_epi32(odd, _mm512_set1_epi32(0x7FFF))), 16);
-  rounded = _mm512_mask_mov_epi32(rounded, _mm512_cmp_ps_mask(v, v, _CMP_UNORD_Q), _mm512_set1_epi32(0x7FC0));
-  _mm256_mask_storeu_epi16(p, m, _mm512_cvtepi32_epi16(rounded));
-}
 
 AGRONAV_AVX512 inline __m512 Relu6(__m512 v) {
   return _mm512_min_ps(_mm512_max_ps(v, _mm512_setzero_ps()), _mm512_set1_ps(6.0f));
@@ -122,7 +103,7 @@ AGRONAV_AVX512 inline void PixelsAvx512(const T* in, const float* taps, const fl
                                         int64_t y0, int64_t ky_begin, int64_t ky_end, int64_t ox, T* out) {
   const int64_t x0 = ox * g.stride - g.padding;
   for (int64_t c0 = 0; c0 < g.c; c0 += 16) {
-    const __mmask16 m = static_cast<__mmask16>((1u << std::min<int64_t>(16, g.c - c0)) - 1);
+    const __mmask16 m = FirstLanes(g.c - c0);
     __m512 acc[kPixels];
     for (int p = 0; p < kPixels; ++p) acc[p] = Load16(bias + c0, m);
     for (int64_t ky = ky_begin; ky < ky_end; ++ky) {
@@ -241,17 +222,6 @@ AGRONAV_AVX512_BF16 inline void PixelsBFloat16Dot(const std::uint16_t* in, const
 }
 
 #pragma GCC diagnostic pop
-
-bool HasAvx512() {
-  static const bool has = __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512bw") &&
-                          __builtin_cpu_supports("avx512vl");
-  return has;
-}
-
-bool HasAvx512BFloat16() {
-  static const bool has = HasAvx512() && __builtin_cpu_supports("avx512bf16");
-  return has;
-}
 
 }  // namespace
 

@@ -1,0 +1,56 @@
+// Internal: 16 float32 lanes of AVX-512 for the hand-written inference loops
+// (depthwise_nhwc.cpp, add_resized.cpp): loads and stores of float32 and of
+// bfloat16 (raw bits, widened to float32 on load, rounded on store), and
+// whether the CPU has the instructions. Include only from a .cpp file, and
+// call only where HasAvx512() holds.
+#pragma once
+
+#include <immintrin.h>
+
+#include <cstdint>
+
+#define AGRONAV_AVX512 __attribute__((target("avx512f,avx512bw,avx512vl")))
+
+// GCC 12 warns inside its own intrinsics (the self-initialized
+// _mm512_undefined_epi32 of the unmasked shifts and widenings, GCC bug
+// 105593, fixed in 13); nothing here reads an undefined value.
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+
+namespace agronav::nn {
+
+inline bool HasAvx512() {
+  static const bool has = __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512bw") &&
+                          __builtin_cpu_supports("avx512vl");
+  return has;
+}
+
+inline bool HasAvx512BFloat16() {
+  static const bool has = HasAvx512() && __builtin_cpu_supports("avx512bf16");
+  return has;
+}
+
+// The first `m` lanes; the others 0.
+AGRONAV_AVX512 inline __m512 Load16(const float* p, __mmask16 m) { return _mm512_maskz_loadu_ps(m, p); }
+AGRONAV_AVX512 inline __m512 Load16(const std::uint16_t* p, __mmask16 m) {
+  const __m512i wide = _mm512_cvtepu16_epi32(_mm256_maskz_loadu_epi16(m, p));
+  return _mm512_castsi512_ps(_mm512_slli_epi32(wide, 16));  // a bfloat16 is the top half of a float32
+}
+AGRONAV_AVX512 inline void Store16(float* p, __mmask16 m, __m512 v) { _mm512_mask_storeu_ps(p, m, v); }
+AGRONAV_AVX512 inline void Store16(std::uint16_t* p, __mmask16 m, __m512 v) {
+  // Round to nearest even as FloatToBFloat16 does, NaN kept quiet.
+  const __m512i bits = _mm512_castps_si512(v);
+  const __m512i odd = _mm512_and_si512(_mm512_srli_epi32(bits, 16), _mm512_set1_epi32(1));
+  __m512i rounded = _mm512_srli_epi32(_mm512_add_epi32(bits, _mm512_add_epi32(odd, _mm512_set1_epi32(0x7FFF))), 16);
+  rounded = _mm512_mask_mov_epi32(rounded, _mm512_cmp_ps_mask(v, v, _CMP_UNORD_Q), _mm512_set1_epi32(0x7FC0));
+  _mm256_mask_storeu_epi16(p, m, _mm512_cvtepi32_epi16(rounded));
+}
+
+// The mask of the first min(16, count) lanes.
+inline __mmask16 FirstLanes(int64_t count) {
+  return count >= 16 ? static_cast<__mmask16>(0xFFFF) : static_cast<__mmask16>((1u << count) - 1);
+}
+
+}  // namespace agronav::nn
+
+#pragma GCC diagnostic pop
