@@ -1,12 +1,13 @@
 // The inference kernels against the routes they replace, at the shapes of
 // MobileNetV3-Large LR-ASPP at 640x360 (its 1/8 feature map, 45x80):
-//   build/bin/agronav_bench --benchmark_filter='Depthwise|Convolution|ResizeAdd|Labels' --benchmark_repetitions=7
+//   build/bin/agronav_bench --benchmark_filter='Depthwise|Convolution|ResizeAdd|Labels|Pooling' --benchmark_repetitions=7
 //     --benchmark_enable_random_interleaving=true --benchmark_report_aggregates_only=true (one line)
 // Ratios between cases of one run hold on a noisy machine; absolute times drift.
 #include <benchmark/benchmark.h>
 
 #include "../src/seg/nn/add_resized.hpp"
 #include "../src/seg/nn/argmax_of_resized.hpp"
+#include "../src/seg/nn/channel_mean.hpp"
 #include "../src/seg/nn/depthwise_nhwc.hpp"
 #include "../src/seg/nn/inference_convolution.hpp"
 
@@ -37,6 +38,30 @@ void BM_DepthwiseDilated4(benchmark::State& state) {
 BENCHMARK(BM_DepthwiseDilated4)
     ->ArgsProduct({{0, 1, 2, 3}, {0, 1}})
     ->ArgNames({"loop", "bf16"})
+    ->Unit(benchmark::kMillisecond);
+
+// The 5x5 depthwise convolutions dilated by 2 (MobileNetV3-Small's middle
+// stage, 240 channels at 45x80, hardswish), where oneDNN's depthwise kernel
+// takes them: range(0) = 0 for the NHWC loop (fastest), 1 for
+// InferenceConvolution; range(1) = bf16.
+void BM_DepthwiseDilated2(benchmark::State& state) {
+  at::set_num_threads(2);
+  torch::NoGradGuard no_grad;
+  const torch::ScalarType type = state.range(1) ? torch::kBFloat16 : torch::kFloat;
+  const torch::Tensor x = Map(240, type);
+  const torch::Tensor w = torch::randn({240, 1, 5, 5}).to(type).contiguous(at::MemoryFormat::ChannelsLast);
+  const torch::Tensor b = torch::randn({240}).to(type);
+  nn::InferenceConvolution conv;
+  for (auto _ : state) {
+    if (state.range(0) == 0)
+      benchmark::DoNotOptimize(nn::DepthwiseConvNhwc(x, w, b, 1, 4, 2, nn::Activation::kHardSwish));
+    else
+      benchmark::DoNotOptimize(conv.Run(x, w, b, {1, 4, 2, 240}, nn::Activation::kHardSwish));
+  }
+}
+BENCHMARK(BM_DepthwiseDilated2)
+    ->ArgsProduct({{0, 1}, {0, 1}})
+    ->ArgNames({"onednn", "bf16"})
     ->Unit(benchmark::kMillisecond);
 
 // An expansion 1x1 convolution (160 -> 960) with hardswish: range(0) = 0 for
@@ -87,6 +112,22 @@ void BM_HeadResizeAdd(benchmark::State& state) {
   }
 }
 BENCHMARK(BM_HeadResizeAdd)->ArgsProduct({{0, 1}, {0, 1}})->ArgNames({"libtorch", "bf16"})->Unit(benchmark::kMillisecond);
+
+// Squeeze-and-excitation pooling of the deepest stage (960 channels at
+// 45x80): range(0) = 0 for ChannelMean, 1 for libtorch's adaptive average
+// pooling; range(1) = bf16.
+void BM_SqueezePooling(benchmark::State& state) {
+  at::set_num_threads(2);
+  torch::NoGradGuard no_grad;
+  const torch::Tensor x = Map(960, state.range(1) ? torch::kBFloat16 : torch::kFloat);
+  for (auto _ : state) {
+    if (state.range(0) == 0)
+      benchmark::DoNotOptimize(nn::ChannelMean(x));
+    else
+      benchmark::DoNotOptimize(torch::adaptive_avg_pool2d(x, {1, 1}));
+  }
+}
+BENCHMARK(BM_SqueezePooling)->ArgsProduct({{0, 1}, {0, 1}})->ArgNames({"libtorch", "bf16"})->Unit(benchmark::kMillisecond);
 
 // The segmenter's labels: the head's 8 float32 logits at 1/2 of 640x360
 // resized to 640x360, then argmax: range(0) = 0 for ArgmaxOfResized, 1 for

@@ -30,6 +30,7 @@ add_library(agronav
   seg/nn/add_resized.cpp
   seg/nn/argmax_of_resized.cpp
   seg/nn/bilinear_taps.cpp
+  seg/nn/channel_mean.cpp
   seg/nn/depthwise_nhwc.cpp
   seg/nn/hrnet.cpp
   seg/nn/inference_convolution.cpp

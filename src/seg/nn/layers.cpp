@@ -1,5 +1,6 @@
 #include "layers.hpp"
 
+#include "channel_mean.hpp"
 #include "depthwise_nhwc.hpp"
 
 #include <cmath>
@@ -70,7 +71,9 @@ SqueezeExciteImpl::SqueezeExciteImpl(int channels, int squeezed) {
 }
 
 torch::Tensor SqueezeExciteImpl::Scale(const torch::Tensor& x) {
-  return expand_->forward(reduce_->forward(torch::adaptive_avg_pool2d(x, {1, 1})));
+  // At inference, one pass over the map (channel_mean.hpp).
+  const torch::Tensor pooled = torch::GradMode::is_enabled() ? torch::adaptive_avg_pool2d(x, {1, 1}) : ChannelMean(x);
+  return expand_->forward(reduce_->forward(pooled));
 }
 
 void ToChannelsLast(torch::nn::Module& module) {

@@ -1,0 +1,87 @@
+#include "channel_mean.hpp"
+
+#include <ATen/Parallel.h>
+#include <ATen/record_function.h>
+
+#include <cstdint>
+#include <vector>
+
+#include "avx512_lanes.hpp"
+#include "bfloat16_bits.hpp"
+
+namespace agronav::nn {
+namespace {
+
+inline float Value(float v) { return v; }
+inline float Value(std::uint16_t v) { return BFloat16ToFloat(v); }
+
+// sum[c] += pixels [0, count) of x, channel c; the portable loop.
+template <class T>
+void AddPixels(const T* x, int64_t count, int64_t channels, float* sum) {
+  for (int64_t p = 0; p < count; ++p)
+    for (int64_t c = 0; c < channels; ++c) sum[c] += Value(x[p * channels + c]);
+}
+
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"  // GCC 12 inside its intrinsics, see avx512_lanes.hpp
+// The same, 128 channels at a time (eight vectors of sums in registers):
+// each pixel's channels are read front to back, as they lie in memory.
+template <class T>
+AGRONAV_AVX512 void AddPixelsAvx512(const T* x, int64_t count, int64_t channels, float* sum) {
+  constexpr int kVectors = 8;
+  for (int64_t c0 = 0; c0 < channels; c0 += 16 * kVectors) {
+    __m512 acc[kVectors];
+    __mmask16 m[kVectors];
+    for (int v = 0; v < kVectors; ++v) {
+      const int64_t c = c0 + 16 * v;
+      m[v] = c < channels ? FirstLanes(channels - c) : 0;
+      acc[v] = _mm512_maskz_loadu_ps(m[v], sum + c);
+    }
+    for (int64_t p = 0; p < count; ++p) {
+      const T* pixel = x + p * channels + c0;
+      for (int v = 0; v < kVectors; ++v) acc[v] = _mm512_add_ps(acc[v], Load16(pixel + 16 * v, m[v]));
+    }
+    for (int v = 0; v < kVectors; ++v) _mm512_mask_storeu_ps(sum + c0 + 16 * v, m[v], acc[v]);
+  }
+}
+#pragma GCC diagnostic pop
+
+template <class T>
+torch::Tensor Mean(const torch::Tensor& x, const T* data) {
+  const int64_t n = x.size(0), c = x.size(1), pixels = x.size(2) * x.size(3);
+  // Fixed chunks of pixels, each summed on its own and added in order.
+  constexpr int64_t kChunk = 256;
+  const int64_t chunks = (pixels + kChunk - 1) / kChunk;
+  std::vector<float> partial(n * chunks * c, 0.0f);
+  const bool avx512 = HasAvx512();
+  at::parallel_for(0, n * chunks, 1, [&](int64_t begin, int64_t end) {
+    for (int64_t i = begin; i < end; ++i) {
+      const int64_t item = i / chunks, first = (i % chunks) * kChunk;
+      const int64_t count = std::min(kChunk, pixels - first);
+      const T* from = data + (item * pixels + first) * c;
+      float* sum = partial.data() + i * c;
+      if (avx512) AddPixelsAvx512(from, count, c, sum);
+      else AddPixels(from, count, c, sum);
+    }
+  });
+  torch::Tensor mean = torch::zeros({n, c, 1, 1});
+  float* out = mean.data_ptr<float>();
+  for (int64_t item = 0; item < n; ++item)
+    for (int64_t k = 0; k < chunks; ++k)
+      for (int64_t ch = 0; ch < c; ++ch) out[item * c + ch] += partial[(item * chunks + k) * c + ch];
+  return (mean / static_cast<float>(pixels)).to(x.scalar_type());
+}
+
+}  // namespace
+
+torch::Tensor ChannelMean(const torch::Tensor& x) {
+  RECORD_FUNCTION("agronav::ChannelMean", std::vector<c10::IValue>({x}));
+  TORCH_CHECK(x.dim() == 4, "ChannelMean: [N, C, H, W]");
+  const bool fast = x.is_contiguous(at::MemoryFormat::ChannelsLast) &&
+                    (x.scalar_type() == torch::kFloat || x.scalar_type() == torch::kBFloat16);
+  if (!fast) return torch::adaptive_avg_pool2d(x, {1, 1});
+  if (x.scalar_type() == torch::kFloat) return Mean(x, x.data_ptr<float>());
+  return Mean(x, reinterpret_cast<const std::uint16_t*>(x.data_ptr<at::BFloat16>()));
+}
+
+}  // namespace agronav::nn
