@@ -1,5 +1,6 @@
 // The inference kernels against the routes they replace, at the shapes of
-// MobileNetV3-Large LR-ASPP at 640x360 (its 1/8 feature map, 45x80):
+// MobileNetV3 LR-ASPP at 640x360 (the 1/8 feature map is 45x80; each case
+// says whose layer it is):
 //   build/bin/agronav_bench --benchmark_filter='Depthwise|Convolution|ResizeAdd|Labels|Pooling' --benchmark_repetitions=7
 //     --benchmark_enable_random_interleaving=true --benchmark_report_aggregates_only=true (one line)
 // Ratios between cases of one run hold on a noisy machine; absolute times drift.
