@@ -76,7 +76,9 @@ void Row(const T* in, const float* taps, const float* bias, const Geometry& g, i
 // front to back. Pixels go in eights (WalkRow) where all their taps are inside the
 // image, so that each weight load serves eight pixels; channel counts that
 // are not a multiple of 16 are masked. (A 64-channel tile with the pixels
-// inside measured no faster.)
+// inside measured no faster.) The pixel loops are unrolled by pragma: without
+// it GCC 12 kept some of the bfloat16 loop's sums on the stack, a store per
+// dot product.
 // GCC 12's false warning inside its intrinsics (see avx512_lanes.hpp).
 #pragma GCC diagnostic push
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
@@ -102,9 +104,11 @@ template <int kPixels, typename T>
 AGRONAV_AVX512 inline void PixelsAvx512(const T* in, const float* taps, const float* bias, const Geometry& g,
                                         int64_t y0, int64_t ky_begin, int64_t ky_end, int64_t ox, T* out) {
   const int64_t x0 = ox * g.stride - g.padding;
+  const int64_t step = g.stride * g.c;  // from one output pixel's input to the next
   for (int64_t c0 = 0; c0 < g.c; c0 += 16) {
     const __mmask16 m = FirstLanes(g.c - c0);
     __m512 acc[kPixels];
+#pragma GCC unroll 8
     for (int p = 0; p < kPixels; ++p) acc[p] = Load16(bias + c0, m);
     for (int64_t ky = ky_begin; ky < ky_end; ++ky) {
       const T* row = in + (y0 + ky * g.dilation) * g.w * g.c + c0;
@@ -113,10 +117,12 @@ AGRONAV_AVX512 inline void PixelsAvx512(const T* in, const float* taps, const fl
         const int64_t ix = x0 + kx * g.dilation;
         if (kPixels == 1 && (ix < 0 || ix >= g.w)) continue;
         const __m512 w = Load16(tap + kx * g.c, m);
-        for (int p = 0; p < kPixels; ++p)
-          acc[p] = _mm512_fmadd_ps(Load16(row + (ix + p * g.stride) * g.c, m), w, acc[p]);
+        const T* pixel = row + ix * g.c;
+#pragma GCC unroll 8
+        for (int p = 0; p < kPixels; ++p) acc[p] = _mm512_fmadd_ps(Load16(pixel + p * step, m), w, acc[p]);
       }
     }
+#pragma GCC unroll 8
     for (int p = 0; p < kPixels; ++p) Store16(out + (ox + p) * g.c + c0, m, Activated16(acc[p], g.act));
   }
 }
@@ -186,6 +192,7 @@ AGRONAV_AVX512_BF16 inline void PixelsBFloat16Dot(const std::uint16_t* in, const
                                                   int64_t y0, int64_t ky_begin, int64_t ky_end, int64_t ox,
                                                   std::uint16_t* out) {
   const int64_t x0 = ox * g.stride - g.padding;
+  const int64_t step = g.stride * g.c;  // from one output pixel's input to the next
   // Lanes 0-15 of the packed result are the even channels, 16-31 the odd
   // ones; this puts channel 2i at lane 2i and 2i + 1 at lane 2i + 1.
   alignas(64) static const std::uint16_t kInterleave[32] = {0, 16, 1, 17, 2,  18, 3,  19, 4,  20, 5,  21, 6,  22, 7,  23,
@@ -195,6 +202,7 @@ AGRONAV_AVX512_BF16 inline void PixelsBFloat16Dot(const std::uint16_t* in, const
     const int64_t left = std::min<int64_t>(32, g.c - c0);
     const __mmask32 m = left == 32 ? ~__mmask32{0} : static_cast<__mmask32>((1u << left) - 1);
     __m512 even[kPixels], odd[kPixels];
+#pragma GCC unroll 8
     for (int p = 0; p < kPixels; ++p) {
       even[p] = _mm512_loadu_ps(t.bias_even.data() + c0 / 2);
       odd[p] = _mm512_loadu_ps(t.bias_odd.data() + c0 / 2);
@@ -207,13 +215,16 @@ AGRONAV_AVX512_BF16 inline void PixelsBFloat16Dot(const std::uint16_t* in, const
         if (kPixels == 1 && (ix < 0 || ix >= g.w)) continue;
         const __m512bh we = (__m512bh)_mm512_loadu_si512(t.even.data() + tap_row + kx * t.stride);
         const __m512bh wo = (__m512bh)_mm512_loadu_si512(t.odd.data() + tap_row + kx * t.stride);
+        const std::uint16_t* pixel = row + ix * g.c;
+#pragma GCC unroll 8
         for (int p = 0; p < kPixels; ++p) {
-          const __m512bh v = (__m512bh)_mm512_maskz_loadu_epi16(m, row + (ix + p * g.stride) * g.c);
+          const __m512bh v = (__m512bh)_mm512_maskz_loadu_epi16(m, pixel + p * step);
           even[p] = _mm512_dpbf16_ps(even[p], v, we);
           odd[p] = _mm512_dpbf16_ps(odd[p], v, wo);
         }
       }
     }
+#pragma GCC unroll 8
     for (int p = 0; p < kPixels; ++p) {
       const __m512i packed = (__m512i)_mm512_cvtne2ps_pbh(Activated16(odd[p], g.act), Activated16(even[p], g.act));
       _mm512_mask_storeu_epi16(out + (ox + p) * g.c + c0, m, _mm512_permutexvar_epi16(interleave, packed));
