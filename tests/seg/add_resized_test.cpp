@@ -10,10 +10,15 @@ torch::Tensor Resized(const torch::Tensor& x, int64_t h, int64_t w) {
   return F::interpolate(x, F::InterpolateFuncOptions().size(std::vector<int64_t>{h, w}).mode(torch::kBilinear).align_corners(false));
 }
 
+// Each loop: AVX-512 where the CPU has it, and the portable one.
+class AddResizedLoop : public ::testing::TestWithParam<nn::KernelLoop> {};
+INSTANTIATE_TEST_SUITE_P(Seg, AddResizedLoop, ::testing::Values(nn::KernelLoop::kFastest, nn::KernelLoop::kPortable),
+                         [](const auto& info) { return info.param == nn::KernelLoop::kFastest ? "fastest" : "portable"; });
+
 // Against libtorch's resize and add, for exact doubling, the odd sizes of
 // frames that do not halve evenly, a shrink, equal sizes, and channel counts
 // that are not a multiple of the vector width.
-TEST(AddResizedInPlace, IsTorchResizeThenAdd) {
+TEST_P(AddResizedLoop, IsTorchResizeThenAdd) {
   torch::manual_seed(8);
   const auto cl = at::MemoryFormat::ChannelsLast;
   struct Case {
@@ -30,7 +35,7 @@ TEST(AddResizedInPlace, IsTorchResizeThenAdd) {
         const torch::Tensor expected = nn::Activate(y + Resized(coarse, k.h, k.w), act);
 
         torch::Tensor out = y.clone();
-        nn::AddResizedInPlace(out, coarse, act);
+        nn::AddResizedInPlace(out, coarse, act, GetParam());
         EXPECT_TRUE(out.is_contiguous(cl));
         EXPECT_LT((out - expected).abs().max().item<float>(), 1e-5f) << what;
         if (act == nn::Activation::kHardSwish) continue;  // bfloat16: rounded twice, nothing new to check
@@ -44,7 +49,7 @@ TEST(AddResizedInPlace, IsTorchResizeThenAdd) {
                 .to(torch::kBFloat16)
                 .to(torch::kFloat);
         torch::Tensor out_b = yb.clone();
-        nn::AddResizedInPlace(out_b, coarse_b, act);
+        nn::AddResizedInPlace(out_b, coarse_b, act, GetParam());
         EXPECT_EQ(out_b.scalar_type(), torch::kBFloat16);
         const torch::Tensor error = (out_b.to(torch::kFloat) - expected_b).abs();
         EXPECT_TRUE((error <= expected_b.abs() / 128 + 1e-5).all().item<bool>()) << what;

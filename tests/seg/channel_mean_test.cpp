@@ -18,21 +18,27 @@ TEST(ChannelMean, HandComputed) {
   }
 }
 
+// Each loop: AVX-512 where the CPU has it, and the portable one.
+class ChannelMeanLoop : public ::testing::TestWithParam<nn::KernelLoop> {};
+INSTANTIATE_TEST_SUITE_P(Seg, ChannelMeanLoop, ::testing::Values(nn::KernelLoop::kFastest, nn::KernelLoop::kPortable),
+                         [](const auto& info) { return info.param == nn::KernelLoop::kFastest ? "fastest" : "portable"; });
+
 // Against libtorch's pooling: a channel count that is not a multiple of 16,
 // a map of many chunks of pixels with a partial last one, two batch items,
 // bfloat16 to within its rounding; planar maps take libtorch's path.
-TEST(ChannelMean, IsAdaptiveAveragePooling) {
+
+TEST_P(ChannelMeanLoop, IsAdaptiveAveragePooling) {
   torch::manual_seed(13);
   const auto cl = at::MemoryFormat::ChannelsLast;
   for (const auto& shape : {std::vector<int64_t>{2, 21, 7, 9}, std::vector<int64_t>{1, 960, 45, 80},
                             std::vector<int64_t>{2, 40, 33, 17}}) {
     const torch::Tensor x = torch::randn(shape) + 0.5;
     const torch::Tensor expected = torch::adaptive_avg_pool2d(x, {1, 1});
-    EXPECT_TRUE(torch::allclose(nn::ChannelMean(x.contiguous(cl)), expected, 1e-5, 1e-6)) << shape;
+    EXPECT_TRUE(torch::allclose(nn::ChannelMean(x.contiguous(cl), GetParam()), expected, 1e-5, 1e-6)) << shape;
     EXPECT_TRUE(torch::allclose(nn::ChannelMean(x), expected)) << shape;
     const torch::Tensor xb = x.to(torch::kBFloat16).contiguous(cl);
     const torch::Tensor expected_b = torch::adaptive_avg_pool2d(xb.to(torch::kFloat), {1, 1});
-    const torch::Tensor mean_b = nn::ChannelMean(xb);
+    const torch::Tensor mean_b = nn::ChannelMean(xb, GetParam());
     EXPECT_EQ(mean_b.scalar_type(), torch::kBFloat16);
     EXPECT_TRUE(((mean_b.to(torch::kFloat) - expected_b).abs() <= expected_b.abs() / 256 + 1e-6).all().item<bool>()) << shape;
   }

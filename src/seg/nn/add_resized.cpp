@@ -136,7 +136,7 @@ void AddResized(T* y, const T* coarse, int64_t n, int64_t channels, int64_t heig
 
 }  // namespace
 
-torch::Tensor& AddResizedInPlace(torch::Tensor& y, const torch::Tensor& coarse, Activation act) {
+torch::Tensor& AddResizedInPlace(torch::Tensor& y, const torch::Tensor& coarse, Activation act, KernelLoop loop) {
   RECORD_FUNCTION("agronav::AddResizedInPlace", std::vector<c10::IValue>({y, coarse}));
   const auto cl = at::MemoryFormat::ChannelsLast;
   assert(y.dim() == 4 && coarse.dim() == 4 && y.size(0) == coarse.size(0) && y.size(1) == coarse.size(1));
@@ -149,13 +149,16 @@ torch::Tensor& AddResizedInPlace(torch::Tensor& y, const torch::Tensor& coarse, 
   const float floor = relu ? 0.0f : -std::numeric_limits<float>::infinity();
   const torch::Tensor source = coarse.contiguous(cl);
   const int64_t n = y.size(0), c = y.size(1);
+  const bool avx512 = loop == KernelLoop::kFastest && HasAvx512();
   if (y.scalar_type() == torch::kFloat) {
+    const auto blend = avx512 ? static_cast<decltype(&AddBlendFloat)>(AddBlendAvx512) : AddBlendFloat;
     AddResized(y.data_ptr<float>(), source.data_ptr<float>(), n, c, y.size(2), y.size(3), source.size(2),
-               source.size(3), floor, HasAvx512() ? static_cast<decltype(&AddBlendFloat)>(AddBlendAvx512) : AddBlendFloat);
+               source.size(3), floor, blend);
   } else {
+    const auto blend = avx512 ? static_cast<decltype(&AddBlendBFloat16)>(AddBlendAvx512) : AddBlendBFloat16;
     AddResized(reinterpret_cast<std::uint16_t*>(y.data_ptr<at::BFloat16>()),
                reinterpret_cast<const std::uint16_t*>(source.data_ptr<at::BFloat16>()), n, c, y.size(2), y.size(3),
-               source.size(2), source.size(3), floor, HasAvx512() ? static_cast<decltype(&AddBlendBFloat16)>(AddBlendAvx512) : AddBlendBFloat16);
+               source.size(2), source.size(3), floor, blend);
   }
   if (!relu) y = Activate(y, act);
   return y;

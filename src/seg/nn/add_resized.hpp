@@ -6,6 +6,7 @@
 #pragma once
 
 #include "activation.hpp"
+#include "kernel_loop.hpp"
 
 #include <torch/torch.h>
 
@@ -15,6 +16,7 @@ namespace agronav::nn {
 // float32 or bfloat16. The resize is libtorch's bilinear one with
 // align_corners = false, computed in float32; act(y + resized) is rounded
 // once (ReLU in the same pass, other activations after it). Returns y.
-torch::Tensor& AddResizedInPlace(torch::Tensor& y, const torch::Tensor& coarse, Activation act = Activation::kNone);
+torch::Tensor& AddResizedInPlace(torch::Tensor& y, const torch::Tensor& coarse, Activation act = Activation::kNone,
+                                 KernelLoop loop = KernelLoop::kFastest);
 
 }  // namespace agronav::nn

@@ -47,13 +47,12 @@ AGRONAV_AVX512 void AddPixelsAvx512(const T* x, int64_t count, int64_t channels,
 #pragma GCC diagnostic pop
 
 template <class T>
-torch::Tensor Mean(const torch::Tensor& x, const T* data) {
+torch::Tensor Mean(const torch::Tensor& x, const T* data, bool avx512) {
   const int64_t n = x.size(0), c = x.size(1), pixels = x.size(2) * x.size(3);
   // Fixed chunks of pixels, each summed on its own and added in order.
   constexpr int64_t kChunk = 256;
   const int64_t chunks = (pixels + kChunk - 1) / kChunk;
   std::vector<float> partial(n * chunks * c, 0.0f);
-  const bool avx512 = HasAvx512();
   at::parallel_for(0, n * chunks, 1, [&](int64_t begin, int64_t end) {
     for (int64_t i = begin; i < end; ++i) {
       const int64_t item = i / chunks, first = (i % chunks) * kChunk;
@@ -74,14 +73,15 @@ torch::Tensor Mean(const torch::Tensor& x, const T* data) {
 
 }  // namespace
 
-torch::Tensor ChannelMean(const torch::Tensor& x) {
+torch::Tensor ChannelMean(const torch::Tensor& x, KernelLoop loop) {
   RECORD_FUNCTION("agronav::ChannelMean", std::vector<c10::IValue>({x}));
   TORCH_CHECK(x.dim() == 4, "ChannelMean: [N, C, H, W]");
   const bool fast = x.is_contiguous(at::MemoryFormat::ChannelsLast) &&
                     (x.scalar_type() == torch::kFloat || x.scalar_type() == torch::kBFloat16);
   if (!fast) return torch::adaptive_avg_pool2d(x, {1, 1});
-  if (x.scalar_type() == torch::kFloat) return Mean(x, x.data_ptr<float>());
-  return Mean(x, reinterpret_cast<const std::uint16_t*>(x.data_ptr<at::BFloat16>()));
+  const bool avx512 = loop == KernelLoop::kFastest && HasAvx512();
+  if (x.scalar_type() == torch::kFloat) return Mean(x, x.data_ptr<float>(), avx512);
+  return Mean(x, reinterpret_cast<const std::uint16_t*>(x.data_ptr<at::BFloat16>()), avx512);
 }
 
 }  // namespace agronav::nn

@@ -6,12 +6,14 @@
 
 #include <torch/torch.h>
 
+#include "kernel_loop.hpp"
+
 namespace agronav::nn {
 
 // x: [N, C, H, W], float32 or bfloat16. Returns [N, C, 1, 1] of x's type,
 // summed in float32. Channels-last maps take one pass (parallel over pixels,
 // the partial sums added in a fixed order: the same result for the same
 // thread count); others go through libtorch. No autograd.
-torch::Tensor ChannelMean(const torch::Tensor& x);
+torch::Tensor ChannelMean(const torch::Tensor& x, KernelLoop loop = KernelLoop::kFastest);
 
 }  // namespace agronav::nn
