@@ -46,6 +46,15 @@ SegModel LoadSegModel(const std::string& path) {
   return model;
 }
 
+SegModel NewSegModel(const std::string& architecture, ClassSet classes, int num_classes) {
+  SegModel model;
+  model.network = nn::MakeSegNetwork(architecture, num_classes);
+  model.info.architecture = architecture;
+  model.info.classes = classes;
+  model.info.num_classes = num_classes;
+  return model;
+}
+
 torch::Tensor NormalizeForSegmentation(const torch::Tensor& rgb) {
   const torch::Tensor mean = torch::tensor({123.675f, 116.28f, 103.53f}).view({1, 3, 1, 1});
   const torch::Tensor stdev = torch::tensor({58.395f, 57.12f, 57.375f}).view({1, 3, 1, 1});

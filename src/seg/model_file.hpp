@@ -17,6 +17,10 @@ struct SegModel {
   std::shared_ptr<nn::SegNetwork> network;
 };
 
+// A new model: `architecture` for `num_classes` classes of `classes`, with
+// the reference initialization; its info names them.
+SegModel NewSegModel(const std::string& architecture, ClassSet classes, int num_classes);
+
 // Writes atomically (a partial file, then a rename). Throws OutputError.
 void SaveSegModel(const SegModel& model, const std::string& path);
 

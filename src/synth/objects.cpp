@@ -67,10 +67,14 @@ class FaceList {
       const Vec3 centre = corner(a, r, 0.5 * (z0 + z1));
       const double nx = side.a * fx + side.r * rx, ny = side.a * fy + side.r * ry;
       if ((cam[0] - centre.x) * nx + (cam[1] - centre.y) * ny <= 0) continue;
-      std::vector<Vec3> quad;
-      if (side.a != 0) quad = {corner(a, -half_width, z0), corner(a, half_width, z0), corner(a, half_width, z1), corner(a, -half_width, z1)};
-      else quad = {corner(along0, r, z0), corner(along1, r, z0), corner(along1, r, z1), corner(along0, r, z1)};
-      Add(quad, colour * side_shade, label);
+      // Made in one expression: assigning a brace list to an empty vector
+      // draws a false -Wnonnull from GCC 12.
+      std::vector<Vec3> quad =
+          side.a != 0 ? std::vector<Vec3>{corner(a, -half_width, z0), corner(a, half_width, z0),
+                                          corner(a, half_width, z1), corner(a, -half_width, z1)}
+                      : std::vector<Vec3>{corner(along0, r, z0), corner(along1, r, z0), corner(along1, r, z1),
+                                          corner(along0, r, z1)};
+      Add(std::move(quad), colour * side_shade, label);
     }
     if (cam[2] > z1)
       Add({corner(along0, -half_width, z1), corner(along1, -half_width, z1), corner(along1, half_width, z1),

@@ -165,8 +165,7 @@ TrainSummary TrainSegmentation(const SegTrainConfig& config, const TrainRun& run
 
   const int num_classes = static_cast<int>(Classes(config.classes).size());
   torch::manual_seed(config.seed);
-  SegModel model{{"", config.architecture, config.classes, num_classes, 0},
-                 nn::MakeSegNetwork(config.architecture, num_classes)};
+  SegModel model = NewSegModel(config.architecture, config.classes, num_classes);
   nn::SegNetwork& network = *model.network;
   nn::ToChannelsLast(network);
   torch::optim::SGD optimizer(network.parameters(), torch::optim::SGDOptions(config.stages[0].lr)

@@ -68,8 +68,7 @@ TEST(LRASPPReference, ShippedSmallModelAgreesWithPython) {
 // at 640x360, where the head's 49x49 pooling at stride (16, 20) is not global.
 TEST(LRASPPReference, LargeAgreesWithPython) {
   torch::manual_seed(21);
-  SegModel model{{"", "mobilenetv3-large-lraspp", ClassSet::kAdaptation, 8, 0},
-                 nn::MakeSegNetwork("mobilenetv3-large-lraspp", 8)};
+  SegModel model = NewSegModel("mobilenetv3-large-lraspp", ClassSet::kAdaptation, 8);
   model.network->train();
   {
     torch::NoGradGuard no_grad;

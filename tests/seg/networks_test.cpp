@@ -102,8 +102,7 @@ INSTANTIATE_TEST_SUITE_P(Seg, EveryArchitecture, ::testing::ValuesIn(nn::SegArch
 TEST(SegModelFile, RoundTripsAndSegments) {
   const std::string dir = test::ScratchDir();
   torch::manual_seed(3);
-  SegModel model{{"", "mobilenetv3-small-lraspp", ClassSet::kAdaptation, 8, 0},
-                 nn::MakeSegNetwork("mobilenetv3-small-lraspp", 8)};
+  SegModel model = NewSegModel("mobilenetv3-small-lraspp", ClassSet::kAdaptation, 8);
   model.network->eval();
   SaveSegModel(model, dir + "/m.agronav");
   EXPECT_FALSE(std::filesystem::exists(dir + "/m.agronav.partial"));
@@ -165,8 +164,7 @@ TEST(SegModelFile, BadFilesFailWithTheirProblem) {
   std::ofstream(dir + "/text.agronav") << "not a model";
   expect(dir + "/text.agronav", "not a readable model file");
 
-  SegModel model{{"", "mobilenetv3-small-lraspp", ClassSet::kAgroscapes, 9, 0},
-                 nn::MakeSegNetwork("mobilenetv3-small-lraspp", 9)};
+  SegModel model = NewSegModel("mobilenetv3-small-lraspp", ClassSet::kAgroscapes, 9);
   SaveSegModel(model, dir + "/good.agronav");
   const auto size = std::filesystem::file_size(dir + "/good.agronav");
   std::filesystem::copy_file(dir + "/good.agronav", dir + "/cut.agronav");

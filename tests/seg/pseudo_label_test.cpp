@@ -62,8 +62,7 @@ TEST(SelectPseudoLabels, ByConfidentShareOrTopFraction) {
 TEST(PseudoLabel, WritesATrainableSetAndAReport) {
   const std::string dir = test::ScratchDir();
   torch::manual_seed(5);
-  SegModel model{{"", "mobilenetv3-small-lraspp", ClassSet::kAdaptation, 8, 0},
-                 nn::MakeSegNetwork("mobilenetv3-small-lraspp", 8)};
+  SegModel model = NewSegModel("mobilenetv3-small-lraspp", ClassSet::kAdaptation, 8);
   SaveSegModel(model, dir + "/teacher.agronav");
   fs::create_directories(dir + "/frames");
   for (int i = 0; i < 5; ++i)
