@@ -2,13 +2,20 @@
 #pragma once
 
 #include <functional>
+#include <string>
 
 #include <gtest/gtest.h>
 #include <torch/torch.h>
 
+#include "../src/seg/nn/kernel_loop.hpp"
 #include "../src/seg/nn/layers.hpp"
 
 namespace agronav::test {
+
+// Test names for the loops of a kernel (INSTANTIATE_TEST_SUITE_P).
+inline std::string KernelLoopName(const ::testing::TestParamInfo<nn::KernelLoop>& info) {
+  return info.param == nn::KernelLoop::kFastest ? "fastest" : "portable";
+}
 
 // Two copies of one network, built by `make` (same seed), their BatchNorm
 // statistics moved away from (0, 1) by a few training passes on inputs of

@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include "../nn_test_support.hpp"
+
 namespace agronav {
 namespace {
 
@@ -13,7 +15,7 @@ torch::Tensor Resized(const torch::Tensor& x, int64_t h, int64_t w) {
 // Each loop: AVX-512 where the CPU has it, and the portable one.
 class AddResizedLoop : public ::testing::TestWithParam<nn::KernelLoop> {};
 INSTANTIATE_TEST_SUITE_P(Seg, AddResizedLoop, ::testing::Values(nn::KernelLoop::kFastest, nn::KernelLoop::kPortable),
-                         [](const auto& info) { return info.param == nn::KernelLoop::kFastest ? "fastest" : "portable"; });
+                         test::KernelLoopName);
 
 // Against libtorch's resize and add, for exact doubling, the odd sizes of
 // frames that do not halve evenly, a shrink, equal sizes, and channel counts

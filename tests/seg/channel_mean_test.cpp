@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include "../nn_test_support.hpp"
+
 namespace agronav {
 namespace {
 
@@ -21,7 +23,7 @@ TEST(ChannelMean, HandComputed) {
 // Each loop: AVX-512 where the CPU has it, and the portable one.
 class ChannelMeanLoop : public ::testing::TestWithParam<nn::KernelLoop> {};
 INSTANTIATE_TEST_SUITE_P(Seg, ChannelMeanLoop, ::testing::Values(nn::KernelLoop::kFastest, nn::KernelLoop::kPortable),
-                         [](const auto& info) { return info.param == nn::KernelLoop::kFastest ? "fastest" : "portable"; });
+                         test::KernelLoopName);
 
 // Against libtorch's pooling: a channel count that is not a multiple of 16,
 // a map of many chunks of pixels with a partial last one, two batch items,

@@ -17,8 +17,6 @@
 namespace agronav::nn {
 namespace {
 
-inline float Load(const float* p) { return *p; }
-inline float Load(const std::uint16_t* p) { return BFloat16ToFloat(*p); }
 inline void Store(float* p, float v) { *p = v; }
 inline void Store(std::uint16_t* p, float v) { *p = FloatToBFloat16(v); }
 
@@ -29,8 +27,8 @@ inline void AddBlend(T* out, const T* a, const T* b, const T* c, const T* d, flo
                      int64_t channels) {
   const float wy0 = 1.0f - wy, wx0 = 1.0f - wx;
   for (int64_t k = 0; k < channels; ++k) {
-    const float v = wy0 * (wx0 * Load(a + k) + wx * Load(b + k)) + wy * (wx0 * Load(c + k) + wx * Load(d + k));
-    Store(out + k, std::max(Load(out + k) + v, floor));
+    const float v = wy0 * (wx0 * AsFloat(a[k]) + wx * AsFloat(b[k])) + wy * (wx0 * AsFloat(c[k]) + wx * AsFloat(d[k]));
+    Store(out + k, std::max(AsFloat(out[k]) + v, floor));
   }
 }
 
@@ -68,10 +66,9 @@ AGRONAV_AVX512 void AddBlendAvx512(float* out, const float* a, const float* b, c
   const __m512 vy = _mm512_set1_ps(wy), vx = _mm512_set1_ps(wx), lowest = _mm512_set1_ps(floor);
   for (int64_t k = 0; k < channels; k += 16) {
     const __mmask16 m = FirstLanes(channels - k);
-    const __m512 v = Blended(_mm512_maskz_loadu_ps(m, out + k), _mm512_maskz_loadu_ps(m, a + k),
-                             _mm512_maskz_loadu_ps(m, b + k), _mm512_maskz_loadu_ps(m, c + k),
-                             _mm512_maskz_loadu_ps(m, d + k), vy, vx, lowest);
-    _mm512_mask_storeu_ps(out + k, m, v);
+    const __m512 v = Blended(Load16(out + k, m), Load16(a + k, m), Load16(b + k, m), Load16(c + k, m),
+                             Load16(d + k, m), vy, vx, lowest);
+    Store16(out + k, m, v);
   }
 }
 
@@ -85,27 +82,18 @@ AGRONAV_AVX512 inline __m512 OddChannels(__m512i x) {
 }
 AGRONAV_AVX512 inline __m512 EvenChannels(__m512i x) { return _mm512_castsi512_ps(_mm512_slli_epi32(x, 16)); }
 
-// Rounded to the nearest even bfloat16, in the top half (as FloatToBFloat16).
-AGRONAV_AVX512 inline __m512i RoundedHigh(__m512 v) {
-  const __m512i bits = _mm512_castps_si512(v);
-  const __m512i odd = _mm512_and_si512(_mm512_srli_epi32(bits, 16), _mm512_set1_epi32(1));
-  const __m512i rounded = _mm512_add_epi32(bits, _mm512_add_epi32(odd, _mm512_set1_epi32(0x7FFF)));
-  return _mm512_mask_mov_epi32(rounded, _mm512_cmp_ps_mask(v, v, _CMP_UNORD_Q), _mm512_set1_epi32(0x7FC00000));
-}
-
 AGRONAV_AVX512 void AddBlendAvx512(std::uint16_t* out, const std::uint16_t* a, const std::uint16_t* b,
                                    const std::uint16_t* c, const std::uint16_t* d, float wy, float wx, float floor,
                                    int64_t channels) {
   const __m512 vy = _mm512_set1_ps(wy), vx = _mm512_set1_ps(wx), lowest = _mm512_set1_ps(floor);
   for (int64_t k = 0; k < channels; k += 32) {
-    const int64_t left = channels - k;
-    const __mmask32 m = left >= 32 ? ~__mmask32{0} : static_cast<__mmask32>((1u << left) - 1);
+    const __mmask32 m = FirstLanes32(channels - k);
     const __m512i o = _mm512_maskz_loadu_epi16(m, out + k), pa = _mm512_maskz_loadu_epi16(m, a + k);
     const __m512i pb = _mm512_maskz_loadu_epi16(m, b + k), pc = _mm512_maskz_loadu_epi16(m, c + k);
     const __m512i pd = _mm512_maskz_loadu_epi16(m, d + k);
-    const __m512i odd = RoundedHigh(Blended(OddChannels(o), OddChannels(pa), OddChannels(pb), OddChannels(pc),
+    const __m512i odd = RoundedToBFloat16High(Blended(OddChannels(o), OddChannels(pa), OddChannels(pb), OddChannels(pc),
                                             OddChannels(pd), vy, vx, lowest));
-    const __m512i even = RoundedHigh(Blended(EvenChannels(o), EvenChannels(pa), EvenChannels(pb), EvenChannels(pc),
+    const __m512i even = RoundedToBFloat16High(Blended(EvenChannels(o), EvenChannels(pa), EvenChannels(pb), EvenChannels(pc),
                                              EvenChannels(pd), vy, vx, lowest));
     const __m512i high = _mm512_set1_epi32(static_cast<int>(0xFFFF0000u));
     _mm512_mask_storeu_epi16(out + k, m, _mm512_or_si512(_mm512_and_si512(odd, high), _mm512_srli_epi32(even, 16)));

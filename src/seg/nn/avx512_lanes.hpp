@@ -36,19 +36,28 @@ AGRONAV_AVX512 inline __m512 Load16(const std::uint16_t* p, __mmask16 m) {
   const __m512i wide = _mm512_cvtepu16_epi32(_mm256_maskz_loadu_epi16(m, p));
   return _mm512_castsi512_ps(_mm512_slli_epi32(wide, 16));  // a bfloat16 is the top half of a float32
 }
-AGRONAV_AVX512 inline void Store16(float* p, __mmask16 m, __m512 v) { _mm512_mask_storeu_ps(p, m, v); }
-AGRONAV_AVX512 inline void Store16(std::uint16_t* p, __mmask16 m, __m512 v) {
-  // Round to nearest even as FloatToBFloat16 does, NaN kept quiet.
+// Each lane rounded to the nearest even bfloat16 as FloatToBFloat16 does
+// (NaN kept quiet), in the lane's top half; the low half is garbage.
+AGRONAV_AVX512 inline __m512i RoundedToBFloat16High(__m512 v) {
   const __m512i bits = _mm512_castps_si512(v);
   const __m512i odd = _mm512_and_si512(_mm512_srli_epi32(bits, 16), _mm512_set1_epi32(1));
-  __m512i rounded = _mm512_srli_epi32(_mm512_add_epi32(bits, _mm512_add_epi32(odd, _mm512_set1_epi32(0x7FFF))), 16);
-  rounded = _mm512_mask_mov_epi32(rounded, _mm512_cmp_ps_mask(v, v, _CMP_UNORD_Q), _mm512_set1_epi32(0x7FC0));
-  _mm256_mask_storeu_epi16(p, m, _mm512_cvtepi32_epi16(rounded));
+  const __m512i rounded = _mm512_add_epi32(bits, _mm512_add_epi32(odd, _mm512_set1_epi32(0x7FFF)));
+  return _mm512_mask_mov_epi32(rounded, _mm512_cmp_ps_mask(v, v, _CMP_UNORD_Q), _mm512_set1_epi32(0x7FC00000));
+}
+
+AGRONAV_AVX512 inline void Store16(float* p, __mmask16 m, __m512 v) { _mm512_mask_storeu_ps(p, m, v); }
+AGRONAV_AVX512 inline void Store16(std::uint16_t* p, __mmask16 m, __m512 v) {
+  _mm256_mask_storeu_epi16(p, m, _mm512_cvtepi32_epi16(_mm512_srli_epi32(RoundedToBFloat16High(v), 16)));
 }
 
 // The mask of the first min(16, count) lanes.
 inline __mmask16 FirstLanes(int64_t count) {
   return count >= 16 ? static_cast<__mmask16>(0xFFFF) : static_cast<__mmask16>((1u << count) - 1);
+}
+
+// The mask of the first min(32, count) 16-bit lanes.
+inline __mmask32 FirstLanes32(int64_t count) {
+  return count >= 32 ? ~__mmask32{0} : static_cast<__mmask32>((1u << count) - 1);
 }
 
 }  // namespace agronav::nn

@@ -15,6 +15,10 @@ inline float BFloat16ToFloat(std::uint16_t bits) {
   return v;
 }
 
+// A float32 or the bits of a bfloat16 as float32, for loops over either.
+inline float AsFloat(float v) { return v; }
+inline float AsFloat(std::uint16_t bits) { return BFloat16ToFloat(bits); }
+
 // Round to nearest even, NaN kept: libtorch's float -> bfloat16 conversion.
 inline std::uint16_t FloatToBFloat16(float v) {
   std::uint32_t bits;

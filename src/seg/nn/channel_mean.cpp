@@ -12,14 +12,11 @@
 namespace agronav::nn {
 namespace {
 
-inline float Value(float v) { return v; }
-inline float Value(std::uint16_t v) { return BFloat16ToFloat(v); }
-
 // sum[c] += pixels [0, count) of x, channel c; the portable loop.
 template <class T>
 void AddPixels(const T* x, int64_t count, int64_t channels, float* sum) {
   for (int64_t p = 0; p < count; ++p)
-    for (int64_t c = 0; c < channels; ++c) sum[c] += Value(x[p * channels + c]);
+    for (int64_t c = 0; c < channels; ++c) sum[c] += AsFloat(x[p * channels + c]);
 }
 
 #pragma GCC diagnostic push

@@ -199,8 +199,7 @@ AGRONAV_AVX512_BF16 inline void PixelsBFloat16Dot(const std::uint16_t* in, const
                                                             8, 24, 9, 25, 10, 26, 11, 27, 12, 28, 13, 29, 14, 30, 15, 31};
   const __m512i interleave = _mm512_load_si512(kInterleave);
   for (int64_t c0 = 0; c0 < g.c; c0 += 32) {
-    const int64_t left = std::min<int64_t>(32, g.c - c0);
-    const __mmask32 m = left == 32 ? ~__mmask32{0} : static_cast<__mmask32>((1u << left) - 1);
+    const __mmask32 m = FirstLanes32(g.c - c0);
     __m512 even[kPixels], odd[kPixels];
 #pragma GCC unroll 8
     for (int p = 0; p < kPixels; ++p) {
