@@ -19,18 +19,20 @@ struct PseudoFlags {
   int threads = 0;
 };
 
-// "vegetation=0.6" -> options.class_thresholds["vegetation"] = 0.6.
+// "vegetation=0.6" -> options.class_thresholds["vegetation"] = 0.6. Only the
+// form is checked here; the range is PseudoLabelOptions::Validate's.
 void ParseClassThresholds(const std::vector<std::string>& pairs, PseudoLabelOptions& options) {
   for (const std::string& pair : pairs) {
     const size_t eq = pair.find('=');
-    double value = -1;
+    size_t used = 0;
+    double value = 0;
     try {
-      if (eq != std::string::npos) value = std::stod(pair.substr(eq + 1));
+      if (eq != std::string::npos) value = std::stod(pair.substr(eq + 1), &used);
     } catch (const std::exception&) {
-      value = -1;
+      used = 0;
     }
-    if (eq == std::string::npos || eq == 0 || !(value >= 0 && value <= 1))
-      throw ConfigError("--class-threshold " + pair + ": expected CLASS=VALUE with VALUE in [0, 1], e.g. vegetation=0.6");
+    if (eq == std::string::npos || eq == 0 || used == 0 || eq + 1 + used != pair.size())
+      throw ConfigError("--class-threshold " + pair + ": expected CLASS=VALUE, e.g. vegetation=0.6");
     options.class_thresholds[pair.substr(0, eq)] = value;
   }
 }
@@ -38,6 +40,7 @@ void ParseClassThresholds(const std::vector<std::string>& pairs, PseudoLabelOpti
 int Run(PseudoFlags flags) {
   ConfigureThreads(flags.threads);
   ParseClassThresholds(flags.class_thresholds, flags.options);
+  flags.options.Validate();  // before the teacher loads
   SegmenterOptions seg;
   seg.input_width = flags.input_width;
   if (!flags.precision.empty()) seg.precision = ParsePrecision(flags.precision);

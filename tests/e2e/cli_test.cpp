@@ -359,6 +359,21 @@ TEST(Cli, TrainSegThenRunTheLearnedMethod) {
   EXPECT_THAT(o.output, HasSubstr("10 images labelled"));
   EXPECT_TRUE(fs::exists(dir + "/pseudo/report.csv"));
   EXPECT_TRUE(fs::exists(dir + "/pseudo/splits/train.txt"));
+  // A per-class threshold: its form is checked by the command, its range by
+  // the options, both before any image is labelled.
+  const std::string pseudo = "pseudo-label --model " + dir + "/model/last.agronav --images " + dir +
+                             "/set/images --out " + dir + "/pseudo-bad --class-threshold ";
+  o = Agronav(pseudo + "vegetation");
+  EXPECT_EQ(o.exit_code, 1);
+  EXPECT_THAT(o.output, HasSubstr("expected CLASS=VALUE"));
+  o = Agronav(pseudo + "vegetation=0.6x");
+  EXPECT_EQ(o.exit_code, 1);
+  EXPECT_THAT(o.output, HasSubstr("expected CLASS=VALUE"));
+  o = Agronav(pseudo + "vegetation=1.5");
+  EXPECT_EQ(o.exit_code, 1);
+  EXPECT_THAT(o.output, HasSubstr("class threshold vegetation"));
+  EXPECT_THAT(o.output, HasSubstr("must be in [0, 1]"));
+  EXPECT_FALSE(fs::exists(dir + "/pseudo-bad/report.csv"));
 
   Outcome wrong = Agronav("run --input " + dir + "/set/images --output " + dir + "/fp16 --precision fp16");
   EXPECT_NE(wrong.exit_code, 0);
