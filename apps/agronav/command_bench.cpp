@@ -15,6 +15,7 @@ struct BenchFlags {
   int repeats = 10;
   bool no_training = false;
   bool no_bf16 = false;
+  bool no_int8 = false;
   int profile_top = 0;  // seg: operators listed per network and precision (0: no profile)
   std::vector<std::string> networks;  // architectures (seg) or backbones (lines); empty: all
 };
@@ -44,19 +45,24 @@ int BenchSeg(const BenchFlags& flags) {
   options.training = !flags.no_training;
   options.architectures = flags.networks;
   options.bfloat16 = !flags.no_bf16;
+  options.int8 = !flags.no_int8;
   options.profile = flags.profile_top > 0;
   std::printf("segmentation networks, %d threads, median of %d runs (8 classes, random weights)%s\n", threads,
               flags.repeats, KernelNote(options.bfloat16).c_str());
-  std::printf("%-28s %10s %12s %13s %11s %14s %22s\n", "architecture", "params", "640x360 ms", "1280x720 ms",
-              "bf16 640", "bf16 1280", "train img/s (256, b8)");
+  std::printf("%-28s %10s %12s %13s %11s %14s %11s %14s %22s\n", "architecture", "params", "640x360 ms",
+              "1280x720 ms", "bf16 640", "bf16 1280", "int8 640", "int8 1280", "train img/s (256, b8)");
   const std::vector<SegBenchmarkRow> rows = RunSegBenchmark(options);
   for (const SegBenchmarkRow& r : rows)
-    std::printf("%-28s %10lld %12.2f %13.2f %11.2f %14.2f %22.1f\n", r.architecture.c_str(), r.parameters, r.ms_640x360,
-                r.ms_1280x720, r.ms_640x360_bf16, r.ms_1280x720_bf16, r.train_images_per_second);
+    std::printf("%-28s %10lld %12.2f %13.2f %11.2f %14.2f %11.2f %14.2f %22.1f\n", r.architecture.c_str(), r.parameters,
+                r.ms_640x360, r.ms_1280x720, r.ms_640x360_bf16, r.ms_1280x720_bf16, r.ms_640x360_int8,
+                r.ms_1280x720_int8, r.train_images_per_second);
+  if (options.int8)
+    std::printf("int8: MobileNetV3 networks only (0.00 for others), calibrated on the timed input%s\n",
+                CpuHasBFloat16() ? "; their float layers in bf16" : "; their float layers in fp32");
   for (const SegBenchmarkRow& r : rows)
     for (size_t p = 0; p < r.profiles.size(); ++p) {
       std::printf("\n%s at 640x360, %s: operator self times per frame (libtorch profiler, %d runs)\n",
-                  r.architecture.c_str(), p == 0 ? "fp32" : "bf16", flags.repeats);
+                  r.architecture.c_str(), ToString(r.precisions[p]).c_str(), flags.repeats);
       std::printf("%-40s %9s %7s\n", "operator", "ms", "calls");
       const std::vector<OperatorTime>& ops = r.profiles[p];
       for (size_t i = 0; i < ops.size() && i < static_cast<size_t>(flags.profile_top); ++i)
@@ -99,6 +105,7 @@ void AddBenchCommand(CLI::App& app, int& exit_code) {
   bench->require_subcommand(1);
   CLI::App* seg = bench->add_subcommand("seg", "Inference ms/frame at 640x360 and 1280x720, training images/s");
   AddBenchFlags(*seg, *flags, "--architecture", "architectures");
+  seg->add_flag("--no-int8", flags->no_int8, "Skip the int8 inference measurement");
   seg->add_option("--profile", flags->profile_top,
                   "Also list the N slowest operators at 640x360 (libtorch's profiler, self times)")
       ->check(CLI::NonNegativeNumber);

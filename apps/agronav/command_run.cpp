@@ -79,8 +79,9 @@ void AddThreadsFlag(CLI::App& command, int& threads) {
 void AddPrecisionFlag(CLI::App& command, std::string& precision) {
   command
       .add_option("--precision", precision,
-                  "Network arithmetic: fp32, or bf16 (faster on CPUs with bfloat16 units; default: the config's, else fp32)")
-      ->check(CLI::IsMember({"fp32", "bf16"}));
+                  "Network arithmetic: fp32; bf16 (faster on CPUs with bfloat16 units); int8 (a model calibrated by "
+                  "`agronav quantize`; fastest on CPUs with AVX-512 VNNI). Default: the config's, else fp32")
+      ->check(CLI::IsMember({"fp32", "bf16", "int8"}));
 }
 
 void AddRunCommand(CLI::App& app, int& exit_code) {

@@ -14,10 +14,11 @@ void AddSynthCommand(CLI::App& app, int& exit_code);
 void AddTrainCommand(CLI::App& app, int& exit_code);
 void AddBenchCommand(CLI::App& app, int& exit_code);
 void AddPseudoLabelCommand(CLI::App& app, int& exit_code);
+void AddQuantizeCommand(CLI::App& app, int& exit_code);
 
 // --threads, shared by every command that computes.
 void AddThreadsFlag(CLI::App& command, int& threads);
-// --precision fp32|bf16 into `precision` (left empty when not given).
+// --precision fp32|bf16|int8 into `precision` (left empty when not given).
 void AddPrecisionFlag(CLI::App& command, std::string& precision);
 
 }  // namespace agronav::cli

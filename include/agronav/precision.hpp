@@ -9,10 +9,17 @@
 
 namespace agronav {
 
-enum class Precision { kFloat32, kBFloat16 };
+// int8: the calibrated layers of a segmentation network (MobileNetV3's, see
+// `agronav quantize`) on 8-bit integers with int32 sums (AVX-512 VNNI: 4x the
+// multiply-adds of float32 per instruction); the rest of the network, and
+// the line network, as bf16 where the CPU has bfloat16 units, else fp32.
+enum class Precision { kFloat32, kBFloat16, kInt8 };
 
-std::string ToString(Precision precision);          // "fp32" | "bf16"
+std::string ToString(Precision precision);          // "fp32" | "bf16" | "int8"
 Precision ParsePrecision(const std::string& name);  // throws ConfigError
+
+// What a network's float layers compute in: int8 -> bf16 or fp32 (above).
+Precision FloatPrecision(Precision precision);
 
 // Whether this CPU computes bfloat16 in hardware (AVX-512 BF16 or AMX-BF16).
 // Without it, bf16 still gives the same kind of result, emulated and slow.

@@ -7,6 +7,7 @@
 
 #include <memory>
 #include <string>
+#include <vector>
 
 #include <opencv2/core.hpp>
 
@@ -21,6 +22,7 @@ struct SegModelInfo {
   ClassSet classes = ClassSet::kAdaptation;
   int num_classes = 0;
   long long parameters = 0;
+  int int8_layers = 0;  // layers with an int8 calibration (QuantizeSegModel)
 };
 
 struct SegmenterOptions {
@@ -30,7 +32,7 @@ struct SegmenterOptions {
   // Inference speed-ups: BatchNorm folded into convolutions, NHWC layout.
   bool fold_batchnorm = true;
   bool channels_last = true;
-  Precision precision = Precision::kFloat32;  // bf16: see precision.hpp
+  Precision precision = Precision::kFloat32;  // bf16, int8: see precision.hpp
 };
 
 class LearnedSegmenter {
@@ -51,6 +53,15 @@ class LearnedSegmenter {
   explicit LearnedSegmenter(std::unique_ptr<Impl> impl);
   std::unique_ptr<Impl> impl_;
 };
+
+// Calibrates a model for int8 inference (Precision::kInt8): runs it in float32
+// over `frames` (8-bit BGR, like those it will see) at `input_width`, and
+// records the largest magnitude of each int8-capable layer's input and
+// output; writes the model with them to `out_path` (atomically). Only
+// MobileNetV3 networks have int8 layers: others are an InputError.
+// Returns the number of layers calibrated.
+int QuantizeSegModel(const std::string& model_path, const std::vector<cv::Mat>& frames, int input_width,
+                     const std::string& out_path);
 
 // Every architecture that `agronav train seg` can build.
 std::string KnownSegArchitectures();

@@ -56,6 +56,11 @@ c10::IValue ModelArchiveReader::Read(const std::string& key) {
   return value;
 }
 
+bool ModelArchiveReader::Has(const std::string& key) {
+  c10::IValue value;
+  return archive_.try_read(key, value);
+}
+
 std::string ModelArchiveReader::String(const std::string& key) {
   const c10::IValue value = Read(key);
   if (!value.isString()) throw InputError(path_ + ": '" + key + "' is not a string");

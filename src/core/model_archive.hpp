@@ -29,6 +29,7 @@ class ModelArchiveWriter {
 class ModelArchiveReader {
  public:
   ModelArchiveReader(const std::string& path, const std::string& kind);
+  bool Has(const std::string& key);  // for optional fields
   std::string String(const std::string& key);
   int64_t Int(const std::string& key);
   // Fills every parameter and buffer of `module` from the file.

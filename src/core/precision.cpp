@@ -6,12 +6,25 @@
 
 namespace agronav {
 
-std::string ToString(Precision precision) { return precision == Precision::kBFloat16 ? "bf16" : "fp32"; }
+std::string ToString(Precision precision) {
+  switch (precision) {
+    case Precision::kFloat32: return "fp32";
+    case Precision::kBFloat16: return "bf16";
+    case Precision::kInt8: return "int8";
+  }
+  return "?";
+}
 
 Precision ParsePrecision(const std::string& name) {
   if (name == "fp32") return Precision::kFloat32;
   if (name == "bf16") return Precision::kBFloat16;
-  throw ConfigError("precision '" + name + "': must be fp32 or bf16");
+  if (name == "int8") return Precision::kInt8;
+  throw ConfigError("precision '" + name + "': must be fp32, bf16 or int8");
+}
+
+Precision FloatPrecision(Precision precision) {
+  if (precision != Precision::kInt8) return precision;
+  return CpuHasBFloat16() ? Precision::kBFloat16 : Precision::kFloat32;
 }
 
 bool CpuHasBFloat16() {

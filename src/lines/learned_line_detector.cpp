@@ -19,7 +19,8 @@ std::unique_ptr<LearnedLineDetector> LearnedLineDetector::Load(const std::string
   auto impl = std::make_unique<Impl>();
   impl->model = LoadLineModel(path);
   impl->options = options;
-  nn::PrepareForInference(*impl->model.network, options.fold_batchnorm, options.channels_last, options.precision);
+  nn::PrepareForInference(*impl->model.network, options.fold_batchnorm, options.channels_last,
+                          FloatPrecision(options.precision));
   return std::unique_ptr<LearnedLineDetector>(new LearnedLineDetector(std::move(impl)));
 }
 

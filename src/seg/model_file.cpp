@@ -1,6 +1,8 @@
 #include "model_file.hpp"
 
 #include <cmath>
+#include <map>
+#include <sstream>
 
 #include <opencv2/imgproc.hpp>
 
@@ -11,6 +13,33 @@
 namespace agronav {
 namespace {
 constexpr const char* kKind = "segmentation";
+constexpr const char* kInt8Ranges = "int8_ranges";
+
+// One line per calibrated layer: "<module path> <input range> <output range>".
+std::string FormatRanges(const std::map<std::string, nn::ActivationRanges>& ranges) {
+  std::ostringstream out;
+  out.precision(9);
+  for (const auto& [path, r] : ranges)
+    if (r.output > 0) out << path << ' ' << r.input << ' ' << r.output << '\n';
+  return out.str();
+}
+
+std::map<std::string, nn::ActivationRanges> ParseRanges(const std::string& text, const std::string& path) {
+  std::map<std::string, nn::ActivationRanges> ranges;
+  std::istringstream lines(text);
+  std::string line;
+  while (std::getline(lines, line)) {
+    std::istringstream fields(line);
+    std::string layer;
+    nn::ActivationRanges r;
+    std::string rest;
+    if (!(fields >> layer >> r.input >> r.output) || (fields >> rest) || !(r.input >= 0) || !(r.output > 0) ||
+        !std::isfinite(r.input) || !std::isfinite(r.output))
+      throw InputError(path + ": malformed int8 calibration line '" + line + "'");
+    ranges[layer] = r;
+  }
+  return ranges;
+}
 }  // namespace
 
 void SaveSegModel(const SegModel& model, const std::string& path) {
@@ -19,6 +48,8 @@ void SaveSegModel(const SegModel& model, const std::string& path) {
   archive.Put("class_set", ToString(model.info.classes));
   archive.Put("num_classes", static_cast<int64_t>(model.info.num_classes));
   archive.PutWeights(*model.network);
+  if (const std::string ranges = FormatRanges(nn::Int8Ranges(*model.network)); !ranges.empty())
+    archive.Put(kInt8Ranges, ranges);
   archive.Save(path);
 }
 
@@ -42,6 +73,15 @@ SegModel LoadSegModel(const std::string& path) {
     throw InputError(path + ": " + e.what());
   }
   archive.LoadWeights(*model.network);
+  if (archive.Has(kInt8Ranges)) {
+    const auto ranges = ParseRanges(archive.String(kInt8Ranges), path);
+    try {
+      nn::SetInt8Ranges(*model.network, ranges);
+    } catch (const std::invalid_argument& e) {
+      throw InputError(path + ": int8 calibration: " + e.what());
+    }
+    model.info.int8_layers = static_cast<int>(ranges.size());
+  }
   for (const auto& p : model.network->parameters()) model.info.parameters += p.numel();
   return model;
 }

@@ -33,24 +33,40 @@ std::vector<SegBenchmarkRow> RunSegBenchmark(const SegBenchmarkOptions& options)
     // One network per precision, timed in turn, to class indices at the
     // input's size as LearnedSegmenter computes them.
     std::vector<std::shared_ptr<nn::SegNetwork>> nets;
-    for (Precision precision : {Precision::kFloat32, Precision::kBFloat16}) {
-      if (precision == Precision::kBFloat16 && !options.bfloat16) break;
-      nets.push_back(nn::MakeSegNetwork(architecture, 8));
-      nn::PrepareForInference(*nets.back(), true, true, precision);
+    for (Precision precision : {Precision::kFloat32, Precision::kBFloat16, Precision::kInt8}) {
+      if ((precision == Precision::kBFloat16 && !options.bfloat16) || (precision == Precision::kInt8 && !options.int8))
+        continue;
+      auto net = nn::MakeSegNetwork(architecture, 8);
+      if (precision == Precision::kInt8) {
+        // Calibrated in float32 on an input like the timed ones.
+        nn::PrepareForInference(*net, true, true, Precision::kFloat32);
+        const nn::CalibrationRecorder recording;
+        torch::InferenceMode inference;
+        nn::LabelsAt(*net, torch::randn({1, 3, 360, 640}).contiguous(at::MemoryFormat::ChannelsLast), {360, 640});
+      }
+      if (precision == Precision::kInt8 && nn::Int8Ranges(*net).empty()) continue;  // no int8 layers
+      nn::PrepareForInference(*net, true, true, precision);
+      nets.push_back(net);
+      row.precisions.push_back(precision);
     }
     for (const auto& p : nets.front()->parameters()) row.parameters += p.numel();  // folding keeps them all
     torch::InferenceMode inference;
-    for (const auto& [h, w, fp32, bf16] : {std::tuple<int, int, double*, double*>{360, 640, &row.ms_640x360, &row.ms_640x360_bf16},
-                                          {720, 1280, &row.ms_1280x720, &row.ms_1280x720_bf16}}) {
+    for (const int h : {360, 720}) {
+      const int w = h * 16 / 9;
       const torch::Tensor x = torch::randn({1, 3, h, w}).contiguous(at::MemoryFormat::ChannelsLast);
       std::vector<std::function<void()>> runs;
       for (const auto& net : nets) {
         const torch::Tensor input = x.to(nn::WeightType(*net));
-        runs.push_back([net, input, h = h, w = w] { nn::LabelsAt(*net, input, {h, w}); });
+        runs.push_back([net, input, h, w] { nn::LabelsAt(*net, input, {h, w}); });
       }
       const std::vector<double> ms = InterleavedMedianMs(options.repeats, runs);
-      *fp32 = ms[0];
-      if (ms.size() > 1) *bf16 = ms[1];
+      for (size_t i = 0; i < ms.size(); ++i) {
+        const Precision precision = row.precisions[i];
+        double* cell = precision == Precision::kFloat32    ? (h == 360 ? &row.ms_640x360 : &row.ms_1280x720)
+                       : precision == Precision::kBFloat16 ? (h == 360 ? &row.ms_640x360_bf16 : &row.ms_1280x720_bf16)
+                                                           : (h == 360 ? &row.ms_640x360_int8 : &row.ms_1280x720_int8);
+        *cell = ms[i];
+      }
       if (options.profile && h == 360)
         for (const auto& run : runs) row.profiles.push_back(ProfileOperators(options.repeats, run));
     }

@@ -46,5 +46,18 @@ TEST_P(ChannelMeanLoop, IsAdaptiveAveragePooling) {
   }
 }
 
+// int8 maps: the mean of their values, in float32.
+TEST_P(ChannelMeanLoop, Int8MapsGiveTheMeanOfTheirValues) {
+  torch::manual_seed(14);
+  const torch::Tensor x = torch::randn({1, 37, 11, 23});
+  for (const auto type : {torch::kQInt8, torch::kQUInt8}) {
+    const torch::Tensor q = torch::quantize_per_tensor(type == torch::kQUInt8 ? x.relu() : x, 0.02, 0, type)
+                                .contiguous(at::MemoryFormat::ChannelsLast);
+    const torch::Tensor mean = nn::ChannelMean(q, GetParam());
+    EXPECT_EQ(mean.scalar_type(), torch::kFloat);
+    EXPECT_TRUE(torch::allclose(mean, torch::adaptive_avg_pool2d(q.dequantize(), {1, 1}), 1e-5, 1e-6)) << c10::toString(type);
+  }
+}
+
 }  // namespace
 }  // namespace agronav

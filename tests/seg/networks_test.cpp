@@ -179,5 +179,33 @@ TEST(SegModelFile, BadFilesFailWithTheirProblem) {
   EXPECT_THROW(nn::MakeSegNetwork("resnet-9000", 8), ConfigError);
 }
 
+// The int8 calibration travels in the model file; a model without it, or a
+// network without int8 layers, cannot run in int8.
+TEST(SegModelFile, KeepsTheInt8Calibration) {
+  const std::string dir = test::ScratchDir();
+  SegModel model = NewSegModel("mobilenetv3-small-lraspp", ClassSet::kAdaptation, 8);
+  SaveSegModel(model, dir + "/plain.agronav");
+  cv::Mat frame(96, 160, CV_8UC3);
+  cv::theRNG().state = 5;
+  cv::randu(frame, cv::Scalar::all(0), cv::Scalar::all(255));
+  EXPECT_GT(QuantizeSegModel(dir + "/plain.agronav", {frame}, 160, dir + "/int8.agronav"), 30);
+  const auto ranges = nn::Int8Ranges(*LoadSegModel(dir + "/int8.agronav").network);
+  ASSERT_FALSE(ranges.empty());
+  for (const auto& [path, r] : ranges) EXPECT_GT(r.output, 0) << path;
+  EXPECT_EQ(LoadSegModel(dir + "/plain.agronav").info.int8_layers, 0);
+  EXPECT_EQ(LoadSegModel(dir + "/int8.agronav").info.int8_layers, static_cast<int>(ranges.size()));
+
+  SegmenterOptions int8;
+  int8.precision = Precision::kInt8;
+  int8.input_width = 160;
+  const cv::Mat labels = LearnedSegmenter::Load(dir + "/int8.agronav", int8)->Segment(frame);
+  EXPECT_EQ(labels.size(), frame.size());
+  test::ExpectInputError([&](const std::string& p) { LearnedSegmenter::Load(p, int8); }, dir + "/plain.agronav",
+                         "no int8 calibration");
+  SaveSegModel(NewSegModel("hrnetv2-w18-fcn", ClassSet::kAdaptation, 8), dir + "/hrnet.agronav");
+  test::ExpectInputError([&](const std::string& p) { QuantizeSegModel(p, {frame}, 160, dir + "/x.agronav"); },
+                         dir + "/hrnet.agronav", "no int8 layers");
+}
+
 }  // namespace
 }  // namespace agronav

@@ -1,6 +1,7 @@
 // Internal: 16 float32 lanes of AVX-512 for the hand-written inference loops
 // (depthwise_nhwc.cpp, add_resized.cpp): loads and stores of float32 and of
-// bfloat16 (raw bits, widened to float32 on load, rounded on store), and
+// bfloat16 (raw bits, widened to float32 on load, rounded on store), loads of
+// int8 integers, and
 // whether the CPU has the instructions. Include only from a .cpp file, and
 // call only where HasAvx512() holds.
 #pragma once
@@ -35,6 +36,12 @@ AGRONAV_AVX512 inline __m512 Load16(const float* p, __mmask16 m) { return _mm512
 AGRONAV_AVX512 inline __m512 Load16(const std::uint16_t* p, __mmask16 m) {
   const __m512i wide = _mm512_cvtepu16_epi32(_mm256_maskz_loadu_epi16(m, p));
   return _mm512_castsi512_ps(_mm512_slli_epi32(wide, 16));  // a bfloat16 is the top half of a float32
+}
+AGRONAV_AVX512 inline __m512 Load16(const std::int8_t* p, __mmask16 m) {
+  return _mm512_cvtepi32_ps(_mm512_cvtepi8_epi32(_mm_maskz_loadu_epi8(m, p)));
+}
+AGRONAV_AVX512 inline __m512 Load16(const std::uint8_t* p, __mmask16 m) {
+  return _mm512_cvtepi32_ps(_mm512_cvtepu8_epi32(_mm_maskz_loadu_epi8(m, p)));
 }
 // Each lane rounded to the nearest even bfloat16 as FloatToBFloat16 does
 // (NaN kept quiet), in the lane's top half; the low half is garbage.

@@ -15,9 +15,11 @@ inline float BFloat16ToFloat(std::uint16_t bits) {
   return v;
 }
 
-// A float32 or the bits of a bfloat16 as float32, for loops over either.
+// A float32, the bits of a bfloat16 or an integer as float32, for loops over any.
 inline float AsFloat(float v) { return v; }
 inline float AsFloat(std::uint16_t bits) { return BFloat16ToFloat(bits); }
+inline float AsFloat(std::int8_t v) { return v; }  // an int8 map's integers
+inline float AsFloat(std::uint8_t v) { return v; }
 
 // Round to nearest even, NaN kept: libtorch's float -> bfloat16 conversion.
 inline std::uint16_t FloatToBFloat16(float v) {

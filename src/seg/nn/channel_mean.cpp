@@ -43,8 +43,9 @@ AGRONAV_AVX512 void AddPixelsAvx512(const T* x, int64_t count, int64_t channels,
 }
 #pragma GCC diagnostic pop
 
+// The mean of each channel, times `scale` (an int8 map's), as `type`.
 template <class T>
-torch::Tensor Mean(const torch::Tensor& x, const T* data, bool avx512) {
+torch::Tensor Mean(const torch::Tensor& x, const T* data, bool avx512, float scale, torch::ScalarType type) {
   const int64_t n = x.size(0), c = x.size(1), pixels = x.size(2) * x.size(3);
   // Fixed chunks of pixels, each summed on its own and added in order.
   constexpr int64_t kChunk = 256;
@@ -65,7 +66,7 @@ torch::Tensor Mean(const torch::Tensor& x, const T* data, bool avx512) {
   for (int64_t item = 0; item < n; ++item)
     for (int64_t k = 0; k < chunks; ++k)
       for (int64_t ch = 0; ch < c; ++ch) out[item * c + ch] += partial[(item * chunks + k) * c + ch];
-  return (mean / static_cast<float>(pixels)).to(x.scalar_type());
+  return (mean * (scale / static_cast<float>(pixels))).to(type);
 }
 
 }  // namespace
@@ -73,12 +74,19 @@ torch::Tensor Mean(const torch::Tensor& x, const T* data, bool avx512) {
 torch::Tensor ChannelMean(const torch::Tensor& x, KernelLoop loop) {
   RECORD_FUNCTION("agronav::ChannelMean", std::vector<c10::IValue>({x}));
   TORCH_CHECK(x.dim() == 4, "ChannelMean: [N, C, H, W]");
+  const auto type = x.scalar_type();
   const bool fast = x.is_contiguous(at::MemoryFormat::ChannelsLast) &&
-                    (x.scalar_type() == torch::kFloat || x.scalar_type() == torch::kBFloat16);
+                    (type == torch::kFloat || type == torch::kBFloat16 || type == torch::kQInt8 || type == torch::kQUInt8);
   if (!fast) return torch::adaptive_avg_pool2d(x, {1, 1});
   const bool avx512 = loop == KernelLoop::kFastest && HasAvx512();
-  if (x.scalar_type() == torch::kFloat) return Mean(x, x.data_ptr<float>(), avx512);
-  return Mean(x, reinterpret_cast<const std::uint16_t*>(x.data_ptr<at::BFloat16>()), avx512);
+  if (type == torch::kFloat) return Mean(x, x.data_ptr<float>(), avx512, 1.0f, type);
+  if (type == torch::kBFloat16)
+    return Mean(x, reinterpret_cast<const std::uint16_t*>(x.data_ptr<at::BFloat16>()), avx512, 1.0f, type);
+  TORCH_CHECK(x.q_zero_point() == 0, "ChannelMean: int8 maps have zero point 0");
+  const float scale = static_cast<float>(x.q_scale());
+  if (type == torch::kQInt8)
+    return Mean(x, reinterpret_cast<const std::int8_t*>(x.data_ptr<c10::qint8>()), avx512, scale, torch::kFloat);
+  return Mean(x, reinterpret_cast<const std::uint8_t*>(x.data_ptr<c10::quint8>()), avx512, scale, torch::kFloat);
 }
 
 }  // namespace agronav::nn

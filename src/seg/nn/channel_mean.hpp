@@ -10,7 +10,8 @@
 
 namespace agronav::nn {
 
-// x: [N, C, H, W], float32 or bfloat16. Returns [N, C, 1, 1] of x's type,
+// x: [N, C, H, W], float32, bfloat16 or an int8 map (quantized_map.hpp).
+// Returns [N, C, 1, 1] of x's type (float32 for an int8 map: its values),
 // summed in float32. Channels-last maps take one pass (parallel over pixels,
 // the partial sums added in a fixed order: the same result for the same
 // thread count); others go through libtorch. No autograd.

@@ -24,20 +24,27 @@ class InferenceConvolution {
   InferenceConvolution(InferenceConvolution&&) noexcept;
   InferenceConvolution& operator=(InferenceConvolution&&) noexcept;
 
-  // Whether oneDNN can take the call: no autograd, one CPU type (float32 or
-  // bfloat16) for x and the weights, x channels-last.
+  // Whether oneDNN can take the call: no autograd, x channels-last, and x of
+  // the weights' type (float32 or bfloat16) or an int8 map (quantized_map.hpp)
+  // with float32 or bfloat16 weights.
   static bool Accepts(const torch::Tensor& x, const torch::Tensor& weight);
 
-  // act(conv(x, weight) + bias + residual); bias and residual may be
-  // undefined. Returns a channels-last map of x's type. The primitive and the
-  // reordered weights are kept for the last input shape (video frames share
-  // one); `weight_is_fixed` = false for weights made anew on every call, which
-  // are then reordered every call. Calls that oneDNN has no fast kernel for,
-  // or that Accepts refuses, go through libtorch with the same result. One
-  // call at a time per object, as for a module's forward.
+  // act(conv(x, weight diag(input_scale)) + bias + residual); bias, residual
+  // and input_scale (per input channel, [1, I, 1, 1] or [I]) may be undefined.
+  // Returns a channels-last map of x's type; for an int8 x, an int8 map of
+  // scale `output_scale` where that is > 0, else a map of the weights' type.
+  // An int8 x computes on int8 weights quantized per output channel (their
+  // scale from `weight`, so that a scaled input needs no new primitive: the
+  // scale is at most 1 in MobileNetV3) with int32 sums; an int8 residual is
+  // added in float32, after the sums are scaled.
+  // The primitive and the reordered weights are kept for the last input
+  // shape and scales (video frames share them); weights with an input scale
+  // are reordered every call. Calls that oneDNN has no fast kernel for, or
+  // that Accepts refuses, go through libtorch with the same result. One call
+  // at a time per object, as for a module's forward.
   torch::Tensor Run(const torch::Tensor& x, const torch::Tensor& weight, const torch::Tensor& bias,
                     const ConvolutionGeometry& geometry, Activation act, const torch::Tensor& residual = {},
-                    bool weight_is_fixed = true);
+                    const torch::Tensor& input_scale = {}, float output_scale = 0);
 
   // The oneDNN implementation of the last call ("" for the libtorch route).
   std::string Implementation() const;
@@ -47,9 +54,12 @@ class InferenceConvolution {
   std::unique_ptr<Plan> plan_;
 };
 
-// The same result through libtorch: the route for what oneDNN does not take.
+// The same result through libtorch: the route for what oneDNN does not take
+// (int8 maps are computed in float32 on their values, the result quantized
+// where output_scale > 0).
 torch::Tensor ConvolutionThroughLibtorch(const torch::Tensor& x, const torch::Tensor& weight, const torch::Tensor& bias,
                                          const ConvolutionGeometry& geometry, Activation act,
-                                         const torch::Tensor& residual);
+                                         const torch::Tensor& residual, const torch::Tensor& input_scale = {},
+                                         float output_scale = 0);
 
 }  // namespace agronav::nn

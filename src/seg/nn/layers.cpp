@@ -2,10 +2,28 @@
 
 #include "channel_mean.hpp"
 #include "depthwise_nhwc.hpp"
+#include "quantized_map.hpp"
 
+#include <cassert>
 #include <cmath>
+#include <stdexcept>
+
+#include "agronav/error.hpp"
 
 namespace agronav::nn {
+namespace {
+
+thread_local int active_recorders = 0;
+
+float LargestMagnitude(const torch::Tensor& t) {
+  return t.is_floating_point() ? t.detach().abs().max().item<float>() : 0.0f;
+}
+
+}  // namespace
+
+CalibrationRecorder::CalibrationRecorder() { ++active_recorders; }
+CalibrationRecorder::~CalibrationRecorder() { --active_recorders; }
+bool CalibrationActive() { return active_recorders > 0; }
 
 ConvNormActImpl::ConvNormActImpl(const ConvNormActOptions& o) : options_(o) {
   const int padding = (o.kernel - 1) / 2 * o.dilation;
@@ -18,36 +36,50 @@ ConvNormActImpl::ConvNormActImpl(const ConvNormActOptions& o) : options_(o) {
   if (o.norm) norm_ = register_module("bn", torch::nn::BatchNorm2d(torch::nn::BatchNorm2dOptions(o.out).eps(1e-5)));
 }
 
-torch::Tensor ConvNormActImpl::forward(const torch::Tensor& x) { return Apply(x, conv_->weight, {}, true); }
+torch::Tensor ConvNormActImpl::forward(const torch::Tensor& x) { return Apply(x, {}, {}); }
 
 torch::Tensor ConvNormActImpl::ForwardScaledPlus(const torch::Tensor& x, const torch::Tensor& channel_scale,
                                                  const torch::Tensor& residual) {
   const ConvNormActOptions& o = options_;
-  if (!channel_scale.defined()) return Apply(x, conv_->weight, residual, true);
-  const bool into_weights = !torch::GradMode::is_enabled() && x.size(0) == 1 && o.kernel == 1 && o.groups == 1;
-  if (!into_weights) return Apply(x * channel_scale, conv_->weight, residual, true);
-  return Apply(x, conv_->weight * channel_scale.view({1, o.in, 1, 1}), residual, false);
+  const bool into_weights = !channel_scale.defined() ||
+                            (!torch::GradMode::is_enabled() && x.size(0) == 1 && o.kernel == 1 && o.groups == 1);
+  if (into_weights) return Apply(x, residual, channel_scale);
+  return Apply(Values(x, conv_->weight.scalar_type()) * channel_scale, residual, {});
 }
 
-torch::Tensor ConvNormActImpl::Apply(const torch::Tensor& x, const torch::Tensor& weight, const torch::Tensor& residual,
-                                     bool weight_is_fixed) {
+torch::Tensor ConvNormActImpl::Apply(const torch::Tensor& x, const torch::Tensor& residual,
+                                     const torch::Tensor& channel_scale) {
   const ConvNormActOptions& o = options_;
+  const torch::Tensor& weight = conv_->weight;
   const torch::Tensor& applied_bias = bias();
   const ConvolutionGeometry geometry{o.stride, (o.kernel - 1) / 2 * o.dilation, o.dilation, o.groups};
+  if (CalibrationActive() && o.int8) ranges_.input = std::max(ranges_.input, LargestMagnitude(x));
+  if (int8_) {
+    // A float map into an int8 layer (the network's input) is rounded here.
+    const torch::Tensor q = x.is_quantized() ? x : QuantizeMap(x, Int8Scale(ranges_.input, false));
+    return inference_.Run(q, weight, applied_bias, geometry, o.act, residual, channel_scale,
+                          Int8Scale(ranges_.output, NeverNegative(o.act)));
+  }
   // Depthwise convolutions dilated beyond 2 at inference: the NHWC loop (see
   // depthwise_nhwc.hpp); other folded ones through oneDNN directly.
   const bool fast_depthwise = !torch::GradMode::is_enabled() && o.groups == o.in && o.in == o.out && o.dilation > 2 &&
-                              x.is_contiguous(at::MemoryFormat::ChannelsLast);
-  if (!fast_depthwise && folded() && InferenceConvolution::Accepts(x, weight))
-    return inference_.Run(x, weight, applied_bias, geometry, o.act, residual, weight_is_fixed);
-  // The loop applies the activation itself where nothing comes between.
-  if (fast_depthwise && folded() && !residual.defined())
-    return DepthwiseConvNhwc(x, weight, applied_bias, o.stride, geometry.padding, o.dilation, o.act);
-  torch::Tensor y = fast_depthwise ? DepthwiseConvNhwc(x, weight, applied_bias, o.stride, geometry.padding, o.dilation)
-                                   : torch::conv2d(x, weight, applied_bias, o.stride, geometry.padding, o.dilation, o.groups);
-  if (norm_ && !folded_) y = norm_->forward(y);
-  if (residual.defined()) y = y + residual;
-  return Activate(y, o.act);
+                              !x.is_quantized() && x.is_contiguous(at::MemoryFormat::ChannelsLast);
+  torch::Tensor y;
+  if (!fast_depthwise && folded() && InferenceConvolution::Accepts(x, weight)) {
+    y = inference_.Run(x, weight, applied_bias, geometry, o.act, residual, channel_scale);
+  } else if (fast_depthwise && folded() && !residual.defined()) {
+    // The loop applies the activation itself where nothing comes between.
+    y = DepthwiseConvNhwc(x, weight, applied_bias, o.stride, geometry.padding, o.dilation, o.act);
+  } else {
+    const torch::Tensor w = channel_scale.defined() ? weight * channel_scale.view({1, o.in, 1, 1}) : weight;
+    y = fast_depthwise ? DepthwiseConvNhwc(x, w, applied_bias, o.stride, geometry.padding, o.dilation)
+                       : torch::conv2d(Values(x, w.scalar_type()), w, applied_bias, o.stride, geometry.padding, o.dilation, o.groups);
+    if (norm_ && !folded_) y = norm_->forward(y);
+    if (residual.defined()) y = y + Values(residual, y.scalar_type());
+    y = Activate(y, o.act);
+  }
+  if (CalibrationActive() && o.int8) ranges_.output = std::max(ranges_.output, LargestMagnitude(y));
+  return y;
 }
 
 void ConvNormActImpl::FoldNorm() {
@@ -58,6 +90,11 @@ void ConvNormActImpl::FoldNorm() {
   conv_->weight.set_data(conv_->weight * scale.view({-1, 1, 1, 1}));
   folded_bias_ = conv_->options.bias() ? conv_->bias * scale + shift : shift;
   folded_ = true;
+}
+
+void ConvNormActImpl::EnableInt8() {
+  assert(folded() && options_.int8 && ranges_.output > 0);
+  int8_ = true;
 }
 
 void ConvNormActImpl::CastFoldedBias(torch::ScalarType type) {
@@ -73,13 +110,31 @@ SqueezeExciteImpl::SqueezeExciteImpl(int channels, int squeezed) {
 torch::Tensor SqueezeExciteImpl::Scale(const torch::Tensor& x) {
   // At inference, one pass over the map (channel_mean.hpp).
   const torch::Tensor pooled = torch::GradMode::is_enabled() ? torch::adaptive_avg_pool2d(x, {1, 1}) : ChannelMean(x);
-  return expand_->forward(reduce_->forward(pooled));
+  return expand_->forward(reduce_->forward(pooled.to(reduce_->weight().scalar_type())));
 }
 
 void ToChannelsLast(torch::nn::Module& module) {
   torch::NoGradGuard no_grad;
   for (auto& p : module.parameters())
     if (p.dim() == 4) p.set_data(p.contiguous(at::MemoryFormat::ChannelsLast));
+}
+
+std::map<std::string, ActivationRanges> Int8Ranges(torch::nn::Module& module) {
+  std::map<std::string, ActivationRanges> ranges;
+  for (const auto& item : module.named_modules())
+    if (const auto* conv = item.value()->as<ConvNormActImpl>(); conv && conv->int8_capable())
+      ranges[item.key()] = conv->ranges();
+  return ranges;
+}
+
+void SetInt8Ranges(torch::nn::Module& module, const std::map<std::string, ActivationRanges>& ranges) {
+  const auto modules = module.named_modules();
+  for (const auto& [path, range] : ranges) {
+    const auto* found = modules.find(path);
+    auto* conv = found ? (*found)->as<ConvNormActImpl>() : nullptr;
+    if (!conv || !conv->int8_capable()) throw std::invalid_argument("no int8 layer '" + path + "' in the network");
+    conv->set_ranges(range);
+  }
 }
 
 void FoldAllNorms(torch::nn::Module& module) {
@@ -99,6 +154,19 @@ void PrepareForInference(torch::nn::Module& module, bool fold_batchnorm, bool ch
     });
   }
   for (auto& p : module.parameters()) p.set_requires_grad(false);
+  if (precision == Precision::kInt8) {
+    if (!fold_batchnorm) throw ConfigError("int8 inference needs the norms folded");
+    int calibrated = 0;
+    module.apply([&](torch::nn::Module& m) {
+      if (auto* conv = m.as<ConvNormActImpl>(); conv && conv->int8_capable() && conv->ranges().output > 0) {
+        conv->EnableInt8();
+        ++calibrated;
+      }
+    });
+    if (calibrated == 0)
+      throw ConfigError("the network has no int8 calibration (made by `agronav quantize`, for MobileNetV3 networks)");
+    precision = FloatPrecision(precision);
+  }
   if (precision == Precision::kBFloat16) {
     module.to(torch::kBFloat16);
     module.apply([](torch::nn::Module& m) {

@@ -5,6 +5,9 @@
 
 #include <torch/torch.h>
 
+#include <map>
+#include <string>
+
 #include "activation.hpp"
 #include "agronav/precision.hpp"
 #include "inference_convolution.hpp"
@@ -16,6 +19,13 @@ struct ConvNormActOptions {
   bool norm = true;   // BatchNorm (eps 1e-5) after the convolution
   bool bias = false;  // convolution bias (only without norm, usually)
   Activation act = Activation::kReLU;
+  bool int8 = false;  // may run on int8 maps (calibrated, see Int8Ranges)
+};
+
+// The largest magnitudes of a layer's input and output over the calibration
+// frames: the int8 maps' ranges.
+struct ActivationRanges {
+  float input = 0, output = 0;
 };
 
 class ConvNormActImpl : public torch::nn::Module {
@@ -39,16 +49,25 @@ class ConvNormActImpl : public torch::nn::Module {
   const torch::Tensor& bias() const { return folded_ ? folded_bias_ : conv_->bias; }
   bool folded() const { return folded_ || !norm_; }
   Activation activation() const { return options_.act; }
+  bool int8_capable() const { return options_.int8; }
+
+  const ActivationRanges& ranges() const { return ranges_; }
+  void set_ranges(const ActivationRanges& ranges) { ranges_ = ranges; }
+  // Runs on int8 maps from now on (folded, calibrated layers only): its
+  // output is an int8 map of its output range, a float input is rounded to
+  // its input range.
+  void EnableInt8();
 
  private:
-  torch::Tensor Apply(const torch::Tensor& x, const torch::Tensor& weight, const torch::Tensor& residual,
-                      bool weight_is_fixed);
+  torch::Tensor Apply(const torch::Tensor& x, const torch::Tensor& residual, const torch::Tensor& channel_scale);
 
   ConvNormActOptions options_;
   torch::nn::Conv2d conv_{nullptr};
   torch::nn::BatchNorm2d norm_{nullptr};
   torch::Tensor folded_bias_;  // the norm's shift (and any conv bias) after FoldNorm
   bool folded_ = false;
+  ActivationRanges ranges_;
+  bool int8_ = false;
   InferenceConvolution inference_;  // the oneDNN route, once folded
 };
 TORCH_MODULE(ConvNormAct);
@@ -81,6 +100,24 @@ class FusesForInference {
 // Convolution weights in NHWC (channels-last) layout: 15-25% faster
 // convolutions here, and 10x faster depthwise ones.
 void ToChannelsLast(torch::nn::Module& module);
+
+// While one lives, the int8-capable ConvNormActs (of any network, on this
+// thread) widen their ActivationRanges to what they see: run the float32
+// network, norms folded, over calibration frames.
+class CalibrationRecorder {
+ public:
+  CalibrationRecorder();
+  ~CalibrationRecorder();
+  CalibrationRecorder(const CalibrationRecorder&) = delete;
+  CalibrationRecorder& operator=(const CalibrationRecorder&) = delete;
+};
+bool CalibrationActive();
+
+// The calibrated ranges of the ConvNormActs below `module`, by module path,
+// and their return. Throws std::invalid_argument for a path that is not an
+// int8-capable ConvNormAct of `module`.
+std::map<std::string, ActivationRanges> Int8Ranges(torch::nn::Module& module);
+void SetInt8Ranges(torch::nn::Module& module, const std::map<std::string, ActivationRanges>& ranges);
 
 // Applies FoldNorm to every ConvNormAct below `module`.
 void FoldAllNorms(torch::nn::Module& module);

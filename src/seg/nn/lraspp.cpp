@@ -4,6 +4,7 @@
 #include <cassert>
 
 #include "add_resized.hpp"
+#include "quantized_map.hpp"
 
 namespace agronav::nn {
 
@@ -29,7 +30,10 @@ torch::Tensor LRASPPHeadImpl::forward(const std::vector<torch::Tensor>& features
   // The reference pools a fixed 49x49 window at stride (16, 20); a smaller
   // map pools all of it in that dimension (then it is global pooling there).
   const int64_t kh = std::min<int64_t>(49, deep.size(2)), kw = std::min<int64_t>(49, deep.size(3));
-  const torch::Tensor pooled = torch::avg_pool2d(deep, {kh, kw}, {16, 20});
+  // An int8 map pools in libtorch's int8 kernel (10x faster than its
+  // dequantization), rounded to the map's scale.
+  const torch::Tensor pooled =
+      Values(torch::avg_pool2d(deep, {kh, kw}, {16, 20}), aspp_conv_->weight().scalar_type());
   torch::Tensor x = aspp_conv_->forward(deep) * Resize(pool_conv_->forward(pooled), {deep.size(2), deep.size(3)});
   if (fused_.empty()) return classifier_->forward(dropout_->forward(Refine(x, features)));
   // Fused: inference, where dropout passes its input through.

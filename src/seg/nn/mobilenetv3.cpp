@@ -33,11 +33,11 @@ const std::vector<BlockSpec> kSmall = {
 InvertedResidualImpl::InvertedResidualImpl(int in, int mid, int out, int kernel, int stride, int dilation, bool se,
                                            Activation act)
     : residual_(stride == 1 && in == out) {
-  if (mid != in) expand_ = register_module("expand_conv", ConvNormAct(ConvNormActOptions{in, mid, 1, 1, 1, 1, true, false, act}));
+  if (mid != in) expand_ = register_module("expand_conv", ConvNormAct(ConvNormActOptions{in, mid, 1, 1, 1, 1, true, false, act, true}));
   depthwise_ = register_module("depthwise_conv",
-                               ConvNormAct(ConvNormActOptions{mid, mid, kernel, stride, dilation, mid, true, false, act}));
+                               ConvNormAct(ConvNormActOptions{mid, mid, kernel, stride, dilation, mid, true, false, act, true}));
   if (se) se_ = register_module("se", SqueezeExcite(mid, MakeDivisible(mid / 4.0)));
-  project_ = register_module("linear_conv", ConvNormAct(ConvNormActOptions{mid, out, 1, 1, 1, 1, true, false, Activation::kNone}));
+  project_ = register_module("linear_conv", ConvNormAct(ConvNormActOptions{mid, out, 1, 1, 1, 1, true, false, Activation::kNone, true}));
 }
 
 torch::Tensor InvertedResidualImpl::forward(const torch::Tensor& x) {
@@ -53,7 +53,7 @@ MobileNetV3Impl::MobileNetV3Impl(MobileNetV3Size size) {
   // those layers' stride 2 becomes 1.
   const int first_dilated = large ? 7 : 4, second_dilated = large ? 13 : 9;
   layers_ = register_module("layers", torch::nn::ModuleList());
-  layers_->push_back(ConvNormAct(ConvNormActOptions{3, 16, 3, 2, 1, 1, true, false, Activation::kHardSwish}));
+  layers_->push_back(ConvNormAct(ConvNormActOptions{3, 16, 3, 2, 1, 1, true, false, Activation::kHardSwish, true}));
   int in = 16;
   for (size_t i = 0; i < specs.size(); ++i) {
     const int layer = static_cast<int>(i) + 1;
@@ -66,7 +66,7 @@ MobileNetV3Impl::MobileNetV3Impl(MobileNetV3Size size) {
     in = b.out;
   }
   const int last = large ? 960 : 576;
-  layers_->push_back(ConvNormAct(ConvNormActOptions{in, last, 1, 1, 4, 1, true, false, Activation::kHardSwish}));
+  layers_->push_back(ConvNormAct(ConvNormActOptions{in, last, 1, 1, 4, 1, true, false, Activation::kHardSwish, true}));
   out_indices_ = large ? std::vector<int>{1, 3, 16} : std::vector<int>{0, 1, 12};
   out_channels_ = large ? std::vector<int>{16, 24, 960} : std::vector<int>{16, 16, 576};
   InitializeWeights(*this);
