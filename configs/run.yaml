@@ -7,7 +7,7 @@ seg_input_width: 640       # learned: the width the network sees
 line_model: ""             # a Deep Hough model from `agronav train lines` (else crop-row voting)
 line_threshold: 0.1        # its Hough-map probability threshold (Agronav: 0.1)
 max_lines: 0               # keep the best-scoring lines; 0 = all
-precision: fp32            # network arithmetic: fp32, or bf16 on CPUs with bfloat16 units (2-5x faster convolutions)
+precision: fp32            # network arithmetic: fp32; bf16 on CPUs with bfloat16 units (2-5x faster convolutions); int8 with a model calibrated by `agronav quantize`
 
 excess_green:              # vegetation = ExG (2G - R - B) above Otsu and min_exg
   min_exg: 20              # 8-bit ExG floor, so bare soil is not split in two

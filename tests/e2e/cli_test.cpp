@@ -375,6 +375,19 @@ TEST(Cli, TrainSegThenRunTheLearnedMethod) {
   EXPECT_THAT(o.output, HasSubstr("must be in [0, 1]"));
   EXPECT_FALSE(fs::exists(dir + "/pseudo-bad/report.csv"));
 
+  // int8: calibrated by quantize, then run; an uncalibrated model refuses.
+  o = Agronav("quantize --model " + dir + "/model/last.agronav --input " + dir + "/set/images --frames 4 --out " + dir +
+              "/int8.agronav --input-width 160");
+  ASSERT_EQ(o.exit_code, 0) << o.output;
+  EXPECT_THAT(o.output, HasSubstr("int8 layers calibrated on 4 frames"));
+  o = Agronav("run --input " + dir + "/set/images --output " + dir + "/run-int8 --method learned --seg-model " + dir +
+              "/int8.agronav --precision int8 --max-frames 3");
+  ASSERT_EQ(o.exit_code, 0) << o.output;
+  EXPECT_EQ(Records(dir + "/run-int8/results.jsonl").size(), 3u);
+  o = Agronav("run --input " + dir + "/set/images --output " + dir + "/run-int8-bad --method learned --seg-model " + dir +
+              "/model/last.agronav --precision int8 --max-frames 1");
+  EXPECT_EQ(o.exit_code, 1);
+  EXPECT_THAT(o.output, HasSubstr("agronav quantize"));
   Outcome wrong = Agronav("run --input " + dir + "/set/images --output " + dir + "/fp16 --precision fp16");
   EXPECT_NE(wrong.exit_code, 0);
   EXPECT_THAT(wrong.output, HasSubstr("--precision"));

@@ -68,7 +68,7 @@ TEST(LoadPipelineOptions, BadConfigsNameTheKeyAndProblem) {
   ExpectConfigError("rows: {max_rows: 3\n", "invalid YAML");
   ExpectConfigError("line_threshold: 1.5\n", "line_threshold");
   ExpectConfigError("max_lines: -1\n", "max_lines");
-  ExpectConfigError("precision: fp16\n", "precision 'fp16': must be fp32 or bf16");
+  ExpectConfigError("precision: fp16\n", "precision 'fp16': must be fp32, bf16 or int8");
   EXPECT_THROW(LoadPipelineOptions("/no/such/run.yaml"), ConfigError);
 }
 
