@@ -36,6 +36,7 @@ add_library(agronav
   seg/nn/inference_convolution.cpp
   seg/nn/layers.cpp
   seg/nn/lraspp.cpp
+  seg/nn/quantized_map.cpp
   seg/nn/mobilenetv3.cpp
   seg/nn/networks.cpp
   seg/nn/resnest.cpp

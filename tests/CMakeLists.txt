@@ -33,6 +33,7 @@ add_executable(agronav_tests
   seg/depthwise_nhwc_test.cpp
   seg/networks_test.cpp
   seg/pseudo_label_test.cpp
+  seg/quantized_map_test.cpp
   seg/shipped_model_test.cpp
   synth/camera_test.cpp
   synth/synth_test.cpp

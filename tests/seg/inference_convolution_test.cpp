@@ -195,6 +195,26 @@ TEST(InferenceConvolution, Int8MapsEqualTheirValuesConvolved) {
   }
 }
 
+// int8 and float maps mixed (a model whose layers are not all calibrated):
+// x and residual of different kinds take libtorch's route, with the same
+// result.
+TEST(InferenceConvolution, Int8AndFloatMapsMixed) {
+  torch::manual_seed(10);
+  torch::NoGradGuard no_grad;
+  const ConvolutionGeometry g{1, 0, 1, 1};
+  const torch::Tensor xf = torch::randn({1, 16, 7, 9}).contiguous(at::MemoryFormat::ChannelsLast);
+  const torch::Tensor w = torch::randn({16, 16, 1, 1});
+  const torch::Tensor xq = nn::QuantizeMap(xf, 0.03f), rf = torch::randn({1, 16, 7, 9}).contiguous(at::MemoryFormat::ChannelsLast);
+  const torch::Tensor rq = nn::QuantizeMap(rf, 0.03f);
+  for (const auto& [x, r, scale] : {std::tuple{xq, rf, 0.05f}, std::tuple{xf, rq, 0.0f}, std::tuple{xq, rf, 0.0f}}) {
+    InferenceConvolution conv;
+    const torch::Tensor got = conv.Run(x, w, {}, g, Activation::kNone, r, {}, scale);
+    const torch::Tensor expected = nn::ConvolutionThroughLibtorch(x, w, {}, g, Activation::kNone, r, {}, scale);
+    EXPECT_EQ(got.is_quantized(), x.is_quantized() && scale > 0);
+    EXPECT_LT(RelativeMaxError(nn::Values(got, torch::kFloat), nn::Values(expected, torch::kFloat)), 1e-5);
+  }
+}
+
 // An input scale on int8 weights keeps the weights' own scales: the result
 // is that of the scaled weights rounded on those scales.
 TEST(InferenceConvolution, Int8InputScaleKeepsTheWeightScales) {

@@ -25,11 +25,10 @@ inline torch::Tensor EmptyInt8(torch::IntArrayRef sizes, float scale, bool never
                                      at::MemoryFormat::ChannelsLast);
 }
 
-// A float map rounded onto kQInt8 integers of `scale` (saturating).
-inline torch::Tensor QuantizeMap(const torch::Tensor& x, float scale) {
-  return torch::quantize_per_tensor(x.to(torch::kFloat), scale, 0, torch::kQInt8)
-      .contiguous(at::MemoryFormat::ChannelsLast);
-}
+// A float32 or bfloat16 map rounded onto kQInt8 integers of `scale`
+// (to nearest even, saturating), channels-last: libtorch's quantize_per_tensor
+// in one parallel pass (libtorch's took 2.4 ms for a 640x360 input).
+torch::Tensor QuantizeMap(const torch::Tensor& x, float scale);
 
 // The values of a map: an int8 one dequantized to `type`, others as they are.
 inline torch::Tensor Values(const torch::Tensor& t, torch::ScalarType type) {
