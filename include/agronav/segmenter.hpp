@@ -56,8 +56,9 @@ class LearnedSegmenter {
 
 // Calibrates a model for int8 inference (Precision::kInt8): runs it in float32
 // over `frames` (8-bit BGR, like those it will see) at `input_width`, and
-// records the largest magnitude of each int8-capable layer's input and
-// output; writes the model with them to `out_path` (atomically). Only
+// records each int8-capable layer's input and output range (the mean over
+// the frames of each frame's largest magnitude); writes the model with them
+// to `out_path` (atomically). Only
 // MobileNetV3 networks have int8 layers: others are an InputError.
 // Returns the number of layers calibrated.
 int QuantizeSegModel(const std::string& model_path, const std::vector<cv::Mat>& frames, int input_width,

@@ -30,5 +30,30 @@ TEST(ConvNormAct, ScaledInputFoldsIntoTheWeights) {
   }
 }
 
+// Calibration: each range is the mean over the frames of each frame's
+// largest magnitude (hand-computed); layers not int8-capable record nothing,
+// and nothing is recorded without a recorder.
+TEST(CalibrationRecorder, RangesAreTheMeanOfEachFramesLargestMagnitude) {
+  torch::NoGradGuard no_grad;
+  nn::ConvNormAct conv(nn::ConvNormActOptions{2, 2, 1, 1, 1, 1, false, false, nn::Activation::kNone, true});
+  nn::ConvNormAct plain(nn::ConvNormActOptions{2, 2, 1, 1, 1, 1, false, false, nn::Activation::kNone, false});
+  for (auto* c : {&conv, &plain}) (*c)->weight().copy_(torch::tensor({2.0f, 0.0f, 0.0f, 1.0f}).view({2, 2, 1, 1}));
+  const torch::Tensor first = torch::tensor({1.0f, -3.0f}).view({1, 2, 1, 1});   // output (2, -3): 3
+  const torch::Tensor second = torch::tensor({-2.5f, 5.0f}).view({1, 2, 1, 1});  // output (-5, 5): 5
+  conv->forward(first);  // before any recorder
+  {
+    const nn::CalibrationRecorder recording;
+    for (const torch::Tensor& x : {first, second}) {
+      conv->forward(x);
+      plain->forward(x);
+    }
+  }
+  conv->forward(second * 10);  // after it
+  EXPECT_FLOAT_EQ(conv->ranges().input, 4.0f);   // (3 + 5) / 2
+  EXPECT_FLOAT_EQ(conv->ranges().output, 4.0f);  // (3 + 5) / 2
+  EXPECT_EQ(plain->ranges().output, 0.0f);
+  EXPECT_FALSE(nn::CalibrationActive());
+}
+
 }  // namespace
 }  // namespace agronav

@@ -53,7 +53,9 @@ torch::Tensor ConvNormActImpl::Apply(const torch::Tensor& x, const torch::Tensor
   const torch::Tensor& weight = conv_->weight;
   const torch::Tensor& applied_bias = bias();
   const ConvolutionGeometry geometry{o.stride, (o.kernel - 1) / 2 * o.dilation, o.dilation, o.groups};
-  if (CalibrationActive() && o.int8) ranges_.input = std::max(ranges_.input, LargestMagnitude(x));
+  const bool calibrating = CalibrationActive() && o.int8;
+  if (calibrating) ++calibration_calls_;
+  if (calibrating) ranges_.input += (LargestMagnitude(x) - ranges_.input) / calibration_calls_;
   if (int8_) {
     // A float map into an int8 layer (the network's input) is rounded here.
     const torch::Tensor q = x.is_quantized() ? x : QuantizeMap(x, Int8Scale(ranges_.input, false));
@@ -78,7 +80,7 @@ torch::Tensor ConvNormActImpl::Apply(const torch::Tensor& x, const torch::Tensor
     if (residual.defined()) y = y + Values(residual, y.scalar_type());
     y = Activate(y, o.act);
   }
-  if (CalibrationActive() && o.int8) ranges_.output = std::max(ranges_.output, LargestMagnitude(y));
+  if (calibrating) ranges_.output += (LargestMagnitude(y) - ranges_.output) / calibration_calls_;
   return y;
 }
 

@@ -22,8 +22,11 @@ struct ConvNormActOptions {
   bool int8 = false;  // may run on int8 maps (calibrated, see Int8Ranges)
 };
 
-// The largest magnitudes of a layer's input and output over the calibration
-// frames: the int8 maps' ranges.
+// A layer's input and output ranges for int8 maps: over the calibration
+// frames, the mean of each frame's largest magnitude. Not the largest over
+// all frames: measured on CRDLD's rows through the line model, that scale
+// was too coarse for most frames (Avg. F 0.577 against 0.627 in fp32; the
+// mean: 0.627); a rarer peak saturates instead.
 struct ActivationRanges {
   float input = 0, output = 0;
 };
@@ -67,6 +70,7 @@ class ConvNormActImpl : public torch::nn::Module {
   torch::Tensor folded_bias_;  // the norm's shift (and any conv bias) after FoldNorm
   bool folded_ = false;
   ActivationRanges ranges_;
+  int64_t calibration_calls_ = 0;  // the frames ranges_ is the mean of
   bool int8_ = false;
   InferenceConvolution inference_;  // the oneDNN route, once folded
 };
@@ -102,8 +106,8 @@ class FusesForInference {
 void ToChannelsLast(torch::nn::Module& module);
 
 // While one lives, the int8-capable ConvNormActs (of any network, on this
-// thread) widen their ActivationRanges to what they see: run the float32
-// network, norms folded, over calibration frames.
+// thread) fold what they see into their ActivationRanges: run the float32
+// network, norms folded, over calibration frames, one at a time.
 class CalibrationRecorder {
  public:
   CalibrationRecorder();
