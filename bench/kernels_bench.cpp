@@ -11,6 +11,7 @@
 #include "../src/seg/nn/channel_mean.hpp"
 #include "../src/seg/nn/depthwise_nhwc.hpp"
 #include "../src/seg/nn/inference_convolution.hpp"
+#include "../src/seg/nn/quantized_map.hpp"
 
 namespace agronav {
 namespace {
@@ -67,25 +68,28 @@ BENCHMARK(BM_DepthwiseDilated2)
 
 // An expansion 1x1 convolution (160 -> 960) with hardswish: range(0) = 0 for
 // InferenceConvolution (weights reordered once, activation fused), 1 for
-// libtorch's conv2d + hardswish_; range(1) = bf16.
+// libtorch's conv2d + hardswish_; range(1) = 0 fp32, 1 bf16, 2 int8 maps in
+// and out (InferenceConvolution only).
 void BM_ExpansionConvolution(benchmark::State& state) {
   at::set_num_threads(2);
   torch::NoGradGuard no_grad;
-  const torch::ScalarType type = state.range(1) ? torch::kBFloat16 : torch::kFloat;
-  const torch::Tensor x = Map(160, type);
+  const bool int8 = state.range(1) == 2;
+  const torch::ScalarType type = state.range(1) == 1 ? torch::kBFloat16 : torch::kFloat;
+  const torch::Tensor x = int8 ? nn::QuantizeMap(Map(160, type), 0.05f) : Map(160, type);
   const torch::Tensor w = torch::randn({960, 160, 1, 1}).to(type).contiguous(at::MemoryFormat::ChannelsLast);
   const torch::Tensor b = torch::randn({960}).to(type);
   nn::InferenceConvolution conv;
   for (auto _ : state) {
     if (state.range(0) == 0)
-      benchmark::DoNotOptimize(conv.Run(x, w, b, {}, nn::Activation::kHardSwish));
+      benchmark::DoNotOptimize(conv.Run(x, w, b, {}, nn::Activation::kHardSwish, {}, {}, int8 ? 0.1f : 0.0f));
     else
       benchmark::DoNotOptimize(torch::hardswish_(*std::make_unique<torch::Tensor>(torch::conv2d(x, w, b))));
   }
 }
 BENCHMARK(BM_ExpansionConvolution)
     ->ArgsProduct({{0, 1}, {0, 1}})
-    ->ArgNames({"libtorch", "bf16"})
+    ->Args({0, 2})
+    ->ArgNames({"libtorch", "type"})
     ->Unit(benchmark::kMillisecond);
 
 // The head's last up-step: 128 channels at 1/2 of 640x360 plus the 1/4 map
