@@ -38,13 +38,13 @@ std::vector<SegBenchmarkRow> RunSegBenchmark(const SegBenchmarkOptions& options)
         continue;
       auto net = nn::MakeSegNetwork(architecture, 8);
       if (precision == Precision::kInt8) {
+        if (nn::Int8Ranges(*net).empty()) continue;  // no int8 layers
         // Calibrated in float32 on an input like the timed ones.
         nn::PrepareForInference(*net, true, true, Precision::kFloat32);
         const nn::CalibrationRecorder recording;
         torch::InferenceMode inference;
         nn::LabelsAt(*net, torch::randn({1, 3, 360, 640}).contiguous(at::MemoryFormat::ChannelsLast), {360, 640});
       }
-      if (precision == Precision::kInt8 && nn::Int8Ranges(*net).empty()) continue;  // no int8 layers
       nn::PrepareForInference(*net, true, true, precision);
       nets.push_back(net);
       row.precisions.push_back(precision);

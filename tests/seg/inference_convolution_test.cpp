@@ -195,6 +195,22 @@ TEST(InferenceConvolution, Int8MapsEqualTheirValuesConvolved) {
   }
 }
 
+// A float32 residual to a bfloat16 convolution is added in bfloat16, inside
+// oneDNN (it is cast to x's type before it is handed over).
+TEST(InferenceConvolution, ResidualOfAnotherFloatType) {
+  torch::manual_seed(12);
+  torch::NoGradGuard no_grad;
+  const ConvolutionGeometry g{1, 0, 1, 1};
+  const torch::Tensor x = torch::randn({1, 16, 7, 9}).to(torch::kBFloat16).contiguous(at::MemoryFormat::ChannelsLast);
+  const torch::Tensor w = torch::randn({16, 16, 1, 1}).to(torch::kBFloat16).contiguous(at::MemoryFormat::ChannelsLast);
+  const torch::Tensor r = torch::randn({1, 16, 7, 9}).contiguous(at::MemoryFormat::ChannelsLast);
+  InferenceConvolution conv;
+  const torch::Tensor got = conv.Run(x, w, {}, g, Activation::kNone, r);
+  EXPECT_FALSE(conv.Implementation().empty());
+  EXPECT_EQ(got.scalar_type(), torch::kBFloat16);
+  EXPECT_LT(RelativeMaxError(got, torch::conv2d(x.to(torch::kFloat), w.to(torch::kFloat)) + r), 2e-2);
+}
+
 // int8 and float maps mixed (a model whose layers are not all calibrated):
 // x and residual of different kinds take libtorch's route, with the same
 // result.

@@ -192,10 +192,12 @@ torch::Tensor ConvolutionThroughLibtorch(const torch::Tensor& x, const torch::Te
                                          const ConvolutionGeometry& g, Activation act, const torch::Tensor& residual,
                                          const torch::Tensor& input_scale, float output_scale) {
   const auto values = [&](const torch::Tensor& t) { return Values(t, weight.scalar_type()); };
-  torch::Tensor w = input_scale.defined() ? weight * input_scale.view({1, -1, 1, 1}).to(weight.scalar_type()) : weight;
+  torch::Tensor w;
   if (x.is_quantized()) {  // the int8 kernels' weights
     const torch::Tensor scales = Int8WeightScales(weight);
     w = (Int8Weights(weight, input_scale, scales).to(torch::kFloat) * scales.view({-1, 1, 1, 1})).to(weight.scalar_type());
+  } else {
+    w = input_scale.defined() ? weight * input_scale.view({1, -1, 1, 1}).to(weight.scalar_type()) : weight;
   }
   torch::Tensor y = torch::conv2d(values(x), w, bias, g.stride, g.padding, g.dilation, g.groups);
   if (residual.defined()) y = torch::GradMode::is_enabled() ? y + values(residual) : y.add_(values(residual));
@@ -241,6 +243,8 @@ torch::Tensor InferenceConvolution::Run(const torch::Tensor& x, const torch::Ten
     p.output_sizes = OutputSizes(x, w, g);
     p.src = dnnl::memory::desc(SizesOf(x), p.type, Tag::nhwc);
     const DataType float_type = TypeOf(w);
+    // The residual as it is handed over below: a float one in x's type.
+    const DataType residual_type = residual.defined() && residual.is_quantized() ? TypeOf(residual) : p.type;
     const DataType dst_type = !p.int8()                ? p.type
                               : output_scale <= 0      ? float_type
                               : NeverNegative(act)     ? DataType::u8
@@ -276,8 +280,7 @@ torch::Tensor InferenceConvolution::Run(const torch::Tensor& x, const torch::Ten
       // units, the output's scale), merged into one linear post-op.
       float factor = 1;
       if (fuse_residual) {
-        ops.append_binary(dnnl::algorithm::binary_add,
-                          dnnl::memory::desc(p.output_sizes, TypeOf(residual), Tag::nhwc));
+        ops.append_binary(dnnl::algorithm::binary_add, dnnl::memory::desc(p.output_sizes, residual_type, Tag::nhwc));
         if (p.int8()) factor = p.residual_scale;
       }
       if ((fuse_residual || !p.with_residual) && act != Activation::kNone) {
