@@ -1,7 +1,7 @@
 // The inference kernels against the routes they replace, at the shapes of
 // MobileNetV3 LR-ASPP at 640x360 (the 1/8 feature map is 45x80; each case
 // says whose layer it is):
-//   build/bin/agronav_bench --benchmark_filter='Depthwise|Convolution|ResizeAdd|Labels|Pooling' --benchmark_repetitions=7
+//   build/bin/agronav_bench --benchmark_filter='Depthwise|Convolution|LastUpStep|Labels|Pooling' --benchmark_repetitions=7
 //     --benchmark_enable_random_interleaving=true --benchmark_report_aggregates_only=true (one line)
 // Ratios between cases of one run hold on a noisy machine; absolute times drift.
 #include <benchmark/benchmark.h>
@@ -9,6 +9,7 @@
 #include "../src/seg/nn/add_resized.hpp"
 #include "../src/seg/nn/argmax_of_resized.hpp"
 #include "../src/seg/nn/channel_mean.hpp"
+#include "../src/seg/nn/classified_up_step.hpp"
 #include "../src/seg/nn/depthwise_nhwc.hpp"
 #include "../src/seg/nn/inference_convolution.hpp"
 #include "../src/seg/nn/quantized_map.hpp"
@@ -92,31 +93,38 @@ BENCHMARK(BM_ExpansionConvolution)
     ->ArgNames({"libtorch", "type"})
     ->Unit(benchmark::kMillisecond);
 
-// The head's last up-step: 128 channels at 1/2 of 640x360 plus the 1/4 map
-// resized, then ReLU: range(0) = 0 for AddResizedInPlace, 1 for libtorch's
-// resize, add_ and relu_; range(1) = bf16.
-void BM_HeadResizeAdd(benchmark::State& state) {
+// The head's last up-step and classifier at 1/2 of 640x360: a 16-channel
+// skip map to 128 channels, plus the 1/4 map resized, ReLU, 8 classes.
+// range(0) = 0 for ClassifiedUpStep, 1 for the steps one by one as before it
+// (InferenceConvolution, AddResizedInPlace, InferenceConvolution);
+// range(1) = 0 fp32, 1 bf16, 2 an int8 skip map with the rest bf16 (as in
+// an int8 network).
+void BM_HeadLastUpStep(benchmark::State& state) {
   at::set_num_threads(2);
   torch::NoGradGuard no_grad;
-  const torch::ScalarType type = state.range(1) ? torch::kBFloat16 : torch::kFloat;
   const auto cl = at::MemoryFormat::ChannelsLast;
-  const torch::Tensor fine = torch::randn({1, 128, 180, 320}).to(type).contiguous(cl);
+  const torch::ScalarType type = state.range(1) == 0 ? torch::kFloat : torch::kBFloat16;
+  const torch::Tensor skip_values = torch::randn({1, 16, 180, 320}).to(type).contiguous(cl);
+  const torch::Tensor skip = state.range(1) == 2 ? nn::QuantizeMap(skip_values, 0.05f) : skip_values;
   const torch::Tensor coarse = torch::randn({1, 128, 90, 160}).to(type).contiguous(cl);
+  const torch::Tensor skip_weight = torch::randn({128, 16, 1, 1}).to(type).contiguous(cl);
+  const torch::Tensor classifier_weight = torch::randn({8, 128, 1, 1}).to(type).contiguous(cl);
+  const torch::Tensor classifier_bias = torch::randn({8}).to(type);
+  nn::InferenceConvolution on_skip, classify;
   for (auto _ : state) {
-    state.PauseTiming();
-    torch::Tensor y = fine.clone(cl);
-    state.ResumeTiming();
     if (state.range(0) == 0) {
-      benchmark::DoNotOptimize(nn::AddResizedInPlace(y, coarse, nn::Activation::kReLU));
+      benchmark::DoNotOptimize(nn::ClassifiedUpStep(skip, skip_weight, coarse, classifier_weight, classifier_bias));
     } else {
-      namespace F = torch::nn::functional;
-      const torch::Tensor resized = F::interpolate(
-          coarse, F::InterpolateFuncOptions().size(std::vector<int64_t>{180, 320}).mode(torch::kBilinear).align_corners(false));
-      benchmark::DoNotOptimize(y.add_(resized).relu_());
+      torch::Tensor y = on_skip.Run(skip, skip_weight, {}, {}, nn::Activation::kNone);
+      nn::AddResizedInPlace(y, coarse, nn::Activation::kReLU);
+      benchmark::DoNotOptimize(classify.Run(y, classifier_weight, classifier_bias, {}, nn::Activation::kNone));
     }
   }
 }
-BENCHMARK(BM_HeadResizeAdd)->ArgsProduct({{0, 1}, {0, 1}})->ArgNames({"libtorch", "bf16"})->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_HeadLastUpStep)
+    ->ArgsProduct({{0, 1}, {0, 1, 2}})
+    ->ArgNames({"steps", "type"})
+    ->Unit(benchmark::kMillisecond);
 
 // Squeeze-and-excitation pooling of the deepest stage (960 channels at
 // 45x80): range(0) = 0 for ChannelMean, 1 for libtorch's adaptive average

@@ -31,6 +31,7 @@ add_library(agronav
   seg/nn/argmax_of_resized.cpp
   seg/nn/bilinear_taps.cpp
   seg/nn/channel_mean.cpp
+  seg/nn/classified_up_step.cpp
   seg/nn/depthwise_nhwc.cpp
   seg/nn/hrnet.cpp
   seg/nn/inference_convolution.cpp

@@ -27,6 +27,7 @@ add_executable(agronav_tests
   seg/add_resized_test.cpp
   seg/argmax_of_resized_test.cpp
   seg/channel_mean_test.cpp
+  seg/classified_up_step_test.cpp
   seg/inference_convolution_test.cpp
   seg/layers_test.cpp
   seg/lraspp_reference_test.cpp

@@ -4,6 +4,7 @@
 #include <cassert>
 
 #include "add_resized.hpp"
+#include "classified_up_step.hpp"
 #include "quantized_map.hpp"
 
 namespace agronav::nn {
@@ -36,8 +37,7 @@ torch::Tensor LRASPPHeadImpl::forward(const std::vector<torch::Tensor>& features
       Values(torch::avg_pool2d(deep, {kh, kw}, {16, 20}), aspp_conv_->weight().scalar_type());
   torch::Tensor x = aspp_conv_->forward(deep) * Resize(pool_conv_->forward(pooled), {deep.size(2), deep.size(3)});
   if (fused_.empty()) return classifier_->forward(dropout_->forward(Refine(x, features)));
-  // Fused: inference, where dropout passes its input through.
-  return classify_.Run(RefineFused(x, features), classifier_->weight, classifier_->bias, {}, Activation::kNone);
+  return ClassifyFused(x, features);
 }
 
 torch::Tensor LRASPPHeadImpl::Refine(torch::Tensor x, const std::vector<torch::Tensor>& features) {
@@ -51,15 +51,16 @@ torch::Tensor LRASPPHeadImpl::Refine(torch::Tensor x, const std::vector<torch::T
   return x;
 }
 
-torch::Tensor LRASPPHeadImpl::RefineFused(torch::Tensor x, const std::vector<torch::Tensor>& features) {
-  for (int i = static_cast<int>(fused_.size()) - 1; i >= 0; --i) {
-    const torch::Tensor& skip = features[i];
+torch::Tensor LRASPPHeadImpl::ClassifyFused(torch::Tensor x, const std::vector<torch::Tensor>& features) {
+  for (int i = static_cast<int>(fused_.size()) - 1;; --i) {
     FusedStep& step = fused_[i];
-    torch::Tensor y = step.on_skip.Run(skip, step.skip_weight, {}, {}, Activation::kNone);
     const torch::Tensor coarse = step.on_coarse.Run(x, step.coarse_weight, step.coarse_bias, {}, Activation::kNone);
+    // The last step (at 1/2) and the classifier in one pass; dropout passes
+    // its input through at inference.
+    if (i == 0) return ClassifiedUpStep(features[0], step.skip_weight, coarse, classifier_weight_, classifier_bias_);
+    torch::Tensor y = step.on_skip.Run(features[i], step.skip_weight, {}, {}, Activation::kNone);
     x = AddResizedInPlace(y, coarse, conv_ups_[i]->activation());
   }
-  return x;
 }
 
 void LRASPPHeadImpl::Fuse() {
@@ -85,12 +86,19 @@ void LRASPPHeadImpl::Fuse() {
     fused_[i].coarse_bias = bias.to(torch::kFloat);
     fused_[i].skip_weight = as_conv(on_skip.mm(matrix(skip_convs_[i]->weight)));
   }
+  assert(conv_ups_[0]->activation() == Activation::kReLU);  // as ClassifiedUpStep computes it
+  classifier_weight_ = classifier_->weight.detach().clone();
+  classifier_bias_ = classifier_->bias.detach().clone();
 }
 
 void LRASPPHeadImpl::ConvertFused(torch::ScalarType type, at::MemoryFormat format) {
-  for (FusedStep& step : fused_) {
+  for (size_t i = 0; i < fused_.size(); ++i) {
+    FusedStep& step = fused_[i];
     step.coarse_bias = step.coarse_bias.to(type);
-    for (torch::Tensor* w : {&step.coarse_weight, &step.skip_weight}) *w = w->to(type).contiguous(format);
+    step.coarse_weight = step.coarse_weight.to(type).contiguous(format);
+    // The last step's skip weights stay float32, as the classifier's: that
+    // step computes in float32 (ClassifiedUpStep).
+    if (i > 0) step.skip_weight = step.skip_weight.to(type).contiguous(format);
   }
 }
 

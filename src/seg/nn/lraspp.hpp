@@ -27,7 +27,8 @@ class LRASPPHeadImpl : public torch::nn::Module, public FusesForInference {
 
  private:
   torch::Tensor Refine(torch::Tensor x, const std::vector<torch::Tensor>& features);
-  torch::Tensor RefineFused(torch::Tensor x, const std::vector<torch::Tensor>& features);
+  // The fused steps and the classifier: logits at 1/2.
+  torch::Tensor ClassifyFused(torch::Tensor x, const std::vector<torch::Tensor>& features);
 
   ConvNormAct aspp_conv_{nullptr}, pool_conv_{nullptr};
   torch::nn::Conv2d conv_up_input_{nullptr};
@@ -39,10 +40,10 @@ class LRASPPHeadImpl : public torch::nn::Module, public FusesForInference {
   struct FusedStep {
     torch::Tensor coarse_weight, coarse_bias;  // on the coarse map, before the resize
     torch::Tensor skip_weight;                 // on the skip feature
-    InferenceConvolution on_coarse, on_skip;
+    InferenceConvolution on_coarse, on_skip;   // on_skip unused in the last step
   };
-  std::vector<FusedStep> fused_;  // per branch, after Fuse
-  InferenceConvolution classify_;   // the classifier, after Fuse
+  std::vector<FusedStep> fused_;                        // per branch, after Fuse
+  torch::Tensor classifier_weight_, classifier_bias_;  // float32 copies, after Fuse
 };
 TORCH_MODULE(LRASPPHead);
 

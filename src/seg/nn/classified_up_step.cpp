@@ -1,0 +1,300 @@
+#include "classified_up_step.hpp"
+
+#include <ATen/Parallel.h>
+#include <ATen/record_function.h>
+
+#include <algorithm>
+#include <cassert>
+#include <cstdint>
+#include <type_traits>
+#include <vector>
+
+#include "avx512_lanes.hpp"
+#include "bfloat16_bits.hpp"
+#include "bilinear_taps.hpp"
+
+namespace agronav::nn {
+namespace {
+
+// The weights as the loops read them, in float32.
+struct StepWeights {
+  int64_t inputs = 0, channels = 0, classes = 0;
+  std::vector<float> skip;        // [S][C]: input k's weight for each channel, times an int8 skip's scale
+  std::vector<float> classifier;  // [K rounded up to 8 or 16][C], the rows past K zero
+  std::vector<float> bias;        // as many, the same padding
+};
+
+StepWeights WeightsOf(const torch::Tensor& skip_weight, const torch::Tensor& classifier_weight,
+                      const torch::Tensor& classifier_bias, float skip_scale) {
+  StepWeights w;
+  w.channels = skip_weight.size(0);
+  w.inputs = skip_weight.size(1);
+  w.classes = classifier_weight.size(0);
+  const int64_t padded = w.classes <= 8 ? 8 : (w.classes + 15) / 16 * 16;
+  const torch::Tensor skip = (skip_weight.to(torch::kFloat).reshape({w.channels, w.inputs}) * skip_scale).t().contiguous();
+  w.skip.assign(skip.data_ptr<float>(), skip.data_ptr<float>() + skip.numel());
+  const torch::Tensor classifier = classifier_weight.to(torch::kFloat).reshape({w.classes, w.channels}).contiguous();
+  w.classifier.assign(padded * w.channels, 0.0f);
+  std::copy_n(classifier.data_ptr<float>(), classifier.numel(), w.classifier.begin());
+  const torch::Tensor bias = classifier_bias.to(torch::kFloat).contiguous();
+  w.bias.assign(padded, 0.0f);
+  std::copy_n(bias.data_ptr<float>(), w.classes, w.bias.begin());
+  return w;
+}
+
+// One output row: `width` pixels of `skip` (S values each, float32),
+// `blended` (the coarse map's two source rows blended for this row, C values
+// per coarse pixel), `taps` along the width; writes K logits per pixel.
+using RowFunction = void (*)(const float* skip, const float* blended, const BilinearTap* taps, int64_t width,
+                             const StepWeights& w, float* out);
+
+// The portable loop, for CPUs without AVX-512 and for shapes the AVX-512 one
+// does not take.
+__attribute__((target_clones("avx2", "default"))) void RowPortable(const float* skip, const float* blended,
+                                                                 const BilinearTap* taps, int64_t width,
+                                                                 const StepWeights& w, float* out) {
+  const int64_t s_count = w.inputs, c_count = w.channels;
+  std::vector<float> h(c_count);
+  for (int64_t x = 0; x < width; ++x, skip += s_count, out += w.classes) {
+    const float* a = blended + taps[x].lo * c_count;
+    const float* b = blended + taps[x].hi * c_count;
+    const float hi = taps[x].w_hi, lo = 1.0f - hi;
+    for (int64_t c = 0; c < c_count; ++c) h[c] = lo * a[c] + hi * b[c];
+    for (int64_t k = 0; k < s_count; ++k) {
+      const float* wk = w.skip.data() + k * c_count;
+      for (int64_t c = 0; c < c_count; ++c) h[c] += wk[c] * skip[k];
+    }
+    for (int64_t c = 0; c < c_count; ++c) h[c] = std::max(h[c], 0.0f);
+    for (int64_t k = 0; k < w.classes; ++k) {
+      const float* wk = w.classifier.data() + k * c_count;
+      float sum = 0;
+      for (int64_t c = 0; c < c_count; ++c) sum += wk[c] * h[c];
+      out[k] = w.bias[k] + sum;
+    }
+  }
+}
+
+#pragma GCC diagnostic push
+// GCC 12 inside its intrinsics (their _mm512_undefined_ps), see avx512_lanes.hpp.
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+#pragma GCC diagnostic ignored "-Wuninitialized"
+
+// Lane c of the result: the sum of v[c]'s 16 lanes, for c < kVectors (8 or
+// 16; the lanes past 8 are garbage for 8). A reduction tree that halves the
+// partial sums of two vectors into one at each level.
+template <int kVectors>
+AGRONAV_AVX512 inline __m512 LaneSums(const __m512 (&v)[kVectors]) {
+  static_assert(kVectors == 8 || kVectors == 16);
+  // Level 1: lanes 0-7 of s[i] are eight partial sums of v[2i], lanes 8-15 of v[2i+1].
+  __m512 s[kVectors / 2];
+#pragma GCC unroll 8
+  for (int i = 0; i < kVectors / 2; ++i)
+    s[i] = _mm512_add_ps(_mm512_shuffle_f32x4(v[2 * i], v[2 * i + 1], 0x44),
+                         _mm512_shuffle_f32x4(v[2 * i], v[2 * i + 1], 0xEE));
+  // Level 2: 128-bit block b of t[i] holds four partial sums of v[4i + b].
+  __m512 t[kVectors / 4];
+#pragma GCC unroll 4
+  for (int i = 0; i < kVectors / 4; ++i)
+    t[i] = _mm512_add_ps(_mm512_shuffle_f32x4(s[2 * i], s[2 * i + 1], 0x88),
+                         _mm512_shuffle_f32x4(s[2 * i], s[2 * i + 1], 0xDD));
+  // Level 3: block b of u[i] holds two partial sums of v[8i + b], then two of v[8i + 4 + b].
+  __m512 u[2];
+#pragma GCC unroll 2
+  for (int i = 0; i < kVectors / 8; ++i)
+    u[i] = _mm512_add_ps(_mm512_shuffle_ps(t[2 * i], t[2 * i + 1], _MM_SHUFFLE(1, 0, 1, 0)),
+                         _mm512_shuffle_ps(t[2 * i], t[2 * i + 1], _MM_SHUFFLE(3, 2, 3, 2)));
+  if constexpr (kVectors == 8) u[1] = u[0];
+  // Level 4: lane 4b + m holds the sum of v[b + 4m].
+  const __m512 sums = _mm512_add_ps(_mm512_shuffle_ps(u[0], u[1], _MM_SHUFFLE(2, 0, 2, 0)),
+                                    _mm512_shuffle_ps(u[0], u[1], _MM_SHUFFLE(3, 1, 3, 1)));
+  const __m512i order = _mm512_setr_epi32(0, 4, 8, 12, 1, 5, 9, 13, 2, 6, 10, 14, 3, 7, 11, 15);
+  return _mm512_permutexvar_ps(order, sums);
+}
+
+// kPixels pixels (1 or 2: two share each weight load) of a row, their C =
+// 16 kBlocks channels in registers; kClasses (8 or 16) >= K.
+template <int kBlocks, int kClasses, int kPixels>
+AGRONAV_AVX512 inline void PixelsAvx512(const float* skip, const float* blended, const BilinearTap* taps,
+                                        const StepWeights& w, float* out) {
+  constexpr int64_t kChannels = 16 * kBlocks;
+  __m512 h[kPixels][kBlocks];
+#pragma GCC unroll 2
+  for (int p = 0; p < kPixels; ++p) {
+    const float* a = blended + taps[p].lo * kChannels;
+    const float* b = blended + taps[p].hi * kChannels;
+    const __m512 hi = _mm512_set1_ps(taps[p].w_hi), lo = _mm512_set1_ps(1.0f - taps[p].w_hi);
+#pragma GCC unroll 8
+    for (int j = 0; j < kBlocks; ++j)
+      h[p][j] = _mm512_fmadd_ps(hi, _mm512_loadu_ps(b + 16 * j), _mm512_mul_ps(lo, _mm512_loadu_ps(a + 16 * j)));
+  }
+  const float* wk = w.skip.data();
+  for (int64_t k = 0; k < w.inputs; ++k, wk += kChannels) {
+    __m512 v[kPixels];
+#pragma GCC unroll 2
+    for (int p = 0; p < kPixels; ++p) v[p] = _mm512_set1_ps(skip[p * w.inputs + k]);
+#pragma GCC unroll 8
+    for (int j = 0; j < kBlocks; ++j) {
+      const __m512 weight = _mm512_loadu_ps(wk + 16 * j);
+#pragma GCC unroll 2
+      for (int p = 0; p < kPixels; ++p) h[p][j] = _mm512_fmadd_ps(weight, v[p], h[p][j]);
+    }
+  }
+  const __m512 zero = _mm512_setzero_ps();
+  const __m512 bias = _mm512_maskz_loadu_ps(FirstLanes(kClasses), w.bias.data());
+#pragma GCC unroll 2
+  for (int p = 0; p < kPixels; ++p) {
+#pragma GCC unroll 8
+    for (int j = 0; j < kBlocks; ++j) h[p][j] = _mm512_max_ps(zero, h[p][j]);  // max(0, NaN) keeps the NaN
+    __m512 sums[kClasses];
+#pragma GCC unroll 16
+    for (int c = 0; c < kClasses; ++c) {
+      const float* wc = w.classifier.data() + c * kChannels;
+      sums[c] = _mm512_mul_ps(_mm512_loadu_ps(wc), h[p][0]);
+#pragma GCC unroll 8
+      for (int j = 1; j < kBlocks; ++j) sums[c] = _mm512_fmadd_ps(_mm512_loadu_ps(wc + 16 * j), h[p][j], sums[c]);
+    }
+    _mm512_mask_storeu_ps(out + p * w.classes, FirstLanes(w.classes), _mm512_add_ps(LaneSums(sums), bias));
+  }
+}
+
+template <int kBlocks, int kClasses>
+AGRONAV_AVX512 void RowAvx512(const float* skip, const float* blended, const BilinearTap* taps, int64_t width,
+                              const StepWeights& w, float* out) {
+  int64_t x = 0;
+  for (; x + 2 <= width; x += 2)
+    PixelsAvx512<kBlocks, kClasses, 2>(skip + x * w.inputs, blended, taps + x, w, out + x * w.classes);
+  if (x < width) PixelsAvx512<kBlocks, kClasses, 1>(skip + x * w.inputs, blended, taps + x, w, out + x * w.classes);
+}
+
+// out = (1 - wy) top + wy bottom, and a row of any input type as float32.
+template <class T>
+AGRONAV_AVX512 void BlendRowsAvx512(const T* top, const T* bottom, float wy, int64_t count, float* out) {
+  const __m512 hi = _mm512_set1_ps(wy), lo = _mm512_set1_ps(1.0f - wy);
+  for (int64_t i = 0; i < count; i += 16) {
+    const __mmask16 m = FirstLanes(count - i);
+    Store16(out + i, m, _mm512_fmadd_ps(hi, Load16(bottom + i, m), _mm512_mul_ps(lo, Load16(top + i, m))));
+  }
+}
+
+template <class T>
+AGRONAV_AVX512 void ToFloatAvx512(const T* in, int64_t count, float* out) {
+  for (int64_t i = 0; i < count; i += 16) {
+    const __mmask16 m = FirstLanes(count - i);
+    Store16(out + i, m, Load16(in + i, m));
+  }
+}
+
+#pragma GCC diagnostic pop
+
+template <int kBlocks>
+RowFunction RowAvx512For(int64_t classes) {
+  return classes <= 8 ? RowAvx512<kBlocks, 8> : RowAvx512<kBlocks, 16>;
+}
+
+RowFunction ChooseRow(int64_t channels, int64_t classes, bool avx512) {
+  if (!avx512 || channels % 16 != 0 || channels > 128 || classes > 16) return RowPortable;
+  switch (channels / 16) {
+    case 1: return RowAvx512For<1>(classes);
+    case 2: return RowAvx512For<2>(classes);
+    case 3: return RowAvx512For<3>(classes);
+    case 4: return RowAvx512For<4>(classes);
+    case 5: return RowAvx512For<5>(classes);
+    case 6: return RowAvx512For<6>(classes);
+    case 7: return RowAvx512For<7>(classes);
+    default: return RowAvx512For<8>(classes);
+  }
+}
+
+template <class T>
+void BlendRows(const T* top, const T* bottom, float wy, int64_t count, float* out, bool avx512) {
+  if (avx512) return BlendRowsAvx512(top, bottom, wy, count, out);
+  for (int64_t i = 0; i < count; ++i) out[i] = (1.0f - wy) * AsFloat(top[i]) + wy * AsFloat(bottom[i]);
+}
+
+template <class T>
+void ToFloat(const T* in, int64_t count, float* out, bool avx512) {
+  if (avx512) return ToFloatAvx512(in, count, out);
+  for (int64_t i = 0; i < count; ++i) out[i] = AsFloat(in[i]);
+}
+
+struct Geometry {
+  int64_t n, height, width, coarse_height, coarse_width;
+};
+
+template <class S, class T>
+void Rows(const S* skip, const T* coarse, const Geometry& g, const StepWeights& w, float* out, bool avx512) {
+  const std::vector<BilinearTap> rows = BilinearTaps(g.coarse_height, g.height);
+  const std::vector<BilinearTap> cols = BilinearTaps(g.coarse_width, g.width);
+  const RowFunction row_function = ChooseRow(w.channels, w.classes, avx512);
+  const int64_t coarse_row = g.coarse_width * w.channels, skip_row = g.width * w.inputs;
+  at::parallel_for(0, g.n * g.height, 1, [&](int64_t begin, int64_t end) {
+    std::vector<float> blended(coarse_row), skip_values(std::is_same_v<S, float> ? 0 : skip_row);
+    for (int64_t row = begin; row < end; ++row) {
+      const BilinearTap& r = rows[row % g.height];
+      const T* image = coarse + row / g.height * g.coarse_height * coarse_row;
+      BlendRows(image + r.lo * coarse_row, image + r.hi * coarse_row, r.w_hi, coarse_row, blended.data(), avx512);
+      const float* values;
+      if constexpr (std::is_same_v<S, float>) {
+        values = skip + row * skip_row;
+      } else {
+        ToFloat(skip + row * skip_row, skip_row, skip_values.data(), avx512);
+        values = skip_values.data();
+      }
+      row_function(values, blended.data(), cols.data(), g.width, w, out + row * g.width * w.classes);
+    }
+  });
+}
+
+template <class S>
+void RowsOf(const S* skip, const torch::Tensor& coarse, const Geometry& g, const StepWeights& w, float* out,
+            bool avx512) {
+  if (coarse.scalar_type() == torch::kBFloat16)
+    Rows(skip, reinterpret_cast<const std::uint16_t*>(coarse.data_ptr<at::BFloat16>()), g, w, out, avx512);
+  else
+    Rows(skip, coarse.data_ptr<float>(), g, w, out, avx512);
+}
+
+}  // namespace
+
+torch::Tensor ClassifiedUpStep(const torch::Tensor& skip_in, const torch::Tensor& skip_weight,
+                               const torch::Tensor& coarse_in, const torch::Tensor& classifier_weight,
+                               const torch::Tensor& classifier_bias, KernelLoop loop) {
+  RECORD_FUNCTION("agronav::ClassifiedUpStep", std::vector<c10::IValue>({skip_in, coarse_in}));
+  TORCH_CHECK(skip_in.dim() == 4 && coarse_in.dim() == 4 && skip_in.size(0) == coarse_in.size(0),
+              "ClassifiedUpStep: skip and coarse are [N, *, H, W] maps of one batch");
+  TORCH_CHECK(skip_weight.size(1) == skip_in.size(1) && skip_weight.size(0) == coarse_in.size(1) &&
+                  classifier_weight.size(1) == coarse_in.size(1) && classifier_bias.numel() == classifier_weight.size(0),
+              "ClassifiedUpStep: the weights do not match the maps' channels");
+  const auto cl = at::MemoryFormat::ChannelsLast;
+  torch::Tensor skip = skip_in.contiguous(cl);
+  const bool int8 = skip.is_quantized();
+  assert(!int8 || skip.q_zero_point() == 0);
+  if (!int8 && skip.scalar_type() != torch::kFloat && skip.scalar_type() != torch::kBFloat16)
+    skip = skip.to(torch::kFloat).contiguous(cl);
+  torch::Tensor coarse = coarse_in.contiguous(cl);
+  if (coarse.scalar_type() != torch::kFloat && coarse.scalar_type() != torch::kBFloat16)
+    coarse = coarse.to(torch::kFloat).contiguous(cl);
+
+  const StepWeights w =
+      WeightsOf(skip_weight, classifier_weight, classifier_bias, int8 ? static_cast<float>(skip.q_scale()) : 1.0f);
+  const Geometry g{skip.size(0), skip.size(2), skip.size(3), coarse.size(2), coarse.size(3)};
+  torch::Tensor logits = torch::empty({g.n, w.classes, g.height, g.width}, torch::dtype(torch::kFloat).memory_format(cl));
+  float* out = logits.data_ptr<float>();
+  const bool avx512 = loop == KernelLoop::kFastest && HasAvx512();
+  switch (skip.scalar_type()) {
+    case torch::kQInt8:
+      RowsOf(reinterpret_cast<const std::int8_t*>(skip.data_ptr<c10::qint8>()), coarse, g, w, out, avx512);
+      break;
+    case torch::kQUInt8:
+      RowsOf(reinterpret_cast<const std::uint8_t*>(skip.data_ptr<c10::quint8>()), coarse, g, w, out, avx512);
+      break;
+    case torch::kBFloat16:
+      RowsOf(reinterpret_cast<const std::uint16_t*>(skip.data_ptr<at::BFloat16>()), coarse, g, w, out, avx512);
+      break;
+    default:
+      RowsOf(skip.data_ptr<float>(), coarse, g, w, out, avx512);
+  }
+  return logits;
+}
+
+}  // namespace agronav::nn

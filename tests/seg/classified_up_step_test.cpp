@@ -1,0 +1,105 @@
+#include "../../src/seg/nn/classified_up_step.hpp"
+
+#include <gtest/gtest.h>
+
+#include "../../src/seg/nn/quantized_map.hpp"
+#include "../nn_test_support.hpp"
+
+namespace agronav {
+namespace {
+
+namespace F = torch::nn::functional;
+
+// The step as libtorch's operators compute it, in float64 on the maps' values.
+torch::Tensor Reference(const torch::Tensor& skip, const torch::Tensor& skip_weight, const torch::Tensor& coarse,
+                        const torch::Tensor& classifier_weight, const torch::Tensor& classifier_bias) {
+  const auto d = torch::kDouble;
+  const torch::Tensor resized = F::interpolate(coarse.to(d), F::InterpolateFuncOptions()
+                                                                 .size(std::vector<int64_t>{skip.size(2), skip.size(3)})
+                                                                 .mode(torch::kBilinear)
+                                                                 .align_corners(false));
+  const torch::Tensor h = torch::relu(F::conv2d(nn::Values(skip, d).to(d), skip_weight.to(d)) + resized);
+  return F::conv2d(h, classifier_weight.to(d), F::Conv2dFuncOptions().bias(classifier_bias.to(d)));
+}
+
+// Each loop: AVX-512 where the CPU has it, and the portable one.
+class ClassifiedUpStepLoop : public ::testing::TestWithParam<nn::KernelLoop> {};
+INSTANTIATE_TEST_SUITE_P(Seg, ClassifiedUpStepLoop,
+                         ::testing::Values(nn::KernelLoop::kFastest, nn::KernelLoop::kPortable), test::KernelLoopName);
+
+// Exact doubling, the odd sizes of frames that do not halve evenly, a shrink
+// and equal sizes; channel counts of 1 to 8 vectors and one the AVX-512 loop
+// leaves to the portable one (40); 1, 8 (the Agronav classes), 11, 16 and 19
+// classes (the AVX-512 loop's two reductions, and again the portable loop);
+// a batch of two; odd and even widths (pixels in pairs and one left over).
+TEST_P(ClassifiedUpStepLoop, IsLibtorchsSkipConvolutionResizeAddReluAndClassifier) {
+  torch::manual_seed(21);
+  const auto cl = at::MemoryFormat::ChannelsLast;
+  struct Case {
+    int64_t h, w, coarse_h, coarse_w, skip_channels, channels, classes;
+  };
+  for (const Case& k : {Case{36, 44, 18, 22, 16, 128, 8}, Case{35, 45, 18, 23, 16, 128, 8}, Case{9, 12, 18, 23, 3, 32, 11},
+                        Case{7, 5, 7, 5, 5, 16, 1}, Case{12, 9, 6, 5, 16, 48, 16}, Case{10, 14, 5, 7, 7, 40, 8},
+                        Case{8, 10, 4, 5, 16, 128, 19}, Case{6, 7, 3, 4, 2, 112, 13}}) {
+    const std::string what = std::to_string(k.h) + "x" + std::to_string(k.w) + " from " + std::to_string(k.coarse_h) +
+                             "x" + std::to_string(k.coarse_w) + ", " + std::to_string(k.skip_channels) + " -> " +
+                             std::to_string(k.channels) + " -> " + std::to_string(k.classes);
+    const torch::Tensor skip = torch::randn({2, k.skip_channels, k.h, k.w}).contiguous(cl);
+    const torch::Tensor coarse = torch::randn({2, k.channels, k.coarse_h, k.coarse_w}).contiguous(cl);
+    const torch::Tensor skip_weight = torch::randn({k.channels, k.skip_channels, 1, 1}) / 4;
+    const torch::Tensor classifier_weight = torch::randn({k.classes, k.channels, 1, 1}) / 8;
+    const torch::Tensor classifier_bias = torch::randn({k.classes});
+    auto check = [&](const torch::Tensor& s, const torch::Tensor& c, const std::string& types) {
+      const torch::Tensor out = nn::ClassifiedUpStep(s, skip_weight, c, classifier_weight, classifier_bias, GetParam());
+      ASSERT_EQ(out.sizes(), (torch::IntArrayRef{2, k.classes, k.h, k.w})) << what;
+      EXPECT_EQ(out.scalar_type(), torch::kFloat);
+      EXPECT_TRUE(out.is_contiguous(cl));
+      const torch::Tensor expected = Reference(s, skip_weight, c, classifier_weight, classifier_bias);
+      const double error = (out.to(torch::kDouble) - expected).abs().max().item<double>();
+      EXPECT_LT(error, 1e-4) << what << ", " << types;
+    };
+    check(skip, coarse, "float32");
+    // bfloat16 maps: computed in float32 on their values, so the same bound.
+    check(skip.to(torch::kBFloat16), coarse.to(torch::kBFloat16), "bfloat16");
+    check(skip.to(torch::kBFloat16), coarse, "bfloat16 skip, float32 coarse");
+    // int8 maps: the scale goes into the weights.
+    check(nn::QuantizeMap(skip, 0.03f), coarse, "int8 skip");
+    check(torch::quantize_per_tensor(skip.relu(), 0.02, 0, torch::kQUInt8).contiguous(cl), coarse.to(torch::kBFloat16),
+          "uint8 skip, bfloat16 coarse");
+  }
+}
+
+// Maps in the planar layout are taken as well (copied to channels-last).
+TEST(ClassifiedUpStep, PlanarMapsGiveTheSameLogits) {
+  torch::manual_seed(22);
+  const torch::Tensor skip = torch::randn({1, 16, 10, 12}), coarse = torch::randn({1, 32, 5, 6});
+  const torch::Tensor skip_weight = torch::randn({32, 16, 1, 1}), classifier_weight = torch::randn({8, 32, 1, 1});
+  const torch::Tensor bias = torch::randn({8});
+  const torch::Tensor planar = nn::ClassifiedUpStep(skip, skip_weight, coarse, classifier_weight, bias);
+  const auto cl = at::MemoryFormat::ChannelsLast;
+  const torch::Tensor nhwc =
+      nn::ClassifiedUpStep(skip.contiguous(cl), skip_weight, coarse.contiguous(cl), classifier_weight, bias);
+  EXPECT_TRUE(torch::equal(planar, nhwc));
+  EXPECT_LT((planar.to(torch::kDouble) - Reference(skip, skip_weight, coarse, classifier_weight, bias)).abs().max().item<double>(),
+            1e-4);
+}
+
+// By hand: one skip channel, one coarse pixel (so the resize is a constant),
+// two channels and one class. h = relu(w_s * s + coarse) per channel.
+TEST(ClassifiedUpStep, HandComputedPixel) {
+  const torch::Tensor skip = torch::tensor({1.0f, -2.0f}).view({1, 1, 1, 2});
+  const torch::Tensor coarse = torch::tensor({0.5f, 1.0f}).view({1, 2, 1, 1});
+  const torch::Tensor skip_weight = torch::tensor({2.0f, 1.0f}).view({2, 1, 1, 1});
+  const torch::Tensor classifier_weight = torch::tensor({1.0f, -3.0f}).view({1, 2, 1, 1});
+  const torch::Tensor bias = torch::tensor({0.25f});
+  for (const nn::KernelLoop loop : {nn::KernelLoop::kFastest, nn::KernelLoop::kPortable}) {
+    const torch::Tensor out = nn::ClassifiedUpStep(skip, skip_weight, coarse, classifier_weight, bias, loop);
+    // Pixel 1: h = relu(2 + 0.5, 1 + 1) = (2.5, 2): 2.5 - 6 + 0.25 = -3.25.
+    // Pixel 2: h = relu(-4 + 0.5, -2 + 1) = (0, 0): 0.25.
+    EXPECT_FLOAT_EQ(out[0][0][0][0].item<float>(), -3.25f);
+    EXPECT_FLOAT_EQ(out[0][0][0][1].item<float>(), 0.25f);
+  }
+}
+
+}  // namespace
+}  // namespace agronav
