@@ -3,28 +3,37 @@
 
 #include <gtest/gtest.h>
 
+#include "../nn_test_support.hpp"
+
 namespace agronav {
 namespace {
 
-// By hand: scale 0.5, ties to even, saturation at both ends.
-TEST(QuantizeMap, HandComputed) {
-  const torch::Tensor x = torch::tensor({0.25f, 0.75f, 1.25f, -0.25f, -0.75f, 63.4f, 70.0f, -70.0f}).view({1, 8, 1, 1});
-  const torch::Tensor q = nn::QuantizeMap(x, 0.5f);
+// Each loop: AVX-512 where the CPU has it, and the portable one.
+class QuantizeMapLoop : public ::testing::TestWithParam<nn::KernelLoop> {};
+INSTANTIATE_TEST_SUITE_P(Seg, QuantizeMapLoop, ::testing::Values(nn::KernelLoop::kFastest, nn::KernelLoop::kPortable),
+                         test::KernelLoopName);
+
+// By hand: scale 0.5, ties to even, saturation at both ends (also of values
+// past the int32 range).
+TEST_P(QuantizeMapLoop, HandComputed) {
+  const torch::Tensor x =
+      torch::tensor({0.25f, 0.75f, 1.25f, -0.25f, -0.75f, 63.4f, 70.0f, -70.0f, 3e9f, -3e9f}).view({1, 10, 1, 1});
+  const torch::Tensor q = nn::QuantizeMap(x, 0.5f, GetParam());
   EXPECT_EQ(q.scalar_type(), torch::kQInt8);
   EXPECT_FLOAT_EQ(q.q_scale(), 0.5);
   EXPECT_EQ(q.q_zero_point(), 0);
   // 0.5 -> 0, 1.5 -> 2, 2.5 -> 2, -0.5 -> 0, -1.5 -> -2, 126.8 -> 127, 140 -> 127, -140 -> -128
-  EXPECT_TRUE(q.int_repr().flatten().equal(torch::tensor({0, 2, 2, 0, -2, 127, 127, -128}, torch::kChar)));
+  EXPECT_TRUE(q.int_repr().flatten().equal(torch::tensor({0, 2, 2, 0, -2, 127, 127, -128, 127, -128}, torch::kChar)));
 }
 
 // Against libtorch's quantize_per_tensor, float32 and bfloat16 maps of many
 // values (several parallel chunks), channels-last in and out.
-TEST(QuantizeMap, EqualsLibtorchsQuantization) {
+TEST_P(QuantizeMapLoop, EqualsLibtorchsQuantization) {
   torch::manual_seed(21);
   const torch::Tensor x = (torch::randn({1, 3, 181, 243}) * 2).contiguous(at::MemoryFormat::ChannelsLast);
   for (const torch::ScalarType type : {torch::kFloat, torch::kBFloat16}) {
     const torch::Tensor input = x.to(type);
-    const torch::Tensor q = nn::QuantizeMap(input, 0.021f);
+    const torch::Tensor q = nn::QuantizeMap(input, 0.021f, GetParam());
     EXPECT_TRUE(q.is_contiguous(at::MemoryFormat::ChannelsLast));
     const torch::Tensor expected = torch::quantize_per_tensor(input.to(torch::kFloat), 0.021, 0, torch::kQInt8);
     const torch::Tensor difference = q.int_repr().to(torch::kInt) - expected.int_repr().to(torch::kInt);
