@@ -4,6 +4,7 @@
 
 #include "../../src/seg/nn/quantized_map.hpp"
 #include "../nn_test_support.hpp"
+#include "agronav/precision.hpp"
 
 namespace agronav {
 namespace {
@@ -22,6 +23,23 @@ torch::Tensor Reference(const torch::Tensor& skip, const torch::Tensor& skip_wei
   return F::conv2d(h, classifier_weight.to(d), F::Conv2dFuncOptions().bias(classifier_bias.to(d)));
 }
 
+// The same with bfloat16 products: the skip weights (times an int8 map's
+// scale) and the ReLU's output rounded to bfloat16 (through float32, as the
+// kernel rounds its float32 sums), the classifier's weights too.
+torch::Tensor BFloat16Reference(const torch::Tensor& skip, const torch::Tensor& skip_weight, const torch::Tensor& coarse,
+                                const torch::Tensor& classifier_weight, const torch::Tensor& classifier_bias) {
+  const auto d = torch::kDouble;
+  auto rounded = [](const torch::Tensor& t) { return t.to(torch::kFloat).to(torch::kBFloat16).to(torch::kDouble); };
+  const double scale = skip.is_quantized() ? skip.q_scale() : 1.0;
+  const torch::Tensor values = skip.is_quantized() ? skip.int_repr().to(d) : skip.to(d);
+  const torch::Tensor resized = F::interpolate(coarse.to(d), F::InterpolateFuncOptions()
+                                                                 .size(std::vector<int64_t>{skip.size(2), skip.size(3)})
+                                                                 .mode(torch::kBilinear)
+                                                                 .align_corners(false));
+  const torch::Tensor h = torch::relu(F::conv2d(values, rounded(skip_weight.to(d) * scale)) + resized);
+  return F::conv2d(rounded(h), rounded(classifier_weight), F::Conv2dFuncOptions().bias(classifier_bias.to(d)));
+}
+
 // Each loop: AVX-512 where the CPU has it, and the portable one.
 class ClassifiedUpStepLoop : public ::testing::TestWithParam<nn::KernelLoop> {};
 INSTANTIATE_TEST_SUITE_P(Seg, ClassifiedUpStepLoop,
@@ -31,7 +49,8 @@ INSTANTIATE_TEST_SUITE_P(Seg, ClassifiedUpStepLoop,
 // and equal sizes; channel counts of 1 to 8 vectors and one the AVX-512 loop
 // leaves to the portable one (40); 1, 8 (the Agronav classes), 11, 16 and 19
 // classes (the AVX-512 loop's two reductions, and again the portable loop);
-// a batch of two; odd and even widths (pixels in pairs and one left over).
+// a batch of two; odd and even widths (pixels in pairs and one left over);
+// an odd count of skip channels (bfloat16 products take them in pairs).
 TEST_P(ClassifiedUpStepLoop, IsLibtorchsSkipConvolutionResizeAddReluAndClassifier) {
   torch::manual_seed(21);
   const auto cl = at::MemoryFormat::ChannelsLast;
@@ -40,7 +59,8 @@ TEST_P(ClassifiedUpStepLoop, IsLibtorchsSkipConvolutionResizeAddReluAndClassifie
   };
   for (const Case& k : {Case{36, 44, 18, 22, 16, 128, 8}, Case{35, 45, 18, 23, 16, 128, 8}, Case{9, 12, 18, 23, 3, 32, 11},
                         Case{7, 5, 7, 5, 5, 16, 1}, Case{12, 9, 6, 5, 16, 48, 16}, Case{10, 14, 5, 7, 7, 40, 8},
-                        Case{8, 10, 4, 5, 16, 128, 19}, Case{6, 7, 3, 4, 2, 112, 13}}) {
+                        Case{8, 10, 4, 5, 16, 128, 19}, Case{6, 7, 3, 4, 2, 112, 13},
+                        Case{11, 13, 6, 7, 7, 64, 16}}) {
     const std::string what = std::to_string(k.h) + "x" + std::to_string(k.w) + " from " + std::to_string(k.coarse_h) +
                              "x" + std::to_string(k.coarse_w) + ", " + std::to_string(k.skip_channels) + " -> " +
                              std::to_string(k.channels) + " -> " + std::to_string(k.classes);
@@ -54,9 +74,19 @@ TEST_P(ClassifiedUpStepLoop, IsLibtorchsSkipConvolutionResizeAddReluAndClassifie
       ASSERT_EQ(out.sizes(), (torch::IntArrayRef{2, k.classes, k.h, k.w})) << what;
       EXPECT_EQ(out.scalar_type(), torch::kFloat);
       EXPECT_TRUE(out.is_contiguous(cl));
-      const torch::Tensor expected = Reference(s, skip_weight, c, classifier_weight, classifier_bias);
-      const double error = (out.to(torch::kDouble) - expected).abs().max().item<double>();
-      EXPECT_LT(error, 1e-4) << what << ", " << types;
+      if (!nn::ClassifiedUpStepTakesBFloat16(s, c, k.classes, GetParam())) {
+        const torch::Tensor expected = Reference(s, skip_weight, c, classifier_weight, classifier_bias);
+        EXPECT_LT((out.to(torch::kDouble) - expected).abs().max().item<double>(), 1e-4) << what << ", " << types;
+        return;
+      }
+      // bfloat16 products: where a ReLU output lies within float32 rounding
+      // of a bfloat16 rounding boundary, kernel and reference may round it
+      // apart (one bfloat16 step, times a classifier weight); rare, so the
+      // mean error stays far below the 5e-3 that float32 products give here.
+      const torch::Tensor error =
+          (out.to(torch::kDouble) - BFloat16Reference(s, skip_weight, c, classifier_weight, classifier_bias)).abs();
+      EXPECT_LT(error.max().item<double>(), 2e-2) << what << ", " << types;
+      EXPECT_LT(error.mean().item<double>(), 1e-4) << what << ", " << types;
     };
     check(skip, coarse, "float32");
     // bfloat16 maps: computed in float32 on their values, so the same bound.
@@ -64,9 +94,22 @@ TEST_P(ClassifiedUpStepLoop, IsLibtorchsSkipConvolutionResizeAddReluAndClassifie
     check(skip.to(torch::kBFloat16), coarse, "bfloat16 skip, float32 coarse");
     // int8 maps: the scale goes into the weights.
     check(nn::QuantizeMap(skip, 0.03f), coarse, "int8 skip");
+    check(nn::QuantizeMap(skip, 0.03f), coarse.to(torch::kBFloat16), "int8 skip, bfloat16 coarse");
     check(torch::quantize_per_tensor(skip.relu(), 0.02, 0, torch::kQUInt8).contiguous(cl), coarse.to(torch::kBFloat16),
           "uint8 skip, bfloat16 coarse");
   }
+}
+
+// An int8 or bf16 network's last up-step (16 -> 128 -> 8) takes bfloat16
+// products on a CPU with bfloat16 units: the case above covers that loop.
+TEST(ClassifiedUpStep, NetworksStepTakesBFloat16ProductsWhereTheCpuHasThem) {
+  const auto cl = at::MemoryFormat::ChannelsLast;
+  const torch::Tensor skip = torch::randn({1, 16, 8, 10}).contiguous(cl);
+  const torch::Tensor coarse = torch::randn({1, 128, 4, 5}).to(torch::kBFloat16).contiguous(cl);
+  EXPECT_EQ(nn::ClassifiedUpStepTakesBFloat16(nn::QuantizeMap(skip, 0.1f), coarse, 8), CpuHasBFloat16());
+  EXPECT_EQ(nn::ClassifiedUpStepTakesBFloat16(skip.to(torch::kBFloat16), coarse, 8), CpuHasBFloat16());
+  EXPECT_FALSE(nn::ClassifiedUpStepTakesBFloat16(skip, coarse, 8));  // a float32 map
+  EXPECT_FALSE(nn::ClassifiedUpStepTakesBFloat16(skip.to(torch::kBFloat16), coarse, 8, nn::KernelLoop::kPortable));
 }
 
 // Maps in the planar layout are taken as well (copied to channels-last).

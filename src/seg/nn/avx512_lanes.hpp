@@ -11,6 +11,8 @@
 #include <cstdint>
 
 #define AGRONAV_AVX512 __attribute__((target("avx512f,avx512bw,avx512vl")))
+// And the bfloat16 dot products (AVX512_BF16), where HasAvx512BFloat16() holds.
+#define AGRONAV_AVX512_BF16 __attribute__((target("avx512f,avx512bw,avx512vl,avx512bf16")))
 
 // GCC 12 warns inside its own intrinsics (the self-initialized
 // _mm512_undefined_epi32 of the unmasked shifts and widenings, GCC bug

@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cassert>
 #include <cstdint>
+#include <cstring>
 #include <type_traits>
 #include <vector>
 
@@ -16,16 +17,20 @@
 namespace agronav::nn {
 namespace {
 
-// The weights as the loops read them, in float32.
+// The weights as the loops read them.
 struct StepWeights {
   int64_t inputs = 0, channels = 0, classes = 0;
   std::vector<float> skip;        // [S][C]: input k's weight for each channel, times an int8 skip's scale
   std::vector<float> classifier;  // [K rounded up to 8 or 16][C], the rows past K zero
   std::vector<float> bias;        // as many, the same padding
+  // For bfloat16 products only: S rounded up to even; the skip weights of
+  // inputs 2i and 2i + 1 side by side, [S / 2][C][2]; the classifier's.
+  int64_t paired_inputs = 0;
+  std::vector<std::uint16_t> skip_pairs, classifier_bfloat16;
 };
 
 StepWeights WeightsOf(const torch::Tensor& skip_weight, const torch::Tensor& classifier_weight,
-                      const torch::Tensor& classifier_bias, float skip_scale) {
+                      const torch::Tensor& classifier_bias, float skip_scale, bool bfloat16) {
   StepWeights w;
   w.channels = skip_weight.size(0);
   w.inputs = skip_weight.size(1);
@@ -39,14 +44,30 @@ StepWeights WeightsOf(const torch::Tensor& skip_weight, const torch::Tensor& cla
   const torch::Tensor bias = classifier_bias.to(torch::kFloat).contiguous();
   w.bias.assign(padded, 0.0f);
   std::copy_n(bias.data_ptr<float>(), w.classes, w.bias.begin());
+  if (!bfloat16) return w;
+  w.paired_inputs = (w.inputs + 1) / 2 * 2;
+  w.skip_pairs.assign(w.paired_inputs * w.channels, 0);
+  for (int64_t k = 0; k < w.inputs; ++k)
+    for (int64_t c = 0; c < w.channels; ++c)
+      w.skip_pairs[(k / 2 * w.channels + c) * 2 + k % 2] = FloatToBFloat16(w.skip[k * w.channels + c]);
+  w.classifier_bfloat16.resize(w.classifier.size());
+  std::transform(w.classifier.begin(), w.classifier.end(), w.classifier_bfloat16.begin(), FloatToBFloat16);
   return w;
 }
 
-// One output row: `width` pixels of `skip` (S values each, float32),
-// `blended` (the coarse map's two source rows blended for this row, C values
-// per coarse pixel), `taps` along the width; writes K logits per pixel.
-using RowFunction = void (*)(const float* skip, const float* blended, const BilinearTap* taps, int64_t width,
+// One output row: `width` pixels of `skip`, `blended` (the coarse map's two
+// source rows blended for this row, C float32 values per coarse pixel), `taps`
+// along the width; writes K logits per pixel. Float32 products take S float32
+// values per pixel, bfloat16 ones S rounded up to even bfloat16 values.
+template <class T>
+using RowFunction = void (*)(const T* skip, const float* blended, const BilinearTap* taps, int64_t width,
                              const StepWeights& w, float* out);
+
+// Which loop a call runs: one of the two is set.
+struct RowLoop {
+  RowFunction<float> float32 = nullptr;
+  RowFunction<std::uint16_t> bfloat16 = nullptr;
+};
 
 // The portable loop, for CPUs without AVX-512 and for shapes the AVX-512 one
 // does not take.
@@ -111,13 +132,11 @@ AGRONAV_AVX512 inline __m512 LaneSums(const __m512 (&v)[kVectors]) {
   return _mm512_permutexvar_ps(order, sums);
 }
 
-// kPixels pixels (1 or 2: two share each weight load) of a row, their C =
-// 16 kBlocks channels in registers; kClasses (8 or 16) >= K.
-template <int kBlocks, int kClasses, int kPixels>
-AGRONAV_AVX512 inline void PixelsAvx512(const float* skip, const float* blended, const BilinearTap* taps,
-                                        const StepWeights& w, float* out) {
+// Each of kPixels pixels' C = 16 kBlocks channels: the blended coarse rows
+// resized along the width.
+template <int kBlocks, int kPixels>
+AGRONAV_AVX512 inline void Interpolate(const float* blended, const BilinearTap* taps, __m512 (&h)[kPixels][kBlocks]) {
   constexpr int64_t kChannels = 16 * kBlocks;
-  __m512 h[kPixels][kBlocks];
 #pragma GCC unroll 2
   for (int p = 0; p < kPixels; ++p) {
     const float* a = blended + taps[p].lo * kChannels;
@@ -127,6 +146,30 @@ AGRONAV_AVX512 inline void PixelsAvx512(const float* skip, const float* blended,
     for (int j = 0; j < kBlocks; ++j)
       h[p][j] = _mm512_fmadd_ps(hi, _mm512_loadu_ps(b + 16 * j), _mm512_mul_ps(lo, _mm512_loadu_ps(a + 16 * j)));
   }
+}
+
+template <int kBlocks>
+AGRONAV_AVX512 inline void Relu(__m512 (&h)[kBlocks]) {
+  const __m512 zero = _mm512_setzero_ps();
+#pragma GCC unroll 8
+  for (int j = 0; j < kBlocks; ++j) h[j] = _mm512_max_ps(zero, h[j]);  // max(0, NaN) keeps the NaN
+}
+
+// A pixel's K logits from its kClasses (8 or 16 >= K) per-class partial sums.
+template <int kClasses>
+AGRONAV_AVX512 inline void StoreLogits(const __m512 (&sums)[kClasses], const StepWeights& w, float* out) {
+  const __m512 bias = _mm512_maskz_loadu_ps(FirstLanes(kClasses), w.bias.data());
+  _mm512_mask_storeu_ps(out, FirstLanes(w.classes), _mm512_add_ps(LaneSums(sums), bias));
+}
+
+// kPixels pixels (1 or 2: two share each weight load) of a row, float32
+// products, their C = 16 kBlocks channels in registers; kClasses (8 or 16) >= K.
+template <int kBlocks, int kClasses, int kPixels>
+AGRONAV_AVX512 inline void PixelsFloat32(const float* skip, const float* blended, const BilinearTap* taps,
+                                         const StepWeights& w, float* out) {
+  constexpr int64_t kChannels = 16 * kBlocks;
+  __m512 h[kPixels][kBlocks];
+  Interpolate(blended, taps, h);
   const float* wk = w.skip.data();
   for (int64_t k = 0; k < w.inputs; ++k, wk += kChannels) {
     __m512 v[kPixels];
@@ -139,12 +182,9 @@ AGRONAV_AVX512 inline void PixelsAvx512(const float* skip, const float* blended,
       for (int p = 0; p < kPixels; ++p) h[p][j] = _mm512_fmadd_ps(weight, v[p], h[p][j]);
     }
   }
-  const __m512 zero = _mm512_setzero_ps();
-  const __m512 bias = _mm512_maskz_loadu_ps(FirstLanes(kClasses), w.bias.data());
 #pragma GCC unroll 2
   for (int p = 0; p < kPixels; ++p) {
-#pragma GCC unroll 8
-    for (int j = 0; j < kBlocks; ++j) h[p][j] = _mm512_max_ps(zero, h[p][j]);  // max(0, NaN) keeps the NaN
+    Relu(h[p]);
     __m512 sums[kClasses];
 #pragma GCC unroll 16
     for (int c = 0; c < kClasses; ++c) {
@@ -153,17 +193,72 @@ AGRONAV_AVX512 inline void PixelsAvx512(const float* skip, const float* blended,
 #pragma GCC unroll 8
       for (int j = 1; j < kBlocks; ++j) sums[c] = _mm512_fmadd_ps(_mm512_loadu_ps(wc + 16 * j), h[p][j], sums[c]);
     }
-    _mm512_mask_storeu_ps(out + p * w.classes, FirstLanes(w.classes), _mm512_add_ps(LaneSums(sums), bias));
+    StoreLogits(sums, w, out + p * w.classes);
+  }
+}
+
+// The same with bfloat16 products (the CPU's dot products of pairs, float32
+// sums): pairs of skip inputs, and pairs of channels into the classifier
+// (the ReLU's output rounded to bfloat16). kBlocks even.
+template <int kBlocks, int kClasses, int kPixels>
+AGRONAV_AVX512_BF16 inline void PixelsBFloat16(const std::uint16_t* skip, const float* blended,
+                                               const BilinearTap* taps, const StepWeights& w, float* out) {
+  static_assert(kBlocks % 2 == 0);
+  constexpr int64_t kChannels = 16 * kBlocks;
+  __m512 h[kPixels][kBlocks];
+  Interpolate(blended, taps, h);
+  const std::uint16_t* wk = w.skip_pairs.data();
+  for (int64_t k = 0; k < w.paired_inputs; k += 2, wk += 2 * kChannels) {
+    __m512bh v[kPixels];
+#pragma GCC unroll 2
+    for (int p = 0; p < kPixels; ++p) {
+      std::uint32_t pair;  // inputs k and k + 1, k in the low half as in the weights' pairs
+      std::memcpy(&pair, skip + p * w.paired_inputs + k, sizeof pair);
+      v[p] = (__m512bh)_mm512_set1_epi32(static_cast<int>(pair));
+    }
+#pragma GCC unroll 8
+    for (int j = 0; j < kBlocks; ++j) {
+      const __m512bh weight = (__m512bh)_mm512_loadu_si512(wk + 32 * j);
+#pragma GCC unroll 2
+      for (int p = 0; p < kPixels; ++p) h[p][j] = _mm512_dpbf16_ps(h[p][j], weight, v[p]);
+    }
+  }
+#pragma GCC unroll 2
+  for (int p = 0; p < kPixels; ++p) {
+    Relu(h[p]);
+    __m512bh pairs[kBlocks / 2];  // element e of pairs[m]: channel 32 m + e
+#pragma GCC unroll 4
+    for (int m = 0; m < kBlocks / 2; ++m) pairs[m] = _mm512_cvtne2ps_pbh(h[p][2 * m + 1], h[p][2 * m]);
+    __m512 sums[kClasses];
+#pragma GCC unroll 16
+    for (int c = 0; c < kClasses; ++c) {
+      const std::uint16_t* wc = w.classifier_bfloat16.data() + c * kChannels;
+      sums[c] = _mm512_setzero_ps();
+#pragma GCC unroll 4
+      for (int m = 0; m < kBlocks / 2; ++m)
+        sums[c] = _mm512_dpbf16_ps(sums[c], pairs[m], (__m512bh)_mm512_loadu_si512(wc + 32 * m));
+    }
+    StoreLogits(sums, w, out + p * w.classes);
   }
 }
 
 template <int kBlocks, int kClasses>
-AGRONAV_AVX512 void RowAvx512(const float* skip, const float* blended, const BilinearTap* taps, int64_t width,
-                              const StepWeights& w, float* out) {
+AGRONAV_AVX512 void RowFloat32(const float* skip, const float* blended, const BilinearTap* taps, int64_t width,
+                               const StepWeights& w, float* out) {
   int64_t x = 0;
   for (; x + 2 <= width; x += 2)
-    PixelsAvx512<kBlocks, kClasses, 2>(skip + x * w.inputs, blended, taps + x, w, out + x * w.classes);
-  if (x < width) PixelsAvx512<kBlocks, kClasses, 1>(skip + x * w.inputs, blended, taps + x, w, out + x * w.classes);
+    PixelsFloat32<kBlocks, kClasses, 2>(skip + x * w.inputs, blended, taps + x, w, out + x * w.classes);
+  if (x < width) PixelsFloat32<kBlocks, kClasses, 1>(skip + x * w.inputs, blended, taps + x, w, out + x * w.classes);
+}
+
+template <int kBlocks, int kClasses>
+AGRONAV_AVX512_BF16 void RowBFloat16(const std::uint16_t* skip, const float* blended, const BilinearTap* taps,
+                                     int64_t width, const StepWeights& w, float* out) {
+  const int64_t stride = w.paired_inputs;
+  int64_t x = 0;
+  for (; x + 2 <= width; x += 2)
+    PixelsBFloat16<kBlocks, kClasses, 2>(skip + x * stride, blended, taps + x, w, out + x * w.classes);
+  if (x < width) PixelsBFloat16<kBlocks, kClasses, 1>(skip + x * stride, blended, taps + x, w, out + x * w.classes);
 }
 
 // out = (1 - wy) top + wy bottom, and a row of any input type as float32.
@@ -184,24 +279,52 @@ AGRONAV_AVX512 void ToFloatAvx512(const T* in, int64_t count, float* out) {
   }
 }
 
+template <class T>
+AGRONAV_AVX512 void ToBFloat16Avx512(const T* in, int64_t count, std::uint16_t* out) {
+  for (int64_t i = 0; i < count; i += 16) {
+    const __mmask16 m = FirstLanes(count - i);
+    Store16(out + i, m, Load16(in + i, m));
+  }
+}
+
 #pragma GCC diagnostic pop
 
 template <int kBlocks>
-RowFunction RowAvx512For(int64_t classes) {
-  return classes <= 8 ? RowAvx512<kBlocks, 8> : RowAvx512<kBlocks, 16>;
+RowLoop Float32For(int64_t classes) {
+  return {classes <= 8 ? RowFloat32<kBlocks, 8> : RowFloat32<kBlocks, 16>, nullptr};
 }
 
-RowFunction ChooseRow(int64_t channels, int64_t classes, bool avx512) {
-  if (!avx512 || channels % 16 != 0 || channels > 128 || classes > 16) return RowPortable;
+template <int kBlocks>
+RowLoop BFloat16For(int64_t classes) {
+  return {nullptr, classes <= 8 ? RowBFloat16<kBlocks, 8> : RowBFloat16<kBlocks, 16>};
+}
+
+bool AVX512Takes(int64_t channels, int64_t classes) { return channels % 16 == 0 && channels <= 128 && classes <= 16; }
+
+bool TakesBFloat16(bool no_float32_map, int64_t channels, int64_t classes, KernelLoop loop) {
+  return no_float32_map && loop == KernelLoop::kFastest && HasAvx512BFloat16() && AVX512Takes(channels, classes) &&
+         channels % 32 == 0;
+}
+
+RowLoop ChooseLoop(int64_t channels, int64_t classes, KernelLoop loop, bool bfloat16) {
+  if (bfloat16) {
+    switch (channels / 32) {
+      case 1: return BFloat16For<2>(classes);
+      case 2: return BFloat16For<4>(classes);
+      case 3: return BFloat16For<6>(classes);
+      default: return BFloat16For<8>(classes);
+    }
+  }
+  if (loop != KernelLoop::kFastest || !HasAvx512() || !AVX512Takes(channels, classes)) return {RowPortable, nullptr};
   switch (channels / 16) {
-    case 1: return RowAvx512For<1>(classes);
-    case 2: return RowAvx512For<2>(classes);
-    case 3: return RowAvx512For<3>(classes);
-    case 4: return RowAvx512For<4>(classes);
-    case 5: return RowAvx512For<5>(classes);
-    case 6: return RowAvx512For<6>(classes);
-    case 7: return RowAvx512For<7>(classes);
-    default: return RowAvx512For<8>(classes);
+    case 1: return Float32For<1>(classes);
+    case 2: return Float32For<2>(classes);
+    case 3: return Float32For<3>(classes);
+    case 4: return Float32For<4>(classes);
+    case 5: return Float32For<5>(classes);
+    case 6: return Float32For<6>(classes);
+    case 7: return Float32For<7>(classes);
+    default: return Float32For<8>(classes);
   }
 }
 
@@ -211,10 +334,39 @@ void BlendRows(const T* top, const T* bottom, float wy, int64_t count, float* ou
   for (int64_t i = 0; i < count; ++i) out[i] = (1.0f - wy) * AsFloat(top[i]) + wy * AsFloat(bottom[i]);
 }
 
-template <class T>
-void ToFloat(const T* in, int64_t count, float* out, bool avx512) {
-  if (avx512) return ToFloatAvx512(in, count, out);
-  for (int64_t i = 0; i < count; ++i) out[i] = AsFloat(in[i]);
+// A row of skip values as float32 (for float32 products): float32 maps as
+// they are, others converted into `buffer`.
+template <class S>
+const float* Float32Row(const S* in, int64_t count, std::vector<float>& buffer, bool avx512) {
+  if constexpr (std::is_same_v<S, float>) {
+    return in;
+  } else {
+    buffer.resize(count);
+    if (avx512) {
+      ToFloatAvx512(in, count, buffer.data());
+    } else {
+      for (int64_t i = 0; i < count; ++i) buffer[i] = AsFloat(in[i]);
+    }
+    return buffer.data();
+  }
+}
+
+// The same as bfloat16, each pixel's values padded to an even count (exact
+// for int8 maps and bfloat16 ones).
+template <class S>
+const std::uint16_t* BFloat16Row(const S* in, int64_t width, const StepWeights& w, std::vector<std::uint16_t>& buffer) {
+  if constexpr (std::is_same_v<S, std::uint16_t>) {
+    if (w.paired_inputs == w.inputs) return in;
+  }
+  buffer.assign(width * w.paired_inputs, 0);
+  if (w.paired_inputs == w.inputs) {
+    ToBFloat16Avx512(in, width * w.inputs, buffer.data());
+  } else {
+    for (int64_t x = 0; x < width; ++x)
+      for (int64_t k = 0; k < w.inputs; ++k)
+        buffer[x * w.paired_inputs + k] = FloatToBFloat16(AsFloat(in[x * w.inputs + k]));
+  }
+  return buffer.data();
 }
 
 struct Geometry {
@@ -222,39 +374,45 @@ struct Geometry {
 };
 
 template <class S, class T>
-void Rows(const S* skip, const T* coarse, const Geometry& g, const StepWeights& w, float* out, bool avx512) {
+void Rows(const S* skip, const T* coarse, const Geometry& g, const StepWeights& w, const RowLoop& loop, float* out,
+          bool avx512) {
   const std::vector<BilinearTap> rows = BilinearTaps(g.coarse_height, g.height);
   const std::vector<BilinearTap> cols = BilinearTaps(g.coarse_width, g.width);
-  const RowFunction row_function = ChooseRow(w.channels, w.classes, avx512);
   const int64_t coarse_row = g.coarse_width * w.channels, skip_row = g.width * w.inputs;
   at::parallel_for(0, g.n * g.height, 1, [&](int64_t begin, int64_t end) {
-    std::vector<float> blended(coarse_row), skip_values(std::is_same_v<S, float> ? 0 : skip_row);
+    std::vector<float> blended(coarse_row), float32_row;
+    std::vector<std::uint16_t> bfloat16_row;
     for (int64_t row = begin; row < end; ++row) {
       const BilinearTap& r = rows[row % g.height];
       const T* image = coarse + row / g.height * g.coarse_height * coarse_row;
       BlendRows(image + r.lo * coarse_row, image + r.hi * coarse_row, r.w_hi, coarse_row, blended.data(), avx512);
-      const float* values;
-      if constexpr (std::is_same_v<S, float>) {
-        values = skip + row * skip_row;
-      } else {
-        ToFloat(skip + row * skip_row, skip_row, skip_values.data(), avx512);
-        values = skip_values.data();
-      }
-      row_function(values, blended.data(), cols.data(), g.width, w, out + row * g.width * w.classes);
+      const S* in = skip + row * skip_row;
+      float* logits = out + row * g.width * w.classes;
+      if (loop.bfloat16)
+        loop.bfloat16(BFloat16Row(in, g.width, w, bfloat16_row), blended.data(), cols.data(), g.width, w, logits);
+      else
+        loop.float32(Float32Row(in, skip_row, float32_row, avx512), blended.data(), cols.data(), g.width, w, logits);
     }
   });
 }
 
 template <class S>
-void RowsOf(const S* skip, const torch::Tensor& coarse, const Geometry& g, const StepWeights& w, float* out,
-            bool avx512) {
+void RowsOf(const S* skip, const torch::Tensor& coarse, const Geometry& g, const StepWeights& w, const RowLoop& loop,
+            float* out, bool avx512) {
   if (coarse.scalar_type() == torch::kBFloat16)
-    Rows(skip, reinterpret_cast<const std::uint16_t*>(coarse.data_ptr<at::BFloat16>()), g, w, out, avx512);
+    Rows(skip, reinterpret_cast<const std::uint16_t*>(coarse.data_ptr<at::BFloat16>()), g, w, loop, out, avx512);
   else
-    Rows(skip, coarse.data_ptr<float>(), g, w, out, avx512);
+    Rows(skip, coarse.data_ptr<float>(), g, w, loop, out, avx512);
 }
 
 }  // namespace
+
+bool ClassifiedUpStepTakesBFloat16(const torch::Tensor& skip, const torch::Tensor& coarse, int64_t classes,
+                                   KernelLoop loop) {
+  const bool no_float32_map = (skip.is_quantized() || skip.scalar_type() == torch::kBFloat16) &&
+                              coarse.scalar_type() == torch::kBFloat16;
+  return TakesBFloat16(no_float32_map, coarse.size(1), classes, loop);
+}
 
 torch::Tensor ClassifiedUpStep(const torch::Tensor& skip_in, const torch::Tensor& skip_weight,
                                const torch::Tensor& coarse_in, const torch::Tensor& classifier_weight,
@@ -275,24 +433,27 @@ torch::Tensor ClassifiedUpStep(const torch::Tensor& skip_in, const torch::Tensor
   if (coarse.scalar_type() != torch::kFloat && coarse.scalar_type() != torch::kBFloat16)
     coarse = coarse.to(torch::kFloat).contiguous(cl);
 
-  const StepWeights w =
-      WeightsOf(skip_weight, classifier_weight, classifier_bias, int8 ? static_cast<float>(skip.q_scale()) : 1.0f);
+  const int64_t channels = coarse.size(1), classes = classifier_weight.size(0);
+  const bool bfloat16 = ClassifiedUpStepTakesBFloat16(skip, coarse, classes, loop);
+  const RowLoop row_loop = ChooseLoop(channels, classes, loop, bfloat16);
+  const StepWeights w = WeightsOf(skip_weight, classifier_weight, classifier_bias,
+                                  int8 ? static_cast<float>(skip.q_scale()) : 1.0f, bfloat16);
   const Geometry g{skip.size(0), skip.size(2), skip.size(3), coarse.size(2), coarse.size(3)};
-  torch::Tensor logits = torch::empty({g.n, w.classes, g.height, g.width}, torch::dtype(torch::kFloat).memory_format(cl));
+  torch::Tensor logits = torch::empty({g.n, classes, g.height, g.width}, torch::dtype(torch::kFloat).memory_format(cl));
   float* out = logits.data_ptr<float>();
   const bool avx512 = loop == KernelLoop::kFastest && HasAvx512();
   switch (skip.scalar_type()) {
     case torch::kQInt8:
-      RowsOf(reinterpret_cast<const std::int8_t*>(skip.data_ptr<c10::qint8>()), coarse, g, w, out, avx512);
+      RowsOf(reinterpret_cast<const std::int8_t*>(skip.data_ptr<c10::qint8>()), coarse, g, w, row_loop, out, avx512);
       break;
     case torch::kQUInt8:
-      RowsOf(reinterpret_cast<const std::uint8_t*>(skip.data_ptr<c10::quint8>()), coarse, g, w, out, avx512);
+      RowsOf(reinterpret_cast<const std::uint8_t*>(skip.data_ptr<c10::quint8>()), coarse, g, w, row_loop, out, avx512);
       break;
     case torch::kBFloat16:
-      RowsOf(reinterpret_cast<const std::uint16_t*>(skip.data_ptr<at::BFloat16>()), coarse, g, w, out, avx512);
+      RowsOf(reinterpret_cast<const std::uint16_t*>(skip.data_ptr<at::BFloat16>()), coarse, g, w, row_loop, out, avx512);
       break;
     default:
-      RowsOf(skip.data_ptr<float>(), coarse, g, w, out, avx512);
+      RowsOf(skip.data_ptr<float>(), coarse, g, w, row_loop, out, avx512);
   }
   return logits;
 }

@@ -18,10 +18,19 @@ namespace agronav::nn {
 // skip_weight: [C, S, 1, 1], no bias; coarse: [N, C, h, w], float32 or
 // bfloat16 (the step's part on the coarse map, bias included);
 // classifier_weight: [K, C, 1, 1]; classifier_bias: [K]. Weights of any
-// floating type. Computed in float32 on the inputs' values; returns float32
-// logits [N, K, H, W], channels-last.
+// floating type. Returns float32 logits [N, K, H, W], channels-last.
+// Computed in float32 on the inputs' values, except where
+// ClassifiedUpStepTakesBFloat16: then the products are bfloat16 ones (the
+// weights and the ReLU's output rounded to bfloat16, as in the steps one by
+// one of a bf16 network), the sums float32.
 torch::Tensor ClassifiedUpStep(const torch::Tensor& skip, const torch::Tensor& skip_weight, const torch::Tensor& coarse,
                                const torch::Tensor& classifier_weight, const torch::Tensor& classifier_bias,
                                KernelLoop loop = KernelLoop::kFastest);
+
+// Whether neither map is float32 (skip bfloat16 or int8, coarse bfloat16: a
+// bf16 or int8 network), the CPU has bfloat16 dot products, the loop is the
+// fastest and C is a multiple of 32 up to 128 and K at most 16.
+bool ClassifiedUpStepTakesBFloat16(const torch::Tensor& skip, const torch::Tensor& coarse, int64_t classes,
+                                   KernelLoop loop = KernelLoop::kFastest);
 
 }  // namespace agronav::nn

@@ -160,7 +160,6 @@ void WalkRow(const Geometry& g, int64_t oy, const Pixels& pixels) {
 // twice, once with the odd channels' lanes zeroed and once with the even
 // ones', and two float32 sums, of the even and of the odd channels, take 32
 // channels per input load. Products of bfloat16 numbers are exact in float32.
-#define AGRONAV_AVX512_BF16 __attribute__((target("avx512f,avx512bw,avx512vl,avx512bf16")))
 
 struct PairedTaps {
   std::vector<std::uint16_t> even, odd;  // [K*K][C rounded up to 32], bfloat16 bits
