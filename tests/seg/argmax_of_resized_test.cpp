@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include "../../src/seg/nn/layers.hpp"
+#include "../nn_test_support.hpp"
 
 namespace agronav {
 namespace {
@@ -19,10 +20,10 @@ torch::Tensor ResizeThenArgmax(torch::Tensor logits, const Sizes& sizes, torch::
 
 // Labels agree with libtorch's except at near-ties: where they differ, the
 // two classes' resized logits are within float32 rounding of each other.
-void ExpectSameLabels(const torch::Tensor& logits, const Sizes& sizes, const std::string& what) {
+void ExpectSameLabels(const torch::Tensor& logits, const Sizes& sizes, const std::string& what, nn::KernelLoop loop) {
   torch::Tensor resized;
   const torch::Tensor expected = ResizeThenArgmax(logits, sizes, &resized);
-  const torch::Tensor labels = nn::ArgmaxOfResized(logits, sizes);
+  const torch::Tensor labels = nn::ArgmaxOfResized(logits, sizes, loop);
   ASSERT_EQ(labels.sizes(), expected.sizes()) << what;
   ASSERT_EQ(labels.scalar_type(), torch::kUInt8) << what;
   const torch::Tensor differ = labels.ne(expected);
@@ -35,22 +36,28 @@ void ExpectSameLabels(const torch::Tensor& logits, const Sizes& sizes, const std
   EXPECT_LT(gap.max().item<float>(), 1e-5f) << what;
 }
 
+// Each loop: AVX-512 where the CPU has it, and the portable one.
+class ArgmaxOfResizedLoop : public ::testing::TestWithParam<nn::KernelLoop> {};
+INSTANTIATE_TEST_SUITE_P(Seg, ArgmaxOfResizedLoop, ::testing::Values(nn::KernelLoop::kFastest, nn::KernelLoop::kPortable),
+                         test::KernelLoopName);
+
 // Worked by hand: channel 0 is [0, 4], channel 1 is [2, 2]; doubled, the
 // centres of the four output pixels map back to -0.25 (clamped to 0), 0.25,
 // 0.75 and 1.25 (the border), so channel 0 becomes 0, 1, 3, 4.
-TEST(ArgmaxOfResized, HandComputedDoubling) {
+TEST_P(ArgmaxOfResizedLoop, HandComputedDoubling) {
   const torch::Tensor logits = torch::tensor({0.0f, 4.0f, 2.0f, 2.0f}).view({1, 2, 1, 2});
-  const torch::Tensor labels = nn::ArgmaxOfResized(logits, {{1, 4}});
+  const torch::Tensor labels = nn::ArgmaxOfResized(logits, {{1, 4}}, GetParam());
   ASSERT_EQ(labels.sizes(), (std::vector<int64_t>{1, 1, 4}));
   EXPECT_TRUE(labels.flatten().equal(torch::tensor({1, 1, 0, 0}, torch::kUInt8)));
   // Equal values: the first class, as argmax.
-  EXPECT_TRUE(nn::ArgmaxOfResized(torch::ones({1, 3, 2, 2}), {{4, 4}}).eq(0).all().item<bool>());
+  EXPECT_TRUE(nn::ArgmaxOfResized(torch::ones({1, 3, 2, 2}), {{4, 4}}, GetParam()).eq(0).all().item<bool>());
 }
 
 // Against libtorch: exact doubling, the odd sizes of frames that do not
-// halve evenly, a shrink, no resize at all, one class and more classes than
+// halve evenly, a shrink (sources of 16 outputs wider than 16 samples: the
+// AVX-512 loop's gathers), no resize at all, one class and more classes than
 // a vector holds, float32 and bfloat16, planar and channels-last.
-TEST(ArgmaxOfResized, IsResizeThenArgmax) {
+TEST_P(ArgmaxOfResizedLoop, IsResizeThenArgmax) {
   torch::manual_seed(11);
   struct Case {
     int64_t classes, h, w;
@@ -66,9 +73,9 @@ TEST(ArgmaxOfResized, IsResizeThenArgmax) {
                              " to " + std::to_string(k.sizes.back()[0]) + "x" + std::to_string(k.sizes.back()[1]) +
                              " in " + std::to_string(k.sizes.size()) + " resizes";
     const torch::Tensor logits = torch::randn({2, k.classes, k.h, k.w}) * 3;
-    ExpectSameLabels(logits, k.sizes, what);
-    ExpectSameLabels(logits.contiguous(at::MemoryFormat::ChannelsLast), k.sizes, what + " channels-last");
-    ExpectSameLabels(logits.to(torch::kBFloat16), k.sizes, what + " bfloat16");
+    ExpectSameLabels(logits, k.sizes, what, GetParam());
+    ExpectSameLabels(logits.contiguous(at::MemoryFormat::ChannelsLast), k.sizes, what + " channels-last", GetParam());
+    ExpectSameLabels(logits.to(torch::kBFloat16), k.sizes, what + " bfloat16", GetParam());
   }
 }
 

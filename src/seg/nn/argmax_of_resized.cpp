@@ -6,9 +6,11 @@
 #include <algorithm>
 #include <cassert>
 #include <cstdint>
+#include <limits>
 #include <map>
 #include <utility>
 
+#include "avx512_lanes.hpp"
 #include "bilinear_taps.hpp"
 
 namespace agronav::nn {
@@ -54,11 +56,35 @@ AxisTaps ComposedTaps(int64_t in, const std::vector<int64_t>& chain) {
 
 // The same taps, `taps` per output (the most any output has), tap-major:
 // source[t * size + o], weight[t * size + o]; the missing ones weigh 0.
+// For the AVX-512 loop, per block of 16 outputs: where all their sources
+// (of weight > 0) lie within 16 samples from window[block], their offsets
+// from it in local[t * size + o] (0 for the missing taps); else window -1.
 struct PaddedTaps {
   int64_t size = 0, taps = 0;
   std::vector<int32_t> source;
   std::vector<float> weight;
+  std::vector<int32_t> window, local;
 };
+
+void FindWindows(PaddedTaps& p) {
+  p.local.assign(p.source.size(), 0);
+  for (int64_t begin = 0; begin < p.size; begin += 16) {
+    const int64_t end = std::min(p.size, begin + 16);
+    int32_t lo = std::numeric_limits<int32_t>::max(), hi = -1;
+    for (int64_t t = 0; t < p.taps; ++t)
+      for (int64_t o = begin; o < end; ++o)
+        if (p.weight[t * p.size + o] != 0.0f) {
+          lo = std::min(lo, p.source[t * p.size + o]);
+          hi = std::max(hi, p.source[t * p.size + o]);
+        }
+    const bool fits = hi < 0 || hi - lo < 16;
+    p.window.push_back(fits ? std::max(lo, 0) : -1);
+    if (!fits) continue;
+    for (int64_t t = 0; t < p.taps; ++t)
+      for (int64_t o = begin; o < end; ++o)
+        if (p.weight[t * p.size + o] != 0.0f) p.local[t * p.size + o] = p.source[t * p.size + o] - p.window.back();
+  }
+}
 
 PaddedTaps Padded(const AxisTaps& axis) {
   PaddedTaps p;
@@ -71,6 +97,7 @@ PaddedTaps Padded(const AxisTaps& axis) {
       p.source[t * p.size + o] = static_cast<int32_t>(axis.source[axis.begin[o] + t]);
       p.weight[t * p.size + o] = axis.weight[axis.begin[o] + t];
     }
+  FindWindows(p);
   return p;
 }
 
@@ -94,6 +121,45 @@ __attribute__((target_clones("avx512f", "avx2", "default"))) void ResizeRow(
     }
   }
 }
+
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"  // GCC 12 inside its intrinsics, see avx512_lanes.hpp
+
+// The same with AVX-512: the planar copy by gathers of 16, and the taps of
+// a block of 16 outputs within 16 source samples as one load and a permute
+// each (GCC made the loop above's gathers scalar loads: 40% of the pass).
+AGRONAV_AVX512 void ResizeRowAvx512(const float* row, int64_t classes, int64_t source_width, const PaddedTaps& cols,
+                                    float* plane, float* out) {
+  const __m512i lanes = _mm512_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15);
+  const __m512i across = _mm512_mullo_epi32(lanes, _mm512_set1_epi32(static_cast<int>(classes)));
+  for (int64_t k = 0; k < classes; ++k)
+    for (int64_t i = 0; i < source_width; i += 16) {
+      const __mmask16 m = FirstLanes(source_width - i);
+      const __m512 v = _mm512_mask_i32gather_ps(_mm512_setzero_ps(), m, across, row + i * classes + k, 4);
+      _mm512_mask_storeu_ps(plane + k * source_width + i, m, v);
+    }
+  const int64_t width = cols.size;
+  for (int64_t k = 0; k < classes; ++k) {
+    const float* p = plane + k * source_width;
+    for (int64_t x = 0, block = 0; x < width; x += 16, ++block) {
+      const __mmask16 m = FirstLanes(width - x);
+      const int32_t start = cols.window[block];
+      const __m512 window = start >= 0 ? _mm512_maskz_loadu_ps(FirstLanes(source_width - start), p + start)
+                                       : _mm512_setzero_ps();
+      __m512 sum = _mm512_setzero_ps();
+      for (int64_t t = 0; t < cols.taps; ++t) {
+        const int64_t at = t * width + x;
+        const __m512 sample =
+            start >= 0 ? _mm512_permutexvar_ps(_mm512_maskz_loadu_epi32(m, cols.local.data() + at), window)
+                       : _mm512_mask_i32gather_ps(_mm512_setzero_ps(), m, _mm512_maskz_loadu_epi32(m, cols.source.data() + at), p, 4);
+        sum = _mm512_fmadd_ps(_mm512_maskz_loadu_ps(m, cols.weight.data() + at), sample, sum);
+      }
+      _mm512_mask_storeu_ps(out + k * width + x, m, sum);
+    }
+  }
+}
+
+#pragma GCC diagnostic pop
 
 // sum = sum of weight[i] * rows[i], then each pixel's first largest class.
 __attribute__((target_clones("avx512f", "avx2", "default"))) void BlendAndArgmax(
@@ -151,7 +217,8 @@ class RowCache {
 
 }  // namespace
 
-torch::Tensor ArgmaxOfResized(const torch::Tensor& logits, const std::vector<std::array<int64_t, 2>>& sizes) {
+torch::Tensor ArgmaxOfResized(const torch::Tensor& logits, const std::vector<std::array<int64_t, 2>>& sizes,
+                              KernelLoop loop) {
   RECORD_FUNCTION("agronav::ArgmaxOfResized", std::vector<c10::IValue>({logits}));
   TORCH_CHECK(logits.dim() == 4 && logits.size(1) >= 1 && logits.size(1) <= 255,
               "ArgmaxOfResized: logits [N, K, h, w] with 1 <= K <= 255");
@@ -170,6 +237,7 @@ torch::Tensor ArgmaxOfResized(const torch::Tensor& logits, const std::vector<std
   const float* src = source.data_ptr<float>();
   torch::Tensor labels = torch::empty({n, height, width}, torch::kUInt8);
   std::uint8_t* dst = labels.data_ptr<std::uint8_t>();
+  const bool avx512 = loop == KernelLoop::kFastest && HasAvx512();
   int64_t most_taps = 1;
   for (int64_t y = 0; y < height; ++y) most_taps = std::max(most_taps, rows.count(y));
 
@@ -184,7 +252,9 @@ torch::Tensor ArgmaxOfResized(const torch::Tensor& logits, const std::vector<std
       for (int64_t t = rows.begin[y]; t < rows.begin[y + 1]; ++t) keys.push_back(image * h + rows.source[t]);
       inputs.clear();
       for (const int64_t key : keys)
-        inputs.push_back(cache.Get(key, keys, [&](float* out) { ResizeRow(src + key * w * classes, classes, w, cols, plane.data(), out); }));
+        inputs.push_back(cache.Get(key, keys, [&](float* out) {
+          (avx512 ? ResizeRowAvx512 : ResizeRow)(src + key * w * classes, classes, w, cols, plane.data(), out);
+        }));
       BlendAndArgmax(inputs.data(), rows.weight.data() + rows.begin[y], static_cast<int64_t>(inputs.size()), classes,
                      width, sum.data(), best.data(), index.data(), dst + row * width);
     }

@@ -10,6 +10,8 @@
 
 #include <torch/torch.h>
 
+#include "kernel_loop.hpp"
+
 namespace agronav::nn {
 
 // logits: [N, K, h, w], float32 or bfloat16, any layout, K <= 255. `sizes`:
@@ -19,6 +21,7 @@ namespace agronav::nn {
 // index of the largest resized logit, the first of equal ones. The resizes
 // are composed into one set of weights per axis, so that the result differs
 // from Resize then argmax only where two logits tie within float32 rounding.
-torch::Tensor ArgmaxOfResized(const torch::Tensor& logits, const std::vector<std::array<int64_t, 2>>& sizes);
+torch::Tensor ArgmaxOfResized(const torch::Tensor& logits, const std::vector<std::array<int64_t, 2>>& sizes,
+                              KernelLoop loop = KernelLoop::kFastest);
 
 }  // namespace agronav::nn
