@@ -47,15 +47,25 @@ TEST_P(ChannelMeanLoop, IsAdaptiveAveragePooling) {
 }
 
 // int8 maps: the mean of their values, in float32.
+// Random maps, and maps at the ends of the integer range (the AVX-512 loop
+// sums 256 pixels in 16 bits: -128 and 255 everywhere are its extremes);
+// channel counts below one vector, of several, and with a part left over;
+// pixel counts of one partial chunk and of several chunks.
 TEST_P(ChannelMeanLoop, Int8MapsGiveTheMeanOfTheirValues) {
   torch::manual_seed(14);
-  const torch::Tensor x = torch::randn({1, 37, 11, 23});
-  for (const auto type : {torch::kQInt8, torch::kQUInt8}) {
-    const torch::Tensor q = torch::quantize_per_tensor(type == torch::kQUInt8 ? x.relu() : x, 0.02, 0, type)
-                                .contiguous(at::MemoryFormat::ChannelsLast);
-    const torch::Tensor mean = nn::ChannelMean(q, GetParam());
-    EXPECT_EQ(mean.scalar_type(), torch::kFloat);
-    EXPECT_TRUE(torch::allclose(mean, torch::adaptive_avg_pool2d(q.dequantize(), {1, 1}), 1e-5, 1e-6)) << c10::toString(type);
+  for (const auto& shape : {std::vector<int64_t>{1, 37, 11, 23}, std::vector<int64_t>{2, 150, 19, 31}}) {
+    const torch::Tensor x = torch::randn(shape);
+    for (const auto type : {torch::kQInt8, torch::kQUInt8}) {
+      const bool never_negative = type == torch::kQUInt8;
+      const torch::Tensor extreme = torch::full(shape, never_negative ? 255 * 0.02 : -128 * 0.02);
+      for (const torch::Tensor& values : {never_negative ? x.relu() : x, extreme}) {
+        const torch::Tensor q = torch::quantize_per_tensor(values, 0.02, 0, type).contiguous(at::MemoryFormat::ChannelsLast);
+        const torch::Tensor mean = nn::ChannelMean(q, GetParam());
+        EXPECT_EQ(mean.scalar_type(), torch::kFloat);
+        EXPECT_TRUE(torch::allclose(mean, torch::adaptive_avg_pool2d(q.dequantize(), {1, 1}), 1e-5, 1e-6))
+            << c10::toString(type) << " " << shape[1] << " channels";
+      }
+    }
   }
 }
 
