@@ -5,6 +5,9 @@ the ratio of agronav's MobileNetV3-Large LR-ASPP time to it.
 
   /usr/bin/python3 bench/peer_lraspp.py --agronav build/bin/agronav --threads 2
 
+It needs Debian's python3-torchvision besides python3-torch (`apt-get install
+python3-torchvision`; scripts/setup.sh does not install it: nothing else needs it).
+
 The two networks are not the same: agronav follows the Agronav reference
 (mmsegmentation's LR-ASPP, output stride 8, head at 1/2 resolution), torchvision's
 works at stride 16 with a lighter head. Both have random weights (no
@@ -30,7 +33,11 @@ if "ATEN_CPU_CAPABILITY" not in os.environ and cpu_has_bfloat16():
     os.environ["ATEN_CPU_CAPABILITY"] = "avx512"
 
 import torch  # noqa: E402  (after the kernel choice above)
-from torchvision.models.segmentation import lraspp_mobilenet_v3_large  # noqa: E402
+
+try:
+    from torchvision.models.segmentation import lraspp_mobilenet_v3_large  # noqa: E402
+except ImportError:
+    raise SystemExit("peer_lraspp.py: torchvision is not installed (apt-get install python3-torchvision)")
 
 
 def peer_ms(threads, repeats, height, width, dtype):
