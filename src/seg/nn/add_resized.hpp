@@ -1,8 +1,8 @@
 // Internal: y += bilinear_resize(coarse, size of y), in place, for inference
-// on channels-last maps: the up-steps of the LR-ASPP head at inference (see
-// lraspp.hpp). One pass over y, where a resize and an add would write a map
-// of y's size (at 1/2 of a 640x360 frame: 15 MB freshly allocated per frame)
-// and read it back.
+// on channels-last maps: the LR-ASPP head's up-steps at inference before the
+// last one (see lraspp.hpp; the last is ClassifiedUpStep). One pass over y,
+// where a resize and an add would write a map of y's size (at 1/4 of a
+// 640x360 frame: 3.7 MB freshly allocated per frame) and read it back.
 #pragma once
 
 #include "activation.hpp"
