@@ -61,12 +61,21 @@ torch::Tensor Mean(const torch::Tensor& x, const T* data, bool avx512, float sca
       else AddPixels(from, count, c, sum);
     }
   });
-  torch::Tensor mean = torch::zeros({n, c, 1, 1});
-  float* out = mean.data_ptr<float>();
+  // The chunks' sums added in order and scaled, written as `type` here: two
+  // libtorch operations fewer per block (a frame has 8-9 blocks).
+  const float factor = scale / static_cast<float>(pixels);
+  torch::Tensor mean = torch::empty({n, c, 1, 1}, torch::dtype(type));
+  auto* out_float = type == torch::kFloat ? mean.data_ptr<float>() : nullptr;
+  auto* out_bfloat16 = type == torch::kBFloat16 ? reinterpret_cast<std::uint16_t*>(mean.data_ptr<at::BFloat16>()) : nullptr;
   for (int64_t item = 0; item < n; ++item)
-    for (int64_t k = 0; k < chunks; ++k)
-      for (int64_t ch = 0; ch < c; ++ch) out[item * c + ch] += partial[(item * chunks + k) * c + ch];
-  return (mean * (scale / static_cast<float>(pixels))).to(type);
+    for (int64_t ch = 0; ch < c; ++ch) {
+      float total = 0.0f;
+      for (int64_t k = 0; k < chunks; ++k) total += partial[(item * chunks + k) * c + ch];
+      const float value = total * factor;
+      if (out_float) out_float[item * c + ch] = value;
+      else out_bfloat16[item * c + ch] = FloatToBFloat16(value);
+    }
+  return mean;
 }
 
 }  // namespace
