@@ -60,6 +60,35 @@ TEST_P(AddResizedLoop, IsTorchResizeThenAdd) {
   }
 }
 
+// The multiplying twin: the head's 1x2 image-pooling map onto 45x80, and the
+// shapes above; bfloat16 rounded once.
+TEST_P(AddResizedLoop, MultiplyIsTorchResizeThenMultiply) {
+  torch::manual_seed(10);
+  const auto cl = at::MemoryFormat::ChannelsLast;
+  struct Case {
+    int64_t h, w, coarse_h, coarse_w;
+  };
+  for (const Case& k : {Case{45, 80, 1, 2}, Case{36, 44, 18, 22}, Case{35, 45, 18, 23}, Case{9, 12, 18, 23}}) {
+    for (const int64_t channels : {21, 40, 128}) {
+      const std::string what = std::to_string(k.h) + "x" + std::to_string(k.w) + " channels " + std::to_string(channels);
+      const torch::Tensor y = torch::randn({1, channels, k.h, k.w}).contiguous(cl);
+      const torch::Tensor coarse = torch::randn({1, channels, k.coarse_h, k.coarse_w}).contiguous(cl);
+      torch::Tensor out = y.clone();
+      nn::MultiplyResizedInPlace(out, coarse, GetParam());
+      EXPECT_TRUE(out.is_contiguous(cl));
+      EXPECT_LT((out - y * Resized(coarse, k.h, k.w)).abs().max().item<float>(), 1e-5f) << what;
+
+      const torch::Tensor yb = y.to(torch::kBFloat16), coarse_b = coarse.to(torch::kBFloat16);
+      const torch::Tensor expected_b = (yb.to(torch::kFloat) * Resized(coarse_b.to(torch::kFloat), k.h, k.w)).to(torch::kBFloat16).to(torch::kFloat);
+      torch::Tensor out_b = yb.clone();
+      nn::MultiplyResizedInPlace(out_b, coarse_b, GetParam());
+      EXPECT_EQ(out_b.scalar_type(), torch::kBFloat16);
+      const torch::Tensor error = (out_b.to(torch::kFloat) - expected_b).abs();
+      EXPECT_TRUE((error <= expected_b.abs() / 128 + 1e-5).all().item<bool>()) << what;
+    }
+  }
+}
+
 // NCHW maps go through libtorch.
 TEST(AddResizedInPlace, PlanarMapsTakeLibtorchsPath) {
   torch::manual_seed(9);
@@ -67,6 +96,9 @@ TEST(AddResizedInPlace, PlanarMapsTakeLibtorchsPath) {
   torch::Tensor out = y.clone();
   nn::AddResizedInPlace(out, coarse, nn::Activation::kReLU);
   EXPECT_TRUE(torch::allclose(out, torch::relu(y + Resized(coarse, 10, 12))));
+  torch::Tensor product = y.clone();
+  nn::MultiplyResizedInPlace(product, coarse);
+  EXPECT_TRUE(torch::allclose(product, y * Resized(coarse, 10, 12)));
 }
 
 }  // namespace

@@ -20,36 +20,49 @@ namespace {
 inline void Store(float* p, float v) { *p = v; }
 inline void Store(std::uint16_t* p, float v) { *p = FloatToBFloat16(v); }
 
-// One output pixel's channels: out = max(out + the four source pixels,
-// weighted as libtorch weights them, floor); floor 0 is a ReLU, -inf none.
-template <class T>
-inline void AddBlend(T* out, const T* a, const T* b, const T* c, const T* d, float wy, float wx, float floor,
-                     int64_t channels) {
+// How the resized value v goes into the map's value y: max(y + v, floor)
+// (floor 0 is a ReLU, -inf none), or y * v.
+enum class Combine { kAdd, kMultiply };
+
+template <Combine kCombine>
+inline float Combined(float y, float v, float floor) {
+  return kCombine == Combine::kAdd ? std::max(y + v, floor) : y * v;
+}
+
+// One output pixel's channels: out combined with the four source pixels,
+// weighted as libtorch weights them.
+template <Combine kCombine, class T>
+inline void Blend(T* out, const T* a, const T* b, const T* c, const T* d, float wy, float wx, float floor,
+                  int64_t channels) {
   const float wy0 = 1.0f - wy, wx0 = 1.0f - wx;
   for (int64_t k = 0; k < channels; ++k) {
     const float v = wy0 * (wx0 * AsFloat(a[k]) + wx * AsFloat(b[k])) + wy * (wx0 * AsFloat(c[k]) + wx * AsFloat(d[k]));
-    Store(out + k, std::max(AsFloat(out[k]) + v, floor));
+    Store(out + k, Combined<kCombine>(AsFloat(out[k]), v, floor));
   }
 }
 
-// The portable loop, for CPUs without AVX-512.
-__attribute__((target_clones("avx2", "default"))) void AddBlendFloat(float* out, const float* a, const float* b,
-                                                                   const float* c, const float* d, float wy, float wx,
-                                                                   float floor, int64_t channels) {
-  AddBlend(out, a, b, c, d, wy, wx, floor, channels);
+// The portable loops, for CPUs without AVX-512.
+template <Combine kCombine>
+__attribute__((target_clones("avx2", "default"))) void BlendFloat(float* out, const float* a, const float* b,
+                                                                const float* c, const float* d, float wy, float wx,
+                                                                float floor, int64_t channels) {
+  Blend<kCombine>(out, a, b, c, d, wy, wx, floor, channels);
 }
 
-__attribute__((target_clones("avx2", "default"))) void AddBlendBFloat16(
-    std::uint16_t* out, const std::uint16_t* a, const std::uint16_t* b, const std::uint16_t* c, const std::uint16_t* d,
-    float wy, float wx, float floor, int64_t channels) {
-  AddBlend(out, a, b, c, d, wy, wx, floor, channels);
+template <Combine kCombine>
+__attribute__((target_clones("avx2", "default"))) void BlendBFloat16(std::uint16_t* out, const std::uint16_t* a,
+                                                                   const std::uint16_t* b, const std::uint16_t* c,
+                                                                   const std::uint16_t* d, float wy, float wx,
+                                                                   float floor, int64_t channels) {
+  Blend<kCombine>(out, a, b, c, d, wy, wx, floor, channels);
 }
 
 #pragma GCC diagnostic push
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"  // GCC 12 inside its intrinsics, see avx512_lanes.hpp
 
 // The same with AVX-512, on 16 float32 lanes: the blend of the four source
-// vectors added to `out`, floored.
+// vectors combined with `out`.
+template <Combine kCombine>
 AGRONAV_AVX512 inline __m512 Blended(__m512 out, __m512 a, __m512 b, __m512 c, __m512 d, __m512 wy, __m512 wx,
                                      __m512 lowest) {
   const __m512 one = _mm512_set1_ps(1.0f);
@@ -57,17 +70,19 @@ AGRONAV_AVX512 inline __m512 Blended(__m512 out, __m512 a, __m512 b, __m512 c, _
   const __m512 top = _mm512_add_ps(_mm512_mul_ps(wx0, a), _mm512_mul_ps(wx, b));
   const __m512 bottom = _mm512_add_ps(_mm512_mul_ps(wx0, c), _mm512_mul_ps(wx, d));
   const __m512 v = _mm512_add_ps(_mm512_mul_ps(wy0, top), _mm512_mul_ps(wy, bottom));
+  if constexpr (kCombine == Combine::kMultiply) return _mm512_mul_ps(out, v);
   // max(lowest, sum) keeps a NaN sum, as std::max(sum, floor) does.
   return _mm512_max_ps(lowest, _mm512_add_ps(out, v));
 }
 
-AGRONAV_AVX512 void AddBlendAvx512(float* out, const float* a, const float* b, const float* c, const float* d,
-                                   float wy, float wx, float floor, int64_t channels) {
+template <Combine kCombine>
+AGRONAV_AVX512 void BlendAvx512(float* out, const float* a, const float* b, const float* c, const float* d, float wy,
+                                float wx, float floor, int64_t channels) {
   const __m512 vy = _mm512_set1_ps(wy), vx = _mm512_set1_ps(wx), lowest = _mm512_set1_ps(floor);
   for (int64_t k = 0; k < channels; k += 16) {
     const __mmask16 m = FirstLanes(channels - k);
-    const __m512 v = Blended(Load16(out + k, m), Load16(a + k, m), Load16(b + k, m), Load16(c + k, m),
-                             Load16(d + k, m), vy, vx, lowest);
+    const __m512 v = Blended<kCombine>(Load16(out + k, m), Load16(a + k, m), Load16(b + k, m), Load16(c + k, m),
+                                       Load16(d + k, m), vy, vx, lowest);
     Store16(out + k, m, v);
   }
 }
@@ -82,19 +97,20 @@ AGRONAV_AVX512 inline __m512 OddChannels(__m512i x) {
 }
 AGRONAV_AVX512 inline __m512 EvenChannels(__m512i x) { return _mm512_castsi512_ps(_mm512_slli_epi32(x, 16)); }
 
-AGRONAV_AVX512 void AddBlendAvx512(std::uint16_t* out, const std::uint16_t* a, const std::uint16_t* b,
-                                   const std::uint16_t* c, const std::uint16_t* d, float wy, float wx, float floor,
-                                   int64_t channels) {
+template <Combine kCombine>
+AGRONAV_AVX512 void BlendAvx512(std::uint16_t* out, const std::uint16_t* a, const std::uint16_t* b,
+                                const std::uint16_t* c, const std::uint16_t* d, float wy, float wx, float floor,
+                                int64_t channels) {
   const __m512 vy = _mm512_set1_ps(wy), vx = _mm512_set1_ps(wx), lowest = _mm512_set1_ps(floor);
   for (int64_t k = 0; k < channels; k += 32) {
     const __mmask32 m = FirstLanes32(channels - k);
     const __m512i o = _mm512_maskz_loadu_epi16(m, out + k), pa = _mm512_maskz_loadu_epi16(m, a + k);
     const __m512i pb = _mm512_maskz_loadu_epi16(m, b + k), pc = _mm512_maskz_loadu_epi16(m, c + k);
     const __m512i pd = _mm512_maskz_loadu_epi16(m, d + k);
-    const __m512i odd = RoundedToBFloat16High(Blended(OddChannels(o), OddChannels(pa), OddChannels(pb), OddChannels(pc),
-                                            OddChannels(pd), vy, vx, lowest));
-    const __m512i even = RoundedToBFloat16High(Blended(EvenChannels(o), EvenChannels(pa), EvenChannels(pb), EvenChannels(pc),
-                                             EvenChannels(pd), vy, vx, lowest));
+    const __m512i odd = RoundedToBFloat16High(Blended<kCombine>(OddChannels(o), OddChannels(pa), OddChannels(pb),
+                                                                OddChannels(pc), OddChannels(pd), vy, vx, lowest));
+    const __m512i even = RoundedToBFloat16High(Blended<kCombine>(EvenChannels(o), EvenChannels(pa), EvenChannels(pb),
+                                                                 EvenChannels(pc), EvenChannels(pd), vy, vx, lowest));
     const __m512i high = _mm512_set1_epi32(static_cast<int>(0xFFFF0000u));
     _mm512_mask_storeu_epi16(out + k, m, _mm512_or_si512(_mm512_and_si512(odd, high), _mm512_srli_epi32(even, 16)));
   }
@@ -122,33 +138,49 @@ void AddResized(T* y, const T* coarse, int64_t n, int64_t channels, int64_t heig
   });
 }
 
-}  // namespace
-
-torch::Tensor& AddResizedInPlace(torch::Tensor& y, const torch::Tensor& coarse, Activation act, KernelLoop loop) {
-  RECORD_FUNCTION("agronav::AddResizedInPlace", std::vector<c10::IValue>({y, coarse}));
+// y combined in place with coarse resized to its size, in one pass where
+// both are channels-last maps of one type, float32 or bfloat16; returns
+// false (y untouched) where not.
+template <Combine kCombine>
+bool CombineResized(torch::Tensor& y, const torch::Tensor& coarse, float floor, KernelLoop loop) {
   const auto cl = at::MemoryFormat::ChannelsLast;
   assert(y.dim() == 4 && coarse.dim() == 4 && y.size(0) == coarse.size(0) && y.size(1) == coarse.size(1));
   assert(y.scalar_type() == coarse.scalar_type());
-  if (!y.is_contiguous(cl) || (y.scalar_type() != torch::kFloat && y.scalar_type() != torch::kBFloat16)) {
-    y = Activate(y.add_(Resize(coarse, {y.size(2), y.size(3)})), act);
-    return y;
-  }
-  const bool relu = act == Activation::kReLU;
-  const float floor = relu ? 0.0f : -std::numeric_limits<float>::infinity();
+  if (!y.is_contiguous(cl) || (y.scalar_type() != torch::kFloat && y.scalar_type() != torch::kBFloat16)) return false;
   const torch::Tensor source = coarse.contiguous(cl);
   const int64_t n = y.size(0), c = y.size(1);
   const bool avx512 = loop == KernelLoop::kFastest && HasAvx512();
   if (y.scalar_type() == torch::kFloat) {
-    const auto blend = avx512 ? static_cast<decltype(&AddBlendFloat)>(AddBlendAvx512) : AddBlendFloat;
+    const auto blend = avx512 ? static_cast<decltype(&BlendFloat<kCombine>)>(BlendAvx512<kCombine>) : BlendFloat<kCombine>;
     AddResized(y.data_ptr<float>(), source.data_ptr<float>(), n, c, y.size(2), y.size(3), source.size(2),
                source.size(3), floor, blend);
   } else {
-    const auto blend = avx512 ? static_cast<decltype(&AddBlendBFloat16)>(AddBlendAvx512) : AddBlendBFloat16;
+    const auto blend =
+        avx512 ? static_cast<decltype(&BlendBFloat16<kCombine>)>(BlendAvx512<kCombine>) : BlendBFloat16<kCombine>;
     AddResized(reinterpret_cast<std::uint16_t*>(y.data_ptr<at::BFloat16>()),
                reinterpret_cast<const std::uint16_t*>(source.data_ptr<at::BFloat16>()), n, c, y.size(2), y.size(3),
                source.size(2), source.size(3), floor, blend);
   }
+  return true;
+}
+
+}  // namespace
+
+torch::Tensor& AddResizedInPlace(torch::Tensor& y, const torch::Tensor& coarse, Activation act, KernelLoop loop) {
+  RECORD_FUNCTION("agronav::AddResizedInPlace", std::vector<c10::IValue>({y, coarse}));
+  const bool relu = act == Activation::kReLU;
+  const float floor = relu ? 0.0f : -std::numeric_limits<float>::infinity();
+  if (!CombineResized<Combine::kAdd>(y, coarse, floor, loop)) {
+    y = Activate(y.add_(Resize(coarse, {y.size(2), y.size(3)})), act);
+    return y;
+  }
   if (!relu) y = Activate(y, act);
+  return y;
+}
+
+torch::Tensor& MultiplyResizedInPlace(torch::Tensor& y, const torch::Tensor& coarse, KernelLoop loop) {
+  RECORD_FUNCTION("agronav::MultiplyResizedInPlace", std::vector<c10::IValue>({y, coarse}));
+  if (!CombineResized<Combine::kMultiply>(y, coarse, 0.0f, loop)) y.mul_(Resize(coarse, {y.size(2), y.size(3)}));
   return y;
 }
 

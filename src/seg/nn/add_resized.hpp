@@ -19,4 +19,11 @@ namespace agronav::nn {
 torch::Tensor& AddResizedInPlace(torch::Tensor& y, const torch::Tensor& coarse, Activation act = Activation::kNone,
                                  KernelLoop loop = KernelLoop::kFastest);
 
+// y *= bilinear_resize(coarse, size of y), likewise: the LR-ASPP head's
+// ASPP branch times its resized image-pooling branch (a 1x2 map at 1/8 of a
+// 640x360 frame), without the resized map (libtorch: 0.25 ms of resize and
+// multiply a frame).
+torch::Tensor& MultiplyResizedInPlace(torch::Tensor& y, const torch::Tensor& coarse,
+                                      KernelLoop loop = KernelLoop::kFastest);
+
 }  // namespace agronav::nn

@@ -35,9 +35,13 @@ torch::Tensor LRASPPHeadImpl::forward(const std::vector<torch::Tensor>& features
   // dequantization), rounded to the map's scale.
   const torch::Tensor pooled =
       Values(torch::avg_pool2d(deep, {kh, kw}, {16, 20}), aspp_conv_->weight().scalar_type());
-  torch::Tensor x = aspp_conv_->forward(deep) * Resize(pool_conv_->forward(pooled), {deep.size(2), deep.size(3)});
-  if (fused_.empty()) return classifier_->forward(dropout_->forward(Refine(x, features)));
-  return ClassifyFused(x, features);
+  torch::Tensor x = aspp_conv_->forward(deep);
+  const torch::Tensor pool = pool_conv_->forward(pooled);
+  if (fused_.empty()) {
+    x = x * Resize(pool, {x.size(2), x.size(3)});
+    return classifier_->forward(dropout_->forward(Refine(x, features)));
+  }
+  return ClassifyFused(MultiplyResizedInPlace(x, pool.to(x.scalar_type())), features);
 }
 
 torch::Tensor LRASPPHeadImpl::Refine(torch::Tensor x, const std::vector<torch::Tensor>& features) {
