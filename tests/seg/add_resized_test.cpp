@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <functional>
+
 #include "../nn_test_support.hpp"
 
 namespace agronav {
@@ -17,16 +19,47 @@ class AddResizedLoop : public ::testing::TestWithParam<nn::KernelLoop> {};
 INSTANTIATE_TEST_SUITE_P(Seg, AddResizedLoop, ::testing::Values(nn::KernelLoop::kFastest, nn::KernelLoop::kPortable),
                          test::KernelLoopName);
 
-// Against libtorch's resize and add, for exact doubling, the odd sizes of
-// frames that do not halve evenly, a shrink, equal sizes, and channel counts
-// that are not a multiple of the vector width.
+struct Shape {
+  int64_t h, w, coarse_h, coarse_w;
+};
+
+// Exact doubling, the odd sizes of frames that do not halve evenly, a
+// shrink, equal sizes, and the head's 1x2 image-pooling map onto 45x80.
+const Shape kShapes[] = {{36, 44, 18, 22}, {35, 45, 18, 23}, {9, 12, 18, 23}, {7, 5, 7, 5}, {45, 80, 1, 2}};
+
+using InPlace = std::function<void(torch::Tensor& y, const torch::Tensor& coarse)>;
+using Reference = std::function<torch::Tensor(const torch::Tensor& y, const torch::Tensor& resized)>;
+
+// `run` against `reference` on y and the resized coarse map, in float32 and
+// (where `bfloat16`) in bfloat16: the float32 result rounded once, to within
+// one unit in the last place plus the float32 tolerance (where y and the
+// resized value cancel, float32 differences of 1e-6 can round either way).
+void ExpectInPlaceIsReference(const torch::Tensor& y, const torch::Tensor& coarse, const InPlace& run,
+                              const Reference& reference, bool bfloat16, const std::string& what) {
+  const auto cl = at::MemoryFormat::ChannelsLast;
+  torch::Tensor out = y.clone();
+  run(out, coarse);
+  EXPECT_TRUE(out.is_contiguous(cl));
+  EXPECT_LT((out - reference(y, Resized(coarse, y.size(2), y.size(3)))).abs().max().item<float>(), 1e-5f) << what;
+  if (!bfloat16) return;
+  const torch::Tensor yb = y.to(torch::kBFloat16), coarse_b = coarse.to(torch::kBFloat16);
+  const torch::Tensor expected_b =
+      reference(yb.to(torch::kFloat), Resized(coarse_b.to(torch::kFloat), y.size(2), y.size(3)))
+          .to(torch::kBFloat16)
+          .to(torch::kFloat);
+  torch::Tensor out_b = yb.clone();
+  run(out_b, coarse_b);
+  EXPECT_EQ(out_b.scalar_type(), torch::kBFloat16);
+  const torch::Tensor error = (out_b.to(torch::kFloat) - expected_b).abs();
+  EXPECT_TRUE((error <= expected_b.abs() / 128 + 1e-5).all().item<bool>()) << what;
+}
+
+// Against libtorch's resize and add, with channel counts that are not a
+// multiple of the vector width.
 TEST_P(AddResizedLoop, IsTorchResizeThenAdd) {
   torch::manual_seed(8);
   const auto cl = at::MemoryFormat::ChannelsLast;
-  struct Case {
-    int64_t h, w, coarse_h, coarse_w;
-  };
-  for (const Case& k : {Case{36, 44, 18, 22}, Case{35, 45, 18, 23}, Case{9, 12, 18, 23}, Case{7, 5, 7, 5}}) {
+  for (const Shape& k : kShapes) {
     for (const int64_t channels : {21, 40}) {  // under one vector of bfloat16, and one and a part
       // ReLU runs in the same pass, hardswish after it.
       for (const nn::Activation act : {nn::Activation::kNone, nn::Activation::kReLU, nn::Activation::kHardSwish}) {
@@ -34,57 +67,28 @@ TEST_P(AddResizedLoop, IsTorchResizeThenAdd) {
                                  std::to_string(static_cast<int>(act)) + " channels " + std::to_string(channels);
         const torch::Tensor y = torch::randn({2, channels, k.h, k.w}).contiguous(cl);
         const torch::Tensor coarse = torch::randn({2, channels, k.coarse_h, k.coarse_w}).contiguous(cl);
-        const torch::Tensor expected = nn::Activate(y + Resized(coarse, k.h, k.w), act);
-
-        torch::Tensor out = y.clone();
-        nn::AddResizedInPlace(out, coarse, act, GetParam());
-        EXPECT_TRUE(out.is_contiguous(cl));
-        EXPECT_LT((out - expected).abs().max().item<float>(), 1e-5f) << what;
-        if (act == nn::Activation::kHardSwish) continue;  // bfloat16: rounded twice, nothing new to check
-
-        // bfloat16: the float32 result rounded once, to within one unit in the
-        // last place plus the float32 tolerance above (where y and the resized
-        // value cancel, float32 differences of 1e-6 can round either way).
-        const torch::Tensor yb = y.to(torch::kBFloat16), coarse_b = coarse.to(torch::kBFloat16);
-        const torch::Tensor expected_b =
-            nn::Activate(yb.to(torch::kFloat) + Resized(coarse_b.to(torch::kFloat), k.h, k.w), act)
-                .to(torch::kBFloat16)
-                .to(torch::kFloat);
-        torch::Tensor out_b = yb.clone();
-        nn::AddResizedInPlace(out_b, coarse_b, act, GetParam());
-        EXPECT_EQ(out_b.scalar_type(), torch::kBFloat16);
-        const torch::Tensor error = (out_b.to(torch::kFloat) - expected_b).abs();
-        EXPECT_TRUE((error <= expected_b.abs() / 128 + 1e-5).all().item<bool>()) << what;
+        // bfloat16 with hardswish: rounded twice, nothing new to check.
+        ExpectInPlaceIsReference(
+            y, coarse, [&](torch::Tensor& out, const torch::Tensor& c) { nn::AddResizedInPlace(out, c, act, GetParam()); },
+            [&](const torch::Tensor& a, const torch::Tensor& resized) { return nn::Activate(a + resized, act); },
+            act != nn::Activation::kHardSwish, what);
       }
     }
   }
 }
 
-// The multiplying twin: the head's 1x2 image-pooling map onto 45x80, and the
-// shapes above; bfloat16 rounded once.
+// The multiplying twin, also with the head's 128 channels.
 TEST_P(AddResizedLoop, MultiplyIsTorchResizeThenMultiply) {
   torch::manual_seed(10);
   const auto cl = at::MemoryFormat::ChannelsLast;
-  struct Case {
-    int64_t h, w, coarse_h, coarse_w;
-  };
-  for (const Case& k : {Case{45, 80, 1, 2}, Case{36, 44, 18, 22}, Case{35, 45, 18, 23}, Case{9, 12, 18, 23}}) {
+  for (const Shape& k : kShapes) {
     for (const int64_t channels : {21, 40, 128}) {
       const std::string what = std::to_string(k.h) + "x" + std::to_string(k.w) + " channels " + std::to_string(channels);
       const torch::Tensor y = torch::randn({1, channels, k.h, k.w}).contiguous(cl);
       const torch::Tensor coarse = torch::randn({1, channels, k.coarse_h, k.coarse_w}).contiguous(cl);
-      torch::Tensor out = y.clone();
-      nn::MultiplyResizedInPlace(out, coarse, GetParam());
-      EXPECT_TRUE(out.is_contiguous(cl));
-      EXPECT_LT((out - y * Resized(coarse, k.h, k.w)).abs().max().item<float>(), 1e-5f) << what;
-
-      const torch::Tensor yb = y.to(torch::kBFloat16), coarse_b = coarse.to(torch::kBFloat16);
-      const torch::Tensor expected_b = (yb.to(torch::kFloat) * Resized(coarse_b.to(torch::kFloat), k.h, k.w)).to(torch::kBFloat16).to(torch::kFloat);
-      torch::Tensor out_b = yb.clone();
-      nn::MultiplyResizedInPlace(out_b, coarse_b, GetParam());
-      EXPECT_EQ(out_b.scalar_type(), torch::kBFloat16);
-      const torch::Tensor error = (out_b.to(torch::kFloat) - expected_b).abs();
-      EXPECT_TRUE((error <= expected_b.abs() / 128 + 1e-5).all().item<bool>()) << what;
+      ExpectInPlaceIsReference(
+          y, coarse, [&](torch::Tensor& out, const torch::Tensor& c) { nn::MultiplyResizedInPlace(out, c, GetParam()); },
+          [](const torch::Tensor& a, const torch::Tensor& resized) { return a * resized; }, true, what);
     }
   }
 }
