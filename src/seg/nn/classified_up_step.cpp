@@ -223,23 +223,29 @@ AGRONAV_AVX512_BF16 inline void PixelsBFloat16(const std::uint16_t* skip, const 
       for (int p = 0; p < kPixels; ++p) h[p][j] = _mm512_dpbf16_ps(h[p][j], weight, v[p]);
     }
   }
+  __m512bh pairs[kPixels][kBlocks / 2];  // element e of pairs[p][m]: channel 32 m + e
 #pragma GCC unroll 2
   for (int p = 0; p < kPixels; ++p) {
     Relu(h[p]);
-    __m512bh pairs[kBlocks / 2];  // element e of pairs[m]: channel 32 m + e
 #pragma GCC unroll 4
-    for (int m = 0; m < kBlocks / 2; ++m) pairs[m] = _mm512_cvtne2ps_pbh(h[p][2 * m + 1], h[p][2 * m]);
-    __m512 sums[kClasses];
-#pragma GCC unroll 16
-    for (int c = 0; c < kClasses; ++c) {
-      const std::uint16_t* wc = w.classifier_bfloat16.data() + c * kChannels;
-      sums[c] = _mm512_setzero_ps();
-#pragma GCC unroll 4
-      for (int m = 0; m < kBlocks / 2; ++m)
-        sums[c] = _mm512_dpbf16_ps(sums[c], pairs[m], (__m512bh)_mm512_loadu_si512(wc + 32 * m));
-    }
-    StoreLogits(sums, w, out + p * w.classes);
+    for (int m = 0; m < kBlocks / 2; ++m) pairs[p][m] = _mm512_cvtne2ps_pbh(h[p][2 * m + 1], h[p][2 * m]);
   }
+  // The pixels share each classifier weight load.
+  __m512 sums[kPixels][kClasses];
+#pragma GCC unroll 16
+  for (int c = 0; c < kClasses; ++c) {
+    const std::uint16_t* wc = w.classifier_bfloat16.data() + c * kChannels;
+#pragma GCC unroll 2
+    for (int p = 0; p < kPixels; ++p) sums[p][c] = _mm512_setzero_ps();
+#pragma GCC unroll 4
+    for (int m = 0; m < kBlocks / 2; ++m) {
+      const __m512bh weight = (__m512bh)_mm512_loadu_si512(wc + 32 * m);
+#pragma GCC unroll 2
+      for (int p = 0; p < kPixels; ++p) sums[p][c] = _mm512_dpbf16_ps(sums[p][c], pairs[p][m], weight);
+    }
+  }
+#pragma GCC unroll 2
+  for (int p = 0; p < kPixels; ++p) StoreLogits(sums[p], w, out + p * w.classes);
 }
 
 template <int kBlocks, int kClasses>
