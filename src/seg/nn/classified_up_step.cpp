@@ -285,11 +285,12 @@ AGRONAV_AVX512 void ToFloatAvx512(const T* in, int64_t count, float* out) {
   }
 }
 
+// int8 or bfloat16 values as bfloat16 (exact), with the CPU's conversion.
 template <class T>
-AGRONAV_AVX512 void ToBFloat16Avx512(const T* in, int64_t count, std::uint16_t* out) {
+AGRONAV_AVX512_BF16 void ToBFloat16Avx512(const T* in, int64_t count, std::uint16_t* out) {
   for (int64_t i = 0; i < count; i += 16) {
     const __mmask16 m = FirstLanes(count - i);
-    Store16(out + i, m, Load16(in + i, m));
+    _mm256_mask_storeu_epi16(out + i, m, (__m256i)_mm512_cvtneps_pbh(Load16(in + i, m)));
   }
 }
 
@@ -364,13 +365,15 @@ const std::uint16_t* BFloat16Row(const S* in, int64_t width, const StepWeights& 
   if constexpr (std::is_same_v<S, std::uint16_t>) {
     if (w.paired_inputs == w.inputs) return in;
   }
-  buffer.assign(width * w.paired_inputs, 0);
+  buffer.resize(width * w.paired_inputs);
   if (w.paired_inputs == w.inputs) {
     ToBFloat16Avx512(in, width * w.inputs, buffer.data());
   } else {
-    for (int64_t x = 0; x < width; ++x)
+    for (int64_t x = 0; x < width; ++x) {
       for (int64_t k = 0; k < w.inputs; ++k)
         buffer[x * w.paired_inputs + k] = FloatToBFloat16(AsFloat(in[x * w.inputs + k]));
+      buffer[x * w.paired_inputs + w.inputs] = 0;  // the pad of the last pair
+    }
   }
   return buffer.data();
 }
