@@ -1,7 +1,7 @@
 // The inference kernels against the routes they replace, at the shapes of
 // MobileNetV3 LR-ASPP at 640x360 (the 1/8 feature map is 45x80; each case
 // says whose layer it is):
-//   build/bin/agronav_bench --benchmark_filter='Depthwise|Convolution|LastUpStep|Labels|Pooling' --benchmark_repetitions=7
+//   build/bin/agronav_bench --benchmark_filter='Depthwise|Convolution|UpStep|Labels|Pooling' --benchmark_repetitions=7
 //     --benchmark_enable_random_interleaving=true --benchmark_report_aggregates_only=true (one line)
 // Ratios between cases of one run hold on a noisy machine; absolute times drift.
 #include <benchmark/benchmark.h>
@@ -124,6 +124,38 @@ void BM_HeadLastUpStep(benchmark::State& state) {
 BENCHMARK(BM_HeadLastUpStep)
     ->ArgsProduct({{0, 1}, {0, 1, 2}})
     ->ArgNames({"steps", "type"})
+    ->Unit(benchmark::kMillisecond);
+
+// The head's up-step before the last at 1/4 of 640x360: a 16-channel skip
+// map to 128 channels plus the 1/8 map resized, ReLU, bfloat16 out.
+// range(0) = 0 for RefinedUpStep, 1 for the steps one by one
+// (InferenceConvolution, AddResizedInPlace); range(1) = 0 bf16 skip, 1 int8.
+// Needs bfloat16 dot products (skipped without).
+void BM_HeadRefinedUpStep(benchmark::State& state) {
+  at::set_num_threads(2);
+  torch::NoGradGuard no_grad;
+  const auto cl = at::MemoryFormat::ChannelsLast;
+  const torch::Tensor skip_values = torch::randn({1, 16, 90, 160}).to(torch::kBFloat16).contiguous(cl);
+  const torch::Tensor skip = state.range(1) ? nn::QuantizeMap(skip_values, 0.05f) : skip_values;
+  const torch::Tensor coarse = torch::randn({1, 128, 45, 80}).to(torch::kBFloat16).contiguous(cl);
+  const torch::Tensor skip_weight = torch::randn({128, 16, 1, 1}).to(torch::kBFloat16).contiguous(cl);
+  if (!nn::RefinedUpStepTakes(skip, coarse)) {
+    state.SkipWithError("no bfloat16 dot products on this CPU");
+    return;
+  }
+  nn::InferenceConvolution on_skip;
+  for (auto _ : state) {
+    if (state.range(0) == 0) {
+      benchmark::DoNotOptimize(nn::RefinedUpStep(skip, skip_weight, coarse));
+    } else {
+      torch::Tensor y = on_skip.Run(skip, skip_weight, {}, {}, nn::Activation::kNone);
+      benchmark::DoNotOptimize(nn::AddResizedInPlace(y, coarse, nn::Activation::kReLU));
+    }
+  }
+}
+BENCHMARK(BM_HeadRefinedUpStep)
+    ->ArgsProduct({{0, 1}, {0, 1}})
+    ->ArgNames({"steps", "int8"})
     ->Unit(benchmark::kMillisecond);
 
 // Squeeze-and-excitation pooling of the deepest stage (960 channels at

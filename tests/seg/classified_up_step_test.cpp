@@ -112,6 +112,46 @@ TEST(ClassifiedUpStep, NetworksStepTakesBFloat16ProductsWhereTheCpuHasThem) {
   EXPECT_FALSE(nn::ClassifiedUpStepTakesBFloat16(skip.to(torch::kBFloat16), coarse, 8, nn::KernelLoop::kPortable));
 }
 
+// The steps before the last: relu(skip conv + resized coarse), rounded once to
+// bfloat16, against the bfloat16-rounded reference of the step before the
+// classifier: within one bfloat16 step where float32 and float64 sums round
+// apart (plus 1e-4 near 0, where the ReLU meets their difference), and in
+// most places equal. Shapes that halve evenly and not, skip channels even
+// and odd, 32 to 128 channels, int8 (both signs) and bfloat16 skips.
+TEST(RefinedUpStep, IsTheReluOfSkipConvolutionPlusResizedCoarseInBFloat16) {
+  if (!CpuHasBFloat16()) GTEST_SKIP() << "RefinedUpStep needs bfloat16 dot products";
+  torch::manual_seed(23);
+  const auto cl = at::MemoryFormat::ChannelsLast;
+  struct Case {
+    int64_t h, w, coarse_h, coarse_w, skip_channels, channels;
+  };
+  for (const Case& k : {Case{36, 44, 18, 22, 16, 128}, Case{35, 45, 18, 23, 16, 128}, Case{11, 13, 6, 7, 7, 64},
+                        Case{8, 9, 4, 5, 5, 32}, Case{10, 12, 5, 6, 16, 96}}) {
+    const std::string what = std::to_string(k.h) + "x" + std::to_string(k.w) + ", " + std::to_string(k.skip_channels) +
+                             " -> " + std::to_string(k.channels);
+    const torch::Tensor values = torch::randn({2, k.skip_channels, k.h, k.w}).contiguous(cl);
+    const torch::Tensor coarse = torch::randn({2, k.channels, k.coarse_h, k.coarse_w}).to(torch::kBFloat16).contiguous(cl);
+    const torch::Tensor skip_weight = torch::randn({k.channels, k.skip_channels, 1, 1}) / 4;
+    for (const torch::Tensor& skip : {nn::QuantizeMap(values, 0.03f), values.to(torch::kBFloat16),
+                                      torch::quantize_per_tensor(values.relu(), 0.02, 0, torch::kQUInt8).contiguous(cl)}) {
+      ASSERT_TRUE(nn::RefinedUpStepTakes(skip, coarse)) << what;
+      const torch::Tensor out = nn::RefinedUpStep(skip, skip_weight, coarse);
+      ASSERT_EQ(out.sizes(), (torch::IntArrayRef{2, k.channels, k.h, k.w})) << what;
+      EXPECT_EQ(out.scalar_type(), torch::kBFloat16);
+      EXPECT_TRUE(out.is_contiguous(cl));
+      // The reference up to the ReLU: a classifier that is the identity.
+      const torch::Tensor identity = torch::eye(k.channels).view({k.channels, k.channels, 1, 1});
+      const torch::Tensor expected = BFloat16Reference(skip, skip_weight, coarse, identity, torch::zeros({k.channels}));
+      const torch::Tensor error = (out.to(torch::kDouble) - expected).abs();
+      EXPECT_TRUE((error <= expected.abs() / 128 + 1e-4).all().item<bool>()) << what;
+      EXPECT_LT(error.gt(0).to(torch::kDouble).mean().item<double>(), 0.01) << what;
+    }
+  }
+  // A float32 map is not taken.
+  EXPECT_FALSE(nn::RefinedUpStepTakes(torch::randn({1, 16, 4, 4}).contiguous(cl),
+                                      torch::randn({1, 32, 2, 2}).to(torch::kBFloat16).contiguous(cl)));
+}
+
 // Maps in the planar layout are taken as well (copied to channels-last).
 TEST(ClassifiedUpStep, PlanarMapsGiveTheSameLogits) {
   torch::manual_seed(22);

@@ -8,6 +8,7 @@
 #include <cstdint>
 #include <cstring>
 #include <type_traits>
+#include <utility>
 #include <vector>
 
 #include "avx512_lanes.hpp"
@@ -34,16 +35,18 @@ StepWeights WeightsOf(const torch::Tensor& skip_weight, const torch::Tensor& cla
   StepWeights w;
   w.channels = skip_weight.size(0);
   w.inputs = skip_weight.size(1);
-  w.classes = classifier_weight.size(0);
+  w.classes = classifier_weight.defined() ? classifier_weight.size(0) : 0;  // 0: no classifier (RefinedUpStep)
   const int64_t padded = w.classes <= 8 ? 8 : (w.classes + 15) / 16 * 16;
   const torch::Tensor skip = (skip_weight.to(torch::kFloat).reshape({w.channels, w.inputs}) * skip_scale).t().contiguous();
   w.skip.assign(skip.data_ptr<float>(), skip.data_ptr<float>() + skip.numel());
-  const torch::Tensor classifier = classifier_weight.to(torch::kFloat).reshape({w.classes, w.channels}).contiguous();
-  w.classifier.assign(padded * w.channels, 0.0f);
-  std::copy_n(classifier.data_ptr<float>(), classifier.numel(), w.classifier.begin());
-  const torch::Tensor bias = classifier_bias.to(torch::kFloat).contiguous();
-  w.bias.assign(padded, 0.0f);
-  std::copy_n(bias.data_ptr<float>(), w.classes, w.bias.begin());
+  if (w.classes > 0) {
+    const torch::Tensor classifier = classifier_weight.to(torch::kFloat).reshape({w.classes, w.channels}).contiguous();
+    w.classifier.assign(padded * w.channels, 0.0f);
+    std::copy_n(classifier.data_ptr<float>(), classifier.numel(), w.classifier.begin());
+    const torch::Tensor bias = classifier_bias.to(torch::kFloat).contiguous();
+    w.bias.assign(padded, 0.0f);
+    std::copy_n(bias.data_ptr<float>(), w.classes, w.bias.begin());
+  }
   if (!bfloat16) return w;
   w.paired_inputs = (w.inputs + 1) / 2 * 2;
   w.skip_pairs.assign(w.paired_inputs * w.channels, 0);
@@ -59,14 +62,16 @@ StepWeights WeightsOf(const torch::Tensor& skip_weight, const torch::Tensor& cla
 // source rows blended for this row, C float32 values per coarse pixel), `taps`
 // along the width; writes K logits per pixel. Float32 products take S float32
 // values per pixel, bfloat16 ones S rounded up to even bfloat16 values.
-template <class T>
+template <class T, class O = float>
 using RowFunction = void (*)(const T* skip, const float* blended, const BilinearTap* taps, int64_t width,
-                             const StepWeights& w, float* out);
+                             const StepWeights& w, O* out);
 
-// Which loop a call runs: one of the two is set.
+// Which loop a call runs: one of them is set. `refine`: no classifier, the
+// ReLU's output stored as bfloat16 (RefinedUpStep).
 struct RowLoop {
   RowFunction<float> float32 = nullptr;
   RowFunction<std::uint16_t> bfloat16 = nullptr;
+  RowFunction<std::uint16_t, std::uint16_t> refine = nullptr;
 };
 
 // The portable loop, for CPUs without AVX-512 and for shapes the AVX-512 one
@@ -197,12 +202,36 @@ AGRONAV_AVX512 inline void PixelsFloat32(const float* skip, const float* blended
   }
 }
 
+// The classifier on kPixels pixels' rounded ReLU outputs.
+template <int kBlocks, int kClasses, int kPixels>
+AGRONAV_AVX512_BF16 inline void ClassifyPairs(const __m512bh (&pairs)[kPixels][kBlocks / 2], const StepWeights& w,
+                                              float* out) {
+  constexpr int64_t kChannels = 16 * kBlocks;
+  // The pixels share each classifier weight load.
+  __m512 sums[kPixels][kClasses];
+#pragma GCC unroll 16
+  for (int c = 0; c < kClasses; ++c) {
+    const std::uint16_t* wc = w.classifier_bfloat16.data() + c * kChannels;
+#pragma GCC unroll 2
+    for (int p = 0; p < kPixels; ++p) sums[p][c] = _mm512_setzero_ps();
+#pragma GCC unroll 4
+    for (int m = 0; m < kBlocks / 2; ++m) {
+      const __m512bh weight = (__m512bh)_mm512_loadu_si512(wc + 32 * m);
+#pragma GCC unroll 2
+      for (int p = 0; p < kPixels; ++p) sums[p][c] = _mm512_dpbf16_ps(sums[p][c], pairs[p][m], weight);
+    }
+  }
+#pragma GCC unroll 2
+  for (int p = 0; p < kPixels; ++p) StoreLogits(sums[p], w, out + p * w.classes);
+}
+
 // The same with bfloat16 products (the CPU's dot products of pairs, float32
 // sums): pairs of skip inputs, and pairs of channels into the classifier
-// (the ReLU's output rounded to bfloat16). kBlocks even.
-template <int kBlocks, int kClasses, int kPixels>
+// (the ReLU's output rounded to bfloat16). kBlocks even. kClasses 0: no
+// classifier, the rounded ReLU output is stored (C bfloat16 values a pixel).
+template <int kBlocks, int kClasses, int kPixels, class O>
 AGRONAV_AVX512_BF16 inline void PixelsBFloat16(const std::uint16_t* skip, const float* blended,
-                                               const BilinearTap* taps, const StepWeights& w, float* out) {
+                                               const BilinearTap* taps, const StepWeights& w, O* out) {
   static_assert(kBlocks % 2 == 0);
   constexpr int64_t kChannels = 16 * kBlocks;
   __m512 h[kPixels][kBlocks];
@@ -230,22 +259,14 @@ AGRONAV_AVX512_BF16 inline void PixelsBFloat16(const std::uint16_t* skip, const 
 #pragma GCC unroll 4
     for (int m = 0; m < kBlocks / 2; ++m) pairs[p][m] = _mm512_cvtne2ps_pbh(h[p][2 * m + 1], h[p][2 * m]);
   }
-  // The pixels share each classifier weight load.
-  __m512 sums[kPixels][kClasses];
-#pragma GCC unroll 16
-  for (int c = 0; c < kClasses; ++c) {
-    const std::uint16_t* wc = w.classifier_bfloat16.data() + c * kChannels;
+  if constexpr (kClasses == 0) {
 #pragma GCC unroll 2
-    for (int p = 0; p < kPixels; ++p) sums[p][c] = _mm512_setzero_ps();
+    for (int p = 0; p < kPixels; ++p)
 #pragma GCC unroll 4
-    for (int m = 0; m < kBlocks / 2; ++m) {
-      const __m512bh weight = (__m512bh)_mm512_loadu_si512(wc + 32 * m);
-#pragma GCC unroll 2
-      for (int p = 0; p < kPixels; ++p) sums[p][c] = _mm512_dpbf16_ps(sums[p][c], pairs[p][m], weight);
-    }
+      for (int m = 0; m < kBlocks / 2; ++m) _mm512_storeu_si512(out + p * kChannels + 32 * m, (__m512i)pairs[p][m]);
+  } else {
+    ClassifyPairs<kBlocks, kClasses, kPixels>(pairs, w, out);
   }
-#pragma GCC unroll 2
-  for (int p = 0; p < kPixels; ++p) StoreLogits(sums[p], w, out + p * w.classes);
 }
 
 template <int kBlocks, int kClasses>
@@ -257,14 +278,14 @@ AGRONAV_AVX512 void RowFloat32(const float* skip, const float* blended, const Bi
   if (x < width) PixelsFloat32<kBlocks, kClasses, 1>(skip + x * w.inputs, blended, taps + x, w, out + x * w.classes);
 }
 
-template <int kBlocks, int kClasses>
+template <int kBlocks, int kClasses, class O = float>
 AGRONAV_AVX512_BF16 void RowBFloat16(const std::uint16_t* skip, const float* blended, const BilinearTap* taps,
-                                     int64_t width, const StepWeights& w, float* out) {
-  const int64_t stride = w.paired_inputs;
+                                     int64_t width, const StepWeights& w, O* out) {
+  const int64_t stride = w.paired_inputs, per_pixel = kClasses == 0 ? w.channels : w.classes;
   int64_t x = 0;
   for (; x + 2 <= width; x += 2)
-    PixelsBFloat16<kBlocks, kClasses, 2>(skip + x * stride, blended, taps + x, w, out + x * w.classes);
-  if (x < width) PixelsBFloat16<kBlocks, kClasses, 1>(skip + x * stride, blended, taps + x, w, out + x * w.classes);
+    PixelsBFloat16<kBlocks, kClasses, 2>(skip + x * stride, blended, taps + x, w, out + x * per_pixel);
+  if (x < width) PixelsBFloat16<kBlocks, kClasses, 1>(skip + x * stride, blended, taps + x, w, out + x * per_pixel);
 }
 
 // out = (1 - wy) top + wy bottom, and a row of any input type as float32.
@@ -303,7 +324,8 @@ RowLoop Float32For(int64_t classes) {
 
 template <int kBlocks>
 RowLoop BFloat16For(int64_t classes) {
-  return {nullptr, classes <= 8 ? RowBFloat16<kBlocks, 8> : RowBFloat16<kBlocks, 16>};
+  if (classes == 0) return {nullptr, nullptr, RowBFloat16<kBlocks, 0, std::uint16_t>};
+  return {nullptr, classes <= 8 ? RowBFloat16<kBlocks, 8> : RowBFloat16<kBlocks, 16>, nullptr};
 }
 
 bool AVX512Takes(int64_t channels, int64_t classes) { return channels % 16 == 0 && channels <= 128 && classes <= 16; }
@@ -382,8 +404,8 @@ struct Geometry {
   int64_t n, height, width, coarse_height, coarse_width;
 };
 
-template <class S, class T>
-void Rows(const S* skip, const T* coarse, const Geometry& g, const StepWeights& w, const RowLoop& loop, float* out,
+template <class S, class T, class O>
+void Rows(const S* skip, const T* coarse, const Geometry& g, const StepWeights& w, const RowLoop& loop, O* out,
           bool avx512) {
   const std::vector<BilinearTap> rows = BilinearTaps(g.coarse_height, g.height);
   const std::vector<BilinearTap> cols = BilinearTaps(g.coarse_width, g.width);
@@ -396,18 +418,23 @@ void Rows(const S* skip, const T* coarse, const Geometry& g, const StepWeights& 
       const T* image = coarse + row / g.height * g.coarse_height * coarse_row;
       BlendRows(image + r.lo * coarse_row, image + r.hi * coarse_row, r.w_hi, coarse_row, blended.data(), avx512);
       const S* in = skip + row * skip_row;
-      float* logits = out + row * g.width * w.classes;
-      if (loop.bfloat16)
-        loop.bfloat16(BFloat16Row(in, g.width, w, bfloat16_row), blended.data(), cols.data(), g.width, w, logits);
-      else
-        loop.float32(Float32Row(in, skip_row, float32_row, avx512), blended.data(), cols.data(), g.width, w, logits);
+      if constexpr (std::is_same_v<O, std::uint16_t>) {
+        loop.refine(BFloat16Row(in, g.width, w, bfloat16_row), blended.data(), cols.data(), g.width, w,
+                    out + row * g.width * w.channels);
+      } else {
+        float* logits = out + row * g.width * w.classes;
+        if (loop.bfloat16)
+          loop.bfloat16(BFloat16Row(in, g.width, w, bfloat16_row), blended.data(), cols.data(), g.width, w, logits);
+        else
+          loop.float32(Float32Row(in, skip_row, float32_row, avx512), blended.data(), cols.data(), g.width, w, logits);
+      }
     }
   });
 }
 
-template <class S>
+template <class S, class O>
 void RowsOf(const S* skip, const torch::Tensor& coarse, const Geometry& g, const StepWeights& w, const RowLoop& loop,
-            float* out, bool avx512) {
+            O* out, bool avx512) {
   if (coarse.scalar_type() == torch::kBFloat16)
     Rows(skip, reinterpret_cast<const std::uint16_t*>(coarse.data_ptr<at::BFloat16>()), g, w, loop, out, avx512);
   else
@@ -423,48 +450,85 @@ bool ClassifiedUpStepTakesBFloat16(const torch::Tensor& skip, const torch::Tenso
   return TakesBFloat16(no_float32_map, coarse.size(1), classes, loop);
 }
 
-torch::Tensor ClassifiedUpStep(const torch::Tensor& skip_in, const torch::Tensor& skip_weight,
-                               const torch::Tensor& coarse_in, const torch::Tensor& classifier_weight,
-                               const torch::Tensor& classifier_bias, KernelLoop loop) {
-  RECORD_FUNCTION("agronav::ClassifiedUpStep", std::vector<c10::IValue>({skip_in, coarse_in}));
+namespace {
+
+// The maps as the loops take them: channels-last; skip float32, bfloat16 or
+// int8, coarse float32 or bfloat16 (other types converted to float32).
+std::pair<torch::Tensor, torch::Tensor> LoopMaps(const torch::Tensor& skip_in, const torch::Tensor& coarse_in,
+                                                 const torch::Tensor& skip_weight) {
   TORCH_CHECK(skip_in.dim() == 4 && coarse_in.dim() == 4 && skip_in.size(0) == coarse_in.size(0),
               "ClassifiedUpStep: skip and coarse are [N, *, H, W] maps of one batch");
-  TORCH_CHECK(skip_weight.size(1) == skip_in.size(1) && skip_weight.size(0) == coarse_in.size(1) &&
-                  classifier_weight.size(1) == coarse_in.size(1) && classifier_bias.numel() == classifier_weight.size(0),
-              "ClassifiedUpStep: the weights do not match the maps' channels");
+  TORCH_CHECK(skip_weight.size(1) == skip_in.size(1) && skip_weight.size(0) == coarse_in.size(1),
+              "ClassifiedUpStep: the skip weights do not match the maps' channels");
   const auto cl = at::MemoryFormat::ChannelsLast;
   torch::Tensor skip = skip_in.contiguous(cl);
-  const bool int8 = skip.is_quantized();
-  assert(!int8 || skip.q_zero_point() == 0);
-  if (!int8 && skip.scalar_type() != torch::kFloat && skip.scalar_type() != torch::kBFloat16)
+  assert(!skip.is_quantized() || skip.q_zero_point() == 0);
+  if (!skip.is_quantized() && skip.scalar_type() != torch::kFloat && skip.scalar_type() != torch::kBFloat16)
     skip = skip.to(torch::kFloat).contiguous(cl);
   torch::Tensor coarse = coarse_in.contiguous(cl);
   if (coarse.scalar_type() != torch::kFloat && coarse.scalar_type() != torch::kBFloat16)
     coarse = coarse.to(torch::kFloat).contiguous(cl);
+  return {skip, coarse};
+}
 
-  const int64_t channels = coarse.size(1), classes = classifier_weight.size(0);
-  const bool bfloat16 = ClassifiedUpStepTakesBFloat16(skip, coarse, classes, loop);
-  const RowLoop row_loop = ChooseLoop(channels, classes, loop, bfloat16);
-  const StepWeights w = WeightsOf(skip_weight, classifier_weight, classifier_bias,
-                                  int8 ? static_cast<float>(skip.q_scale()) : 1.0f, bfloat16);
+// The rows of the step into `out` (logits, or RefinedUpStep's map), for
+// skip's type.
+template <class O>
+void RunRows(const torch::Tensor& skip, const torch::Tensor& coarse, const StepWeights& w, const RowLoop& loop, O* out,
+             bool avx512) {
   const Geometry g{skip.size(0), skip.size(2), skip.size(3), coarse.size(2), coarse.size(3)};
-  torch::Tensor logits = torch::empty({g.n, classes, g.height, g.width}, torch::dtype(torch::kFloat).memory_format(cl));
-  float* out = logits.data_ptr<float>();
-  const bool avx512 = loop == KernelLoop::kFastest && HasAvx512();
   switch (skip.scalar_type()) {
     case torch::kQInt8:
-      RowsOf(reinterpret_cast<const std::int8_t*>(skip.data_ptr<c10::qint8>()), coarse, g, w, row_loop, out, avx512);
+      RowsOf(reinterpret_cast<const std::int8_t*>(skip.data_ptr<c10::qint8>()), coarse, g, w, loop, out, avx512);
       break;
     case torch::kQUInt8:
-      RowsOf(reinterpret_cast<const std::uint8_t*>(skip.data_ptr<c10::quint8>()), coarse, g, w, row_loop, out, avx512);
+      RowsOf(reinterpret_cast<const std::uint8_t*>(skip.data_ptr<c10::quint8>()), coarse, g, w, loop, out, avx512);
       break;
     case torch::kBFloat16:
-      RowsOf(reinterpret_cast<const std::uint16_t*>(skip.data_ptr<at::BFloat16>()), coarse, g, w, row_loop, out, avx512);
+      RowsOf(reinterpret_cast<const std::uint16_t*>(skip.data_ptr<at::BFloat16>()), coarse, g, w, loop, out, avx512);
       break;
     default:
-      RowsOf(skip.data_ptr<float>(), coarse, g, w, row_loop, out, avx512);
+      RowsOf(skip.data_ptr<float>(), coarse, g, w, loop, out, avx512);
   }
+}
+
+float SkipScale(const torch::Tensor& skip) { return skip.is_quantized() ? static_cast<float>(skip.q_scale()) : 1.0f; }
+
+}  // namespace
+
+torch::Tensor ClassifiedUpStep(const torch::Tensor& skip_in, const torch::Tensor& skip_weight,
+                               const torch::Tensor& coarse_in, const torch::Tensor& classifier_weight,
+                               const torch::Tensor& classifier_bias, KernelLoop loop) {
+  RECORD_FUNCTION("agronav::ClassifiedUpStep", std::vector<c10::IValue>({skip_in, coarse_in}));
+  TORCH_CHECK(classifier_weight.size(1) == coarse_in.size(1) && classifier_bias.numel() == classifier_weight.size(0),
+              "ClassifiedUpStep: the classifier does not match the maps' channels");
+  const auto [skip, coarse] = LoopMaps(skip_in, coarse_in, skip_weight);
+  const int64_t channels = coarse.size(1), classes = classifier_weight.size(0);
+  const bool bfloat16 = ClassifiedUpStepTakesBFloat16(skip, coarse, classes, loop);
+  const StepWeights w = WeightsOf(skip_weight, classifier_weight, classifier_bias, SkipScale(skip), bfloat16);
+  torch::Tensor logits = torch::empty({skip.size(0), classes, skip.size(2), skip.size(3)},
+                                      torch::dtype(torch::kFloat).memory_format(at::MemoryFormat::ChannelsLast));
+  RunRows(skip, coarse, w, ChooseLoop(channels, classes, loop, bfloat16), logits.data_ptr<float>(),
+          loop == KernelLoop::kFastest && HasAvx512());
   return logits;
+}
+
+bool RefinedUpStepTakes(const torch::Tensor& skip, const torch::Tensor& coarse) {
+  return ClassifiedUpStepTakesBFloat16(skip, coarse, 0, KernelLoop::kFastest);
+}
+
+torch::Tensor RefinedUpStep(const torch::Tensor& skip_in, const torch::Tensor& skip_weight,
+                            const torch::Tensor& coarse_in) {
+  RECORD_FUNCTION("agronav::RefinedUpStep", std::vector<c10::IValue>({skip_in, coarse_in}));
+  const auto [skip, coarse] = LoopMaps(skip_in, coarse_in, skip_weight);
+  TORCH_CHECK(RefinedUpStepTakes(skip, coarse), "RefinedUpStep: maps or CPU it does not take (see RefinedUpStepTakes)");
+  const int64_t channels = coarse.size(1);
+  const StepWeights w = WeightsOf(skip_weight, {}, {}, SkipScale(skip), true);
+  torch::Tensor x = torch::empty({skip.size(0), channels, skip.size(2), skip.size(3)},
+                                 torch::dtype(torch::kBFloat16).memory_format(at::MemoryFormat::ChannelsLast));
+  RunRows(skip, coarse, w, ChooseLoop(channels, 0, KernelLoop::kFastest, true),
+          reinterpret_cast<std::uint16_t*>(x.data_ptr<at::BFloat16>()), true);
+  return x;
 }
 
 }  // namespace agronav::nn

@@ -33,4 +33,13 @@ torch::Tensor ClassifiedUpStep(const torch::Tensor& skip, const torch::Tensor& s
 bool ClassifiedUpStepTakesBFloat16(const torch::Tensor& skip, const torch::Tensor& coarse, int64_t classes,
                                    KernelLoop loop = KernelLoop::kFastest);
 
+// The up-steps before the last, likewise without a classifier: relu(
+// skip_conv(skip) + resize(coarse)) as a bfloat16 map [N, C, H, W],
+// channels-last, with bfloat16 products (the ReLU's output rounded once).
+// Only where RefinedUpStepTakes (a bf16 or int8 network's maps on a CPU with
+// bfloat16 dot products, C a multiple of 32 up to 128); elsewhere the steps
+// run one by one (InferenceConvolution, AddResizedInPlace).
+bool RefinedUpStepTakes(const torch::Tensor& skip, const torch::Tensor& coarse);
+torch::Tensor RefinedUpStep(const torch::Tensor& skip, const torch::Tensor& skip_weight, const torch::Tensor& coarse);
+
 }  // namespace agronav::nn

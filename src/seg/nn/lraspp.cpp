@@ -59,11 +59,16 @@ torch::Tensor LRASPPHeadImpl::ClassifyFused(torch::Tensor x, const std::vector<t
   for (int i = static_cast<int>(fused_.size()) - 1;; --i) {
     FusedStep& step = fused_[i];
     const torch::Tensor coarse = step.on_coarse.Run(x, step.coarse_weight, step.coarse_bias, {}, Activation::kNone);
-    // The last step (at 1/2) and the classifier in one pass; dropout passes
-    // its input through at inference.
+    // The last step (at 1/2) and the classifier in one pass, dropout passing
+    // its input through at inference; the steps before it in one pass where
+    // RefinedUpStep takes their maps.
     if (i == 0) return ClassifiedUpStep(features[0], step.skip_weight, coarse, classifier_weight_, classifier_bias_);
-    torch::Tensor y = step.on_skip.Run(features[i], step.skip_weight, {}, {}, Activation::kNone);
-    x = AddResizedInPlace(y, coarse, conv_ups_[i]->activation());
+    if (RefinedUpStepTakes(features[i], coarse)) {
+      x = RefinedUpStep(features[i], step.skip_weight, coarse);
+    } else {
+      torch::Tensor y = step.on_skip.Run(features[i], step.skip_weight, {}, {}, Activation::kNone);
+      x = AddResizedInPlace(y, coarse, conv_ups_[i]->activation());
+    }
   }
 }
 
@@ -90,7 +95,9 @@ void LRASPPHeadImpl::Fuse() {
     fused_[i].coarse_bias = bias.to(torch::kFloat);
     fused_[i].skip_weight = as_conv(on_skip.mm(matrix(skip_convs_[i]->weight)));
   }
-  assert(conv_ups_[0]->activation() == Activation::kReLU);  // as ClassifiedUpStep computes it
+  // As ClassifiedUpStep and RefinedUpStep compute it.
+  assert(std::all_of(conv_ups_.begin(), conv_ups_.end(),
+                     [](const ConvNormAct& up) { return up->activation() == Activation::kReLU; }));
   classifier_weight_ = classifier_->weight.detach().clone();
   classifier_bias_ = classifier_->bias.detach().clone();
 }
