@@ -118,9 +118,10 @@ AGRONAV_AVX512 void BlendAvx512(std::uint16_t* out, const std::uint16_t* a, cons
 
 #pragma GCC diagnostic pop
 
+// Every pixel of y combined by `blend` with its four source pixels of coarse.
 template <class T, class Blend>
-void AddResized(T* y, const T* coarse, int64_t n, int64_t channels, int64_t height, int64_t width, int64_t coarse_height,
-                int64_t coarse_width, float floor, Blend blend) {
+void BlendRowsResized(T* y, const T* coarse, int64_t n, int64_t channels, int64_t height, int64_t width,
+                      int64_t coarse_height, int64_t coarse_width, float floor, Blend blend) {
   const std::vector<BilinearTap> rows = BilinearTaps(coarse_height, height), cols = BilinearTaps(coarse_width, width);
   at::parallel_for(0, n * height, 1, [&](int64_t begin, int64_t end) {
     for (int64_t row = begin; row < end; ++row) {
@@ -152,12 +153,12 @@ bool CombineResized(torch::Tensor& y, const torch::Tensor& coarse, float floor, 
   const bool avx512 = loop == KernelLoop::kFastest && HasAvx512();
   if (y.scalar_type() == torch::kFloat) {
     const auto blend = avx512 ? static_cast<decltype(&BlendFloat<kCombine>)>(BlendAvx512<kCombine>) : BlendFloat<kCombine>;
-    AddResized(y.data_ptr<float>(), source.data_ptr<float>(), n, c, y.size(2), y.size(3), source.size(2),
+    BlendRowsResized(y.data_ptr<float>(), source.data_ptr<float>(), n, c, y.size(2), y.size(3), source.size(2),
                source.size(3), floor, blend);
   } else {
     const auto blend =
         avx512 ? static_cast<decltype(&BlendBFloat16<kCombine>)>(BlendAvx512<kCombine>) : BlendBFloat16<kCombine>;
-    AddResized(reinterpret_cast<std::uint16_t*>(y.data_ptr<at::BFloat16>()),
+    BlendRowsResized(reinterpret_cast<std::uint16_t*>(y.data_ptr<at::BFloat16>()),
                reinterpret_cast<const std::uint16_t*>(source.data_ptr<at::BFloat16>()), n, c, y.size(2), y.size(3),
                source.size(2), source.size(3), floor, blend);
   }

@@ -454,12 +454,13 @@ namespace {
 
 // The maps as the loops take them: channels-last; skip float32, bfloat16 or
 // int8, coarse float32 or bfloat16 (other types converted to float32).
+// `caller` names the function in the messages.
 std::pair<torch::Tensor, torch::Tensor> LoopMaps(const torch::Tensor& skip_in, const torch::Tensor& coarse_in,
-                                                 const torch::Tensor& skip_weight) {
-  TORCH_CHECK(skip_in.dim() == 4 && coarse_in.dim() == 4 && skip_in.size(0) == coarse_in.size(0),
-              "ClassifiedUpStep: skip and coarse are [N, *, H, W] maps of one batch");
-  TORCH_CHECK(skip_weight.size(1) == skip_in.size(1) && skip_weight.size(0) == coarse_in.size(1),
-              "ClassifiedUpStep: the skip weights do not match the maps' channels");
+                                                 const torch::Tensor& skip_weight, const char* caller) {
+  TORCH_CHECK(skip_in.dim() == 4 && coarse_in.dim() == 4 && skip_in.size(0) == coarse_in.size(0), caller,
+              ": skip and coarse are [N, *, H, W] maps of one batch");
+  TORCH_CHECK(skip_weight.size(1) == skip_in.size(1) && skip_weight.size(0) == coarse_in.size(1), caller,
+              ": the skip weights do not match the maps' channels");
   const auto cl = at::MemoryFormat::ChannelsLast;
   torch::Tensor skip = skip_in.contiguous(cl);
   assert(!skip.is_quantized() || skip.q_zero_point() == 0);
@@ -502,7 +503,7 @@ torch::Tensor ClassifiedUpStep(const torch::Tensor& skip_in, const torch::Tensor
   RECORD_FUNCTION("agronav::ClassifiedUpStep", std::vector<c10::IValue>({skip_in, coarse_in}));
   TORCH_CHECK(classifier_weight.size(1) == coarse_in.size(1) && classifier_bias.numel() == classifier_weight.size(0),
               "ClassifiedUpStep: the classifier does not match the maps' channels");
-  const auto [skip, coarse] = LoopMaps(skip_in, coarse_in, skip_weight);
+  const auto [skip, coarse] = LoopMaps(skip_in, coarse_in, skip_weight, "ClassifiedUpStep");
   const int64_t channels = coarse.size(1), classes = classifier_weight.size(0);
   const bool bfloat16 = ClassifiedUpStepTakesBFloat16(skip, coarse, classes, loop);
   const StepWeights w = WeightsOf(skip_weight, classifier_weight, classifier_bias, SkipScale(skip), bfloat16);
@@ -520,7 +521,7 @@ bool RefinedUpStepTakes(const torch::Tensor& skip, const torch::Tensor& coarse) 
 torch::Tensor RefinedUpStep(const torch::Tensor& skip_in, const torch::Tensor& skip_weight,
                             const torch::Tensor& coarse_in) {
   RECORD_FUNCTION("agronav::RefinedUpStep", std::vector<c10::IValue>({skip_in, coarse_in}));
-  const auto [skip, coarse] = LoopMaps(skip_in, coarse_in, skip_weight);
+  const auto [skip, coarse] = LoopMaps(skip_in, coarse_in, skip_weight, "RefinedUpStep");
   TORCH_CHECK(RefinedUpStepTakes(skip, coarse), "RefinedUpStep: maps or CPU it does not take (see RefinedUpStepTakes)");
   const int64_t channels = coarse.size(1);
   const StepWeights w = WeightsOf(skip_weight, {}, {}, SkipScale(skip), true);

@@ -54,8 +54,10 @@ torch::Tensor ConvNormActImpl::Apply(const torch::Tensor& x, const torch::Tensor
   const torch::Tensor& applied_bias = bias();
   const ConvolutionGeometry geometry{o.stride, (o.kernel - 1) / 2 * o.dilation, o.dilation, o.groups};
   const bool calibrating = CalibrationActive() && o.int8;
-  if (calibrating) ++calibration_calls_;
-  if (calibrating) ranges_.input += (LargestMagnitude(x) - ranges_.input) / calibration_calls_;
+  if (calibrating) {
+    ++calibration_calls_;
+    ranges_.input += (LargestMagnitude(x) - ranges_.input) / calibration_calls_;
+  }
   if (int8_) {
     // A float map into an int8 layer (the network's input) is rounded here.
     const torch::Tensor q = x.is_quantized() ? x : QuantizeMap(x, Int8Scale(ranges_.input, false));
