@@ -35,6 +35,7 @@ add_library(agronav
   seg/nn/depthwise_nhwc.cpp
   seg/nn/hrnet.cpp
   seg/nn/inference_convolution.cpp
+  seg/nn/int8_weights.cpp
   seg/nn/layers.cpp
   seg/nn/lraspp.cpp
   seg/nn/quantized_map.cpp

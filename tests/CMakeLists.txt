@@ -29,6 +29,7 @@ add_executable(agronav_tests
   seg/channel_mean_test.cpp
   seg/classified_up_step_test.cpp
   seg/inference_convolution_test.cpp
+  seg/int8_weights_test.cpp
   seg/layers_test.cpp
   seg/lraspp_reference_test.cpp
   seg/depthwise_nhwc_test.cpp

@@ -3,12 +3,13 @@
 #include <ATen/record_function.h>
 #include <dnnl.hpp>
 
-#include <algorithm>
-#include <cmath>
 #include <cstdint>
-#include <utility>
+#include <memory>
+#include <string>
+#include <unordered_map>
+#include <vector>
 
-#include "bfloat16_bits.hpp"
+#include "int8_weights.hpp"
 #include "quantized_map.hpp"
 
 namespace agronav::nn {
@@ -40,47 +41,6 @@ DataType TypeOf(const torch::Tensor& t) {
 }
 
 float ScaleOf(const torch::Tensor& t) { return t.defined() && t.is_quantized() ? static_cast<float>(t.q_scale()) : 0.0f; }
-
-// Symmetric per output channel: the largest weight maps to 127.
-torch::Tensor Int8WeightScales(const torch::Tensor& weight) {
-  return (weight.to(torch::kFloat).abs().amax({1, 2, 3}) / 127.0f).clamp_min_(1e-12f).contiguous();
-}
-
-// q[o][i] = round(w[o][i] * s[i] / scale[o]), saturating: a 1x1
-// convolution's weights, one pass.
-template <class T>
-void RoundScaled1x1(const T* w, const float* s, const float* scales, int64_t out, int64_t in, std::int8_t* q) {
-  for (int64_t o = 0; o < out; ++o) {
-    for (int64_t i = 0; i < in; ++i) {
-      // Divided, not multiplied by the inverse: the same roundings as below.
-      const float v = std::clamp(AsFloat(w[o * in + i]) * s[i] / scales[o], -127.0f, 127.0f);
-      q[o * in + i] = static_cast<std::int8_t>(std::nearbyint(v));
-    }
-  }
-}
-
-// The weights (times the input scale, if any) rounded onto int8 integers of
-// `scales` (one per output channel), saturating. With an input scale (on
-// every frame, for squeeze and excitation) a 1x1 convolution's take one
-// pass instead of six tensor operations.
-torch::Tensor Int8Weights(const torch::Tensor& weight, const torch::Tensor& input_scale, const torch::Tensor& scales) {
-  if (input_scale.defined() && weight.size(2) == 1 && weight.size(3) == 1 && weight.is_contiguous() &&
-      (weight.scalar_type() == torch::kFloat || weight.scalar_type() == torch::kBFloat16)) {
-    const torch::Tensor s = input_scale.to(torch::kFloat).contiguous();
-    torch::Tensor q = torch::empty(weight.sizes(), torch::kChar);
-    const int64_t out = weight.size(0), in = weight.size(1);
-    auto* to = q.data_ptr<std::int8_t>();
-    if (weight.scalar_type() == torch::kFloat)
-      RoundScaled1x1(weight.data_ptr<float>(), s.data_ptr<float>(), scales.data_ptr<float>(), out, in, to);
-    else
-      RoundScaled1x1(reinterpret_cast<const std::uint16_t*>(weight.data_ptr<at::BFloat16>()), s.data_ptr<float>(),
-                     scales.data_ptr<float>(), out, in, to);
-    return q;
-  }
-  torch::Tensor w = weight.to(torch::kFloat);
-  if (input_scale.defined()) w = w * input_scale.to(torch::kFloat).view({1, -1, 1, 1});
-  return (w / scales.view({-1, 1, 1, 1})).round_().clamp_(-127, 127).to(torch::kChar).contiguous();
-}
 
 Dims SizesOf(const torch::Tensor& t) { return Dims(t.sizes().begin(), t.sizes().end()); }
 
