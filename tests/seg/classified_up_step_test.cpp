@@ -23,21 +23,30 @@ torch::Tensor Reference(const torch::Tensor& skip, const torch::Tensor& skip_wei
   return F::conv2d(h, classifier_weight.to(d), F::Conv2dFuncOptions().bias(classifier_bias.to(d)));
 }
 
-// The same with bfloat16 products: the skip weights (times an int8 map's
-// scale) and the ReLU's output rounded to bfloat16 (through float32, as the
-// kernel rounds its float32 sums), the classifier's weights too.
-torch::Tensor BFloat16Reference(const torch::Tensor& skip, const torch::Tensor& skip_weight, const torch::Tensor& coarse,
-                                const torch::Tensor& classifier_weight, const torch::Tensor& classifier_bias) {
+torch::Tensor RoundedToBFloat16(const torch::Tensor& t) {
+  return t.to(torch::kFloat).to(torch::kBFloat16).to(torch::kDouble);
+}
+
+// The ReLU's output with bfloat16 products, in float64: the skip weights
+// (times an int8 map's scale) rounded to bfloat16.
+torch::Tensor BFloat16Hidden(const torch::Tensor& skip, const torch::Tensor& skip_weight, const torch::Tensor& coarse) {
   const auto d = torch::kDouble;
-  auto rounded = [](const torch::Tensor& t) { return t.to(torch::kFloat).to(torch::kBFloat16).to(torch::kDouble); };
   const double scale = skip.is_quantized() ? skip.q_scale() : 1.0;
   const torch::Tensor values = skip.is_quantized() ? skip.int_repr().to(d) : skip.to(d);
   const torch::Tensor resized = F::interpolate(coarse.to(d), F::InterpolateFuncOptions()
                                                                  .size(std::vector<int64_t>{skip.size(2), skip.size(3)})
                                                                  .mode(torch::kBilinear)
                                                                  .align_corners(false));
-  const torch::Tensor h = torch::relu(F::conv2d(values, rounded(skip_weight.to(d) * scale)) + resized);
-  return F::conv2d(rounded(h), rounded(classifier_weight), F::Conv2dFuncOptions().bias(classifier_bias.to(d)));
+  return torch::relu(F::conv2d(values, RoundedToBFloat16(skip_weight.to(d) * scale)) + resized);
+}
+
+// The step with bfloat16 products: the ReLU's output rounded to bfloat16
+// (through float32, as the kernel rounds its float32 sums), the classifier's
+// weights too.
+torch::Tensor BFloat16Reference(const torch::Tensor& skip, const torch::Tensor& skip_weight, const torch::Tensor& coarse,
+                                const torch::Tensor& classifier_weight, const torch::Tensor& classifier_bias) {
+  return F::conv2d(RoundedToBFloat16(BFloat16Hidden(skip, skip_weight, coarse)), RoundedToBFloat16(classifier_weight),
+                   F::Conv2dFuncOptions().bias(classifier_bias.to(torch::kDouble)));
 }
 
 // Each loop: AVX-512 where the CPU has it, and the portable one.
@@ -150,6 +159,35 @@ TEST(RefinedUpStep, IsTheReluOfSkipConvolutionPlusResizedCoarseInBFloat16) {
   // A float32 map is not taken.
   EXPECT_FALSE(nn::RefinedUpStepTakes(torch::randn({1, 16, 4, 4}).contiguous(cl),
                                       torch::randn({1, 32, 2, 2}).to(torch::kBFloat16).contiguous(cl)));
+}
+
+// With an output scale: an int8 map (kQUInt8) of that scale whose integers
+// are the float64 reference's ReLU output on that scale, rounded and
+// saturating at 255 (a scale small enough that the largest do), within one
+// step where float32 and float64 sums round apart, and in most places equal.
+TEST(RefinedUpStep, Int8OutputIsTheReluRoundedOntoItsScale) {
+  if (!CpuHasBFloat16()) GTEST_SKIP() << "RefinedUpStep needs bfloat16 dot products";
+  torch::manual_seed(24);
+  const auto cl = at::MemoryFormat::ChannelsLast;
+  for (const int64_t channels : {32, 128}) {
+    const torch::Tensor skip = nn::QuantizeMap(torch::randn({2, 16, 35, 45}).contiguous(cl), 0.03f);
+    const torch::Tensor coarse = torch::randn({2, channels, 18, 23}).to(torch::kBFloat16).contiguous(cl);
+    const torch::Tensor skip_weight = torch::randn({channels, 16, 1, 1}) / 4;
+    const torch::Tensor hidden = BFloat16Hidden(skip, skip_weight, coarse);
+    const float scale = static_cast<float>(hidden.max().item<double>() / 300);
+    const torch::Tensor out = nn::RefinedUpStep(skip, skip_weight, coarse, scale);
+    ASSERT_EQ(out.sizes(), hidden.sizes());
+    EXPECT_EQ(out.scalar_type(), torch::kQUInt8);
+    EXPECT_FLOAT_EQ(out.q_scale(), scale);
+    EXPECT_EQ(out.q_zero_point(), 0);
+    EXPECT_TRUE(out.is_contiguous(cl));
+    const torch::Tensor expected = (hidden / scale).round().clamp(0, 255);
+    const torch::Tensor error = (out.int_repr().to(torch::kDouble) - expected).abs();
+    EXPECT_LE(error.max().item<double>(), 1.0) << channels;
+    EXPECT_LT(error.gt(0).to(torch::kDouble).mean().item<double>(), 0.01) << channels;
+    EXPECT_GT(expected.eq(255).sum().item<int64_t>(), 0);  // the case saturates
+    EXPECT_GT(expected.eq(0).to(torch::kDouble).mean().item<double>(), 0.2);  // and the ReLU clips
+  }
 }
 
 // Maps in the planar layout are taken as well (copied to channels-last).

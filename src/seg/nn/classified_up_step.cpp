@@ -14,6 +14,7 @@
 #include "avx512_lanes.hpp"
 #include "bfloat16_bits.hpp"
 #include "bilinear_taps.hpp"
+#include "quantized_map.hpp"
 
 namespace agronav::nn {
 namespace {
@@ -28,6 +29,7 @@ struct StepWeights {
   // inputs 2i and 2i + 1 side by side, [S / 2][C][2]; the classifier's.
   int64_t paired_inputs = 0;
   std::vector<std::uint16_t> skip_pairs, classifier_bfloat16;
+  float output_inverse_scale = 0;  // RefinedUpStep's int8 output: 1 / its scale
 };
 
 StepWeights WeightsOf(const torch::Tensor& skip_weight, const torch::Tensor& classifier_weight,
@@ -66,12 +68,14 @@ template <class T, class O = float>
 using RowFunction = void (*)(const T* skip, const float* blended, const BilinearTap* taps, int64_t width,
                              const StepWeights& w, O* out);
 
-// Which loop a call runs: one of them is set. `refine`: no classifier, the
-// ReLU's output stored as bfloat16 (RefinedUpStep).
+// Which loop a call runs: one of them is set (the refines both, the output's
+// type picks). `refine`: no classifier, the ReLU's output stored as bfloat16;
+// `refine_int8`: as the integers of an int8 map (RefinedUpStep).
 struct RowLoop {
   RowFunction<float> float32 = nullptr;
   RowFunction<std::uint16_t> bfloat16 = nullptr;
   RowFunction<std::uint16_t, std::uint16_t> refine = nullptr;
+  RowFunction<std::uint16_t, std::uint8_t> refine_int8 = nullptr;
 };
 
 // The portable loop, for CPUs without AVX-512 and for shapes the AVX-512 one
@@ -228,7 +232,9 @@ AGRONAV_AVX512_BF16 inline void ClassifyPairs(const __m512bh (&pairs)[kPixels][k
 // The same with bfloat16 products (the CPU's dot products of pairs, float32
 // sums): pairs of skip inputs, and pairs of channels into the classifier
 // (the ReLU's output rounded to bfloat16). kBlocks even. kClasses 0: no
-// classifier, the rounded ReLU output is stored (C bfloat16 values a pixel).
+// classifier, the ReLU output is stored: rounded to bfloat16 (O uint16_t), or
+// to the nearest even integer of the int8 map's scale, saturating (O
+// uint8_t); C values a pixel.
 template <int kBlocks, int kClasses, int kPixels, class O>
 AGRONAV_AVX512_BF16 inline void PixelsBFloat16(const std::uint16_t* skip, const float* blended,
                                                const BilinearTap* taps, const StepWeights& w, O* out) {
@@ -254,11 +260,24 @@ AGRONAV_AVX512_BF16 inline void PixelsBFloat16(const std::uint16_t* skip, const 
   }
   __m512bh pairs[kPixels][kBlocks / 2];  // element e of pairs[p][m]: channel 32 m + e
 #pragma GCC unroll 2
-  for (int p = 0; p < kPixels; ++p) {
-    Relu(h[p]);
+  for (int p = 0; p < kPixels; ++p) Relu(h[p]);
+  if constexpr (std::is_same_v<O, std::uint8_t>) {
+    static_assert(kClasses == 0);
+    const __m512 inverse = _mm512_set1_ps(w.output_inverse_scale);
+#pragma GCC unroll 2
+    for (int p = 0; p < kPixels; ++p)
+#pragma GCC unroll 8
+      for (int j = 0; j < kBlocks; ++j) {
+        const __m512i q = _mm512_cvt_roundps_epi32(_mm512_mul_ps(h[p][j], inverse),
+                                                   _MM_FROUND_TO_NEAREST_INT | _MM_FROUND_NO_EXC);
+        _mm_storeu_si128(reinterpret_cast<__m128i*>(out + p * kChannels + 16 * j), _mm512_cvtusepi32_epi8(q));
+      }
+    return;
+  }
+#pragma GCC unroll 2
+  for (int p = 0; p < kPixels; ++p)
 #pragma GCC unroll 4
     for (int m = 0; m < kBlocks / 2; ++m) pairs[p][m] = _mm512_cvtne2ps_pbh(h[p][2 * m + 1], h[p][2 * m]);
-  }
   if constexpr (kClasses == 0) {
 #pragma GCC unroll 2
     for (int p = 0; p < kPixels; ++p)
@@ -324,7 +343,8 @@ RowLoop Float32For(int64_t classes) {
 
 template <int kBlocks>
 RowLoop BFloat16For(int64_t classes) {
-  if (classes == 0) return {nullptr, nullptr, RowBFloat16<kBlocks, 0, std::uint16_t>};
+  if (classes == 0)
+    return {nullptr, nullptr, RowBFloat16<kBlocks, 0, std::uint16_t>, RowBFloat16<kBlocks, 0, std::uint8_t>};
   return {nullptr, classes <= 8 ? RowBFloat16<kBlocks, 8> : RowBFloat16<kBlocks, 16>, nullptr};
 }
 
@@ -421,6 +441,9 @@ void Rows(const S* skip, const T* coarse, const Geometry& g, const StepWeights& 
       if constexpr (std::is_same_v<O, std::uint16_t>) {
         loop.refine(BFloat16Row(in, g.width, w, bfloat16_row), blended.data(), cols.data(), g.width, w,
                     out + row * g.width * w.channels);
+      } else if constexpr (std::is_same_v<O, std::uint8_t>) {
+        loop.refine_int8(BFloat16Row(in, g.width, w, bfloat16_row), blended.data(), cols.data(), g.width, w,
+                         out + row * g.width * w.channels);
       } else {
         float* logits = out + row * g.width * w.classes;
         if (loop.bfloat16)
@@ -519,16 +542,22 @@ bool RefinedUpStepTakes(const torch::Tensor& skip, const torch::Tensor& coarse) 
 }
 
 torch::Tensor RefinedUpStep(const torch::Tensor& skip_in, const torch::Tensor& skip_weight,
-                            const torch::Tensor& coarse_in) {
+                            const torch::Tensor& coarse_in, float output_scale) {
   RECORD_FUNCTION("agronav::RefinedUpStep", std::vector<c10::IValue>({skip_in, coarse_in}));
   const auto [skip, coarse] = LoopMaps(skip_in, coarse_in, skip_weight, "RefinedUpStep");
   TORCH_CHECK(RefinedUpStepTakes(skip, coarse), "RefinedUpStep: maps or CPU it does not take (see RefinedUpStepTakes)");
   const int64_t channels = coarse.size(1);
-  const StepWeights w = WeightsOf(skip_weight, {}, {}, SkipScale(skip), true);
-  torch::Tensor x = torch::empty({skip.size(0), channels, skip.size(2), skip.size(3)},
-                                 torch::dtype(torch::kBFloat16).memory_format(at::MemoryFormat::ChannelsLast));
-  RunRows(skip, coarse, w, ChooseLoop(channels, 0, KernelLoop::kFastest, true),
-          reinterpret_cast<std::uint16_t*>(x.data_ptr<at::BFloat16>()), true);
+  StepWeights w = WeightsOf(skip_weight, {}, {}, SkipScale(skip), true);
+  const RowLoop loop = ChooseLoop(channels, 0, KernelLoop::kFastest, true);
+  const std::vector<int64_t> sizes{skip.size(0), channels, skip.size(2), skip.size(3)};
+  if (output_scale > 0) {
+    w.output_inverse_scale = 1.0f / output_scale;
+    torch::Tensor q = EmptyInt8(sizes, output_scale, true);
+    RunRows(skip, coarse, w, loop, reinterpret_cast<std::uint8_t*>(q.data_ptr<c10::quint8>()), true);
+    return q;
+  }
+  torch::Tensor x = torch::empty(sizes, torch::dtype(torch::kBFloat16).memory_format(at::MemoryFormat::ChannelsLast));
+  RunRows(skip, coarse, w, loop, reinterpret_cast<std::uint16_t*>(x.data_ptr<at::BFloat16>()), true);
   return x;
 }
 

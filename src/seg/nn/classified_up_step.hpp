@@ -34,12 +34,16 @@ bool ClassifiedUpStepTakesBFloat16(const torch::Tensor& skip, const torch::Tenso
                                    KernelLoop loop = KernelLoop::kFastest);
 
 // The up-steps before the last, likewise without a classifier: relu(
-// skip_conv(skip) + resize(coarse)) as a bfloat16 map [N, C, H, W],
-// channels-last, with bfloat16 products (the ReLU's output rounded once).
+// skip_conv(skip) + resize(coarse)) as a map [N, C, H, W], channels-last,
+// with bfloat16 products: a bfloat16 map (the ReLU's output rounded once),
+// or where output_scale > 0 an int8 map (kQUInt8) of that scale, rounded
+// from the float32 sums (for an int8 convolution after it: the head's 1/4
+// scale map is 1.8 MB in bfloat16 at 640x360).
 // Only where RefinedUpStepTakes (a bf16 or int8 network's maps on a CPU with
 // bfloat16 dot products, C a multiple of 32 up to 128); elsewhere the steps
 // run one by one (InferenceConvolution, AddResizedInPlace).
 bool RefinedUpStepTakes(const torch::Tensor& skip, const torch::Tensor& coarse);
-torch::Tensor RefinedUpStep(const torch::Tensor& skip, const torch::Tensor& skip_weight, const torch::Tensor& coarse);
+torch::Tensor RefinedUpStep(const torch::Tensor& skip, const torch::Tensor& skip_weight, const torch::Tensor& coarse,
+                            float output_scale = 0);
 
 }  // namespace agronav::nn

@@ -101,6 +101,12 @@ void ConvNormActImpl::EnableInt8() {
   int8_ = true;
 }
 
+void ConvNormActImpl::ObserveOutput(const torch::Tensor& y) {
+  if (!CalibrationActive() || !options_.int8) return;
+  ++calibration_calls_;
+  ranges_.output += (LargestMagnitude(y) - ranges_.output) / calibration_calls_;
+}
+
 void ConvNormActImpl::CastFoldedBias(torch::ScalarType type) {
   if (folded_bias_.defined()) folded_bias_ = folded_bias_.to(type);
 }

@@ -60,6 +60,11 @@ class ConvNormActImpl : public torch::nn::Module {
   // output is an int8 map of its output range, a float input is rounded to
   // its input range.
   void EnableInt8();
+  bool int8_enabled() const { return int8_; }
+  // Calibration of a layer whose output a fused computation makes in its
+  // stead (the LR-ASPP head's up-steps): `y` is that output. Only while a
+  // CalibrationRecorder lives, else nothing.
+  void ObserveOutput(const torch::Tensor& y);
 
  private:
   torch::Tensor Apply(const torch::Tensor& x, const torch::Tensor& residual, const torch::Tensor& channel_scale);

@@ -17,9 +17,12 @@ LRASPPHeadImpl::LRASPPHeadImpl(std::vector<int> in, std::vector<int> branch, int
   for (size_t i = 0; i < branch.size(); ++i) {
     skip_convs_.push_back(register_module("convs" + std::to_string(i),
                                           torch::nn::Conv2d(torch::nn::Conv2dOptions(in[i], branch[i], 1).bias(false))));
+    // The steps before the last write a map (RefinedUpStep): an int8 one
+    // where calibrated. The last one's never exists (ClassifiedUpStep).
     conv_ups_.push_back(register_module(
         "conv_ups" + std::to_string(i),
-        ConvNormAct(ConvNormActOptions{channels + branch[i], channels, 1, 1, 1, 1, true, false, Activation::kReLU})));
+        ConvNormAct(ConvNormActOptions{channels + branch[i], channels, 1, 1, 1, 1, true, false, Activation::kReLU,
+                                       i > 0})));
   }
   dropout_ = register_module("dropout", torch::nn::Dropout(0.1));
   classifier_ = register_module("conv_seg", torch::nn::Conv2d(torch::nn::Conv2dOptions(channels, num_classes, 1)));
@@ -63,12 +66,15 @@ torch::Tensor LRASPPHeadImpl::ClassifyFused(torch::Tensor x, const std::vector<t
     // its input through at inference; the steps before it in one pass where
     // RefinedUpStep takes their maps.
     if (i == 0) return ClassifiedUpStep(features[0], step.skip_weight, coarse, classifier_weight_, classifier_bias_);
+    ConvNormActImpl& up = *conv_ups_[i];
     if (RefinedUpStepTakes(features[i], coarse)) {
-      x = RefinedUpStep(features[i], step.skip_weight, coarse);
+      x = RefinedUpStep(features[i], step.skip_weight, coarse,
+                        up.int8_enabled() ? Int8Scale(up.ranges().output, true) : 0.0f);
     } else {
       torch::Tensor y = step.on_skip.Run(features[i], step.skip_weight, {}, {}, Activation::kNone);
-      x = AddResizedInPlace(y, coarse, conv_ups_[i]->activation());
+      x = AddResizedInPlace(y, coarse, up.activation());
     }
+    up.ObserveOutput(x);
   }
 }
 
