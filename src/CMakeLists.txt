@@ -33,6 +33,7 @@ add_library(agronav
   seg/nn/channel_mean.cpp
   seg/nn/classified_up_step.cpp
   seg/nn/depthwise_nhwc.cpp
+  seg/nn/excitation_scale.cpp
   seg/nn/hrnet.cpp
   seg/nn/inference_convolution.cpp
   seg/nn/int8_weights.cpp

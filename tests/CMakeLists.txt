@@ -33,6 +33,7 @@ add_executable(agronav_tests
   seg/layers_test.cpp
   seg/lraspp_reference_test.cpp
   seg/depthwise_nhwc_test.cpp
+  seg/excitation_scale_test.cpp
   seg/networks_test.cpp
   seg/pseudo_label_test.cpp
   seg/quantized_map_test.cpp

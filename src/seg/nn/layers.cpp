@@ -2,6 +2,7 @@
 
 #include "channel_mean.hpp"
 #include "depthwise_nhwc.hpp"
+#include "excitation_scale.hpp"
 #include "quantized_map.hpp"
 
 #include <cassert>
@@ -118,9 +119,11 @@ SqueezeExciteImpl::SqueezeExciteImpl(int channels, int squeezed) {
 }
 
 torch::Tensor SqueezeExciteImpl::Scale(const torch::Tensor& x) {
-  // At inference, one pass over the map (channel_mean.hpp).
-  const torch::Tensor pooled = torch::GradMode::is_enabled() ? torch::adaptive_avg_pool2d(x, {1, 1}) : ChannelMean(x);
-  return expand_->forward(reduce_->forward(pooled.to(reduce_->weight().scalar_type())));
+  if (torch::GradMode::is_enabled())
+    return expand_->forward(reduce_->forward(torch::adaptive_avg_pool2d(x, {1, 1}).to(reduce_->weight().scalar_type())));
+  // At inference, one pass over the map (channel_mean.hpp) and one small loop
+  // for the two layers (excitation_scale.hpp).
+  return ExcitationScale(ChannelMean(x), reduce_->weight(), reduce_->bias(), expand_->weight(), expand_->bias());
 }
 
 void ToChannelsLast(torch::nn::Module& module) {
