@@ -42,6 +42,7 @@ add_library(agronav
   seg/nn/quantized_map.cpp
   seg/nn/mobilenetv3.cpp
   seg/nn/networks.cpp
+  seg/nn/packed_int8_weights.cpp
   seg/nn/resnest.cpp
   seg/nn/segformer.cpp
   seg/overlay.cpp

@@ -35,6 +35,7 @@ add_executable(agronav_tests
   seg/depthwise_nhwc_test.cpp
   seg/excitation_scale_test.cpp
   seg/networks_test.cpp
+  seg/packed_int8_weights_test.cpp
   seg/pseudo_label_test.cpp
   seg/quantized_map_test.cpp
   seg/shipped_model_test.cpp

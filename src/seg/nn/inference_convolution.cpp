@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "int8_weights.hpp"
+#include "packed_int8_weights.hpp"
 #include "quantized_map.hpp"
 
 namespace agronav::nn {
@@ -107,6 +108,7 @@ struct InferenceConvolution::Plan {
   dnnl::memory packed_weights;
   dnnl::memory::desc stored_weights;
   dnnl::reorder pack;
+  std::unique_ptr<PackedInt8Weights> direct_pack;  // int8 1x1 weights written without the reorder, where taken
   std::string implementation;
 
   bool int8() const { return x_scale > 0; }
@@ -261,6 +263,10 @@ torch::Tensor InferenceConvolution::Run(const torch::Tensor& x, const torch::Ten
         p.primitive = dnnl::convolution_forward(pd);
         p.packed_weights = dnnl::memory(pd.weights_desc(), Engine());
         p.pack = dnnl::reorder(dnnl::reorder::primitive_desc(Engine(), p.stored_weights, Engine(), pd.weights_desc()));
+        if (p.int8() && g.groups == 1 && w.size(2) == 1 && w.size(3) == 1) {
+          p.direct_pack = std::make_unique<PackedInt8Weights>(pd.weights_desc());
+          if (!p.direct_pack->Taken()) p.direct_pack.reset();
+        }
         p.fuses_residual = fuse_residual;
         p.through_onednn = true;
         break;
@@ -275,8 +281,12 @@ torch::Tensor InferenceConvolution::Run(const torch::Tensor& x, const torch::Ten
 
   if (p.scaled_input || p.packed_from != w.data_ptr() || p.packed_version != w._version()) {
     const torch::Tensor stored = p.WeightsToPack(w, input_scale);
-    dnnl::memory from(p.stored_weights, Engine(), stored.data_ptr());
-    p.pack.execute(Stream(), from, p.packed_weights);
+    if (p.direct_pack) {
+      p.direct_pack->Write(stored.data_ptr<std::int8_t>(), p.packed_weights.get_data_handle());
+    } else {
+      dnnl::memory from(p.stored_weights, Engine(), stored.data_ptr());
+      p.pack.execute(Stream(), from, p.packed_weights);
+    }
     p.packed_from = p.scaled_input ? nullptr : w.data_ptr();
     p.packed_version = p.scaled_input ? -1 : w._version();
   }
