@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include "../../src/seg/nn/layers.hpp"
+#include "../nn_test_support.hpp"
 
 namespace agronav {
 namespace {
@@ -36,7 +37,11 @@ TEST(ExcitationScale, HandComputed) {
 // last 16 (MobileNetV3-Small's largest block, 576 -> 144, among them),
 // channels-last weights; float32 within float32 rounding, bfloat16 weights
 // and means within the output's bfloat16 step.
-TEST(ExcitationScale, EqualsLibtorchsLayers) {
+class ExcitationScaleLoop : public ::testing::TestWithParam<nn::KernelLoop> {};
+INSTANTIATE_TEST_SUITE_P(Seg, ExcitationScaleLoop, ::testing::Values(nn::KernelLoop::kFastest, nn::KernelLoop::kPortable),
+                         test::KernelLoopName);
+
+TEST_P(ExcitationScaleLoop, EqualsLibtorchsLayers) {
   torch::manual_seed(31);
   const auto cl = at::MemoryFormat::ChannelsLast;
   for (const auto& [c, s] : {std::pair<int64_t, int64_t>{40, 12}, {16, 8}, {576, 144}, {7, 3}}) {
@@ -44,7 +49,7 @@ TEST(ExcitationScale, EqualsLibtorchsLayers) {
     const torch::Tensor w1 = (torch::randn({s, c, 1, 1}) / std::sqrt(c)).contiguous(cl), b1 = torch::randn({s}) / 4;
     const torch::Tensor w2 = (torch::randn({c, s, 1, 1}) * 2 / std::sqrt(s)).contiguous(cl), b2 = torch::randn({c}) * 3;
     const torch::Tensor expected = Reference(means, w1, b1, w2, b2);
-    const torch::Tensor got = nn::ExcitationScale(means, w1, b1, w2, b2);
+    const torch::Tensor got = nn::ExcitationScale(means, w1, b1, w2, b2, GetParam());
     EXPECT_EQ(got.scalar_type(), torch::kFloat);
     EXPECT_LT((got.to(torch::kDouble) - expected).abs().max().item<double>(), 1e-5) << c << " -> " << s;
     // Not a trivial case: the hard sigmoid's both ends and its middle occur.
@@ -53,11 +58,11 @@ TEST(ExcitationScale, EqualsLibtorchsLayers) {
 
     auto bf = [](const torch::Tensor& t) { return t.to(torch::kBFloat16); };
     const torch::Tensor expected_bf16 = Reference(bf(means), bf(w1), bf(b1), bf(w2), bf(b2));
-    const torch::Tensor got_bf16 = nn::ExcitationScale(bf(means), bf(w1), bf(b1), bf(w2), bf(b2));
+    const torch::Tensor got_bf16 = nn::ExcitationScale(bf(means), bf(w1), bf(b1), bf(w2), bf(b2), GetParam());
     EXPECT_EQ(got_bf16.scalar_type(), torch::kBFloat16);
     EXPECT_LT((got_bf16.to(torch::kDouble) - expected_bf16).abs().max().item<double>(), 1.0 / 256) << c;
     // Float32 means into bfloat16 weights (an int8 map's means).
-    const torch::Tensor mixed = nn::ExcitationScale(means, bf(w1), bf(b1), bf(w2), bf(b2));
+    const torch::Tensor mixed = nn::ExcitationScale(means, bf(w1), bf(b1), bf(w2), bf(b2), GetParam());
     EXPECT_LT((mixed.to(torch::kDouble) - Reference(means, bf(w1), bf(b1), bf(w2), bf(b2))).abs().max().item<double>(),
               1.0 / 256)
         << c;

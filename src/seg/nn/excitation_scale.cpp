@@ -7,12 +7,14 @@
 #include <type_traits>
 #include <vector>
 
+#include "avx512_lanes.hpp"
 #include "bfloat16_bits.hpp"
 
 namespace agronav::nn {
 namespace {
 
-// 16 partial sums, so that the compiler vectorizes without reassociating.
+// The portable loop: 16 partial sums, so that a compiler may vectorize it
+// without reassociating.
 template <class A, class B>
 inline float Dot(const A* a, const B* b, int64_t n) {
   float lanes[16] = {};
@@ -28,16 +30,43 @@ inline float Dot(const A* a, const B* b, int64_t n) {
 inline float Stored(float v, float) { return v; }
 inline std::uint16_t Stored(float v, std::uint16_t) { return FloatToBFloat16(v); }
 
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"  // GCC 12 inside its intrinsics, see avx512_lanes.hpp
+
+// The same, 16 products a step (the loop above took 20 us for 576 -> 144 ->
+// 576 here).
+template <class A, class B>
+AGRONAV_AVX512 inline float DotAvx512(const A* a, const B* b, int64_t n) {
+  __m512 sum = _mm512_setzero_ps();
+  for (int64_t i = 0; i < n; i += 16) {
+    const __mmask16 m = FirstLanes(n - i);
+    sum = _mm512_fmadd_ps(Load16(a + i, m), Load16(b + i, m), sum);
+  }
+  return _mm512_reduce_add_ps(sum);
+}
+
+#pragma GCC diagnostic pop
+
+inline float HardSigmoid(float v) { return std::clamp(v + 3.0f, 0.0f, 6.0f) / 6.0f; }  // libtorch's
+
 // One image: `hidden` holds the S reduced values.
 template <class M, class W>
-__attribute__((target_clones("avx512f", "avx2", "default"))) void Excite(
-    const M* means, const W* reduce_weight, const W* reduce_bias, const W* expand_weight, const W* expand_bias,
-    int64_t channels, int64_t squeezed, float* hidden, W* out) {
+void Excite(const M* means, const W* reduce_weight, const W* reduce_bias, const W* expand_weight, const W* expand_bias,
+            int64_t channels, int64_t squeezed, float* hidden, W* out) {
   for (int64_t s = 0; s < squeezed; ++s)
     hidden[s] = std::max(0.0f, AsFloat(reduce_bias[s]) + Dot(reduce_weight + s * channels, means, channels));
+  for (int64_t c = 0; c < channels; ++c)
+    out[c] = Stored(HardSigmoid(AsFloat(expand_bias[c]) + Dot(expand_weight + c * squeezed, hidden, squeezed)), W{});
+}
+
+template <class M, class W>
+AGRONAV_AVX512 void ExciteAvx512(const M* means, const W* reduce_weight, const W* reduce_bias, const W* expand_weight,
+                                 const W* expand_bias, int64_t channels, int64_t squeezed, float* hidden, W* out) {
+  for (int64_t s = 0; s < squeezed; ++s)
+    hidden[s] = std::max(0.0f, AsFloat(reduce_bias[s]) + DotAvx512(reduce_weight + s * channels, means, channels));
   for (int64_t c = 0; c < channels; ++c) {
-    const float v = AsFloat(expand_bias[c]) + Dot(expand_weight + c * squeezed, hidden, squeezed);
-    out[c] = Stored(std::clamp(v + 3.0f, 0.0f, 6.0f) / 6.0f, W{});  // libtorch's hardsigmoid
+    const float v = AsFloat(expand_bias[c]) + DotAvx512(expand_weight + c * squeezed, hidden, squeezed);
+    out[c] = Stored(HardSigmoid(v), W{});
   }
 }
 
@@ -56,21 +85,21 @@ W* Data(const torch::Tensor& t) {
 
 template <class M, class W>
 void ExciteAll(const torch::Tensor& means, const torch::Tensor& w1, const torch::Tensor& b1, const torch::Tensor& w2,
-               const torch::Tensor& b2, torch::Tensor& out) {
+               const torch::Tensor& b2, torch::Tensor& out, bool avx512) {
   const int64_t n = means.size(0), channels = w1.size(1), squeezed = w1.size(0);
   std::vector<float> hidden(squeezed);
   const M* m = Data<M>(means);
   W* o = Data<W>(out);
   for (int64_t i = 0; i < n; ++i)
-    Excite(m + i * channels, Data<W>(w1), Data<W>(b1), Data<W>(w2), Data<W>(b2), channels, squeezed, hidden.data(),
-           o + i * channels);
+    (avx512 ? ExciteAvx512<M, W> : Excite<M, W>)(m + i * channels, Data<W>(w1), Data<W>(b1), Data<W>(w2), Data<W>(b2),
+                                                 channels, squeezed, hidden.data(), o + i * channels);
 }
 
 }  // namespace
 
 torch::Tensor ExcitationScale(const torch::Tensor& means_in, const torch::Tensor& reduce_weight,
                               const torch::Tensor& reduce_bias, const torch::Tensor& expand_weight,
-                              const torch::Tensor& expand_bias) {
+                              const torch::Tensor& expand_bias, KernelLoop loop) {
   RECORD_FUNCTION("agronav::ExcitationScale", std::vector<c10::IValue>({means_in}));
   const auto type = reduce_weight.scalar_type();
   TORCH_CHECK(type == torch::kFloat || type == torch::kBFloat16, "ExcitationScale: float32 or bfloat16 weights");
@@ -90,16 +119,17 @@ torch::Tensor ExcitationScale(const torch::Tensor& means_in, const torch::Tensor
       means_in.scalar_type() == torch::kBFloat16 ? means_in.contiguous() : means_in.to(torch::kFloat).contiguous();
   torch::Tensor out = torch::empty({means.size(0), channels, 1, 1}, torch::dtype(type));
   const bool bfloat16_means = means.scalar_type() == torch::kBFloat16;
+  const bool avx512 = loop == KernelLoop::kFastest && HasAvx512();
   if (type == torch::kFloat) {
     if (bfloat16_means)
-      ExciteAll<std::uint16_t, float>(means, w1, b1, w2, b2, out);
+      ExciteAll<std::uint16_t, float>(means, w1, b1, w2, b2, out, avx512);
     else
-      ExciteAll<float, float>(means, w1, b1, w2, b2, out);
+      ExciteAll<float, float>(means, w1, b1, w2, b2, out, avx512);
   } else {
     if (bfloat16_means)
-      ExciteAll<std::uint16_t, std::uint16_t>(means, w1, b1, w2, b2, out);
+      ExciteAll<std::uint16_t, std::uint16_t>(means, w1, b1, w2, b2, out, avx512);
     else
-      ExciteAll<float, std::uint16_t>(means, w1, b1, w2, b2, out);
+      ExciteAll<float, std::uint16_t>(means, w1, b1, w2, b2, out, avx512);
   }
   return out;
 }
