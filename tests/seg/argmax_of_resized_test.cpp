@@ -56,7 +56,9 @@ TEST_P(ArgmaxOfResizedLoop, HandComputedDoubling) {
 // Against libtorch: exact doubling, the odd sizes of frames that do not
 // halve evenly, a shrink (sources of 16 outputs wider than 16 samples: the
 // AVX-512 loop's gathers), no resize at all, one class and more classes than
-// a vector holds, float32 and bfloat16, planar and channels-last.
+// a vector holds, float32 and bfloat16, planar and channels-last. Each case
+// runs three times in a row and the cases in turn: the taps kept for the
+// last chain are reused, then replaced.
 TEST_P(ArgmaxOfResizedLoop, IsResizeThenArgmax) {
   torch::manual_seed(11);
   struct Case {

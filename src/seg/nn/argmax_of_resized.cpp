@@ -215,6 +215,28 @@ class RowCache {
   std::vector<std::vector<float>> rows_;
 };
 
+// Both axes' taps for a source size and a chain of sizes. Video frames ask
+// for the same ones every frame; composing them (maps of taps per output)
+// took about 15% of the pass at 640x360, on one thread while the other waited.
+struct ChainTaps {
+  AxisTaps rows;
+  PaddedTaps cols;
+};
+
+const ChainTaps& TapsFor(int64_t h, int64_t w, const std::vector<int64_t>& heights, const std::vector<int64_t>& widths) {
+  // The last chain this thread asked for.
+  thread_local std::vector<int64_t> key;
+  thread_local ChainTaps taps;
+  std::vector<int64_t> wanted{h, w};
+  wanted.insert(wanted.end(), heights.begin(), heights.end());
+  wanted.insert(wanted.end(), widths.begin(), widths.end());
+  if (wanted != key) {
+    taps = {ComposedTaps(h, heights), Padded(ComposedTaps(w, widths))};
+    key = std::move(wanted);
+  }
+  return taps;
+}
+
 }  // namespace
 
 torch::Tensor ArgmaxOfResized(const torch::Tensor& logits, const std::vector<std::array<int64_t, 2>>& sizes,
@@ -229,8 +251,9 @@ torch::Tensor ArgmaxOfResized(const torch::Tensor& logits, const std::vector<std
     heights.push_back(height);
     widths.push_back(width);
   }
-  const AxisTaps rows = ComposedTaps(h, heights);
-  const PaddedTaps cols = Padded(ComposedTaps(w, widths));
+  const ChainTaps& taps = TapsFor(h, w, heights, widths);
+  const AxisTaps& rows = taps.rows;
+  const PaddedTaps& cols = taps.cols;
   const int64_t height = rows.size(), width = cols.size;
   // [N, h, w, K] float32: each source pixel's classes side by side.
   const torch::Tensor source = logits.to(torch::kFloat).permute({0, 2, 3, 1}).contiguous();
