@@ -39,9 +39,10 @@ class InferenceConvolution {
   // added in float32, after the sums are scaled.
   // The primitive and the reordered weights are kept for the last input
   // shape and scales (video frames share them); weights with an input scale
-  // are reordered every call. Calls that oneDNN has no fast kernel for, or
-  // that Accepts refuses, go through libtorch with the same result. One call
-  // at a time per object, as for a module's forward.
+  // are packed again on every call (int8 1x1 ones written straight into
+  // oneDNN's layout, packed_int8_weights.hpp). Calls that oneDNN has no fast
+  // kernel for, or that Accepts refuses, go through libtorch with the same
+  // result. One call at a time per object, as for a module's forward.
   torch::Tensor Run(const torch::Tensor& x, const torch::Tensor& weight, const torch::Tensor& bias,
                     const ConvolutionGeometry& geometry, Activation act, const torch::Tensor& residual = {},
                     const torch::Tensor& input_scale = {}, float output_scale = 0);
