@@ -5,8 +5,8 @@ the ratio of agronav's MobileNetV3-Large LR-ASPP time to it.
 
   /usr/bin/python3 bench/peer_lraspp.py --agronav build/bin/agronav --threads 2
 
-It needs Debian's python3-torchvision besides python3-torch (`apt-get install
-python3-torchvision`; scripts/setup.sh does not install it: nothing else needs it).
+It needs Debian's python3-torchvision besides python3-torch (scripts/setup.sh
+installs both; by hand, `apt-get install python3-torchvision`).
 
 The two networks are not the same: agronav follows the Agronav reference
 (mmsegmentation's LR-ASPP, output stride 8, head at 1/2 resolution), torchvision's

@@ -15,7 +15,8 @@ packages=(build-essential cmake ninja-build ccache pkg-config
   libtorch-dev libdnnl-dev libopenblas0-openmp libopencv-dev
   libgtest-dev libgmock-dev libbenchmark-dev libcli11-dev nlohmann-json3-dev
   libyaml-cpp-dev libspdlog-dev libfmt-dev libeigen3-dev
-  python3 python3-numpy python3-torch)
+  python3 python3-numpy python3-torch
+  python3-torchvision)  # bench/peer_lraspp.py's torchvision peer
 
 install_packages() {
   local missing=()
