@@ -154,13 +154,13 @@ bool CombineResized(torch::Tensor& y, const torch::Tensor& coarse, float floor, 
   if (y.scalar_type() == torch::kFloat) {
     const auto blend = avx512 ? static_cast<decltype(&BlendFloat<kCombine>)>(BlendAvx512<kCombine>) : BlendFloat<kCombine>;
     BlendRowsResized(y.data_ptr<float>(), source.data_ptr<float>(), n, c, y.size(2), y.size(3), source.size(2),
-               source.size(3), floor, blend);
+                     source.size(3), floor, blend);
   } else {
     const auto blend =
         avx512 ? static_cast<decltype(&BlendBFloat16<kCombine>)>(BlendAvx512<kCombine>) : BlendBFloat16<kCombine>;
     BlendRowsResized(reinterpret_cast<std::uint16_t*>(y.data_ptr<at::BFloat16>()),
-               reinterpret_cast<const std::uint16_t*>(source.data_ptr<at::BFloat16>()), n, c, y.size(2), y.size(3),
-               source.size(2), source.size(3), floor, blend);
+                     reinterpret_cast<const std::uint16_t*>(source.data_ptr<at::BFloat16>()), n, c, y.size(2),
+                     y.size(3), source.size(2), source.size(3), floor, blend);
   }
   return true;
 }

@@ -424,6 +424,15 @@ struct Geometry {
   int64_t n, height, width, coarse_height, coarse_width;
 };
 
+// RowLoop's refine for an output of type O (bfloat16 bits or int8 integers).
+template <class O>
+RowFunction<std::uint16_t, O> RefineFor(const RowLoop& loop) {
+  if constexpr (std::is_same_v<O, std::uint16_t>)
+    return loop.refine;
+  else
+    return loop.refine_int8;
+}
+
 template <class S, class T, class O>
 void Rows(const S* skip, const T* coarse, const Geometry& g, const StepWeights& w, const RowLoop& loop, O* out,
           bool avx512) {
@@ -438,12 +447,9 @@ void Rows(const S* skip, const T* coarse, const Geometry& g, const StepWeights& 
       const T* image = coarse + row / g.height * g.coarse_height * coarse_row;
       BlendRows(image + r.lo * coarse_row, image + r.hi * coarse_row, r.w_hi, coarse_row, blended.data(), avx512);
       const S* in = skip + row * skip_row;
-      if constexpr (std::is_same_v<O, std::uint16_t>) {
-        loop.refine(BFloat16Row(in, g.width, w, bfloat16_row), blended.data(), cols.data(), g.width, w,
-                    out + row * g.width * w.channels);
-      } else if constexpr (std::is_same_v<O, std::uint8_t>) {
-        loop.refine_int8(BFloat16Row(in, g.width, w, bfloat16_row), blended.data(), cols.data(), g.width, w,
-                         out + row * g.width * w.channels);
+      if constexpr (!std::is_same_v<O, float>) {
+        RefineFor<O>(loop)(BFloat16Row(in, g.width, w, bfloat16_row), blended.data(), cols.data(), g.width, w,
+                           out + row * g.width * w.channels);
       } else {
         float* logits = out + row * g.width * w.classes;
         if (loop.bfloat16)

@@ -107,7 +107,7 @@ struct InferenceConvolution::Plan {
   dnnl::convolution_forward primitive;
   dnnl::memory packed_weights;
   dnnl::memory::desc stored_weights;
-  dnnl::reorder pack;
+  dnnl::reorder pack;                               // unless direct_pack
   std::unique_ptr<PackedInt8Weights> direct_pack;  // int8 1x1 weights written without the reorder, where taken
   std::string implementation;
 
@@ -262,11 +262,12 @@ torch::Tensor InferenceConvolution::Run(const torch::Tensor& x, const torch::Ten
         if (IsReference(p.implementation)) continue;
         p.primitive = dnnl::convolution_forward(pd);
         p.packed_weights = dnnl::memory(pd.weights_desc(), Engine());
-        p.pack = dnnl::reorder(dnnl::reorder::primitive_desc(Engine(), p.stored_weights, Engine(), pd.weights_desc()));
         if (p.int8() && g.groups == 1 && w.size(2) == 1 && w.size(3) == 1) {
           p.direct_pack = std::make_unique<PackedInt8Weights>(pd.weights_desc());
           if (!p.direct_pack->Taken()) p.direct_pack.reset();
         }
+        if (!p.direct_pack)
+          p.pack = dnnl::reorder(dnnl::reorder::primitive_desc(Engine(), p.stored_weights, Engine(), pd.weights_desc()));
         p.fuses_residual = fuse_residual;
         p.through_onednn = true;
         break;

@@ -57,7 +57,7 @@ torch::Tensor ConvNormActImpl::Apply(const torch::Tensor& x, const torch::Tensor
   const bool calibrating = CalibrationActive() && o.int8;
   if (calibrating) {
     ++calibration_calls_;
-    ranges_.input += (LargestMagnitude(x) - ranges_.input) / calibration_calls_;
+    FoldIntoRange(ranges_.input, x);
   }
   if (int8_) {
     // A float map into an int8 layer (the network's input) is rounded here.
@@ -83,7 +83,7 @@ torch::Tensor ConvNormActImpl::Apply(const torch::Tensor& x, const torch::Tensor
     if (residual.defined()) y = y + Values(residual, y.scalar_type());
     y = Activate(y, o.act);
   }
-  if (calibrating) ranges_.output += (LargestMagnitude(y) - ranges_.output) / calibration_calls_;
+  if (calibrating) FoldIntoRange(ranges_.output, y);
   return y;
 }
 
@@ -105,7 +105,11 @@ void ConvNormActImpl::EnableInt8() {
 void ConvNormActImpl::ObserveOutput(const torch::Tensor& y) {
   if (!CalibrationActive() || !options_.int8) return;
   ++calibration_calls_;
-  ranges_.output += (LargestMagnitude(y) - ranges_.output) / calibration_calls_;
+  FoldIntoRange(ranges_.output, y);
+}
+
+void ConvNormActImpl::FoldIntoRange(float& range, const torch::Tensor& t) const {
+  range += (LargestMagnitude(t) - range) / calibration_calls_;
 }
 
 void ConvNormActImpl::CastFoldedBias(torch::ScalarType type) {

@@ -68,6 +68,9 @@ class ConvNormActImpl : public torch::nn::Module {
 
  private:
   torch::Tensor Apply(const torch::Tensor& x, const torch::Tensor& residual, const torch::Tensor& channel_scale);
+  // A range's running mean over calibration_calls_ frames, with this frame's
+  // largest magnitude of t.
+  void FoldIntoRange(float& range, const torch::Tensor& t) const;
 
   ConvNormActOptions options_;
   torch::nn::Conv2d conv_{nullptr};
