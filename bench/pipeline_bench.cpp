@@ -37,7 +37,9 @@ BENCHMARK(BM_CropRowDetection)->Unit(benchmark::kMillisecond);
 
 void BM_ClassicalPipelineFrame(benchmark::State& state) {
   ConfigureThreads(static_cast<int>(state.range(0)));
-  const Pipeline pipeline{PipelineOptions{}};
+  PipelineOptions options;
+  options.method = Method::kClassical;
+  const Pipeline pipeline{options};
   for (auto _ : state) benchmark::DoNotOptimize(pipeline.Process(Field().image));
 }
 BENCHMARK(BM_ClassicalPipelineFrame)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond);

@@ -1,11 +1,15 @@
-# Options of `agronav run` (classical method). Every key is optional; the
-# values here are the defaults. Pass with: agronav run --config configs/run.yaml
-method: classical          # classical | learned (learned needs seg_model)
+# Options of `agronav run`. Every key is optional; the values here are the
+# defaults. Pass with: agronav run --config configs/run.yaml (a flag given on
+# the command line overrides its key; a flag not given never does).
+method: fused              # fused (one network: segmentation and lines) | learned (seg_model, then lines on its overlay) | classical
+model: ""                  # fused: a model from `agronav train fused`; "" = the shipped models/nav-fused-mobilenetv3-small.agronav
+line_kind: ""              # fused: row | boundary lines bound the lane; "" = what the model recommends (its card)
+overlay_input: false       # frames are ready overlays: only lines (line_model, else crop rows) and the lane
 analysis_width: 640        # wider frames are analysed at this width
 seg_model: ""              # learned: a model file from `agronav train seg`
 seg_input_width: 640       # learned: the width the network sees
-line_model: ""             # a Deep Hough model from `agronav train lines` (else crop-row voting)
-line_threshold: 0.1        # its Hough-map probability threshold (Agronav: 0.1)
+line_model: ""             # learned, classical: a Deep Hough model from `agronav train lines` (else crop-row voting)
+line_threshold: 0.1        # Hough-map probability threshold of the line or fused model (Agronav: 0.1)
 max_lines: 0               # keep the best-scoring lines; 0 = all
 precision: fp32            # network arithmetic: fp32; bf16 on CPUs with bfloat16 units (2-5x faster convolutions); int8 with a model calibrated by `agronav quantize`
 
@@ -21,6 +25,20 @@ rows:                      # crop-row lines by voting over the vegetation mask
   min_separation_fraction: 0.045
   max_tilt_deg: 70.0
   max_rows: 12
+
+vanishing_point:           # learned lines (fused or line model) must agree on the field's vanishing point
+  enabled: true
+  tolerance_deg: 3.0       # a line agrees when it heads for the point within this angle from its lowest point
+  max_row_fraction: 0.5    # a point below half the image height (lines crossing in the near field) is no vanishing point
+  min_lines: 3             # fewer lines are kept as they are
+
+curves:                    # row lines refined to their rows' curves (x = a + b y + c y^2); the centerline follows them
+  enabled: true
+  band_fraction: 0.03      # half width of the band around a line whose vegetation is its row, of the image width
+  min_rows: 12             # image rows with row pixels needed for a curve
+  max_rms_fraction: 0.6    # the fit's RMS from the row centres, of the band's half width, above which it is refused
+  max_spread_fraction: 0.45  # row pixels' mean spread about their centre, of the half width (scatter: 0.58), above which no row
+  step_px: 4               # row step of each line's `points`
 
 lane:                      # lane boundaries, centerline, steering
   max_tilt_deg: 75.0       # steeper-than-this lines cannot bound the lane

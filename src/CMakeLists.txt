@@ -2,6 +2,7 @@
 add_library(agronav
   core/classes.cpp
   core/contact_sheet.cpp
+  core/cpu_isa.cpp
   core/geometry.cpp
   core/image_io.cpp
   core/memory.cpp
@@ -46,6 +47,9 @@ add_library(agronav
   seg/nn/resnest.cpp
   seg/nn/segformer.cpp
   seg/overlay.cpp
+  fused/fused_model.cpp
+  fused/fused_model_file.cpp
+  fused/nn/fused_network.cpp
   lines/crop_rows.cpp
   lines/hough_space.cpp
   lines/learned_line_detector.cpp
@@ -54,11 +58,14 @@ add_library(agronav
   lines/nn/deep_hough.cpp
   lines/nn/line_backbones.cpp
   lines/nn/line_network.cpp
+  lines/vanishing_point.cpp
   nav/ground_steering.cpp
   nav/lane.cpp
+  nav/row_curve.cpp
   pipeline/annotate.cpp
   pipeline/frame_source.cpp
   pipeline/pipeline.cpp
+  pipeline/pipeline_benchmark.cpp
   pipeline/pipeline_config.cpp
   pipeline/results.cpp
   pipeline/runner.cpp
@@ -68,6 +75,9 @@ add_library(agronav
   synth/objects.cpp
   synth/scene_sampler.cpp
   synth/synth_writer.cpp
+  train/fused_augment.cpp
+  train/fused_train_config.cpp
+  train/fused_trainer.cpp
   train/line_train_config.cpp
   train/line_trainer.cpp
   train/seg_augment.cpp

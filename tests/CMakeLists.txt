@@ -5,6 +5,7 @@ add_executable(agronav_tests
   core/geometry_test.cpp
   core/classes_test.cpp
   core/contact_sheet_test.cpp
+  core/cpu_isa_test.cpp
   core/image_io_test.cpp
   core/memory_test.cpp
   core/operator_profile_test.cpp
@@ -12,6 +13,7 @@ add_executable(agronav_tests
   data_formats/datasets_test.cpp
   eval/evaluation_test.cpp
   eval/metrics_test.cpp
+  fused/fused_network_test.cpp
   seg/overlay_test.cpp
   seg/excess_green_test.cpp
   lines/crop_rows_test.cpp
@@ -19,7 +21,9 @@ add_executable(agronav_tests
   lines/nn/deep_hough_test.cpp
   lines/nn/line_network_test.cpp
   lines/shipped_line_model_test.cpp
+  lines/vanishing_point_test.cpp
   nav/lane_test.cpp
+  nav/row_curve_test.cpp
   pipeline/frame_source_test.cpp
   pipeline/pipeline_config_test.cpp
   pipeline/runner_test.cpp
@@ -41,6 +45,7 @@ add_executable(agronav_tests
   seg/shipped_model_test.cpp
   synth/camera_test.cpp
   synth/synth_test.cpp
+  train/fused_training_test.cpp
   train/line_training_test.cpp
   train/seg_training_test.cpp
 )
@@ -52,6 +57,12 @@ target_compile_definitions(agronav_tests PRIVATE
   AGRONAV_TEST_TMP="${PROJECT_BINARY_DIR}/test-tmp"
   AGRONAV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 gtest_discover_tests(agronav_tests DISCOVERY_TIMEOUT 60)
+# The same binary on the AVX2 route (AGRONAV_ISA), so that an AVX-512 machine
+# runs it too: the route switch, the precision fallback and the fused network.
+add_test(NAME agronav_tests.avx2_route
+         COMMAND agronav_tests --gtest_filter=CpuIsa.*:Precision.*:FusedNetwork.*:FusedModelFile.*:VanishingPoint.*:RowCurve.*)
+set_tests_properties(agronav_tests.avx2_route PROPERTIES
+                     ENVIRONMENT "AGRONAV_ISA=avx2;ONEDNN_MAX_CPU_ISA=AVX2;ATEN_CPU_CAPABILITY=avx2")
 
 # End to end: the CLI on real field images, a video made here, and bad input.
 add_executable(agronav_e2e_tests e2e/cli_test.cpp)
@@ -59,6 +70,7 @@ target_link_libraries(agronav_e2e_tests PRIVATE agronav GTest::gtest GTest::gtes
 target_compile_definitions(agronav_e2e_tests PRIVATE
   AGRONAV_SHARED_DATA="${PROJECT_SOURCE_DIR}/../shared/data"
   AGRONAV_TEST_TMP="${PROJECT_BINARY_DIR}/test-tmp"
-  AGRONAV_BINARY="$<TARGET_FILE:agronav_cli>")
+  AGRONAV_BINARY="$<TARGET_FILE:agronav_cli>"
+  AGRONAV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(agronav_e2e_tests agronav_cli)
 gtest_discover_tests(agronav_e2e_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS e2e TIMEOUT 600)

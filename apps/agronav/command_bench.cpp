@@ -1,7 +1,11 @@
 #include <cstdio>
 #include <cstdlib>
 
+#include <fmt/format.h>
+
+#include "agronav/cpu_isa.hpp"
 #include "agronav/line_benchmark.hpp"
+#include "agronav/pipeline_benchmark.hpp"
 #include "agronav/precision.hpp"
 #include "agronav/seg_benchmark.hpp"
 #include "agronav/threading.hpp"
@@ -97,6 +101,39 @@ int BenchLines(const BenchFlags& flags) {
   return 0;
 }
 
+struct PipelineBenchFlags {
+  std::string input = std::string(AGRONAV_DEFAULT_FIELD_FRAMES);
+  int frames = 100;
+  int threads = 2;
+  std::string method, model, line_kind, config, precision;
+};
+
+int BenchPipeline(const PipelineBenchFlags& flags) {
+  const int threads = ConfigureThreads(flags.threads);
+  PipelineBenchmarkOptions options;
+  options.input = flags.input;
+  options.frames = flags.frames;
+  if (!flags.config.empty()) options.pipeline = LoadPipelineOptions(flags.config);
+  if (!flags.method.empty()) options.pipeline.method = ParseMethod(flags.method);
+  if (!flags.model.empty()) options.pipeline.model = flags.model;
+  if (!flags.line_kind.empty()) options.pipeline.line_kind = flags.line_kind;
+  if (!flags.precision.empty()) options.pipeline.precision = ParsePrecision(flags.precision);
+  options.pipeline.precision = RunnablePrecision(options.pipeline.precision);
+  std::printf("pipeline, method %s, %s, %d threads, %d frames of %s (decoded before timing)\n%s%s\n",
+              ToString(options.pipeline.method).c_str(), ToString(options.pipeline.precision).c_str(), threads,
+              flags.frames, flags.input.c_str(), IsaReport().c_str(), KernelNote(false).c_str());
+  std::printf("%-10s %8s %16s %16s %16s %8s %8s\n", "frame", "frames", "segmentation ms", "lines+lane ms",
+              "total ms", "FPS", "lanes");
+  for (const PipelineBenchmarkRow& r : RunPipelineBenchmark(options))
+    std::printf("%-10s %8d %16s %16s %16s %8.1f %8d\n", fmt::format("{}x{}", r.size.width, r.size.height).c_str(),
+                r.frames, fmt::format("{:.2f} (p90 {:.2f})", r.segmentation.median_ms, r.segmentation.p90_ms).c_str(),
+                fmt::format("{:.2f} (p90 {:.2f})", r.lines.median_ms, r.lines.p90_ms).c_str(),
+                fmt::format("{:.2f} (p90 {:.2f})", r.total.median_ms, r.total.p90_ms).c_str(), r.frames_per_second,
+                r.with_lane);
+  std::printf("medians over the frames; FPS = 1000 / median total; the route: AGRONAV_ISA=portable|avx2|avx512\n");
+  return 0;
+}
+
 }  // namespace
 
 void AddBenchCommand(CLI::App& app, int& exit_code) {
@@ -114,6 +151,22 @@ void AddBenchCommand(CLI::App& app, int& exit_code) {
       "lines", "DHT operator forward / backward per level, line network ms/frame at 400x400, training images/s");
   AddBenchFlags(*lines, *flags, "--backbone", "backbones");
   lines->callback([flags, &exit_code] { exit_code = BenchLines(*flags); });
+  auto pipeline_flags = std::make_shared<PipelineBenchFlags>();
+  CLI::App* pipeline = bench->add_subcommand(
+      "pipeline", "The whole frame of `run` (decode excluded) at 640x360 and 1280x720, per stage, on real field frames");
+  pipeline->add_option("-i,--input", pipeline_flags->input, "Frames to time: a directory, a video or an image")
+      ->capture_default_str();
+  pipeline->add_option("--frames", pipeline_flags->frames, "Timed frames per size")
+      ->check(CLI::Range(1, 100000))
+      ->capture_default_str();
+  pipeline->add_option("--config", pipeline_flags->config, "YAML pipeline options (configs/run.yaml)")
+      ->check(CLI::ExistingFile);
+  AddMethodFlags(*pipeline, pipeline_flags->method, pipeline_flags->model, pipeline_flags->line_kind);
+  AddPrecisionFlag(*pipeline, pipeline_flags->precision);
+  pipeline->add_option("--threads", pipeline_flags->threads, "Worker threads (the goals are for 2)")
+      ->check(CLI::Range(0, MaxThreads()))
+      ->capture_default_str();
+  pipeline->callback([pipeline_flags, &exit_code] { exit_code = BenchPipeline(*pipeline_flags); });
 }
 
 }  // namespace agronav::cli

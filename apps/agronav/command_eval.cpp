@@ -15,12 +15,15 @@ namespace {
 struct EvalFlags {
   std::string dataset;
   std::string output = "agronav-eval";
-  std::string method = "classical";
+  std::string method;  // empty: the config's, else fused
   std::string predictions;
   std::string config;
+  std::string model;
+  std::string line_kind;
   std::string seg_model;
   std::string line_model;
   double line_threshold = 0.1;
+  bool line_threshold_given = false;  // only a given flag overrides the config
   std::string precision;
   std::string frame = "400";
   std::string space = "vegetation";
@@ -31,13 +34,14 @@ struct EvalFlags {
 
 PipelineOptions OptionsFrom(const EvalFlags& flags) {
   PipelineOptions options = flags.config.empty() ? PipelineOptions{} : LoadPipelineOptions(flags.config);
-  options.method = ParseMethod(flags.method);
+  if (!flags.method.empty()) options.method = ParseMethod(flags.method);
+  if (!flags.model.empty()) options.model = flags.model;
+  if (!flags.line_kind.empty()) options.line_kind = flags.line_kind;
   if (!flags.seg_model.empty()) options.seg_model = flags.seg_model;
-  if (!flags.line_model.empty()) {
-    options.line_model = flags.line_model;
-    options.line_threshold = flags.line_threshold;
-  }
+  if (!flags.line_model.empty()) options.line_model = flags.line_model;
+  if (flags.line_threshold_given) options.line_threshold = flags.line_threshold;
   if (!flags.precision.empty()) options.precision = ParsePrecision(flags.precision);
+  options.precision = RunnablePrecision(options.precision);
   return options;
 }
 
@@ -56,7 +60,8 @@ std::unique_ptr<LinePredictor> LinePredictorFrom(const EvalFlags& flags, std::un
 
 std::string Source(const EvalFlags& flags) {
   if (!flags.predictions.empty()) return "predictions " + flags.predictions;
-  return "method " + flags.method + (flags.line_model.empty() ? "" : ", line model " + flags.line_model);
+  const PipelineOptions options = OptionsFrom(flags);
+  return "method " + ToString(options.method) + (options.line_model.empty() ? "" : ", line model " + options.line_model);
 }
 
 int EvalLines(const EvalFlags& flags) {
@@ -122,15 +127,13 @@ CLI::App* AddCommon(CLI::App& parent, const std::string& name, const std::string
   c->add_option("-d,--dataset", flags.dataset, dataset_help)->required();
   c->add_option("-o,--output", flags.output, "Output directory (metrics.json, per_image.csv, worst/)")
       ->capture_default_str();
-  c->add_option("--method", flags.method, "Method to run on the images")
-      ->check(CLI::IsMember({"classical", "learned"}))
-      ->capture_default_str();
+  AddMethodFlags(*c, flags.method, flags.model, flags.line_kind);
   c->add_option("--config", flags.config, "YAML pipeline options for --method")->check(CLI::ExistingFile);
   c->add_option("--seg-model", flags.seg_model, "Segmentation model for --method learned");
   c->add_option("--line-model", flags.line_model, "Deep Hough line model (agronav train lines) instead of crop-row voting");
-  c->add_option("--line-threshold", flags.line_threshold, "Probability threshold of the line model's Hough map")
-      ->check(CLI::Range(0.0, 1.0))
-      ->capture_default_str();
+  c->add_option("--line-threshold", flags.line_threshold,
+                "Probability threshold of the line or fused model's Hough map (default: the config's, else 0.1)")
+      ->check(CLI::Range(0.0, 1.0));
   c->add_option("--worst", flags.worst, "Number of worst-case pictures")->check(CLI::Range(0, 1000))->capture_default_str();
   AddPrecisionFlag(*c, flags.precision);
   AddThreadsFlag(*c, flags.threads);
@@ -151,7 +154,10 @@ void AddEvalCommand(CLI::App& app, int& exit_code) {
   lines->add_option("--frame", flags->frame, "Score in the 400x400 frame (published protocol) or in image pixels")
       ->check(CLI::IsMember({"400", "image"}))
       ->capture_default_str();
-  lines->callback([flags, &exit_code] { exit_code = EvalLines(*flags); });
+  lines->callback([flags, lines, &exit_code] {
+    flags->line_threshold_given = lines->count("--line-threshold") > 0;
+    exit_code = EvalLines(*flags);
+  });
 
   CLI::App* seg = AddCommon(*eval, "seg", "Confusion matrix, per-class IoU, mIoU, pixel accuracy", *flags,
                             "Segmentation data set KIND:PATH[:SPLIT]: agroscapes, cvat, cwfid, peanut, perspective-veg, "
@@ -164,13 +170,19 @@ void AddEvalCommand(CLI::App& app, int& exit_code) {
   seg->add_option("--space", flags->space, "Score vegetation vs the rest, or the 8 adaptation classes")
       ->check(CLI::IsMember({"vegetation", "adaptation"}))
       ->capture_default_str();
-  seg->callback([flags, &exit_code] { exit_code = EvalSeg(*flags); });
+  seg->callback([flags, seg, &exit_code] {
+    flags->line_threshold_given = seg->count("--line-threshold") > 0;
+    exit_code = EvalSeg(*flags);
+  });
 
   CLI::App* centerline = AddCommon(*eval, "centerline", "Lateral offset and heading errors of the lane centre",
                                    *flags, line_sets);
   centerline->add_option("--predictions", flags->predictions, "results.jsonl of `agronav run` instead of --method")
       ->check(CLI::ExistingFile);
-  centerline->callback([flags, &exit_code] { exit_code = EvalCenterline(*flags); });
+  centerline->callback([flags, centerline, &exit_code] {
+    flags->line_threshold_given = centerline->count("--line-threshold") > 0;
+    exit_code = EvalCenterline(*flags);
+  });
 }
 
 }  // namespace agronav::cli

@@ -43,7 +43,7 @@ int Run(PseudoFlags flags) {
   flags.options.Validate();  // before the teacher loads
   SegmenterOptions seg;
   seg.input_width = flags.input_width;
-  if (!flags.precision.empty()) seg.precision = ParsePrecision(flags.precision);
+  if (!flags.precision.empty()) seg.precision = RunnablePrecision(ParsePrecision(flags.precision));
   const auto teacher = LearnedSegmenter::Load(flags.model, seg);
   const PseudoLabelReport r = PseudoLabel(*teacher, flags.images, flags.options);
   std::printf("%zu images labelled by %s, %d kept (%s)\n", r.scores.size(), flags.model.c_str(), r.kept,

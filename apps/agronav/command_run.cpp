@@ -18,8 +18,11 @@ extern "C" void RequestStop(int) { g_stop = true; }
 struct RunFlags {
   std::string input;
   std::string output = "agronav-out";
-  std::string method = "classical";
+  std::string method;  // empty: the config's, else fused
   std::string config;
+  std::string model;
+  std::string line_kind;
+  bool overlay_input = false;
   std::string seg_model;
   std::string line_model;
   std::string precision;
@@ -44,10 +47,14 @@ void PrintSummary(const RunSummary& s) {
 int Run(const RunFlags& flags) {
   const int threads = ConfigureThreads(flags.threads);
   PipelineOptions options = flags.config.empty() ? PipelineOptions{} : LoadPipelineOptions(flags.config);
-  options.method = ParseMethod(flags.method);
+  if (!flags.method.empty()) options.method = ParseMethod(flags.method);
+  if (!flags.model.empty()) options.model = flags.model;
+  if (!flags.line_kind.empty()) options.line_kind = flags.line_kind;
+  if (flags.overlay_input) options.overlay_input = true;
   if (!flags.seg_model.empty()) options.seg_model = flags.seg_model;
   if (!flags.line_model.empty()) options.line_model = flags.line_model;
   if (!flags.precision.empty()) options.precision = ParsePrecision(flags.precision);
+  options.precision = RunnablePrecision(options.precision);
   const Pipeline pipeline(options);
 
   RunOptions run;
@@ -57,8 +64,8 @@ int Run(const RunFlags& flags) {
   run.stop = &g_stop;
   std::signal(SIGINT, RequestStop);
   std::signal(SIGTERM, RequestStop);
-  std::fprintf(stderr, "agronav run: %s -> %s (method %s, %d threads)\n", flags.input.c_str(), flags.output.c_str(),
-               flags.method.c_str(), threads);
+  std::fprintf(stderr, "agronav run: %s -> %s (method %s%s, %d threads)\n", flags.input.c_str(), flags.output.c_str(),
+               ToString(options.method).c_str(), options.overlay_input ? ", overlay input" : "", threads);
   const RunSummary summary = RunPipeline(flags.input, pipeline, run);
   PrintSummary(summary);
   if (summary.processed() == 0) {
@@ -71,9 +78,34 @@ int Run(const RunFlags& flags) {
 }  // namespace
 
 void AddThreadsFlag(CLI::App& command, int& threads) {
-  command.add_option("--threads", threads, "Worker threads for libtorch and OpenCV (0 = all cores)")
+  command
+      .add_option("--threads", threads,
+                  fmt::format("Worker threads for libtorch and OpenCV (0 = all cores; at most {})", MaxThreads()))
       ->default_val(0)
-      ->check(CLI::NonNegativeNumber);
+      ->check(CLI::Range(0, MaxThreads()));
+}
+
+Precision RunnablePrecision(Precision requested) {
+  std::string notice;
+  const Precision runs = PrecisionThisCpuRuns(requested, &notice);
+  if (!notice.empty()) std::fprintf(stderr, "agronav: note: %s\n", notice.c_str());
+  return runs;
+}
+
+void AddMethodFlags(CLI::App& command, std::string& method, std::string& model, std::string& line_kind) {
+  command
+      .add_option("--method", method,
+                  "fused (one network: segmentation and lines; the default), learned (--seg-model, then lines on its "
+                  "overlay: the paper's two networks) or classical (excess green, crop rows). Default: the config's, "
+                  "else fused")
+      ->check(CLI::IsMember({"fused", "learned", "classical"}));
+  command.add_option("--model", model, "Fused model (agronav train fused); default: the shipped " +
+                                           std::string("models/nav-fused-mobilenetv3-small.agronav"));
+  command
+      .add_option("--line-kind", line_kind,
+                  "Which of the fused model's lines bound the lane: row (crop-row centres) or boundary (crop / ground "
+                  "edges). Default: the config's, else the model's")
+      ->check(CLI::IsMember({"row", "boundary"}));
 }
 
 void AddPrecisionFlag(CLI::App& command, std::string& precision) {
@@ -92,13 +124,15 @@ void AddRunCommand(CLI::App& app, int& exit_code) {
       ->required();
   run->add_option("-o,--output", flags->output, "Output directory (results.jsonl, annotated pictures or video)")
       ->capture_default_str();
-  run->add_option("--method", flags->method, "Pipeline method")
-      ->check(CLI::IsMember({"classical", "learned"}))
-      ->capture_default_str();
+  AddMethodFlags(*run, flags->method, flags->model, flags->line_kind);
+  run->add_flag("--overlay-input", flags->overlay_input,
+                "The frames are ready overlays (your own segmentation blended in): only the lines (--line-model, "
+                "else crop rows) and the lane");
   run->add_option("--config", flags->config, "YAML pipeline options (see configs/run.yaml)")->check(CLI::ExistingFile);
   run->add_option("--seg-model", flags->seg_model, "Segmentation model for --method learned (agronav train seg)");
   run->add_option("--line-model", flags->line_model,
-                  "Deep Hough line model (agronav train lines); without one, crop rows are voted on the mask");
+                  "Deep Hough line model (agronav train lines) for --method learned or classical; without one, crop "
+                  "rows are voted on the mask");
   run->add_option("--max-frames", flags->max_frames, "Stop after this many frames (-1 = all)")->capture_default_str();
   run->add_flag("--no-annotated", flags->no_annotated, "Write only results.jsonl and summary.json");
   AddPrecisionFlag(*run, flags->precision);

@@ -1,5 +1,6 @@
 #include <cstdio>
 
+#include "agronav/fused_training.hpp"
 #include "agronav/line_detector.hpp"
 #include "agronav/line_training.hpp"
 #include "agronav/seg_training.hpp"
@@ -56,6 +57,18 @@ int TrainLineModel(const TrainFlags& flags) {
   return 0;
 }
 
+int TrainFusedModel(const TrainFlags& flags) {
+  const int threads = ConfigureThreads(flags.threads);
+  FusedTrainConfig config = LoadFusedTrainConfig(flags.config);
+  if (!flags.output.empty()) config.output_dir = flags.output;
+  std::fprintf(stderr, "agronav train fused: %s, %zu source(s), %dx%d bins, input %dx%d, batch %d, %d threads -> %s%s\n",
+               config.architecture.c_str(), config.sources.size(), config.numangle, config.numrho, config.input.width,
+               config.input.height, config.batch_size, threads, config.output_dir.c_str(),
+               flags.resume ? " (resuming)" : "");
+  PrintSummary(TrainFused(config, flags.Run()), "score (mean of row / boundary F and vegetation IoU)");
+  return 0;
+}
+
 void AddRunFlags(CLI::App& command, TrainFlags& flags) {
   command.add_option("-c,--config", flags.config, "YAML training config")->required()->check(CLI::ExistingFile);
   command.add_option("-o,--output", flags.output, "Output directory (overrides output_dir of the config)");
@@ -79,6 +92,11 @@ void AddTrainCommand(CLI::App& app, int& exit_code) {
                    "); see configs/train_lines_*.yaml");
   AddRunFlags(*lines, *flags);
   lines->callback([flags, &exit_code] { exit_code = TrainLineModel(*flags); });
+  CLI::App* fused = train->add_subcommand(
+      "fused", "Train the fused navigation network (segmentation + row and boundary lines in one pass); see "
+               "configs/train_fused_*.yaml");
+  AddRunFlags(*fused, *flags);
+  fused->callback([flags, &exit_code] { exit_code = TrainFusedModel(*flags); });
 }
 
 }  // namespace agronav::cli

@@ -4,6 +4,8 @@
 
 #include <CLI/CLI.hpp>
 
+#include "agronav/precision.hpp"
+
 namespace agronav::cli {
 
 void AddRunCommand(CLI::App& app, int& exit_code);
@@ -18,7 +20,13 @@ void AddQuantizeCommand(CLI::App& app, int& exit_code);
 
 // --threads, shared by every command that computes.
 void AddThreadsFlag(CLI::App& command, int& threads);
+// --method, --model and --line-kind of the commands that run the pipeline
+// (each left empty when not given, so that a config's value stands).
+void AddMethodFlags(CLI::App& command, std::string& method, std::string& model, std::string& line_kind);
 // --precision fp32|bf16|int8 into `precision` (left empty when not given).
 void AddPrecisionFlag(CLI::App& command, std::string& precision);
+// The precision this CPU runs for `requested` (PrecisionThisCpuRuns), with
+// its one-line notice on stderr when it differs.
+Precision RunnablePrecision(Precision requested);
 
 }  // namespace agronav::cli

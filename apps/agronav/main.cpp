@@ -4,13 +4,18 @@
 
 #include <CLI/CLI.hpp>
 
+#include "agronav/cpu_isa.hpp"
 #include "agronav/error.hpp"
 #include "agronav/memory.hpp"
-#include "agronav/precision.hpp"
 #include "commands.hpp"
 
 int main(int argc, char** argv) {
-  agronav::PreferAvx512Kernels();  // before any tensor exists
+  try {
+    agronav::ConfigureCpuIsa();  // before any tensor exists
+  } catch (const agronav::Error& e) {
+    std::fprintf(stderr, "agronav: error: %s\n", e.what());
+    return 2;
+  }
   agronav::KeepFreedMemory();
   CLI::App app{"agronav: crop-row navigation from one RGB camera (segmentation, semantic lines, centerline)"};
   app.require_subcommand(1);

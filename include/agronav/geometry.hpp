@@ -15,6 +15,7 @@
 #pragma once
 
 #include <optional>
+#include <vector>
 
 namespace agronav {
 
@@ -36,6 +37,9 @@ struct Line {
 struct ScoredLine {
   Line line;
   double score = 0;  // detector-specific confidence, larger is better
+  // Where the line is a curved row's chord: points along the curve, top to
+  // bottom (row_curve.hpp); empty for a straight line.
+  std::vector<Point> points;
 };
 
 // The discretized Hough space of one image size.

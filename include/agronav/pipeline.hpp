@@ -16,33 +16,62 @@
 #include "agronav/geometry.hpp"
 #include "agronav/lane.hpp"
 #include "agronav/precision.hpp"
+#include "agronav/row_curve.hpp"
+#include "agronav/vanishing_point.hpp"
 
 namespace agronav {
 
-enum class Method { kClassical, kLearned };
-std::string ToString(Method method);
+// fused: one network for the segmentation and the lines (`model`, the
+// default); learned: the segmentation network in seg_model, then the lines
+// on its overlay (the paper's two-network reference); classical: excess-green
+// segmentation, then the lines on its mask or overlay (the baseline).
+enum class Method { kFused, kLearned, kClassical };
+std::string ToString(Method method);          // "fused" | "learned" | "classical"
 Method ParseMethod(const std::string& name);  // throws ConfigError
 
+class FusedModel;
 class LearnedSegmenter;
 class LearnedLineDetector;
 
+// The shipped default model: $AGRONAV_MODEL if set, else
+// models/nav-fused-mobilenetv3-small.agronav beside the program (build/bin/../../models,
+// bin/../share/agronav/models) or under the working directory. Throws
+// ConfigError naming the places looked at when none has it.
+std::string DefaultModelPath();
+
 struct PipelineOptions {
-  // classical: excess-green segmentation; learned: the network in seg_model.
-  Method method = Method::kClassical;
+  Method method = Method::kFused;
+  std::string model;  // fused model file (agronav train fused); empty: DefaultModelPath()
+  // Which of the fused model's lines bound the lane: row (crop-row centres)
+  // or boundary (crop / ground edges); empty: the model's default.
+  std::string line_kind;
+  // The frames are ready overlays (a segmentation of the user's own, or the
+  // paper's published overlays): no segmentation, only the lines (line_model,
+  // which must be trained on overlays, else crop rows voted on the overlay's
+  // excess green) and the lane.
+  bool overlay_input = false;
   std::string seg_model;   // model file for method learned (agronav train seg)
   int seg_input_width = 640;  // the width the network sees
-  // Lines: a Deep Hough Transform model (agronav train lines) on the overlay
-  // (or the raw frame, as the model records); without one, crop rows found
-  // on the vegetation mask.
+  // Lines of methods learned and classical: a Deep Hough Transform model
+  // (agronav train lines) on the overlay (or the raw frame, as the model
+  // records); without one, crop rows found on the vegetation mask.
   std::string line_model;
-  double line_threshold = 0.1;  // probability threshold of its Hough map
+  double line_threshold = 0.1;  // probability threshold of a Hough map (line model or fused model)
   int max_lines = 0;            // keep the best-scoring lines; 0 = all
-  Precision precision = Precision::kFloat32;  // of both networks (precision.hpp)
+  Precision precision = Precision::kFloat32;  // of the networks (precision.hpp)
   // Frames wider than this are analysed at this width (aspect kept); results
   // are always reported in the input frame's pixels.
   int analysis_width = 640;
   ExcessGreenOptions excess_green;
   RowDetectorOptions rows;
+  // Learned lines (fused or line model) that disagree with the field's
+  // vanishing point are dropped before the lane is chosen (the classical
+  // rows vote under the same constraint already).
+  VanishingPointOptions vanishing_point;
+  // Row lines refined to the curves of their rows' pixels (row kinds with a
+  // segmentation): each line gains a polyline, and the centerline and
+  // steering follow the lane's two curves.
+  RowCurveOptions curves;
   LaneOptions lane;
 
   void Validate() const;
@@ -60,8 +89,9 @@ struct StageTiming {
 
 struct FrameResult {
   ImageSize size;
-  cv::Mat labels;    // adaptation-set class indices, CV_8UC1, frame size
-  cv::Mat overlay;   // frame and colour mask blended (the line detector's input)
+  Method method = Method::kFused;  // what ran
+  cv::Mat labels;    // adaptation-set class indices, CV_8UC1, frame size (empty with overlay input)
+  cv::Mat overlay;   // frame and colour mask blended (the line detector's input; the frame itself with overlay input)
   std::string line_kind;  // "row" (crop-row centre lines) or "boundary" (crop/soil)
   std::vector<ScoredLine> lines;
   LaneEstimate lane;
@@ -87,8 +117,12 @@ class Pipeline {
  private:
   struct Segmentation;
   Segmentation Segment(const cv::Mat& bgr) const;
+  std::vector<ScoredLine> LinesOf(const cv::Mat& bgr, const Segmentation& seg, FrameResult& result) const;
+  void FollowRowCurves(FrameResult& result) const;
 
   PipelineOptions options_;
+  std::shared_ptr<const FusedModel> fused_;
+  std::string fused_line_kind_;
   std::shared_ptr<const LearnedSegmenter> segmenter_;
   std::shared_ptr<const LearnedLineDetector> line_detector_;
 };

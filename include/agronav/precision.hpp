@@ -21,15 +21,14 @@ Precision ParsePrecision(const std::string& name);  // throws ConfigError
 // What a network's float layers compute in: int8 -> bf16 or fp32 (above).
 Precision FloatPrecision(Precision precision);
 
-// Whether this CPU computes bfloat16 in hardware (AVX-512 BF16 or AMX-BF16).
-// Without it, bf16 still gives the same kind of result, emulated and slow.
-bool CpuHasBFloat16();
+// The precision to run when `requested` is asked for: bf16 on a CPU without
+// bfloat16 units would be emulated, 50-100x slower than fp32, so it becomes
+// fp32, and `notice` (when given) says so in one line; else `requested`.
+Precision PrecisionThisCpuRuns(Precision requested, std::string* notice = nullptr);
 
-// libtorch 1.13 runs its element-wise kernels at AVX2 even on AVX-512 CPUs
-// (AVX-512 lowers the clock of older ones). On CPUs with bfloat16 units that
-// cost is gone: measured here, the MobileNetV2 line network runs 14% faster
-// in fp32 and 25% in bf16 with them. Opts in on such CPUs unless the user
-// set ATEN_CPU_CAPABILITY. Takes effect only before the first tensor operation.
-void PreferAvx512Kernels();
+// Whether the route in use (cpu_isa.hpp) computes bfloat16 in hardware
+// (AVX-512 BF16 or AMX-BF16). Without it, bf16 still gives the same kind of
+// result, emulated and slow.
+bool CpuHasBFloat16();
 
 }  // namespace agronav

@@ -7,8 +7,14 @@ namespace agronav {
 // The machine's core count (at least 1).
 int AvailableCores();
 
+// The most threads ConfigureThreads accepts: 4 per core, at least 16 (more
+// only oversubscribes the cores, and a huge count makes the thread pools
+// hang while they start).
+int MaxThreads();
+
 // Sets libtorch's intra-op threads and OpenCV's threads to `threads`
-// (0 = AvailableCores()); returns the number set. Throws ConfigError for < 0.
+// (0 = AvailableCores()); returns the number set. Throws ConfigError outside
+// [0, MaxThreads()].
 int ConfigureThreads(int threads);
 
 }  // namespace agronav

@@ -1,7 +1,6 @@
 #include "agronav/precision.hpp"
 
-#include <cstdlib>
-
+#include "agronav/cpu_isa.hpp"
 #include "agronav/error.hpp"
 
 namespace agronav {
@@ -27,17 +26,12 @@ Precision FloatPrecision(Precision precision) {
   return CpuHasBFloat16() ? Precision::kBFloat16 : Precision::kFloat32;
 }
 
-bool CpuHasBFloat16() {
-#if defined(__x86_64__) && defined(__GNUC__)
-  return __builtin_cpu_supports("avx512bf16") || __builtin_cpu_supports("amx-bf16");
-#else
-  return false;
-#endif
+Precision PrecisionThisCpuRuns(Precision requested, std::string* notice) {
+  if (requested != Precision::kBFloat16 || CpuHasBFloat16()) return requested;
+  if (notice) *notice = "this CPU has no bfloat16 units (emulated bf16 is 50-100x slower): running fp32 instead";
+  return Precision::kFloat32;
 }
 
-void PreferAvx512Kernels() {
-  // setenv's last argument 0 keeps a value the user set.
-  if (CpuHasBFloat16()) setenv("ATEN_CPU_CAPABILITY", "avx512", 0);
-}
+bool CpuHasBFloat16() { return ActiveIsa() == Isa::kAvx512 && CpuHasBFloat16Units(); }
 
 }  // namespace agronav

@@ -39,7 +39,15 @@ cv::Mat DrawResult(const FrameResult& result) {
   const int longest = std::max(image.cols, image.rows);
   // The reference draws lines trunc(0.01 * max(h, w)) thick.
   const int thin = std::max(1, longest / 100);
-  for (const ScoredLine& l : result.lines) DrawLine(image, l.line, kCyan, thin);
+  for (const ScoredLine& l : result.lines) {
+    if (l.points.size() < 2) {
+      DrawLine(image, l.line, kCyan, thin);
+      continue;
+    }
+    std::vector<cv::Point> curve;  // a curved row: its curve instead of the chord
+    for (const Point& p : l.points) curve.push_back(ToPixel(p));
+    cv::polylines(image, curve, false, kCyan, thin, cv::LINE_AA);
+  }
 
   const LaneEstimate& lane = result.lane;
   if (lane.lane) {

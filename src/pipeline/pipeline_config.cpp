@@ -16,6 +16,9 @@ PipelineOptions LoadPipelineOptions(const std::string& path) {
   Section top(root, path, "");
   std::string method = ToString(options.method);
   top.Read("method", method);
+  top.Read("model", options.model);
+  top.Read("line_kind", options.line_kind);
+  top.Read("overlay_input", options.overlay_input);
   top.Read("analysis_width", options.analysis_width);
   top.Read("seg_model", options.seg_model);
   top.Read("seg_input_width", options.seg_input_width);
@@ -39,6 +42,22 @@ PipelineOptions LoadPipelineOptions(const std::string& path) {
   rows.Read("max_tilt_deg", options.rows.max_tilt_deg);
   rows.Read("max_rows", options.rows.max_rows);
   rows.RejectUnknown();
+
+  Section vp = top.Child("vanishing_point");
+  vp.Read("enabled", options.vanishing_point.enabled);
+  vp.Read("tolerance_deg", options.vanishing_point.tolerance_deg);
+  vp.Read("max_row_fraction", options.vanishing_point.max_row_fraction);
+  vp.Read("min_lines", options.vanishing_point.min_lines);
+  vp.RejectUnknown();
+
+  Section curves = top.Child("curves");
+  curves.Read("enabled", options.curves.enabled);
+  curves.Read("band_fraction", options.curves.band_fraction);
+  curves.Read("min_rows", options.curves.min_rows);
+  curves.Read("max_rms_fraction", options.curves.max_rms_fraction);
+  curves.Read("max_spread_fraction", options.curves.max_spread_fraction);
+  curves.Read("step_px", options.curves.step_px);
+  curves.RejectUnknown();
 
   Section lane = top.Child("lane");
   lane.Read("max_tilt_deg", options.lane.max_tilt_deg);

@@ -34,6 +34,7 @@ std::string ResultRecordJson(const std::string& source, long long frame, const F
   json record = BaseRecord(source, frame, result.size);
   const LaneEstimate& lane = result.lane;
   const bool ok = lane.status == LaneStatus::kOk;
+  record["method"] = ToString(result.method);
   record["status"] = ok ? "ok" : "no_lane";
   record["reason"] = ok ? json(nullptr) : json(lane.reason);
   record["line_kind"] = result.line_kind;
@@ -41,6 +42,11 @@ std::string ResultRecordJson(const std::string& source, long long frame, const F
   for (const ScoredLine& l : result.lines) {
     json entry = LineJson(l.line);
     entry["score"] = Round(l.score, 1e-4);
+    if (!l.points.empty()) {
+      json points = json::array();
+      for (const Point& p : l.points) points.push_back({Round(p.x, kPixel), Round(p.y, kPixel)});
+      entry["points"] = points;
+    }
     lines.push_back(entry);
   }
   record["lines"] = lines;

@@ -456,6 +456,81 @@ TEST(Cli, TrainLinesThenRunAndEvalTheLineModel) {
   EXPECT_THAT(o.output, HasSubstr("p5"));
 }
 
+// A flag overrides the config only when it is given on the command line.
+TEST(Cli, AConfigsMethodStandsUnlessAFlagIsGiven) {
+  const std::string dir = test::ScratchDir();
+  const std::string image = test::SharedData("perspective-veg/crop_row_538.JPG");
+  std::ofstream(dir + "/learned.yaml") << "method: learned\nseg_model: " << AGRONAV_SOURCE_DIR
+                                      << "/models/seg-mobilenetv3-small.agronav\n";
+  Outcome o = Agronav("run --input " + image + " --output " + dir + "/a --config " + dir + "/learned.yaml");
+  ASSERT_EQ(o.exit_code, 0) << o.output;
+  EXPECT_THAT(o.output, HasSubstr("method learned"));
+  EXPECT_EQ(Records(dir + "/a/results.jsonl").at(0)["method"], "learned");
+  std::ifstream summary(dir + "/a/summary.json");
+  EXPECT_EQ(json::parse(summary)["method"], "learned");
+  o = Agronav("run --input " + image + " --output " + dir + "/b --config " + dir + "/learned.yaml --method classical");
+  ASSERT_EQ(o.exit_code, 0) << o.output;
+  EXPECT_EQ(Records(dir + "/b/results.jsonl").at(0)["method"], "classical");
+}
+
+// eval: the config's line_threshold holds unless --line-threshold is given.
+TEST(Cli, EvalKeepsTheConfigsLineThreshold) {
+  const std::string dir = test::ScratchDir();
+  std::ofstream(dir + "/strict.yaml") << "method: classical\nline_model: " << AGRONAV_SOURCE_DIR
+                                      << "/models/lines-crdld-rows-mobilenetv2.agronav\nline_threshold: 0.999\n";
+  const std::string data = "crdld:" + test::SharedData("crdld-train") + ":val";
+  auto predicted = [](const std::string& output) {
+    const size_t at = output.find(" predicted lines");
+    EXPECT_NE(at, std::string::npos) << output;
+    const size_t start = output.rfind('/', at) + 2;
+    return std::stoi(output.substr(start, at - start));
+  };
+  Outcome strict = Agronav("eval lines --dataset " + data + " --config " + dir + "/strict.yaml --output " + dir +
+                           "/strict --worst 0");
+  ASSERT_EQ(strict.exit_code, 0) << strict.output;
+  Outcome loose = Agronav("eval lines --dataset " + data + " --config " + dir + "/strict.yaml --line-threshold 0.1 " +
+                          "--output " + dir + "/loose --worst 0");
+  ASSERT_EQ(loose.exit_code, 0) << loose.output;
+  EXPECT_LT(predicted(strict.output), predicted(loose.output) / 4) << strict.output << loose.output;
+  EXPECT_GT(predicted(loose.output), 100);
+}
+
+TEST(Cli, AnAbsurdThreadCountIsRefusedAtOnce) {
+  const std::string dir = test::ScratchDir();
+  const Outcome o = Agronav("run --input " + test::SharedData("perspective-veg/crop_row_538.JPG") + " --output " +
+                            dir + "/out --threads 100000");
+  EXPECT_EQ(o.exit_code, 2) << o.output;  // a bad command line
+  EXPECT_THAT(o.output, HasSubstr("threads"));
+  EXPECT_FALSE(fs::exists(dir + "/out/results.jsonl"));
+}
+
+TEST(Cli, AnUnknownIsaSwitchIsABadCommandLine) {
+  const Outcome o = Agronav("--help");
+  EXPECT_EQ(o.exit_code, 0);
+  const std::string command = "AGRONAV_ISA=avx-512 timeout 60 " + std::string(AGRONAV_BINARY) + " --help 2>&1";
+  FILE* pipe = popen(command.c_str(), "r");
+  ASSERT_NE(pipe, nullptr);
+  std::string output(4096, '\0');
+  output.resize(fread(output.data(), 1, output.size(), pipe));
+  const int status = pclose(pipe);
+  EXPECT_EQ(WEXITSTATUS(status), 2);
+  EXPECT_THAT(output, HasSubstr("AGRONAV_ISA"));
+}
+
+// --overlay-input: the frames are overlays; only the lines and the lane run.
+TEST(Cli, OverlayInputRunsTheLineModelOnTheFrames) {
+  const std::string dir = test::ScratchDir();
+  const std::string lines = std::string(AGRONAV_SOURCE_DIR) + "/models/lines-crdld-rows-mobilenetv2.agronav";
+  // A raw CRDLD frame stands in for an overlay: the line model must run on it as it is.
+  const Outcome o = Agronav("run --overlay-input --line-model " + lines + " --input " + test::SharedData("crdld-train/image/7.jpg") +
+              " --output " + dir + "/lines");
+  ASSERT_EQ(o.exit_code, 0) << o.output;
+  EXPECT_THAT(o.output, HasSubstr("overlay input"));
+  const json r = Records(dir + "/lines/results.jsonl").at(0);
+  ExpectSchema(r);
+  EXPECT_GE(r["lines"].size(), 2u);
+}
+
 TEST(Cli, DemoWritesItsOutputs) {
   const std::string dir = test::ScratchDir();
   const Outcome o = Agronav("demo --output " + dir + "/demo --frames 6");

@@ -14,6 +14,7 @@ namespace {
 
 TEST(ShippedModel, LinesCrdldRowsFindsTheRowsOfRealFrames) {
   PipelineOptions options;
+  options.method = Method::kClassical;  // the line model behind the classical overlay, as its card measures it
   options.line_model = std::string(AGRONAV_SOURCE_DIR) + "/models/lines-crdld-rows-mobilenetv2.agronav";
   const auto detector = LearnedLineDetector::Load(options.line_model);
   EXPECT_EQ(detector->info().line_kind, "row");

@@ -7,6 +7,8 @@
 #include "agronav/error.hpp"
 #include "agronav/pipeline.hpp"
 
+#include <opencv2/imgproc.hpp>
+
 namespace agronav {
 namespace {
 using ::testing::HasSubstr;
@@ -49,9 +51,56 @@ TEST(LoadPipelineOptions, ReadsNestedKeys) {
   EXPECT_EQ(lines.max_lines, 4);
 }
 
-TEST(LoadPipelineOptions, TheShippedConfigLoads) {
+TEST(LoadPipelineOptions, TheShippedConfigLoadsAndIsTheDefaults) {
   const PipelineOptions options = LoadPipelineOptions(std::string(AGRONAV_SOURCE_DIR) + "/configs/run.yaml");
-  EXPECT_EQ(options.method, Method::kClassical);
+  const PipelineOptions defaults;
+  EXPECT_EQ(options.method, Method::kFused);
+  EXPECT_EQ(options.method, defaults.method);
+  EXPECT_EQ(options.model, defaults.model);
+  EXPECT_EQ(options.line_kind, defaults.line_kind);
+  EXPECT_EQ(options.overlay_input, defaults.overlay_input);
+  EXPECT_EQ(options.vanishing_point.enabled, defaults.vanishing_point.enabled);
+  EXPECT_DOUBLE_EQ(options.vanishing_point.tolerance_deg, defaults.vanishing_point.tolerance_deg);
+  EXPECT_DOUBLE_EQ(options.vanishing_point.max_row_fraction, defaults.vanishing_point.max_row_fraction);
+  EXPECT_EQ(options.vanishing_point.min_lines, defaults.vanishing_point.min_lines);
+}
+
+TEST(LoadPipelineOptions, FusedKeys) {
+  const PipelineOptions o = LoadPipelineOptions(WriteConfig(
+      "method: fused\nmodel: my.agronav\nline_kind: boundary\nvanishing_point: {enabled: false, tolerance_deg: 5}\n"));
+  EXPECT_EQ(o.method, Method::kFused);
+  EXPECT_EQ(o.model, "my.agronav");
+  EXPECT_EQ(o.line_kind, "boundary");
+  EXPECT_FALSE(o.vanishing_point.enabled);
+  EXPECT_DOUBLE_EQ(o.vanishing_point.tolerance_deg, 5);
+  EXPECT_TRUE(LoadPipelineOptions(WriteConfig("overlay_input: true\nmethod: classical\n")).overlay_input);
+  ExpectConfigError("line_kind: semantic\n", "line_kind");
+  ExpectConfigError("method: classical\nline_kind: row\n", "line_kind chooses among the fused model's lines");
+  ExpectConfigError("vanishing_point: {tolerance_deg: 90}\n", "vanishing_point.tolerance_deg");
+  ExpectConfigError("vanishing_point: {angle: 3}\n", "vanishing_point.angle");
+}
+
+TEST(Pipeline, AMissingFusedModelNamesTheFile) {
+  PipelineOptions options;
+  options.model = "/no/such/fused.agronav";
+  test::ExpectInputError([&](const std::string&) { Pipeline pipeline(options); }, options.model, "");
+}
+
+// Overlay input runs only the lines: classical rows on the overlay itself.
+TEST(Pipeline, OverlayInputRunsOnlyTheLines) {
+  PipelineOptions options;
+  options.method = Method::kClassical;
+  options.overlay_input = true;
+  const Pipeline pipeline(options);
+  cv::Mat overlay(180, 320, CV_8UC3, cv::Scalar(40, 60, 90));
+  for (int x : {60, 160, 260}) cv::line(overlay, {x, 179}, {160 + (x - 160) / 4, 40}, cv::Scalar(40, 200, 40), 14);
+  const FrameResult r = pipeline.Process(overlay);
+  EXPECT_TRUE(r.labels.empty());
+  EXPECT_EQ(r.line_kind, "row");
+  EXPECT_EQ(cv::norm(r.overlay, overlay, cv::NORM_INF), 0);  // the frame is the overlay
+  EXPECT_GE(r.lines.size(), 2u);
+  EXPECT_EQ(r.lane.status, LaneStatus::kOk) << r.lane.reason;
+  EXPECT_EQ(cv::norm(pipeline.OverlayOf(overlay), overlay, cv::NORM_INF), 0);
 }
 
 TEST(LoadPipelineOptions, EmptyFileMeansDefaults) {
@@ -84,6 +133,7 @@ TEST(Pipeline, LearnedMethodNeedsAModelFile) {
   options.seg_model = "/no/such/model.agronav";
   EXPECT_THROW(Pipeline pipeline(options), InputError);
   PipelineOptions lines;
+  lines.method = Method::kClassical;
   lines.line_model = "/no/such/lines.agronav";
   EXPECT_THROW(Pipeline pipeline(lines), InputError);
 }

@@ -15,6 +15,13 @@
 
 namespace agronav {
 namespace {
+
+// The runner's mechanics, on the fastest pipeline.
+Pipeline ClassicalPipeline() {
+  PipelineOptions options;
+  options.method = Method::kClassical;
+  return Pipeline(options);
+}
 namespace fs = std::filesystem;
 using ::testing::HasSubstr;
 
@@ -41,7 +48,7 @@ TEST(RunPipeline, DirectoryWithABadImageWritesEveryRecord) {
   RunOptions options;
   options.output_dir = dir + "/out";
   options.show_progress = false;
-  const RunSummary summary = RunPipeline(dir + "/in", Pipeline(PipelineOptions{}), options);
+  const RunSummary summary = RunPipeline(dir + "/in", ClassicalPipeline(), options);
   EXPECT_EQ(summary.frames, 3);
   EXPECT_EQ(summary.ok, 1);
   EXPECT_EQ(summary.no_lane, 1);
@@ -87,7 +94,7 @@ TEST(RunPipeline, VideoGivesAnAnnotatedVideoAndStopsAtMaxFrames) {
   options.output_dir = dir + "/out";
   options.show_progress = false;
   options.max_frames = 4;
-  const RunSummary summary = RunPipeline(video, Pipeline(PipelineOptions{}), options);
+  const RunSummary summary = RunPipeline(video, ClassicalPipeline(), options);
   EXPECT_EQ(summary.frames, 4);
   EXPECT_EQ(summary.ok, 4);
   EXPECT_EQ(ReadRecords(summary.results_path).size(), 4u);
@@ -104,7 +111,7 @@ TEST(RunPipeline, UnwritableOutputFailsBeforeReading) {
   RunOptions options;
   options.output_dir = dir + "/file/out";
   options.show_progress = false;
-  EXPECT_THROW(RunPipeline(dir, Pipeline(PipelineOptions{}), options), OutputError);
+  EXPECT_THROW(RunPipeline(dir, ClassicalPipeline(), options), OutputError);
 }
 
 }  // namespace

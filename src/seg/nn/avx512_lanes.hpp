@@ -6,6 +6,8 @@
 // call only where HasAvx512() holds.
 #pragma once
 
+#include "agronav/cpu_isa.hpp"
+
 #include <immintrin.h>
 
 #include <cstdint>
@@ -22,16 +24,10 @@
 
 namespace agronav::nn {
 
-inline bool HasAvx512() {
-  static const bool has = __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512bw") &&
-                          __builtin_cpu_supports("avx512vl");
-  return has;
-}
+// The route in use (AGRONAV_ISA may force a lower one than the CPU's).
+inline bool HasAvx512() { return ActiveIsa() == Isa::kAvx512; }
 
-inline bool HasAvx512BFloat16() {
-  static const bool has = HasAvx512() && __builtin_cpu_supports("avx512bf16");
-  return has;
-}
+inline bool HasAvx512BFloat16() { return HasAvx512() && CpuHasBFloat16Units(); }
 
 // The first `m` lanes; the others 0.
 AGRONAV_AVX512 inline __m512 Load16(const float* p, __mmask16 m) { return _mm512_maskz_loadu_ps(m, p); }

@@ -44,7 +44,7 @@ class SegFormer : public SegNetwork {
   std::vector<std::vector<TransformerBlock>> blocks_;
   std::vector<torch::nn::Conv2d> decoder_linear_;  // 1x1: the decoder's per-stage linear layers
   ConvNormAct fuse_{nullptr};
-  torch::nn::Dropout dropout_{nullptr};
+  torch::nn::Dropout2d dropout_{nullptr};  // per channel, as mmsegmentation's decode heads
   torch::nn::Conv2d classifier_{nullptr};
 };
 

@@ -1,0 +1,77 @@
+// The fused navigation model: one network pass per frame gives both the
+// segmentation (adaptation classes) and the Deep Hough maps of two line
+// kinds, "row" (crop-row centre lines) and "boundary" (crop / traversable-
+// ground boundaries). Trained by `agronav train fused`.
+//
+//   auto model = agronav::FusedModel::Load("models/nav-fused-mobilenetv3-small.agronav");
+//   agronav::FusedAnalysis a = model->Analyse(frame_bgr);
+//   auto rows = model->Lines(a, "row");   // in the frame's pixels, border to border
+#pragma once
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <opencv2/core.hpp>
+
+#include "agronav/classes.hpp"
+#include "agronav/geometry.hpp"
+#include "agronav/hough_space.hpp"
+#include "agronav/precision.hpp"
+
+namespace agronav {
+
+struct FusedModelInfo {
+  std::string path;
+  std::string architecture = "fused-mobilenetv3-small";  // fused-mobilenetv3-small | fused-mobilenetv3-large
+  ClassSet classes = ClassSet::kAdaptation;
+  int num_classes = 8;
+  int numangle = 100;
+  int numrho = 100;
+  ImageSize input{320, 320};  // frames are resized to it (aspect not kept)
+  // The kind whose lines bound the lane by default (the model card says why).
+  std::string default_line_kind = "row";
+  long long parameters = 0;
+
+  HoughGrid grid() const { return {input, numangle, numrho}; }
+};
+
+struct FusedModelOptions {
+  HoughDecodeOptions decode;
+  Precision precision = Precision::kFloat32;  // bf16: see precision.hpp
+};
+
+// One frame's network outputs.
+struct FusedAnalysis {
+  ImageSize frame;
+  cv::Mat labels;  // class indices (of info().classes) at the frame's size, CV_8UC1
+  // Sigmoid maps over (theta, rho) bins, CV_32F numangle x numrho, one per
+  // kind in the order of FusedLineKindNames().
+  std::vector<cv::Mat> hough;
+};
+
+// "row", "boundary": the fused network's line kinds, in its channel order.
+const std::vector<std::string>& FusedLineKindNames();
+
+// Not thread-safe: one model per thread.
+class FusedModel {
+ public:
+  // Throws InputError for a missing, corrupt, truncated or foreign file.
+  static std::unique_ptr<FusedModel> Load(const std::string& path, const FusedModelOptions& options = {});
+  ~FusedModel();
+
+  // frame: 8-bit BGR of any size.
+  FusedAnalysis Analyse(const cv::Mat& frame_bgr) const;
+  // The decoded lines of one kind, in the frame's pixels (throws ConfigError
+  // for a kind the model does not have).
+  std::vector<ScoredLine> Lines(const FusedAnalysis& analysis, const std::string& kind) const;
+  const FusedModelInfo& info() const;
+
+  struct Impl;
+
+ private:
+  explicit FusedModel(std::unique_ptr<Impl> impl);
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace agronav
