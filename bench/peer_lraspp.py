@@ -20,7 +20,7 @@ The two networks are not the same: agronav follows the Agronav reference
 works at stride 16 with a lighter head. Both have random weights (no
 downloads); speed does not depend on the values. Both run in float32 and in
 bfloat16, and with the same element-wise kernels: agronav opts into libtorch's
-AVX-512 kernels on CPUs with bfloat16 units (agronav/precision.hpp), so this
+AVX-512 kernels on CPUs with bfloat16 units (agronav/cpu_isa.hpp), so this
 script does the same before importing torch.
 """
 import argparse
@@ -88,7 +88,7 @@ def pipeline_ms(agronav, threads, frames):
     for line in out.splitlines():
         fields = line.split()
         if fields and fields[0] in ("640x360", "1280x720"):
-            totals[fields[0]] = float(fields[6])  # frame, frames, seg (p90 x), lines (p90 x), total ...
+            totals[fields[0]] = float(fields[8])  # frame, frames, seg "(p90 x)", lines "(p90 x)", total ...
     return totals, out.splitlines()[1]
 
 

@@ -33,7 +33,8 @@ int main(int argc, char** argv) {
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    return app.exit(e);
+    // app.exit prints the message (or the help); any bad command line is exit code 2.
+    return app.exit(e) == 0 ? 0 : 2;
   } catch (const agronav::Error& e) {
     std::fprintf(stderr, "agronav: error: %s\n", e.what());
     return 1;

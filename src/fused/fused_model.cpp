@@ -1,5 +1,7 @@
 #include "agronav/fused_model.hpp"
 
+#include "agronav/error.hpp"
+
 #include "../lines/line_model_file.hpp"
 #include "../seg/nn/argmax_of_resized.hpp"
 #include "../seg/nn/layers.hpp"
@@ -16,11 +18,13 @@ FusedModel::FusedModel(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
 FusedModel::~FusedModel() = default;
 
 std::unique_ptr<FusedModel> FusedModel::Load(const std::string& path, const FusedModelOptions& options) {
+  if (options.precision == Precision::kInt8)
+    throw ConfigError("precision int8: the fused model has no int8 calibration (agronav quantize calibrates "
+                      "segmentation models); use fp32 or bf16");
   auto impl = std::make_unique<Impl>();
   impl->model = LoadFusedModel(path);
   impl->options = options;
-  nn::PrepareForInference(*impl->model.network, /*fold_batchnorm=*/true, /*channels_last=*/true,
-                          FloatPrecision(options.precision));
+  nn::PrepareForInference(*impl->model.network, /*fold_batchnorm=*/true, /*channels_last=*/true, options.precision);
   return std::unique_ptr<FusedModel>(new FusedModel(std::move(impl)));
 }
 

@@ -72,6 +72,9 @@ void PipelineOptions::Validate() const {
     throw ConfigError("analysis_width = " + std::to_string(analysis_width) + ": must be >= 64");
   if (method == Method::kLearned && seg_model.empty() && !overlay_input)
     throw ConfigError("method = learned needs seg_model (a file made by agronav train seg), e.g. --seg-model models/seg.agronav");
+  if (method == Method::kFused && !overlay_input && !line_model.empty())
+    throw ConfigError("line_model = '" + line_model + "' is for methods learned and classical (the fused model finds "
+                      "its own lines): add --method classical or learned, or drop the line model");
   if (!line_kind.empty() && line_kind != "row" && line_kind != "boundary")
     throw ConfigError("line_kind = '" + line_kind + "': must be row or boundary");
   if (!line_kind.empty() && (method != Method::kFused || overlay_input))

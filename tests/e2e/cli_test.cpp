@@ -425,14 +425,15 @@ TEST(Cli, TrainLinesThenRunAndEvalTheLineModel) {
       EXPECT_TRUE(fs::exists(out + "/" + file)) << backbone << " " << file;
 
     // The ResNets run in bfloat16: both precisions go through the pipeline.
-    o = Agronav("run --input " + dir + "/set/images --output " + out + "-run --line-model " + out +
+    o = Agronav("run --method classical --input " + dir + "/set/images --output " + out + "-run --line-model " + out +
                 "/last.agronav --max-frames 3" + (backbone == "mobilenetv2" ? "" : " --precision bf16"));
     ASSERT_EQ(o.exit_code, 0) << o.output;
     const auto records = Records(out + "-run/results.jsonl");
     ASSERT_EQ(records.size(), 3u);
     for (const json& r : records) ExpectSchema(r, "boundary");  // the kind the model records
 
-    o = Agronav("eval lines --dataset synth:" + dir + "/set --line-model " + out + "/last.agronav --output " + out +
+    o = Agronav("eval lines --method classical --dataset synth:" + dir + "/set --line-model " + out +
+                "/last.agronav --output " + out +
                 "-eval --line-threshold 0.3");
     ASSERT_EQ(o.exit_code, 0) << o.output;
     EXPECT_THAT(o.output, HasSubstr("line model"));
@@ -442,9 +443,14 @@ TEST(Cli, TrainLinesThenRunAndEvalTheLineModel) {
   EXPECT_NE(wrong.exit_code, 0);
   EXPECT_THAT(wrong.output, HasSubstr("--precision"));
   std::ofstream(dir + "/broken.agronav") << "junk";
-  Outcome o = Agronav("run --input " + dir + "/set/images --output " + dir + "/bad --line-model " + dir + "/broken.agronav");
+  Outcome o = Agronav("run --method classical --input " + dir + "/set/images --output " + dir + "/bad --line-model " +
+                      dir + "/broken.agronav");
   EXPECT_EQ(o.exit_code, 1);
   EXPECT_THAT(o.output, HasSubstr("broken.agronav"));
+  // The fused default has its own lines: a line model beside it is refused, with the way out.
+  o = Agronav("run --input " + dir + "/set/images --output " + dir + "/both --line-model " + dir + "/broken.agronav");
+  EXPECT_EQ(o.exit_code, 1);
+  EXPECT_THAT(o.output, HasSubstr("--method classical or learned"));
   std::ofstream(dir + "/bad.yaml") << "backbone: vgg16\ntrain: ['synth:" << dir << "/set']\noutput_dir: " << dir << "/vgg\n";
   o = Agronav("train lines --config " + dir + "/bad.yaml");
   EXPECT_EQ(o.exit_code, 1);

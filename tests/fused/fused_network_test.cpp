@@ -12,6 +12,7 @@
 #include "../test_support.hpp"
 #include "agronav/error.hpp"
 #include "agronav/fused_model.hpp"
+#include "agronav/precision.hpp"
 
 namespace agronav {
 namespace {
@@ -136,6 +137,37 @@ TEST(FusedModelFile, RoundTripGivesTheSameAnalysis) {
     }
   }
   EXPECT_THROW(loaded->Lines(a, "semantic"), ConfigError);
+  FusedModelOptions int8;
+  int8.precision = Precision::kInt8;
+  try {
+    FusedModel::Load(dir + "/m.agronav", int8);
+    FAIL();
+  } catch (const ConfigError& e) {
+    EXPECT_THAT(e.what(), HasSubstr("no int8 calibration"));
+  }
+}
+
+// bf16 (where the route has bfloat16 units) keeps the fused outputs close
+// to fp32: labels agree almost everywhere, Hough maps within a few percent.
+TEST(FusedModelFile, BFloat16FollowsFloat32) {
+  if (!CpuHasBFloat16()) GTEST_SKIP() << "bf16 is emulated on this route (no bfloat16 units): nothing to compare";
+  const std::string dir = test::ScratchDir();
+  FusedModelInfo info;
+  info.numangle = 20;
+  info.numrho = 24;
+  info.input = {96, 64};
+  torch::manual_seed(5);
+  FusedModelFile model = MakeFusedModel(info);
+  SaveFusedModel(model, dir + "/m.agronav");
+  FusedModelOptions bf16;
+  bf16.precision = Precision::kBFloat16;
+  const auto a = FusedModel::Load(dir + "/m.agronav"), b = FusedModel::Load(dir + "/m.agronav", bf16);
+  cv::Mat frame(90, 160, CV_8UC3);
+  cv::randu(frame, 0, 255);
+  const FusedAnalysis fa = a->Analyse(frame), fb = b->Analyse(frame);
+  EXPECT_GT(cv::countNonZero(fa.labels == fb.labels), 0.9 * frame.total());
+  for (size_t k = 0; k < fa.hough.size(); ++k)
+    EXPECT_LT(cv::norm(fa.hough[k], fb.hough[k], cv::NORM_L2) / cv::norm(fa.hough[k], cv::NORM_L2), 0.05) << k;
 }
 
 TEST(FusedModelFile, BadFilesNameTheFileAndTheProblem) {

@@ -12,6 +12,16 @@ namespace {
 
 namespace F = torch::nn::functional;
 
+// Concatenation over the channels of channels-last maps, as a concatenation
+// over the last axis of their NHWC views: libtorch 1.13's cat over dim 1 of
+// channels-last tensors copies pixel by pixel (3.5 ms for 576 + 8 channels
+// at 40x40 against 0.09 here, 2 threads). The result is channels-last.
+torch::Tensor CatChannels(const std::vector<torch::Tensor>& maps) {
+  std::vector<torch::Tensor> nhwc;
+  for (const torch::Tensor& m : maps) nhwc.push_back(m.contiguous(at::MemoryFormat::ChannelsLast).permute({0, 2, 3, 1}));
+  return torch::cat(nhwc, 3).permute({0, 3, 1, 2});
+}
+
 torch::Tensor ResizeTo(const torch::Tensor& x, int64_t h, int64_t w) {
   if (x.size(2) == h && x.size(3) == w) return x;
   return F::interpolate(x, F::InterpolateFuncOptions().size(std::vector<int64_t>{h, w}).mode(torch::kBilinear).align_corners(false));
@@ -60,11 +70,11 @@ torch::Tensor FusedLineHeadImpl::forward(const std::vector<torch::Tensor>& featu
   // The class probabilities in the features' type: the overlay's information,
   // with gradients flowing back into the segmentation head.
   const torch::Tensor probabilities = torch::softmax(seg_logits.to(torch::kFloat), 1).to(deep.scalar_type());
-  const torch::Tensor deep_map = deep_->forward(torch::cat({deep, ProbabilitiesAt(probabilities, deep)}, 1));
-  const torch::Tensor votes_fine = hough_fine_->forward(torch::cat(
-      {fine, ProbabilitiesAt(probabilities, fine), ResizeTo(deep_map, fine.size(2), fine.size(3))}, 1));
+  const torch::Tensor deep_map = deep_->forward(CatChannels({deep, ProbabilitiesAt(probabilities, deep)}));
+  const torch::Tensor votes_fine = hough_fine_->forward(
+      CatChannels({fine, ProbabilitiesAt(probabilities, fine), ResizeTo(deep_map, fine.size(2), fine.size(3))}));
   const torch::Tensor votes_deep = ResizeTo(hough_deep_->forward(deep_map), numangle_, numrho_);
-  return fusion_->forward(torch::cat({votes_fine, votes_deep}, 1)).to(torch::kFloat);
+  return fusion_->forward(CatChannels({votes_fine, votes_deep})).to(torch::kFloat);
 }
 
 void FusedLineHeadImpl::SetOutputPrior(const std::vector<double>& probability) {
