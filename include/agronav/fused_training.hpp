@@ -30,6 +30,9 @@ namespace agronav {
 struct FusedTrainSource {
   std::string dataset;  // KIND:PATH[:SPLIT] (datasets.hpp); synth:DIR gives classes, rows and boundaries
   double weight = 1.0;  // share of the batches' samples, relative to the others
+  // Class labels for a set without masks (crdld): "" none, or "excess-green"
+  // (the classical segmenter's soil / vegetation / sky as pseudo-labels).
+  std::string pseudo_labels;
 };
 
 struct FusedTrainConfig {

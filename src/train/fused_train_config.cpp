@@ -14,8 +14,11 @@ void FusedTrainConfig::Validate() const {
     fail("input_size", "must be at least 64x64, sides multiples of 8");
   if (default_line_kind != "row" && default_line_kind != "boundary") fail("default_line_kind", "must be row or boundary");
   if (sources.empty()) fail("sources", "must list at least one data set");
-  for (const FusedTrainSource& s : sources)
+  for (const FusedTrainSource& s : sources) {
     if (!(s.weight > 0)) fail("sources.weight", "must be > 0 (" + s.dataset + ")");
+    if (!s.pseudo_labels.empty() && s.pseudo_labels != "excess-green")
+      fail("sources.pseudo_labels", "must be excess-green or empty (" + s.dataset + ")");
+  }
   if (validation_lines.empty() && validation_seg.empty())
     fail("validation", "must list at least one line or segmentation set (held-out data picks the best model)");
   if (iterations < 1) fail("iterations", "must be >= 1");
@@ -49,6 +52,7 @@ FusedTrainConfig LoadFusedTrainConfig(const std::string& path) {
     FusedTrainSource source;
     source_section.Read("dataset", source.dataset);
     source_section.Read("weight", source.weight);
+    source_section.Read("pseudo_labels", source.pseudo_labels);
     source_section.RejectUnknown();
     if (source.dataset.empty()) source_section.Fail("dataset", "must be set (KIND:PATH[:SPLIT])");
     c.sources.push_back(source);

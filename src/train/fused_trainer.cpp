@@ -13,6 +13,7 @@
 #include "../lines/line_model_file.hpp"
 #include "../seg/nn/argmax_of_resized.hpp"
 #include "../seg/nn/layers.hpp"
+#include "agronav/classical.hpp"
 #include "agronav/datasets.hpp"
 #include "agronav/error.hpp"
 #include "agronav/fused_training.hpp"
@@ -101,7 +102,11 @@ SourceSet PrepareSource(const FusedTrainSource& source, int max_side, bool show_
     });
   } else if (spec.kind == "crdld" || spec.kind == "synth-rows") {
     const auto data = OpenLineDataset(spec);
-    add(data->size(), [&](size_t i) { return FromLineSample(data->Get(i), data->line_kind()); });
+    add(data->size(), [&](size_t i) {
+      FusedSample s = FromLineSample(data->Get(i), data->line_kind());
+      if (source.pseudo_labels == "excess-green" && s.labels.empty()) s.labels = SegmentExcessGreen(s.image, {});
+      return s;
+    });
   } else if (spec.kind == "nkl" || spec.kind == "sel") {
     throw ConfigError(source.dataset + ": semantic line sets have neither rows nor crop boundaries (the fused "
                       "network's line kinds); use crdld, synth or a segmentation set");
@@ -306,7 +311,9 @@ std::string Fingerprint(const FusedTrainConfig& c) {
       c.warmup, c.poly_power, c.min_lr, c.line_loss_weight, c.crop_probability, c.crop_min_scale, c.flip,
       c.photometric, c.low_resolution_probability, c.blur_probability, c.jpeg_probability, c.max_side, c.seed,
       c.threshold);
-  for (const FusedTrainSource& source : c.sources) s += fmt::format("|{}*{}", source.dataset, source.weight);
+  for (const FusedTrainSource& source : c.sources)
+    s += fmt::format("|{}*{}", source.dataset, source.weight) +
+         (source.pseudo_labels.empty() ? "" : "+" + source.pseudo_labels);
   return s;
 }
 

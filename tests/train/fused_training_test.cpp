@@ -163,6 +163,37 @@ TEST(FusedTrainConfig, BadConfigsNameTheField) {
   EXPECT_EQ(c.sources.at(0).dataset, "crdld:x");
 }
 
+// The last logged training loss of a run.
+double LastLoss(const std::string& out) {
+  std::ifstream csv(out + "/train_log.csv");
+  std::string line, last;
+  while (std::getline(csv, line)) last = line;
+  const size_t a = last.find(',', last.find(',') + 1);  // iteration,stage,loss,...
+  return std::stod(last.substr(a + 1));
+}
+
+// CRDLD has rows but no masks: with pseudo-labels its samples add the class
+// cross-entropy (about ln 8 at the start) to the Hough loss.
+TEST(TrainFused, ExcessGreenPseudoLabelsGiveARowSetClasses) {
+  const std::string dir = test::ScratchDir();
+  FusedTrainConfig c = TinyConfig(SynthFields(dir + "/synth", 12), dir + "/rows-only", 2);
+  c.sources = {{"crdld:" + test::SharedData("crdld-train") + ":val", 1.0, ""}};
+  TrainRun quiet;
+  quiet.show_progress = false;
+  EXPECT_EQ(TrainFused(c, quiet).iterations, 2);
+  c.sources[0].pseudo_labels = "excess-green";
+  c.output_dir = dir + "/with-classes";
+  EXPECT_EQ(TrainFused(c, quiet).iterations, 2);
+  EXPECT_GT(LastLoss(dir + "/with-classes") - LastLoss(dir + "/rows-only"), 1.0);
+  c.sources[0].pseudo_labels = "teacher";
+  try {
+    c.Validate();
+    FAIL();
+  } catch (const ConfigError& e) {
+    EXPECT_THAT(e.what(), HasSubstr("pseudo_labels"));
+  }
+}
+
 TEST(FusedTrainConfig, TheShippedRecipeLoads) {
   const FusedTrainConfig c =
       LoadFusedTrainConfig(std::string(AGRONAV_SOURCE_DIR) + "/configs/train_fused_mobilenetv3_small.yaml");
