@@ -4,11 +4,11 @@ lraspp_mobilenet_v3_large with Debian's python3-torch, eager and in
 channels_last, same input size and threads, and the ratio of agronav's time to it.
 
   /usr/bin/python3 bench/peer_lraspp.py --agronav build/bin/agronav --threads 2             # seg networks
-  /usr/bin/python3 bench/peer_lraspp.py --agronav build/bin/agronav --threads 2 --pipeline  # the default frame
-  AGRONAV_ISA=avx2 /usr/bin/python3 bench/peer_lraspp.py --pipeline   # both on the AVX2 route
+  /usr/bin/python3 bench/peer_lraspp.py --pipeline --model M   # a whole fused frame (M: agronav train fused)
+  AGRONAV_ISA=avx2 /usr/bin/python3 bench/peer_lraspp.py --pipeline --model M   # both on the AVX2 route
 
---pipeline compares agronav's whole default frame (`bench pipeline`: the
-fused network, lines, lane; decode excluded) with torchvision's segmentation
+--pipeline compares agronav's whole fused frame (`bench pipeline --method
+fused`: the network, lines, lane; decode excluded) with torchvision's segmentation
 alone. Under AGRONAV_ISA the peer runs on the same route (ATEN_CPU_CAPABILITY,
 ONEDNN_MAX_CPU_ISA); bf16 is timed only where the CPU has bfloat16 units.
 
@@ -80,9 +80,10 @@ def ours_ms(agronav, threads, repeats):
     return {torch.float32: (float(fields[2]), float(fields[3])), torch.bfloat16: (float(fields[4]), float(fields[5]))}
 
 
-def pipeline_ms(agronav, threads, frames):
-    """Median total ms of agronav's default frame at 640x360 and 1280x720."""
-    out = subprocess.run([agronav, "bench", "pipeline", "--threads", str(threads), "--frames", str(frames)],
+def pipeline_ms(agronav, threads, frames, model):
+    """Median total ms of agronav's fused frame at 640x360 and 1280x720."""
+    command = [agronav, "bench", "pipeline", "--method", "fused", "--threads", str(threads), "--frames", str(frames)]
+    out = subprocess.run(command + (["--model", model] if model else []),
                          check=True, capture_output=True, text=True).stdout
     totals = {}
     for line in out.splitlines():
@@ -97,14 +98,15 @@ def main():
     parser.add_argument("--agronav", default="build/bin/agronav")
     parser.add_argument("--threads", type=int, default=2)
     parser.add_argument("--repeats", type=int, default=10)
-    parser.add_argument("--pipeline", action="store_true", help="agronav's default frame against the peer's segmentation")
+    parser.add_argument("--pipeline", action="store_true", help="agronav's fused frame against the peer's segmentation")
+    parser.add_argument("--model", default="", help="fused model for --pipeline (else agronav's default path)")
     args = parser.parse_args()
     kernels = os.environ.get("ATEN_CPU_CAPABILITY", "libtorch's default")
     print(f"threads {args.threads}, median of {args.repeats} runs, batch 1, element-wise kernels: {kernels}, "
           f"route {ROUTE or 'the CPU best'}")
     sizes = (("640x360", 360, 640), ("1280x720", 720, 1280))
     if args.pipeline:
-        totals, isa = pipeline_ms(args.agronav, args.threads, max(args.repeats, 30))
+        totals, isa = pipeline_ms(args.agronav, args.threads, max(args.repeats, 30), args.model)
         print(f"agronav: {isa}")
         print(f"{'input':>10} {'agronav frame ms':>17} {'peer eager ms':>14} {'peer NHWC ms':>13} {'ours/NHWC':>10}")
         for name, h, w in sizes:

@@ -1,8 +1,8 @@
 # Options of `agronav run`. Every key is optional; the values here are the
 # defaults. Pass with: agronav run --config configs/run.yaml (a flag given on
 # the command line overrides its key; a flag not given never does).
-method: fused              # fused (one network: segmentation and lines) | learned (seg_model, then lines on its overlay) | classical
-model: ""                  # fused: a model from `agronav train fused`; "" = the shipped models/nav-fused-mobilenetv3-small.agronav
+method: classical          # classical | fused (one network: segmentation and lines; `model`) | learned (seg_model, then lines on its overlay)
+model: ""                  # fused: a model from `agronav train fused`; "" = models/nav-fused-mobilenetv3-small.agronav (or $AGRONAV_MODEL)
 line_kind: ""              # fused: row | boundary lines bound the lane; "" = what the model recommends (its card)
 overlay_input: false       # frames are ready overlays: only lines (line_model, else crop rows) and the lane
 analysis_width: 640        # wider frames are analysed at this width

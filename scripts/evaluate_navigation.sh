@@ -1,9 +1,9 @@
 #!/usr/bin/env bash
 # The navigation goals of docs/results.md, measured for three methods on the
-# same data: the default (fused), the classical baseline, and the classical
+# same data: a fused model, the classical baseline, and the classical
 # overlay with the shipped row-line model. Writes eval/<method>/<set>/ and
 # prints one line per measurement.
-#   scripts/evaluate_navigation.sh [build/bin/agronav]
+#   FUSED_MODEL=runs/fused-mobilenetv3-small/best.agronav scripts/evaluate_navigation.sh [build/bin/agronav]
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 agronav=${1:-$root/build/bin/agronav}
@@ -18,12 +18,17 @@ for preset in ground aerial; do
     "$agronav" synth --count 150 --out "$out/synth-$preset" --preset "$preset" --seed "$seed" --threads "$threads" >/dev/null
 done
 
+fused_model=${FUSED_MODEL:-$root/runs/fused-mobilenetv3-small/best.agronav}
 declare -A methods=(
-  [fused]=""
+  [fused]="--method fused --model $fused_model"
   [classical]="--method classical"
   [classical-line-model]="--method classical --line-model $root/models/lines-crdld-rows-mobilenetv2.agronav"
 )
 for name in fused classical classical-line-model; do
+  if [ "$name" = fused ] && [ ! -f "$fused_model" ]; then
+    echo "fused: no model at $fused_model (set FUSED_MODEL); skipped"
+    continue
+  fi
   flags=${methods[$name]}
   run() {  # kind set spec
     "$agronav" eval "$1" --dataset "$3" $flags --threads "$threads" --worst 4 --output "$out/$name/$2" 2>/dev/null |

@@ -15,7 +15,7 @@ namespace {
 struct EvalFlags {
   std::string dataset;
   std::string output = "agronav-eval";
-  std::string method;  // empty: the config's, else fused
+  std::string method;  // empty: the config's, else classical
   std::string predictions;
   std::string config;
   std::string model;

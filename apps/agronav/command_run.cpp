@@ -18,7 +18,7 @@ extern "C" void RequestStop(int) { g_stop = true; }
 struct RunFlags {
   std::string input;
   std::string output = "agronav-out";
-  std::string method;  // empty: the config's, else fused
+  std::string method;  // empty: the config's, else classical
   std::string config;
   std::string model;
   std::string line_kind;
@@ -95,12 +95,13 @@ Precision RunnablePrecision(Precision requested) {
 void AddMethodFlags(CLI::App& command, std::string& method, std::string& model, std::string& line_kind) {
   command
       .add_option("--method", method,
-                  "fused (one network: segmentation and lines; the default), learned (--seg-model, then lines on its "
-                  "overlay: the paper's two networks) or classical (excess green, crop rows). Default: the config's, "
-                  "else fused")
+                  "classical (excess green, crop rows; the default), fused (one network: segmentation and lines, "
+                  "--model) or learned (--seg-model, then lines on its overlay: the paper's two networks). Default: "
+                  "the config's, else classical")
       ->check(CLI::IsMember({"fused", "learned", "classical"}));
-  command.add_option("--model", model, "Fused model (agronav train fused); default: the shipped " +
-                                           std::string("models/nav-fused-mobilenetv3-small.agronav"));
+  command.add_option("--model", model,
+                     "Fused model (agronav train fused) for --method fused; default: "
+                     "models/nav-fused-mobilenetv3-small.agronav or $AGRONAV_MODEL");
   command
       .add_option("--line-kind", line_kind,
                   "Which of the fused model's lines bound the lane: row (crop-row centres) or boundary (crop / ground "

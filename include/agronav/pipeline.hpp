@@ -21,10 +21,12 @@
 
 namespace agronav {
 
-// fused: one network for the segmentation and the lines (`model`, the
-// default); learned: the segmentation network in seg_model, then the lines
+// fused: one network for the segmentation and the lines (`model`);
+// learned: the segmentation network in seg_model, then the lines
 // on its overlay (the paper's two-network reference); classical: excess-green
-// segmentation, then the lines on its mask or overlay (the baseline).
+// segmentation, then the lines on its mask or overlay (the baseline, and the
+// default until a fused model beats it on the held-out sets:
+// docs/results.md, "The fused network").
 enum class Method { kFused, kLearned, kClassical };
 std::string ToString(Method method);          // "fused" | "learned" | "classical"
 Method ParseMethod(const std::string& name);  // throws ConfigError
@@ -33,14 +35,14 @@ class FusedModel;
 class LearnedSegmenter;
 class LearnedLineDetector;
 
-// The shipped default model: $AGRONAV_MODEL if set, else
+// The fused model when none is named: $AGRONAV_MODEL if set, else
 // models/nav-fused-mobilenetv3-small.agronav beside the program (build/bin/../../models,
 // bin/../share/agronav/models) or under the working directory. Throws
 // ConfigError naming the places looked at when none has it.
 std::string DefaultModelPath();
 
 struct PipelineOptions {
-  Method method = Method::kFused;
+  Method method = Method::kClassical;
   std::string model;  // fused model file (agronav train fused); empty: DefaultModelPath()
   // Which of the fused model's lines bound the lane: row (crop-row centres)
   // or boundary (crop / ground edges); empty: the model's default.
@@ -89,7 +91,7 @@ struct StageTiming {
 
 struct FrameResult {
   ImageSize size;
-  Method method = Method::kFused;  // what ran
+  Method method = Method::kClassical;  // what ran
   cv::Mat labels;    // adaptation-set class indices, CV_8UC1, frame size (empty with overlay input)
   cv::Mat overlay;   // frame and colour mask blended (the line detector's input; the frame itself with overlay input)
   std::string line_kind;  // "row" (crop-row centre lines) or "boundary" (crop/soil)

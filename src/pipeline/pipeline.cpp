@@ -62,8 +62,8 @@ std::string DefaultModelPath() {
     if (fs::is_regular_file(c)) return fs::weakly_canonical(c).string();
     looked += (looked.empty() ? "" : ", ") + c.lexically_normal().string();
   }
-  throw ConfigError(fmt::format("the default model {} is not in {} (set AGRONAV_MODEL, give --model, or use "
-                                "--method classical)",
+  throw ConfigError(fmt::format("the fused model {} is not in {} (train one with agronav train fused, then give "
+                                "--model or set AGRONAV_MODEL)",
                                 kDefaultModel, looked));
 }
 

@@ -447,8 +447,9 @@ TEST(Cli, TrainLinesThenRunAndEvalTheLineModel) {
                       dir + "/broken.agronav");
   EXPECT_EQ(o.exit_code, 1);
   EXPECT_THAT(o.output, HasSubstr("broken.agronav"));
-  // The fused default has its own lines: a line model beside it is refused, with the way out.
-  o = Agronav("run --input " + dir + "/set/images --output " + dir + "/both --line-model " + dir + "/broken.agronav");
+  // The fused method has its own lines: a line model beside it is refused, with the way out.
+  o = Agronav("run --method fused --input " + dir + "/set/images --output " + dir + "/both --line-model " + dir +
+              "/broken.agronav");
   EXPECT_EQ(o.exit_code, 1);
   EXPECT_THAT(o.output, HasSubstr("--method classical or learned"));
   std::ofstream(dir + "/bad.yaml") << "backbone: vgg16\ntrain: ['synth:" << dir << "/set']\noutput_dir: " << dir << "/vgg\n";
@@ -535,6 +536,42 @@ TEST(Cli, OverlayInputRunsTheLineModelOnTheFrames) {
   const json r = Records(dir + "/lines/results.jsonl").at(0);
   ExpectSchema(r);
   EXPECT_GE(r["lines"].size(), 2u);
+}
+
+// The fused method end to end: a tiny model trained by `train fused`, then
+// run with either line kind, and the pipeline benchmark on it.
+TEST(Cli, TrainFusedThenRunTheFusedMethod) {
+  const std::string dir = test::ScratchDir();
+  Outcome o = Agronav("synth --count 12 --out " + dir + "/set --preset mixed --size 160x96 --seed 4");
+  ASSERT_EQ(o.exit_code, 0) << o.output;
+  std::ofstream(dir + "/fused.yaml") << "numangle: 16\nnumrho: 20\ninput_size: [64, 64]\n"
+                                     << "sources: [{dataset: 'synth:" << dir << "/set'}]\n"
+                                     << "validation: {lines: ['synth:" << dir << "/set:val']}\n"
+                                     << "iterations: 2\nbatch_size: 2\noptimizer: {warmup: 1}\n"
+                                     << "output_dir: " << dir << "/model\n";
+  o = Agronav("train fused --config " + dir + "/fused.yaml --threads 2");
+  ASSERT_EQ(o.exit_code, 0) << o.output;
+  EXPECT_THAT(o.output, HasSubstr("trained 2 iterations"));
+  const std::string model = dir + "/model/last.agronav";
+  for (const std::string kind : {"row", "boundary"}) {
+    o = Agronav("run --method fused --model " + model + " --line-kind " + kind + " --input " + dir +
+                "/set/images --output " + dir + "/run-" + kind + " --max-frames 3");
+    ASSERT_EQ(o.exit_code, 0) << o.output;
+    const auto records = Records(dir + "/run-" + kind + "/results.jsonl");
+    ASSERT_EQ(records.size(), 3u);
+    for (const json& r : records) {
+      ExpectSchema(r, kind);
+      EXPECT_EQ(r["method"], "fused");
+    }
+  }
+  o = Agronav("bench pipeline --method fused --model " + model + " --input " + dir + "/set/images --frames 3");
+  ASSERT_EQ(o.exit_code, 0) << o.output;
+  EXPECT_THAT(o.output, HasSubstr("640x360"));
+  EXPECT_THAT(o.output, HasSubstr("route "));
+  o = Agronav("run --method fused --model " + dir + "/nothing.agronav --input " + dir + "/set/images --output " + dir +
+              "/bad");
+  EXPECT_EQ(o.exit_code, 1);
+  EXPECT_THAT(o.output, HasSubstr("nothing.agronav"));
 }
 
 TEST(Cli, DemoWritesItsOutputs) {

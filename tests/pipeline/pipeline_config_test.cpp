@@ -54,7 +54,7 @@ TEST(LoadPipelineOptions, ReadsNestedKeys) {
 TEST(LoadPipelineOptions, TheShippedConfigLoadsAndIsTheDefaults) {
   const PipelineOptions options = LoadPipelineOptions(std::string(AGRONAV_SOURCE_DIR) + "/configs/run.yaml");
   const PipelineOptions defaults;
-  EXPECT_EQ(options.method, Method::kFused);
+  EXPECT_EQ(options.method, Method::kClassical);
   EXPECT_EQ(options.method, defaults.method);
   EXPECT_EQ(options.model, defaults.model);
   EXPECT_EQ(options.line_kind, defaults.line_kind);
@@ -82,6 +82,7 @@ TEST(LoadPipelineOptions, FusedKeys) {
 
 TEST(Pipeline, AMissingFusedModelNamesTheFile) {
   PipelineOptions options;
+  options.method = Method::kFused;
   options.model = "/no/such/fused.agronav";
   test::ExpectInputError([&](const std::string&) { Pipeline pipeline(options); }, options.model, "");
 }
