@@ -25,4 +25,11 @@ class Random {
   std::uint64_t state_;
 };
 
+// The seed of one batch item: a pure function of (seed, iteration, item), so
+// that a resumed run draws the same batches.
+inline std::uint64_t BatchItemSeed(std::uint64_t seed, std::uint64_t iteration, std::uint64_t item) {
+  Random r(seed ^ (iteration * 0x9E3779B97F4A7C15ULL) ^ (item * 0xC2B2AE3D27D4EB4FULL));
+  return r.Next();
+}
+
 }  // namespace agronav

@@ -6,22 +6,12 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "../lines/line_model_file.hpp"
 #include "agronav/classes.hpp"
 #include "agronav/hough_space.hpp"
 #include "seg_augment.hpp"
 
 namespace agronav {
-namespace {
-
-cv::Mat ResizeImage(const cv::Mat& image, ImageSize size) {
-  if (image.cols == size.width && image.rows == size.height) return image.clone();
-  const bool shrink = image.cols >= size.width && image.rows >= size.height;
-  cv::Mat out;
-  cv::resize(image, out, cv::Size(size.width, size.height), 0, 0, shrink ? cv::INTER_AREA : cv::INTER_LINEAR);
-  return out;
-}
-
-}  // namespace
 
 AugmentedSample Augment(const FusedSample& s, const FusedTrainConfig& c, Random& random) {
   const ImageSize input = c.input;
@@ -37,7 +27,7 @@ AugmentedSample Augment(const FusedSample& s, const FusedTrainConfig& c, Random&
   }
   const bool flip = c.flip && random.Chance(0.5);
   AugmentedSample a;
-  cv::Mat bgr = ResizeImage(s.image(crop), input);
+  cv::Mat bgr = ResizeForLines(s.image(crop), input).clone();  // changed in place below: never the stored sample
   if (s.labels.empty()) {
     a.labels = cv::Mat(input.height, input.width, CV_8UC1, cv::Scalar(kIgnoreLabel));
   } else {

@@ -126,11 +126,6 @@ SourceSet PrepareSource(const FusedTrainSource& source, int max_side, bool show_
   return set;
 }
 
-std::uint64_t Mix(std::uint64_t seed, std::uint64_t iteration, std::uint64_t item) {
-  Random r(seed ^ (iteration * 0x9E3779B97F4A7C15ULL) ^ (item * 0xC2B2AE3D27D4EB4FULL));
-  return r.Next();
-}
-
 struct Batch {
   torch::Tensor images;     // normalized RGB [N, 3, H, W], channels-last
   torch::Tensor labels;     // int64 [N, H, W], 255 ignore
@@ -160,7 +155,7 @@ Batch MakeBatch(const FusedTrainConfig& c, const std::vector<SourceSet>& sets, i
   batch.targets = torch::zeros({n, kKinds, c.numangle, c.numrho});
   batch.line_mask = torch::zeros({n, kKinds});
   for (int b = 0; b < n; ++b) {
-    Random random(Mix(c.seed, static_cast<std::uint64_t>(iteration), static_cast<std::uint64_t>(b)));
+    Random random(BatchItemSeed(c.seed, static_cast<std::uint64_t>(iteration), static_cast<std::uint64_t>(b)));
     const SourceSet& set = PickSource(sets, random);
     const FusedSample& sample = set.samples[random.Next() % set.samples.size()];
     const AugmentedSample a = Augment(sample, c, random);

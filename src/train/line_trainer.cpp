@@ -87,17 +87,12 @@ struct Batch {
   torch::Tensor targets;  // [N, 1, numangle, numrho]
 };
 
-std::uint64_t Mix(std::uint64_t seed, std::uint64_t iteration, std::uint64_t item) {
-  Random r(seed ^ (iteration * 0x9E3779B97F4A7C15ULL) ^ (item * 0xC2B2AE3D27D4EB4FULL));
-  return r.Next();
-}
-
 // Every batch is a pure function of (seed, iteration).
 Batch MakeBatch(const LineTrainConfig& config, const PreparedSet& set, int iteration) {
   std::vector<cv::Mat> images;
   torch::Tensor targets = torch::empty({config.batch_size, 1, config.numangle, config.numrho});
   for (int b = 0; b < config.batch_size; ++b) {
-    Random random(Mix(config.seed, static_cast<std::uint64_t>(iteration), static_cast<std::uint64_t>(b)));
+    Random random(BatchItemSeed(config.seed, static_cast<std::uint64_t>(iteration), static_cast<std::uint64_t>(b)));
     const PreparedSample& s = set.samples[random.Next() % set.samples.size()];
     const bool flip = config.flip && (random.Next() & 1);
     cv::Mat image;  // flipped into a new buffer: the prepared input must stay as it is
