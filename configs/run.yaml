@@ -1,15 +1,16 @@
 # Options of `agronav run`. Every key is optional; the values here are the
 # defaults. Pass with: agronav run --config configs/run.yaml (a flag given on
 # the command line overrides its key; a flag not given never does).
-method: classical          # classical | fused (one network: segmentation and lines; `model`) | learned (seg_model, then lines on its overlay)
+method: fused              # fused (one network: segmentation and lines; `model`) | classical (excess green; line_model or crop-row voting) | learned (seg_model, then lines on its overlay)
 model: ""                  # fused: a model from `agronav train fused`; "" = models/nav-fused-mobilenetv3-small.agronav (or $AGRONAV_MODEL)
-line_kind: ""              # fused: row | boundary lines bound the lane; "" = what the model recommends (its card)
+line_kind: ""              # fused: row | boundary lines bound the lane; "" = what the model recommends (its card), the other kind where that gives no lane
 overlay_input: false       # frames are ready overlays: only lines (line_model, else crop rows) and the lane
 analysis_width: 640        # wider frames are analysed at this width
 seg_model: ""              # learned: a model file from `agronav train seg`
 seg_input_width: 640       # learned: the width the network sees
 line_model: ""             # learned, classical: a Deep Hough model from `agronav train lines` (else crop-row voting)
-line_threshold: 0.1        # Hough-map probability threshold of the line or fused model (Agronav: 0.1)
+line_threshold: 0.1        # Hough-map probability threshold of a line model (Agronav: 0.1)
+fused_threshold: 0.2       # fused: the same for its maps (chosen on CRDLD train and synthetic tuning fields: docs/results.md)
 max_lines: 0               # keep the best-scoring lines; 0 = all
 precision: fp32            # network arithmetic: fp32; bf16 on CPUs with bfloat16 units (2-5x faster convolutions); int8 with a model calibrated by `agronav quantize`
 
@@ -45,3 +46,4 @@ lane:                      # lane boundaries, centerline, steering
   top_fraction: 0.6666666666666666  # centerline over rows [2H/3, H)
   min_width_fraction: 0.03
   centerline_step_px: 1
+  min_relative_score: 0.0  # a line bounds the lane only if it scores at least this share of the frame's best

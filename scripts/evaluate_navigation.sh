@@ -3,7 +3,8 @@
 # same data: a fused model, the classical baseline, and the classical
 # overlay with the shipped row-line model. Writes eval/<method>/<set>/ and
 # prints one line per measurement.
-#   FUSED_MODEL=runs/fused-mobilenetv3-small/best.agronav scripts/evaluate_navigation.sh [build/bin/agronav]
+#   [FUSED_MODEL=M] [FUSED_FLAGS=...] scripts/evaluate_navigation.sh [build/bin/agronav]
+# (default: the shipped fused model with the pipeline's default decoding)
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 agronav=${1:-$root/build/bin/agronav}
@@ -18,13 +19,13 @@ for preset in ground aerial; do
     "$agronav" synth --count 150 --out "$out/synth-$preset" --preset "$preset" --seed "$seed" --threads "$threads" >/dev/null
 done
 
-fused_model=${FUSED_MODEL:-$root/runs/fused-mobilenetv3-small/best.agronav}
+fused_model=${FUSED_MODEL:-$root/models/nav-fused-mobilenetv3-small.agronav}
 declare -A methods=(
-  [fused]="--method fused --model $fused_model"
+  [fused]="--method fused --model $fused_model ${FUSED_FLAGS:-}"
   [classical]="--method classical"
   [classical-line-model]="--method classical --line-model $root/models/lines-crdld-rows-mobilenetv2.agronav"
 )
-for name in fused classical classical-line-model; do
+for name in ${METHODS:-fused classical classical-line-model}; do
   if [ "$name" = fused ] && [ ! -f "$fused_model" ]; then
     echo "fused: no model at $fused_model (set FUSED_MODEL); skipped"
     continue

@@ -85,6 +85,7 @@ add_library(agronav
   train/seg_trainer.cpp
   train/training_log.cpp
   train/training_loop.cpp
+  train/weight_average.cpp
 )
 add_library(agronav::agronav ALIAS agronav)
 # The depthwise loop is auto-vectorized; -O3 lets GCC unroll and vectorize it fully.

@@ -14,6 +14,7 @@ add_executable(agronav_tests
   eval/evaluation_test.cpp
   eval/metrics_test.cpp
   fused/fused_network_test.cpp
+  fused/shipped_fused_model_test.cpp
   seg/overlay_test.cpp
   seg/excess_green_test.cpp
   lines/crop_rows_test.cpp
@@ -48,6 +49,7 @@ add_executable(agronav_tests
   train/fused_training_test.cpp
   train/line_training_test.cpp
   train/seg_training_test.cpp
+  train/weight_average_test.cpp
 )
 # The segmentation and training tests reach into src/ for the network internals.
 target_link_libraries(agronav_tests PRIVATE agronav GTest::gtest GTest::gtest_main GTest::gmock nlohmann_json::nlohmann_json

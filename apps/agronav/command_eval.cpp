@@ -38,8 +38,10 @@ PipelineOptions OptionsFrom(const EvalFlags& flags) {
   if (!flags.model.empty()) options.model = flags.model;
   if (!flags.line_kind.empty()) options.line_kind = flags.line_kind;
   if (!flags.seg_model.empty()) options.seg_model = flags.seg_model;
-  if (!flags.line_model.empty()) options.line_model = flags.line_model;
-  if (flags.line_threshold_given) options.line_threshold = flags.line_threshold;
+  ApplyLineModelFlag(options, flags.method, flags.line_model);
+  if (flags.line_threshold_given)
+    (options.method == Method::kFused && !options.overlay_input ? options.fused_threshold : options.line_threshold) =
+        flags.line_threshold;
   if (!flags.precision.empty()) options.precision = ParsePrecision(flags.precision);
   options.precision = RunnablePrecision(options.precision);
   return options;
@@ -132,7 +134,8 @@ CLI::App* AddCommon(CLI::App& parent, const std::string& name, const std::string
   c->add_option("--seg-model", flags.seg_model, "Segmentation model for --method learned");
   c->add_option("--line-model", flags.line_model, "Deep Hough line model (agronav train lines) instead of crop-row voting");
   c->add_option("--line-threshold", flags.line_threshold,
-                "Probability threshold of the line or fused model's Hough map (default: the config's, else 0.1)")
+                "Probability threshold of the Hough map of the model that runs: a line model's (line_threshold, "
+                "default 0.1) or the fused model's (fused_threshold, default 0.2); the config's when not given")
       ->check(CLI::Range(0.0, 1.0));
   c->add_option("--worst", flags.worst, "Number of worst-case pictures")->check(CLI::Range(0, 1000))->capture_default_str();
   AddPrecisionFlag(*c, flags.precision);

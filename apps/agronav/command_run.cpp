@@ -52,7 +52,7 @@ int Run(const RunFlags& flags) {
   if (!flags.line_kind.empty()) options.line_kind = flags.line_kind;
   if (flags.overlay_input) options.overlay_input = true;
   if (!flags.seg_model.empty()) options.seg_model = flags.seg_model;
-  if (!flags.line_model.empty()) options.line_model = flags.line_model;
+  ApplyLineModelFlag(options, flags.method, flags.line_model);
   if (!flags.precision.empty()) options.precision = ParsePrecision(flags.precision);
   options.precision = RunnablePrecision(options.precision);
   const Pipeline pipeline(options);
@@ -92,12 +92,19 @@ Precision RunnablePrecision(Precision requested) {
   return runs;
 }
 
+void ApplyLineModelFlag(PipelineOptions& options, const std::string& method_flag, const std::string& line_model_flag) {
+  if (line_model_flag.empty()) return;
+  options.line_model = line_model_flag;
+  if (method_flag.empty() && options.method == Method::kFused && !options.overlay_input) options.method = Method::kClassical;
+}
+
 void AddMethodFlags(CLI::App& command, std::string& method, std::string& model, std::string& line_kind) {
   command
       .add_option("--method", method,
-                  "classical (excess green, crop rows; the default), fused (one network: segmentation and lines, "
-                  "--model) or learned (--seg-model, then lines on its overlay: the paper's two networks). Default: "
-                  "the config's, else classical")
+                  "fused (one network: segmentation and lines; the default, with --model), classical (excess green, "
+                  "crop rows; --line-model for learned lines on its overlay) or learned (--seg-model, then lines on "
+                  "its overlay: the paper's two networks). Default: the config's, else fused (classical when only "
+                  "--line-model is given)")
       ->check(CLI::IsMember({"fused", "learned", "classical"}));
   command.add_option("--model", model,
                      "Fused model (agronav train fused) for --method fused; default: "

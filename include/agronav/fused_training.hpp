@@ -13,7 +13,8 @@
 // distortion (brightness, contrast, saturation, hue). Each batch is a pure
 // function of (seed, iteration); resume is exact.
 //
-// Validation: the mean F (EA thresholds) of each line set of its kind, and
+// The model validated and saved is an exponential moving average of the
+// weights (weight_average). Validation: the mean F (EA thresholds) of each line set of its kind, and
 // the vegetation IoU of each segmentation set; the metric is their mean
 // (each score goes into validation.csv). Hold out whole data sets.
 #pragma once
@@ -51,6 +52,9 @@ struct FusedTrainConfig {
   double poly_power = 0.9;
   double min_lr = 1e-5;
   double line_loss_weight = 10;
+  // Decay of the weight average that is validated and saved (0: the raw
+  // weights); 0.998 averages over about the last 500 iterations.
+  double weight_average = 0.998;
   // Augmentation.
   double crop_probability = 0.6;  // a random crop instead of the whole frame
   double crop_min_scale = 0.55;   // of each side

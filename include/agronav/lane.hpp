@@ -2,7 +2,8 @@
 //
 // From any set of detected lines (crop/soil boundaries or crop-row centre
 // lines) the lane is the pair that brackets the bottom centre of the image:
-// the nearest usable line on each side of it at the bottom row. The
+// the nearest usable line on each side of it at the bottom row, among the
+// lines strong enough against the frame's strongest (min_relative_score). The
 // centerline is the midpoint of the two lines on each row of the bottom third
 // (the paper's definition). Steering, in image terms:
 //
@@ -35,6 +36,10 @@ struct LaneOptions {
   double min_width_fraction = 0.03;
   // Row step of the centerline's points, pixels (>= 1).
   int centerline_step_px = 1;
+  // A line bounds the lane only if its score is at least this share of the
+  // best usable line's score: a weak response between two rows (the soil of
+  // the lane itself) must not stand in for the row. 0: every line. [0, 1].
+  double min_relative_score = 0.0;
 
   // Throws ConfigError naming the field, the value and the rule.
   void Validate() const;

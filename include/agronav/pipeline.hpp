@@ -24,9 +24,9 @@ namespace agronav {
 // fused: one network for the segmentation and the lines (`model`);
 // learned: the segmentation network in seg_model, then the lines
 // on its overlay (the paper's two-network reference); classical: excess-green
-// segmentation, then the lines on its mask or overlay (the baseline, and the
-// default until a fused model beats it on the held-out sets:
-// docs/results.md, "The fused network").
+// segmentation, then the lines on its mask or overlay (the baseline). The
+// default is fused, with the shipped model (docs/results.md, "The fused
+// network").
 enum class Method { kFused, kLearned, kClassical };
 std::string ToString(Method method);          // "fused" | "learned" | "classical"
 Method ParseMethod(const std::string& name);  // throws ConfigError
@@ -42,10 +42,11 @@ class LearnedLineDetector;
 std::string DefaultModelPath();
 
 struct PipelineOptions {
-  Method method = Method::kClassical;
+  Method method = Method::kFused;
   std::string model;  // fused model file (agronav train fused); empty: DefaultModelPath()
   // Which of the fused model's lines bound the lane: row (crop-row centres)
-  // or boundary (crop / ground edges); empty: the model's default.
+  // or boundary (crop / ground edges); empty: the model's default kind, and
+  // the other kind of the same pass where the default gives no lane.
   std::string line_kind;
   // The frames are ready overlays (a segmentation of the user's own, or the
   // paper's published overlays): no segmentation, only the lines (line_model,
@@ -58,7 +59,8 @@ struct PipelineOptions {
   // (agronav train lines) on the overlay (or the raw frame, as the model
   // records); without one, crop rows found on the vegetation mask.
   std::string line_model;
-  double line_threshold = 0.1;  // probability threshold of a Hough map (line model or fused model)
+  double line_threshold = 0.1;   // probability threshold of a line model's Hough map (Agronav's)
+  double fused_threshold = 0.2;  // of the fused model's maps (chosen on tuning data: docs/results.md)
   int max_lines = 0;            // keep the best-scoring lines; 0 = all
   Precision precision = Precision::kFloat32;  // of the networks (precision.hpp)
   // Frames wider than this are analysed at this width (aspect kept); results
@@ -120,6 +122,7 @@ class Pipeline {
   struct Segmentation;
   Segmentation Segment(const cv::Mat& bgr) const;
   std::vector<ScoredLine> LinesOf(const cv::Mat& bgr, const Segmentation& seg, FrameResult& result) const;
+  void LocateLane(const std::vector<ScoredLine>& found, ImageSize small, FrameResult& result) const;
   void FollowRowCurves(FrameResult& result) const;
 
   PipelineOptions options_;

@@ -1,5 +1,6 @@
 #include "agronav/lane.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
@@ -42,6 +43,8 @@ void LaneOptions::Validate() const {
   if (!(min_width_fraction >= 0 && min_width_fraction < 1))
     fail("min_width_fraction", min_width_fraction, "in [0, 1)");
   if (centerline_step_px < 1) fail("centerline_step_px", centerline_step_px, ">= 1");
+  if (!(min_relative_score >= 0 && min_relative_score <= 1))
+    fail("min_relative_score", min_relative_score, "in [0, 1]");
 }
 
 std::vector<Point> CenterlineFrom(const LaneBoundaries& lane, ImageSize size, const LaneOptions& options) {
@@ -100,9 +103,13 @@ LaneEstimate EstimateLane(const std::vector<ScoredLine>& lines, ImageSize size, 
   const Line* right = nullptr;
   double left_x = -std::numeric_limits<double>::infinity();
   double right_x = std::numeric_limits<double>::infinity();
+  double best_score = -std::numeric_limits<double>::infinity();
+  for (const ScoredLine& candidate : lines)
+    if (Usable(candidate.line, size, options)) best_score = std::max(best_score, candidate.score);
+  const double min_score = options.min_relative_score * best_score;
   int usable = 0;
   for (const ScoredLine& candidate : lines) {
-    if (!Usable(candidate.line, size, options)) continue;
+    if (!Usable(candidate.line, size, options) || candidate.score < min_score) continue;
     ++usable;
     const double x = *XAtRow(candidate.line, bottom);
     if (x < centre && x > left_x) {

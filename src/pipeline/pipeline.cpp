@@ -3,6 +3,7 @@
 #include <chrono>
 #include <cstdlib>
 #include <filesystem>
+#include <optional>
 
 #include <fmt/format.h>
 #include <opencv2/imgproc.hpp>
@@ -19,6 +20,8 @@ namespace fs = std::filesystem;
 namespace {
 
 constexpr const char* kDefaultModel = "nav-fused-mobilenetv3-small.agronav";
+
+std::string OtherLineKind(const std::string& kind) { return kind == "row" ? "boundary" : "row"; }
 
 double MillisecondsSince(std::chrono::steady_clock::time_point start) {
   return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
@@ -83,6 +86,8 @@ void PipelineOptions::Validate() const {
   if (seg_input_width < 32) throw ConfigError("seg_input_width = " + std::to_string(seg_input_width) + ": must be >= 32");
   if (!(line_threshold > 0 && line_threshold < 1))
     throw ConfigError("line_threshold = " + std::to_string(line_threshold) + ": must be in (0, 1)");
+  if (!(fused_threshold > 0 && fused_threshold < 1))
+    throw ConfigError("fused_threshold = " + std::to_string(fused_threshold) + ": must be in (0, 1)");
   if (max_lines < 0) throw ConfigError("max_lines = " + std::to_string(max_lines) + ": must be >= 0");
   excess_green.Validate();
   rows.Validate();
@@ -101,6 +106,7 @@ Pipeline::Pipeline(PipelineOptions options) : options_(std::move(options)) {
   } else if (options_.method == Method::kFused) {
     FusedModelOptions fused;
     fused.decode = decode;
+    fused.decode.threshold = options_.fused_threshold;
     fused.precision = options_.precision;
     fused_ = FusedModel::Load(options_.model.empty() ? DefaultModelPath() : options_.model, fused);
     fused_line_kind_ = options_.line_kind.empty() ? fused_->info().default_line_kind : options_.line_kind;
@@ -129,6 +135,7 @@ struct Pipeline::Segmentation {
   cv::Mat small_labels;  // adaptation classes at analysis width (empty with overlay input)
   cv::Mat labels;        // at the frame's size
   std::vector<ScoredLine> fused_lines;  // the fused network's, at analysis width
+  std::optional<FusedAnalysis> fused;   // its maps, for the other kind when needed
 };
 
 Pipeline::Segmentation Pipeline::Segment(const cv::Mat& bgr) const {
@@ -141,9 +148,9 @@ Pipeline::Segmentation Pipeline::Segment(const cv::Mat& bgr) const {
   }
   if (options_.overlay_input) return s;
   if (fused_) {
-    const FusedAnalysis analysis = fused_->Analyse(s.analysed);
-    s.small_labels = analysis.labels;
-    s.fused_lines = fused_->Lines(analysis, fused_line_kind_);
+    s.fused = fused_->Analyse(s.analysed);
+    s.small_labels = s.fused->labels;
+    s.fused_lines = fused_->Lines(*s.fused, fused_line_kind_);
   } else if (segmenter_) {
     s.small_labels = segmenter_->Segment(s.analysed);
     if (segmenter_->info().classes == ClassSet::kAgroscapes)
@@ -203,6 +210,16 @@ void Pipeline::FollowRowCurves(FrameResult& result) const {
     FollowCurves(*left, *right, result.size, options_.lane, result.lane);
 }
 
+// The lines (at analysis width `small`) in the frame's pixels, kept where they
+// agree on the vanishing point, and the lane they bound.
+void Pipeline::LocateLane(const std::vector<ScoredLine>& found, ImageSize small, FrameResult& result) const {
+  result.lines.clear();
+  for (const ScoredLine& l : found)
+    if (auto line = ClipToImage(ScaleLine(l.line, small, result.size), result.size)) result.lines.push_back({*line, l.score});
+  if (fused_ || line_detector_) result.lines = FitVanishingPoint(result.lines, result.size, options_.vanishing_point).lines;
+  result.lane = EstimateLane(result.lines, result.size, options_.lane);
+}
+
 FrameResult Pipeline::Process(const cv::Mat& bgr) const {
   const auto start = std::chrono::steady_clock::now();
   const Segmentation seg = Segment(bgr);
@@ -214,11 +231,15 @@ FrameResult Pipeline::Process(const cv::Mat& bgr) const {
   result.timing.segmentation_ms = MillisecondsSince(start);
 
   const auto lines_start = std::chrono::steady_clock::now();
-  const ImageSize small{seg.analysed.cols, seg.analysed.rows};
-  for (const ScoredLine& l : LinesOf(bgr, seg, result))
-    if (auto line = ClipToImage(ScaleLine(l.line, small, result.size), result.size)) result.lines.push_back({*line, l.score});
-  if (fused_ || line_detector_) result.lines = FitVanishingPoint(result.lines, result.size, options_.vanishing_point).lines;
-  result.lane = EstimateLane(result.lines, result.size, options_.lane);
+  LocateLane(LinesOf(bgr, seg, result), {seg.analysed.cols, seg.analysed.rows}, result);
+  if (result.lane.status != LaneStatus::kOk && seg.fused && options_.line_kind.empty()) {
+    // The recommended kind gives no lane here (e.g. rows in a view unlike the
+    // real row sets); the model's other kind, from the same pass, may.
+    FrameResult other = result;
+    other.line_kind = OtherLineKind(result.line_kind);
+    LocateLane(fused_->Lines(*seg.fused, other.line_kind), {seg.analysed.cols, seg.analysed.rows}, other);
+    if (other.lane.status == LaneStatus::kOk) result = std::move(other);
+  }
   FollowRowCurves(result);
   result.timing.lines_ms = MillisecondsSince(lines_start);
   result.timing.total_ms = MillisecondsSince(start);

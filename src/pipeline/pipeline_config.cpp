@@ -14,7 +14,7 @@ PipelineOptions LoadPipelineOptions(const std::string& path) {
   const YAML::Node root = LoadYamlFile(path);
   PipelineOptions options;
   Section top(root, path, "");
-  std::string method = ToString(options.method);
+  std::string method;  // empty: not in the file
   top.Read("method", method);
   top.Read("model", options.model);
   top.Read("line_kind", options.line_kind);
@@ -24,6 +24,7 @@ PipelineOptions LoadPipelineOptions(const std::string& path) {
   top.Read("seg_input_width", options.seg_input_width);
   top.Read("line_model", options.line_model);
   top.Read("line_threshold", options.line_threshold);
+  top.Read("fused_threshold", options.fused_threshold);
   top.Read("max_lines", options.max_lines);
   std::string precision = ToString(options.precision);
   top.Read("precision", precision);
@@ -64,11 +65,15 @@ PipelineOptions LoadPipelineOptions(const std::string& path) {
   lane.Read("top_fraction", options.lane.top_fraction);
   lane.Read("min_width_fraction", options.lane.min_width_fraction);
   lane.Read("centerline_step_px", options.lane.centerline_step_px);
+  lane.Read("min_relative_score", options.lane.min_relative_score);
   lane.RejectUnknown();
   top.RejectUnknown();
 
   try {
-    options.method = ParseMethod(method);
+    // A line model without a method runs behind the classical overlay (the
+    // fused method has lines of its own), as on the command line.
+    if (!method.empty()) options.method = ParseMethod(method);
+    else if (!options.line_model.empty() && !options.overlay_input) options.method = Method::kClassical;
     options.precision = ParsePrecision(precision);
     options.Validate();
   } catch (const ConfigError& e) {

@@ -29,6 +29,7 @@ void FusedTrainConfig::Validate() const {
   if (warmup < 0) fail("warmup", "must be >= 0");
   if (!(poly_power > 0)) fail("poly_power", "must be > 0");
   if (!(line_loss_weight >= 0)) fail("line_loss_weight", "must be >= 0");
+  if (!(weight_average >= 0 && weight_average < 1)) fail("weight_average", "must be in [0, 1) (0: no average)");
   probability("augment.crop_probability", crop_probability);
   if (!(crop_min_scale > 0.1 && crop_min_scale <= 1)) fail("augment.crop_min_scale", "must be in (0.1, 1]");
   probability("augment.low_resolution_probability", low_resolution_probability);
@@ -71,6 +72,7 @@ FusedTrainConfig LoadFusedTrainConfig(const std::string& path) {
   optimizer.Read("min_lr", c.min_lr);
   optimizer.RejectUnknown();
   top.Read("line_loss_weight", c.line_loss_weight);
+  top.Read("weight_average", c.weight_average);
   Section augment = top.Child("augment");
   augment.Read("crop_probability", c.crop_probability);
   augment.Read("crop_min_scale", c.crop_min_scale);

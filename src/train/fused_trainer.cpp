@@ -3,6 +3,7 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <optional>
 
 #include <fmt/format.h>
 #include <opencv2/imgcodecs.hpp>
@@ -22,6 +23,7 @@
 #include "agronav/progress.hpp"
 #include "fused_augment.hpp"
 #include "training_loop.hpp"
+#include "weight_average.hpp"
 
 namespace agronav {
 namespace {
@@ -306,6 +308,7 @@ std::string Fingerprint(const FusedTrainConfig& c) {
       c.warmup, c.poly_power, c.min_lr, c.line_loss_weight, c.crop_probability, c.crop_min_scale, c.flip,
       c.photometric, c.low_resolution_probability, c.blur_probability, c.jpeg_probability, c.max_side, c.seed,
       c.threshold);
+  if (c.weight_average > 0) s += fmt::format("|average {}", c.weight_average);
   for (const FusedTrainSource& source : c.sources)
     s += fmt::format("|{}*{}", source.dataset, source.weight) +
          (source.pseudo_labels.empty() ? "" : "+" + source.pseudo_labels);
@@ -338,6 +341,12 @@ TrainSummary TrainFused(const FusedTrainConfig& config, const TrainRun& run) {
   nn::ToChannelsLast(network);
   torch::optim::AdamW optimizer(network.parameters(),
                                 torch::optim::AdamWOptions(config.lr).weight_decay(config.weight_decay));
+  // What is validated and saved: the weight average, or the network itself.
+  FusedModelFile averaged = config.weight_average > 0 ? MakeFusedModel(info) : model;
+  nn::ToChannelsLast(*averaged.network);
+  averaged.network->eval();
+  std::optional<WeightAverage> average;
+  if (config.weight_average > 0) average.emplace(network, *averaged.network, config.weight_average);
 
   std::filesystem::create_directories(config.output_dir);
   const std::string validation_csv = config.output_dir + "/validation.csv";
@@ -362,15 +371,17 @@ TrainSummary TrainFused(const FusedTrainConfig& config, const TrainRun& run) {
     const torch::Tensor loss = FusedLoss(network, batch, config.line_loss_weight);
     loss.backward();
     optimizer.step();
+    if (average) average->Update(iteration);
     last_iteration = iteration + 1;
     return StepResult{true, loss.item<double>(), lr};
   };
   task.validate = [&] {
-    network.eval();
+    nn::FusedNetworkImpl& validated = *averaged.network;
+    validated.eval();
     torch::NoGradGuard no_grad;
     std::vector<std::pair<std::string, double>> scores;
-    for (const LineValidation& v : line_validation) scores.emplace_back(v.name, ScoreLines(network, config, v));
-    for (const SegValidation& v : seg_validation) scores.emplace_back(v.name, ScoreVegetation(network, config, v));
+    for (const LineValidation& v : line_validation) scores.emplace_back(v.name, ScoreLines(validated, config, v));
+    for (const SegValidation& v : seg_validation) scores.emplace_back(v.name, ScoreVegetation(validated, config, v));
     network.train();
     const bool header = !std::filesystem::exists(validation_csv);
     std::ofstream csv(validation_csv, std::ios::app);
@@ -382,8 +393,25 @@ TrainSummary TrainFused(const FusedTrainConfig& config, const TrainRun& run) {
     }
     return sum / static_cast<double>(scores.size());
   };
-  task.save_model = [&](const std::string& path) { SaveFusedModel(model, path); };
+  task.save_model = [&](const std::string& path) { SaveFusedModel(averaged, path); };
   BindTrainingState(task, network, optimizer);
+  if (average) {
+    // The average is part of the state: an exact resume needs it.
+    task.save_state = [&, save = task.save_state](torch::serialize::OutputArchive& archive) {
+      save(archive);
+      torch::serialize::OutputArchive state;
+      averaged.network->save(state);
+      archive.write("weight_average", state);
+    };
+    task.load_state = [&, load = task.load_state](torch::serialize::InputArchive& archive) {
+      load(archive);
+      torch::serialize::InputArchive state;
+      archive.read("weight_average", state);
+      averaged.network->load(state);
+      nn::ToChannelsLast(*averaged.network);
+      averaged.network->eval();
+    };
+  }
   network.train();
   return RunTrainingLoop(task, config.output_dir, run);
 }

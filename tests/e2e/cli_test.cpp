@@ -431,6 +431,12 @@ TEST(Cli, TrainLinesThenRunAndEvalTheLineModel) {
     const auto records = Records(out + "-run/results.jsonl");
     ASSERT_EQ(records.size(), 3u);
     for (const json& r : records) ExpectSchema(r, "boundary");  // the kind the model records
+    if (backbone == "mobilenetv2") {  // a line model without --method: behind the classical overlay
+      o = Agronav("run --input " + dir + "/set/images --output " + out + "-implied --line-model " + out +
+                  "/last.agronav --max-frames 1");
+      ASSERT_EQ(o.exit_code, 0) << o.output;
+      EXPECT_EQ(Records(out + "-implied/results.jsonl").at(0)["method"], "classical");
+    }
 
     o = Agronav("eval lines --method classical --dataset synth:" + dir + "/set --line-model " + out +
                 "/last.agronav --output " + out +

@@ -26,6 +26,23 @@ TEST(EstimateLane, PicksThePairBracketingTheBottomCentre) {
   EXPECT_DOUBLE_EQ(lane.lane->right.p2.x, 450);
 }
 
+TEST(EstimateLane, WeakLinesBetweenRowsDoNotBoundTheLane) {
+  // Rows at 150 and 500 (scores 0.9, 0.8) and a weak response at 360 between them.
+  std::vector<ScoredLine> lines = {Through(250, 150), Through(350, 500), Through(330, 360)};
+  lines[0].score = 0.9;
+  lines[1].score = 0.8;
+  lines[2].score = 0.3;
+  EXPECT_DOUBLE_EQ(EstimateLane(lines, kSize, {}).lane->right.p2.x, 360);  // every line counts
+  LaneOptions options;
+  options.min_relative_score = 0.5;  // 0.3 < 0.5 * 0.9
+  const LaneEstimate lane = EstimateLane(lines, kSize, options);
+  ASSERT_EQ(lane.status, LaneStatus::kOk) << lane.reason;
+  EXPECT_DOUBLE_EQ(lane.lane->left.p2.x, 150);
+  EXPECT_DOUBLE_EQ(lane.lane->right.p2.x, 500);
+  options.min_relative_score = 0.95;  // only the best line is left: no lane, and the reason says so
+  EXPECT_THAT(EstimateLane(lines, kSize, options).reason, HasSubstr("no usable line right"));
+}
+
 TEST(EstimateLane, CentrelineIsTheRowMidpointOverTheBottomThird) {
   LaneOptions options;
   options.centerline_step_px = 10;
@@ -118,6 +135,9 @@ TEST(LaneOptions, ValidateNamesTheField) {
   }
   options = {};
   options.centerline_step_px = 0;
+  EXPECT_THROW(options.Validate(), ConfigError);
+  options = {};
+  options.min_relative_score = 1.5;
   EXPECT_THROW(options.Validate(), ConfigError);
 }
 

@@ -47,6 +47,7 @@ TEST(LoadPipelineOptions, ReadsNestedKeys) {
   const PipelineOptions lines =
       LoadPipelineOptions(WriteConfig("line_model: m.agronav\nline_threshold: 0.25\nmax_lines: 4\n"));
   EXPECT_EQ(lines.line_model, "m.agronav");
+  EXPECT_EQ(lines.method, Method::kClassical);  // a line model without a method: the classical overlay
   EXPECT_DOUBLE_EQ(lines.line_threshold, 0.25);
   EXPECT_EQ(lines.max_lines, 4);
 }
@@ -54,7 +55,7 @@ TEST(LoadPipelineOptions, ReadsNestedKeys) {
 TEST(LoadPipelineOptions, TheShippedConfigLoadsAndIsTheDefaults) {
   const PipelineOptions options = LoadPipelineOptions(std::string(AGRONAV_SOURCE_DIR) + "/configs/run.yaml");
   const PipelineOptions defaults;
-  EXPECT_EQ(options.method, Method::kClassical);
+  EXPECT_EQ(options.method, Method::kFused);
   EXPECT_EQ(options.method, defaults.method);
   EXPECT_EQ(options.model, defaults.model);
   EXPECT_EQ(options.line_kind, defaults.line_kind);
@@ -63,6 +64,10 @@ TEST(LoadPipelineOptions, TheShippedConfigLoadsAndIsTheDefaults) {
   EXPECT_DOUBLE_EQ(options.vanishing_point.tolerance_deg, defaults.vanishing_point.tolerance_deg);
   EXPECT_DOUBLE_EQ(options.vanishing_point.max_row_fraction, defaults.vanishing_point.max_row_fraction);
   EXPECT_EQ(options.vanishing_point.min_lines, defaults.vanishing_point.min_lines);
+  EXPECT_DOUBLE_EQ(options.line_threshold, defaults.line_threshold);
+  EXPECT_DOUBLE_EQ(options.fused_threshold, defaults.fused_threshold);
+  EXPECT_DOUBLE_EQ(options.lane.min_relative_score, defaults.lane.min_relative_score);
+  EXPECT_DOUBLE_EQ(options.lane.min_width_fraction, defaults.lane.min_width_fraction);
 }
 
 TEST(LoadPipelineOptions, FusedKeys) {
@@ -71,6 +76,7 @@ TEST(LoadPipelineOptions, FusedKeys) {
   EXPECT_EQ(o.method, Method::kFused);
   EXPECT_EQ(o.model, "my.agronav");
   EXPECT_EQ(o.line_kind, "boundary");
+  EXPECT_DOUBLE_EQ(LoadPipelineOptions(WriteConfig("fused_threshold: 0.35\n")).fused_threshold, 0.35);
   EXPECT_FALSE(o.vanishing_point.enabled);
   EXPECT_DOUBLE_EQ(o.vanishing_point.tolerance_deg, 5);
   EXPECT_TRUE(LoadPipelineOptions(WriteConfig("overlay_input: true\nmethod: classical\n")).overlay_input);
@@ -117,6 +123,7 @@ TEST(LoadPipelineOptions, BadConfigsNameTheKeyAndProblem) {
   ExpectConfigError("method: magic\n", "method");
   ExpectConfigError("rows: {max_rows: 3\n", "invalid YAML");
   ExpectConfigError("line_threshold: 1.5\n", "line_threshold");
+  ExpectConfigError("fused_threshold: 0\n", "fused_threshold");
   ExpectConfigError("max_lines: -1\n", "max_lines");
   ExpectConfigError("precision: fp16\n", "precision 'fp16': must be fp32, bf16 or int8");
   EXPECT_THROW(LoadPipelineOptions("/no/such/run.yaml"), ConfigError);

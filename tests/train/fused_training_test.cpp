@@ -156,9 +156,11 @@ TEST(FusedTrainConfig, BadConfigsNameTheField) {
   expect(ok + "augment: {rotate: 1}\n", "rotate");
   expect("sources: [{dataset: 'crdld:x'}]\n", "validation");
   expect(ok + "optimizer: {lr: -1}\n", "lr");
-  std::ofstream(dir + "/good.yaml") << ok << "iterations: 7\naugment: {flip: false}\n";
+  expect(ok + "weight_average: 1\n", "weight_average");
+  std::ofstream(dir + "/good.yaml") << ok << "iterations: 7\naugment: {flip: false}\nweight_average: 0\n";
   const FusedTrainConfig c = LoadFusedTrainConfig(dir + "/good.yaml");
   EXPECT_EQ(c.iterations, 7);
+  EXPECT_EQ(c.weight_average, 0);
   EXPECT_FALSE(c.flip);
   EXPECT_EQ(c.sources.at(0).dataset, "crdld:x");
 }
