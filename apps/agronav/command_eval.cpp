@@ -38,10 +38,9 @@ PipelineOptions OptionsFrom(const EvalFlags& flags) {
   if (!flags.model.empty()) options.model = flags.model;
   if (!flags.line_kind.empty()) options.line_kind = flags.line_kind;
   if (!flags.seg_model.empty()) options.seg_model = flags.seg_model;
-  ApplyLineModelFlag(options, flags.method, flags.line_model);
+  if (!flags.line_model.empty()) UseLineModel(options, flags.line_model, !flags.method.empty());
   if (flags.line_threshold_given)
-    (options.method == Method::kFused && !options.overlay_input ? options.fused_threshold : options.line_threshold) =
-        flags.line_threshold;
+    (options.RunsFusedModel() ? options.fused_threshold : options.line_threshold) = flags.line_threshold;
   if (!flags.precision.empty()) options.precision = ParsePrecision(flags.precision);
   options.precision = RunnablePrecision(options.precision);
   return options;

@@ -52,7 +52,7 @@ int Run(const RunFlags& flags) {
   if (!flags.line_kind.empty()) options.line_kind = flags.line_kind;
   if (flags.overlay_input) options.overlay_input = true;
   if (!flags.seg_model.empty()) options.seg_model = flags.seg_model;
-  ApplyLineModelFlag(options, flags.method, flags.line_model);
+  if (!flags.line_model.empty()) UseLineModel(options, flags.line_model, !flags.method.empty());
   if (!flags.precision.empty()) options.precision = ParsePrecision(flags.precision);
   options.precision = RunnablePrecision(options.precision);
   const Pipeline pipeline(options);
@@ -90,12 +90,6 @@ Precision RunnablePrecision(Precision requested) {
   const Precision runs = PrecisionThisCpuRuns(requested, &notice);
   if (!notice.empty()) std::fprintf(stderr, "agronav: note: %s\n", notice.c_str());
   return runs;
-}
-
-void ApplyLineModelFlag(PipelineOptions& options, const std::string& method_flag, const std::string& line_model_flag) {
-  if (line_model_flag.empty()) return;
-  options.line_model = line_model_flag;
-  if (method_flag.empty() && options.method == Method::kFused && !options.overlay_input) options.method = Method::kClassical;
 }
 
 void AddMethodFlags(CLI::App& command, std::string& method, std::string& model, std::string& line_kind) {

@@ -4,7 +4,6 @@
 
 #include <CLI/CLI.hpp>
 
-#include "agronav/pipeline.hpp"
 #include "agronav/precision.hpp"
 
 namespace agronav::cli {
@@ -24,10 +23,6 @@ void AddThreadsFlag(CLI::App& command, int& threads);
 // --method, --model and --line-kind of the commands that run the pipeline
 // (each left empty when not given, so that a config's value stands).
 void AddMethodFlags(CLI::App& command, std::string& method, std::string& model, std::string& line_kind);
-// A --line-model given without --method runs behind the classical overlay
-// (the fused method has lines of its own): sets options.line_model and, where
-// the method would be fused, the classical method.
-void ApplyLineModelFlag(PipelineOptions& options, const std::string& method_flag, const std::string& line_model_flag);
 // --precision fp32|bf16|int8 into `precision` (left empty when not given).
 void AddPrecisionFlag(CLI::App& command, std::string& precision);
 // The precision this CPU runs for `requested` (PrecisionThisCpuRuns), with

@@ -14,9 +14,10 @@
 // function of (seed, iteration); resume is exact.
 //
 // The model validated and saved is an exponential moving average of the
-// weights (weight_average). Validation: the mean F (EA thresholds) of each line set of its kind, and
-// the vegetation IoU of each segmentation set; the metric is their mean
-// (each score goes into validation.csv). Hold out whole data sets.
+// weights (weight_average). Validation: the mean F (EA thresholds) of each
+// line set of its kind, and the vegetation IoU of each segmentation set; the
+// metric is their mean (each score goes into validation.csv). Hold out whole
+// data sets.
 #pragma once
 
 #include <cstdint>

@@ -78,8 +78,16 @@ struct PipelineOptions {
   RowCurveOptions curves;
   LaneOptions lane;
 
+  // Whether the fused model runs: method fused on camera frames.
+  bool RunsFusedModel() const { return method == Method::kFused && !overlay_input; }
   void Validate() const;
 };
+
+// Sets options.line_model. A line model given without naming the method
+// (`method_named` false) runs behind the classical overlay where the method
+// would be fused: the fused model has lines of its own. The one rule for the
+// command line and the YAML.
+void UseLineModel(PipelineOptions& options, const std::string& line_model, bool method_named);
 
 // Reads options from YAML (keys as the struct fields, nested per component).
 // Unknown keys and wrong types throw ConfigError naming the file and the key.

@@ -70,17 +70,22 @@ std::string DefaultModelPath() {
                                 kDefaultModel, looked));
 }
 
+void UseLineModel(PipelineOptions& options, const std::string& line_model, bool method_named) {
+  options.line_model = line_model;
+  if (!method_named && !line_model.empty() && options.RunsFusedModel()) options.method = Method::kClassical;
+}
+
 void PipelineOptions::Validate() const {
   if (analysis_width < 64)
     throw ConfigError("analysis_width = " + std::to_string(analysis_width) + ": must be >= 64");
   if (method == Method::kLearned && seg_model.empty() && !overlay_input)
     throw ConfigError("method = learned needs seg_model (a file made by agronav train seg), e.g. --seg-model models/seg.agronav");
-  if (method == Method::kFused && !overlay_input && !line_model.empty())
+  if (RunsFusedModel() && !line_model.empty())
     throw ConfigError("line_model = '" + line_model + "' is for methods learned and classical (the fused model finds "
                       "its own lines): add --method classical or learned, or drop the line model");
   if (!line_kind.empty() && line_kind != "row" && line_kind != "boundary")
     throw ConfigError("line_kind = '" + line_kind + "': must be row or boundary");
-  if (!line_kind.empty() && (method != Method::kFused || overlay_input))
+  if (!line_kind.empty() && !RunsFusedModel())
     throw ConfigError("line_kind chooses among the fused model's lines: it needs method fused without overlay input "
                       "(a line model has one kind, recorded in it)");
   if (seg_input_width < 32) throw ConfigError("seg_input_width = " + std::to_string(seg_input_width) + ": must be >= 32");

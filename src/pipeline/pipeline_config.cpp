@@ -22,7 +22,8 @@ PipelineOptions LoadPipelineOptions(const std::string& path) {
   top.Read("analysis_width", options.analysis_width);
   top.Read("seg_model", options.seg_model);
   top.Read("seg_input_width", options.seg_input_width);
-  top.Read("line_model", options.line_model);
+  std::string line_model;
+  top.Read("line_model", line_model);
   top.Read("line_threshold", options.line_threshold);
   top.Read("fused_threshold", options.fused_threshold);
   top.Read("max_lines", options.max_lines);
@@ -70,10 +71,8 @@ PipelineOptions LoadPipelineOptions(const std::string& path) {
   top.RejectUnknown();
 
   try {
-    // A line model without a method runs behind the classical overlay (the
-    // fused method has lines of its own), as on the command line.
     if (!method.empty()) options.method = ParseMethod(method);
-    else if (!options.line_model.empty() && !options.overlay_input) options.method = Method::kClassical;
+    UseLineModel(options, line_model, !method.empty());
     options.precision = ParsePrecision(precision);
     options.Validate();
   } catch (const ConfigError& e) {

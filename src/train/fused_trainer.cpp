@@ -341,12 +341,14 @@ TrainSummary TrainFused(const FusedTrainConfig& config, const TrainRun& run) {
   nn::ToChannelsLast(network);
   torch::optim::AdamW optimizer(network.parameters(),
                                 torch::optim::AdamWOptions(config.lr).weight_decay(config.weight_decay));
-  // What is validated and saved: the weight average, or the network itself.
-  FusedModelFile averaged = config.weight_average > 0 ? MakeFusedModel(info) : model;
-  nn::ToChannelsLast(*averaged.network);
-  averaged.network->eval();
+  // What is validated and saved: the network itself, or its weight average.
+  FusedModelFile averaged = model;
   std::optional<WeightAverage> average;
-  if (config.weight_average > 0) average.emplace(network, *averaged.network, config.weight_average);
+  if (config.weight_average > 0) {
+    averaged = MakeFusedModel(info);
+    nn::ToChannelsLast(*averaged.network);
+    average.emplace(network, *averaged.network, config.weight_average);
+  }
 
   std::filesystem::create_directories(config.output_dir);
   const std::string validation_csv = config.output_dir + "/validation.csv";
@@ -409,7 +411,6 @@ TrainSummary TrainFused(const FusedTrainConfig& config, const TrainRun& run) {
       archive.read("weight_average", state);
       averaged.network->load(state);
       nn::ToChannelsLast(*averaged.network);
-      averaged.network->eval();
     };
   }
   network.train();
