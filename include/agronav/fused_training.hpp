@@ -42,6 +42,10 @@ struct FusedTrainConfig {
   int numangle = 100, numrho = 100;
   ImageSize input{320, 320};
   std::string default_line_kind = "row";  // recorded in the model
+  // A fused model to start from instead of the reference initialization: a
+  // further stage with its own schedule and data (architecture, classes and
+  // Hough bins must match). Empty: from scratch.
+  std::string init_from;
   std::vector<FusedTrainSource> sources;
   std::vector<std::string> validation_lines;  // row or boundary sets: mean F
   std::vector<std::string> validation_seg;    // segmentation sets: vegetation IoU

@@ -49,6 +49,7 @@ FusedTrainConfig LoadFusedTrainConfig(const std::string& path) {
   top.Read("numrho", c.numrho);
   top.ReadPair("input_size", c.input.height, c.input.width, "[height, width]");
   top.Read("default_line_kind", c.default_line_kind);
+  top.Read("init_from", c.init_from);
   for (Section& source_section : top.Items("sources")) {
     FusedTrainSource source;
     source_section.Read("dataset", source.dataset);

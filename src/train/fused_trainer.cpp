@@ -309,10 +309,25 @@ std::string Fingerprint(const FusedTrainConfig& c) {
       c.photometric, c.low_resolution_probability, c.blur_probability, c.jpeg_probability, c.max_side, c.seed,
       c.threshold);
   if (c.weight_average > 0) s += fmt::format("|average {}", c.weight_average);
+  if (!c.init_from.empty()) s += "|init " + c.init_from;
   for (const FusedTrainSource& source : c.sources)
     s += fmt::format("|{}*{}", source.dataset, source.weight) +
          (source.pseudo_labels.empty() ? "" : "+" + source.pseudo_labels);
   return s;
+}
+
+// A further stage starts where an earlier model ended.
+void StartFrom(const std::string& path, FusedModelFile& model) {
+  const FusedModelFile start = LoadFusedModel(path);
+  const FusedModelInfo &have = start.info, &want = model.info;
+  if (have.architecture != want.architecture || have.num_classes != want.num_classes ||
+      have.numangle != want.numangle || have.numrho != want.numrho)
+    throw ConfigError(fmt::format(
+        "init_from {}: a {} with {} classes and {}x{} Hough bins, but the config asks for a {} with {} classes and "
+        "{}x{}",
+        path, have.architecture, have.num_classes, have.numangle, have.numrho, want.architecture, want.num_classes,
+        want.numangle, want.numrho));
+  nn::CopyWeights(*start.network, *model.network);
 }
 
 }  // namespace
@@ -327,6 +342,7 @@ TrainSummary TrainFused(const FusedTrainConfig& config, const TrainRun& run) {
   info.input = config.input;
   info.default_line_kind = config.default_line_kind;
   FusedModelFile model = MakeFusedModel(info);  // a wrong architecture fails here, before the data is read
+  if (!config.init_from.empty()) StartFrom(config.init_from, model);  // and so does a wrong start
 
   // Everything is read first, so that bad data fails before training.
   std::vector<SourceSet> sources;
@@ -337,7 +353,7 @@ TrainSummary TrainFused(const FusedTrainConfig& config, const TrainRun& run) {
   for (const std::string& s : config.validation_seg) seg_validation.push_back(PrepareSegValidation(s, config));
 
   nn::FusedNetworkImpl& network = *model.network;
-  network.line_head()->SetOutputPrior(MeanTargets(sources, config));
+  if (config.init_from.empty()) network.line_head()->SetOutputPrior(MeanTargets(sources, config));
   nn::ToChannelsLast(network);
   torch::optim::AdamW optimizer(network.parameters(),
                                 torch::optim::AdamWOptions(config.lr).weight_decay(config.weight_decay));

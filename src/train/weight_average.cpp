@@ -3,17 +3,14 @@
 #include <algorithm>
 #include <cassert>
 
+#include "../seg/nn/layers.hpp"
+
 namespace agronav {
 
 WeightAverage::WeightAverage(torch::nn::Module& source, torch::nn::Module& average, double decay)
     : source_(source), average_(average), decay_(decay) {
   assert(decay >= 0 && decay < 1);
-  torch::NoGradGuard no_grad;
-  const auto from = source_.named_parameters(), to = average_.named_parameters();
-  assert(from.size() == to.size());
-  for (const auto& item : from) to[item.key()].copy_(item.value());
-  const auto from_buffers = source_.named_buffers(), to_buffers = average_.named_buffers();
-  for (const auto& item : from_buffers) to_buffers[item.key()].copy_(item.value());
+  nn::CopyWeights(source_, average_);
 }
 
 double WeightAverage::DecayAt(double decay, int step) { return std::min(decay, (1.0 + step) / (10.0 + step)); }

@@ -157,10 +157,11 @@ TEST(FusedTrainConfig, BadConfigsNameTheField) {
   expect("sources: [{dataset: 'crdld:x'}]\n", "validation");
   expect(ok + "optimizer: {lr: -1}\n", "lr");
   expect(ok + "weight_average: 1\n", "weight_average");
-  std::ofstream(dir + "/good.yaml") << ok << "iterations: 7\naugment: {flip: false}\nweight_average: 0\n";
+  std::ofstream(dir + "/good.yaml") << ok << "iterations: 7\naugment: {flip: false}\nweight_average: 0\ninit_from: m.agronav\n";
   const FusedTrainConfig c = LoadFusedTrainConfig(dir + "/good.yaml");
   EXPECT_EQ(c.iterations, 7);
   EXPECT_EQ(c.weight_average, 0);
+  EXPECT_EQ(c.init_from, "m.agronav");
   EXPECT_FALSE(c.flip);
   EXPECT_EQ(c.sources.at(0).dataset, "crdld:x");
 }
@@ -193,6 +194,45 @@ TEST(TrainFused, ExcessGreenPseudoLabelsGiveARowSetClasses) {
     FAIL();
   } catch (const ConfigError& e) {
     EXPECT_THAT(e.what(), HasSubstr("pseudo_labels"));
+  }
+}
+
+// With a vanishing learning rate a further stage keeps the weights it
+// starts from; from scratch it would not.
+TEST(TrainFused, InitFromStartsWhereTheEarlierModelEnded) {
+  const std::string dir = test::ScratchDir();
+  const std::string synth = SynthFields(dir + "/synth", 12);
+  TrainRun quiet;
+  quiet.show_progress = false;
+  TrainFused(TinyConfig(synth, dir + "/first", 2), quiet);
+  FusedTrainConfig c = TinyConfig(synth, dir + "/again", 1);
+  c.lr = 1e-12;
+  c.min_lr = 0;
+  c.weight_average = 0;
+  c.seed = 99;  // another initialization, were it used
+  TrainFused(c, quiet);
+  c.init_from = dir + "/first/last.agronav";
+  c.output_dir = dir + "/continued";
+  TrainFused(c, quiet);
+
+  const FusedModelFile first = LoadFusedModel(dir + "/first/last.agronav");
+  const FusedModelFile again = LoadFusedModel(dir + "/again/last.agronav");
+  const FusedModelFile continued = LoadFusedModel(dir + "/continued/last.agronav");
+  int differ_from_scratch = 0;
+  for (const auto& p : first.network->named_parameters()) {
+    EXPECT_TRUE(torch::allclose(p.value(), continued.network->named_parameters()[p.key()], 1e-3, 1e-6)) << p.key();
+    if (!torch::allclose(p.value(), again.network->named_parameters()[p.key()], 1e-3, 1e-6)) ++differ_from_scratch;
+  }
+  EXPECT_GT(differ_from_scratch, 10);
+
+  c.numangle = 24;  // another Hough space than the start's
+  c.output_dir = dir + "/mismatch";
+  try {
+    TrainFused(c, quiet);
+    FAIL();
+  } catch (const ConfigError& e) {
+    EXPECT_THAT(e.what(), HasSubstr("init_from"));
+    EXPECT_THAT(e.what(), HasSubstr("16x20"));
   }
 }
 

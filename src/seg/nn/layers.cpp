@@ -136,6 +136,15 @@ void ToChannelsLast(torch::nn::Module& module) {
     if (p.dim() == 4) p.set_data(p.contiguous(at::MemoryFormat::ChannelsLast));
 }
 
+void CopyWeights(const torch::nn::Module& from, torch::nn::Module& to) {
+  torch::NoGradGuard no_grad;
+  const auto source = from.named_parameters(), target = to.named_parameters();
+  assert(source.size() == target.size());
+  for (const auto& item : source) target[item.key()].copy_(item.value());
+  const auto source_buffers = from.named_buffers(), target_buffers = to.named_buffers();
+  for (const auto& item : source_buffers) target_buffers[item.key()].copy_(item.value());
+}
+
 std::map<std::string, ActivationRanges> Int8Ranges(torch::nn::Module& module) {
   std::map<std::string, ActivationRanges> ranges;
   for (const auto& item : module.named_modules())

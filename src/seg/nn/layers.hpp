@@ -113,6 +113,10 @@ class FusesForInference {
 // convolutions here, and 10x faster depthwise ones.
 void ToChannelsLast(torch::nn::Module& module);
 
+// Copies the parameters and buffers of `from` into `to`, a network of the
+// same structure, keeping each target tensor's layout.
+void CopyWeights(const torch::nn::Module& from, torch::nn::Module& to);
+
 // While one lives, the int8-capable ConvNormActs (of any network, on this
 // thread) fold what they see into their ActivationRanges: run the float32
 // network, norms folded, over calibration frames, one at a time.
