@@ -22,7 +22,8 @@ torch::Tensor Map(int64_t channels, torch::ScalarType type) {
 }
 
 // The deepest stage's 5x5 depthwise convolution, dilation 4, hardswish:
-// range(0) = loop (0 fastest, 1 AVX-512, 2 portable, 3 libtorch), range(1) = bf16.
+// range(0) = route (0 portable, 1 avx2, 2 avx512, 3 avx512_bf16, 4 libtorch),
+// range(1) = bf16. Routes the CPU cannot run are skipped.
 void BM_DepthwiseDilated4(benchmark::State& state) {
   at::set_num_threads(2);
   torch::NoGradGuard no_grad;
@@ -30,17 +31,19 @@ void BM_DepthwiseDilated4(benchmark::State& state) {
   const torch::Tensor x = Map(960, type);
   const torch::Tensor w = torch::randn({960, 1, 5, 5}).to(type).contiguous(at::MemoryFormat::ChannelsLast);
   const torch::Tensor b = torch::randn({960}).to(type);
-  const auto loop = static_cast<nn::DepthwiseLoop>(std::min<int64_t>(state.range(0), 2));
+  const bool libtorch = state.range(0) == 4;
+  const auto route = static_cast<nn::KernelRoute>(std::min<int64_t>(state.range(0), 3));
+  if (!libtorch && !nn::CanRun(route)) return state.SkipWithError(("no " + nn::ToString(route) + " route here").c_str());
   for (auto _ : state) {
-    if (state.range(0) == 3)
+    if (libtorch)
       benchmark::DoNotOptimize(torch::hardswish(torch::conv2d(x, w, b, 1, 8, 4, 960)));
     else
-      benchmark::DoNotOptimize(nn::DepthwiseConvNhwc(x, w, b, 1, 8, 4, nn::Activation::kHardSwish, loop));
+      benchmark::DoNotOptimize(nn::DepthwiseConvNhwc(x, w, b, 1, 8, 4, nn::Activation::kHardSwish, route));
   }
 }
 BENCHMARK(BM_DepthwiseDilated4)
-    ->ArgsProduct({{0, 1, 2, 3}, {0, 1}})
-    ->ArgNames({"loop", "bf16"})
+    ->ArgsProduct({{0, 1, 2, 3, 4}, {0, 1}})
+    ->ArgNames({"route", "bf16"})
     ->Unit(benchmark::kMillisecond);
 
 // The 5x5 depthwise convolutions dilated by 2 (MobileNetV3-Small's middle

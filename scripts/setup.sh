@@ -3,6 +3,9 @@
 #   scripts/setup.sh demo   install dependencies, build, run `agronav demo`
 #   scripts/setup.sh test   install dependencies, build, run the test suite
 #   scripts/setup.sh build  install dependencies and build only
+#   scripts/setup.sh test-arm64   cross-build for aarch64 against an arm64
+#                           sysroot made apart (never :arm64 packages in the
+#                           host) and run the unit tests under qemu
 # Every dependency is a Debian package; nothing is downloaded from elsewhere.
 set -euo pipefail
 
@@ -31,6 +34,43 @@ install_packages() {
   DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -q --no-install-recommends "${missing[@]}"
 }
 
+# aarch64: host tools, and the target's libraries in a sysroot of their own.
+arm64_tools=(build-essential cmake ninja-build ccache pkg-config g++-aarch64-linux-gnu qemu-user-static mmdebstrap)
+arm64_libraries=libtorch-dev,libdnnl-dev,libopenblas0-openmp,libopencv-dev,libgtest-dev,libgmock-dev,libcli11-dev
+arm64_libraries+=,nlohmann-json3-dev,libyaml-cpp-dev,libspdlog-dev,libfmt-dev,libeigen3-dev,libstdc++-12-dev
+# The unit tests that run under qemu (about 10x slower than native; each
+# binary once, since loading libtorch alone takes seconds): the kernels on
+# every route, geometry, lanes, the pipeline and the networks.
+arm64_tests='Seg/*Loop*:DepthwiseConvNhwc/*:ClassifiedUpStep*:RefinedUpStep*:CpuIsa*:Precision*:Geometry*:Lane*'
+arm64_tests+=':Centerline*:Steering*:VanishingPoint*:RowCurve*:CropRows*:HoughSpace*:DeepHough*:FusedNetwork*'
+arm64_tests+=':FusedModelFile*:Pipeline*:ShippedModel*:InferenceConvolution*:ExcessGreen*'
+
+make_arm64_sysroot() {
+  local sysroot=$1
+  [ -f "$sysroot/.agronav-complete" ] && return 0
+  rm -rf "$sysroot"
+  mmdebstrap --variant=extract --arch=arm64 --include="$arm64_libraries" bookworm "$sysroot"
+  # The extract variant runs no maintainer scripts: the BLAS and LAPACK
+  # alternatives that libtorch links against are set by hand.
+  local lib=$sysroot/usr/lib/aarch64-linux-gnu
+  ln -sf openblas-openmp/libblas.so.3 "$lib/libblas.so.3"
+  ln -sf openblas-openmp/liblapack.so.3 "$lib/liblapack.so.3"
+  touch "$sysroot/.agronav-complete"
+}
+
+test_arm64() {
+  packages=("${arm64_tools[@]}")
+  install_packages
+  local build_arm64=${AGRONAV_ARM64_BUILD_DIR:-$root/build-arm64}
+  export AGRONAV_ARM64_SYSROOT=${AGRONAV_ARM64_SYSROOT:-$build_arm64/sysroot}
+  make_arm64_sysroot "$AGRONAV_ARM64_SYSROOT"
+  cmake -S "$root" -B "$build_arm64" -G Ninja -DCMAKE_BUILD_TYPE=Release \
+    -DCMAKE_TOOLCHAIN_FILE="$root/cmake/aarch64-linux-gnu.cmake" -DAGRONAV_BUILD_BENCHMARKS=OFF
+  cmake --build "$build_arm64" -j "$jobs" --target agronav_tests agronav_cli
+  qemu-aarch64-static -L "$AGRONAV_ARM64_SYSROOT" "$build_arm64/tests/agronav_tests" \
+    --gtest_filter="${AGRONAV_ARM64_TESTS:-$arm64_tests}"
+}
+
 build_project() {
   cmake -S "$root" -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=Release
   cmake --build "$build" -j "$jobs"
@@ -51,8 +91,11 @@ case "$mode" in
     install_packages
     build_project
     ;;
+  test-arm64)
+    test_arm64
+    ;;
   *)
-    echo "usage: scripts/setup.sh demo|test|build" >&2
+    echo "usage: scripts/setup.sh demo|test|build|test-arm64" >&2
     exit 2
     ;;
 esac

@@ -38,6 +38,7 @@ add_library(agronav
   seg/nn/hrnet.cpp
   seg/nn/inference_convolution.cpp
   seg/nn/int8_weights.cpp
+  seg/nn/kernel_route.cpp
   seg/nn/layers.cpp
   seg/nn/lraspp.cpp
   seg/nn/quantized_map.cpp

@@ -58,13 +58,30 @@ target_compile_definitions(agronav_tests PRIVATE
   AGRONAV_SHARED_DATA="${PROJECT_SOURCE_DIR}/../shared/data"
   AGRONAV_TEST_TMP="${PROJECT_BINARY_DIR}/test-tmp"
   AGRONAV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-gtest_discover_tests(agronav_tests DISCOVERY_TIMEOUT 60)
-# The same binary on the AVX2 route (AGRONAV_ISA), so that an AVX-512 machine
-# runs it too: the route switch, the precision fallback and the fused network.
-add_test(NAME agronav_tests.avx2_route
-         COMMAND agronav_tests --gtest_filter=CpuIsa.*:Precision.*:FusedNetwork.*:FusedModelFile.*:VanishingPoint.*:RowCurve.*)
-set_tests_properties(agronav_tests.avx2_route PROPERTIES
-                     ENVIRONMENT "AGRONAV_ISA=avx2;ONEDNN_MAX_CPU_ISA=AVX2;ATEN_CPU_CAPABILITY=avx2")
+if(CMAKE_CROSSCOMPILING)
+  # Under an emulator, each binary runs once (loading libtorch takes seconds).
+  add_test(NAME agronav_tests COMMAND agronav_tests)
+else()
+  gtest_discover_tests(agronav_tests DISCOVERY_TIMEOUT 60)
+endif()
+# x86: the same binary on the lower routes (AGRONAV_ISA, and the same limit for
+# libtorch and oneDNN, as ConfigureCpuIsa sets it), so that an AVX-512 machine
+# also runs what an AVX2-only or a plain x86-64 CPU runs: the route switch,
+# the precisions, the oneDNN convolutions, the networks and the shipped
+# models. The kernels run every route in every process (KernelRouteTest).
+set(AGRONAV_ROUTE_TESTS "CpuIsa.*:Precision.*:InferenceConvolution.*:Seg/EveryArchitecture.*:FusedNetwork.*:FusedModelFile.*:VanishingPoint.*:RowCurve.*:ShippedModel.*:Pipeline.*")
+foreach(route avx2 portable)
+  if(NOT CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64")
+    break()
+  endif()
+  if(route STREQUAL avx2)
+    set(limits "AGRONAV_ISA=avx2;ONEDNN_MAX_CPU_ISA=AVX2;ATEN_CPU_CAPABILITY=avx2")
+  else()
+    set(limits "AGRONAV_ISA=portable;ONEDNN_MAX_CPU_ISA=SSE41;ATEN_CPU_CAPABILITY=default")
+  endif()
+  add_test(NAME agronav_tests.${route}_route COMMAND agronav_tests --gtest_filter=${AGRONAV_ROUTE_TESTS})
+  set_tests_properties(agronav_tests.${route}_route PROPERTIES ENVIRONMENT "${limits}")
+endforeach()
 
 # End to end: the CLI on real field images, a video made here, and bad input.
 add_executable(agronav_e2e_tests e2e/cli_test.cpp)

@@ -7,14 +7,26 @@
 #include <gtest/gtest.h>
 #include <torch/torch.h>
 
-#include "../src/seg/nn/kernel_loop.hpp"
+#include "../src/seg/nn/kernel_route.hpp"
 #include "../src/seg/nn/layers.hpp"
 
 namespace agronav::test {
 
-// Test names for the loops of a kernel (INSTANTIATE_TEST_SUITE_P).
-inline std::string KernelLoopName(const ::testing::TestParamInfo<nn::KernelLoop>& info) {
-  return info.param == nn::KernelLoop::kFastest ? "fastest" : "portable";
+// A kernel test on every route, instantiated with
+//   INSTANTIATE_TEST_SUITE_P(Seg, Name, test::EveryKernelRoute(), test::KernelRouteName);
+// a route this CPU cannot run is skipped with the reason.
+class KernelRouteTest : public ::testing::TestWithParam<nn::KernelRoute> {
+ protected:
+  void SetUp() override {
+    std::string why_not;
+    if (!nn::CanRun(GetParam(), &why_not)) GTEST_SKIP() << "the " << nn::ToString(GetParam()) << " route: " << why_not;
+  }
+};
+
+inline auto EveryKernelRoute() { return ::testing::ValuesIn(nn::AllKernelRoutes()); }
+
+inline std::string KernelRouteName(const ::testing::TestParamInfo<nn::KernelRoute>& info) {
+  return nn::ToString(info.param);
 }
 
 // Two copies of one network, built by `make` (same seed), their BatchNorm

@@ -23,12 +23,19 @@ Precision FloatPrecision(Precision precision);
 
 // The precision to run when `requested` is asked for: bf16 on a CPU without
 // bfloat16 units would be emulated, 50-100x slower than fp32, so it becomes
-// fp32, and `notice` (when given) says so in one line; else `requested`.
+// fp32; int8 without int8 dot products (VNNI) would run oneDNN's older int8
+// kernels, which halve signed weights to 7 bits (about 1% error, measured)
+// and are no faster, so it becomes FloatPrecision(int8). `notice` (when
+// given) says so in one line; else `requested`.
 Precision PrecisionThisCpuRuns(Precision requested, std::string* notice = nullptr);
 
 // Whether the route in use (cpu_isa.hpp) computes bfloat16 in hardware
 // (AVX-512 BF16 or AMX-BF16). Without it, bf16 still gives the same kind of
 // result, emulated and slow.
 bool CpuHasBFloat16();
+
+// Whether the route in use computes int8 products with VNNI dot products
+// (AVX-512 VNNI or AMX-INT8, on the AVX-512 route).
+bool CpuHasInt8DotProducts();
 
 }  // namespace agronav

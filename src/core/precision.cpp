@@ -27,11 +27,28 @@ Precision FloatPrecision(Precision precision) {
 }
 
 Precision PrecisionThisCpuRuns(Precision requested, std::string* notice) {
-  if (requested != Precision::kBFloat16 || CpuHasBFloat16()) return requested;
-  if (notice) *notice = "this CPU has no bfloat16 units (emulated bf16 is 50-100x slower): running fp32 instead";
-  return Precision::kFloat32;
+  if (requested == Precision::kBFloat16 && !CpuHasBFloat16()) {
+    if (notice) *notice = "this CPU has no bfloat16 units (emulated bf16 is 50-100x slower): running fp32 instead";
+    return Precision::kFloat32;
+  }
+  if (requested == Precision::kInt8 && !CpuHasInt8DotProducts()) {
+    const Precision runs = FloatPrecision(requested);
+    if (notice)
+      *notice = "this CPU has no int8 dot products (VNNI; int8 there is approximate and no faster): running " +
+                ToString(runs) + " instead";
+    return runs;
+  }
+  return requested;
 }
 
 bool CpuHasBFloat16() { return ActiveIsa() == Isa::kAvx512 && CpuHasBFloat16Units(); }
+
+bool CpuHasInt8DotProducts() {
+#if defined(__x86_64__) && defined(__GNUC__)
+  return ActiveIsa() == Isa::kAvx512 && (__builtin_cpu_supports("avx512vnni") || __builtin_cpu_supports("amx-int8"));
+#else
+  return false;
+#endif
+}
 
 }  // namespace agronav

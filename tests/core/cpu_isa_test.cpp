@@ -50,7 +50,20 @@ TEST(Precision, Bf16WithoutBFloat16UnitsRunsFp32WithANotice) {
     EXPECT_EQ(runs, Precision::kFloat32);
     EXPECT_THAT(notice, HasSubstr("no bfloat16 units"));
   }
-  for (Precision p : {Precision::kFloat32, Precision::kInt8}) EXPECT_EQ(PrecisionThisCpuRuns(p), p);
+  EXPECT_EQ(PrecisionThisCpuRuns(Precision::kFloat32), Precision::kFloat32);
+}
+
+TEST(Precision, Int8WithoutDotProductsRunsTheFloatPrecisionWithANotice) {
+  std::string notice;
+  const Precision runs = PrecisionThisCpuRuns(Precision::kInt8, &notice);
+  if (CpuHasInt8DotProducts()) {
+    EXPECT_EQ(runs, Precision::kInt8);
+    EXPECT_TRUE(notice.empty());
+  } else {
+    EXPECT_EQ(runs, FloatPrecision(Precision::kInt8));
+    EXPECT_THAT(notice, HasSubstr("no int8 dot products"));
+  }
+  if (ActiveIsa() != Isa::kAvx512) EXPECT_FALSE(CpuHasInt8DotProducts());
 }
 
 TEST(Threads, AHugeCountIsAClearErrorNotAHang) {

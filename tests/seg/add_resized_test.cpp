@@ -14,10 +14,9 @@ torch::Tensor Resized(const torch::Tensor& x, int64_t h, int64_t w) {
   return F::interpolate(x, F::InterpolateFuncOptions().size(std::vector<int64_t>{h, w}).mode(torch::kBilinear).align_corners(false));
 }
 
-// Each loop: AVX-512 where the CPU has it, and the portable one.
-class AddResizedLoop : public ::testing::TestWithParam<nn::KernelLoop> {};
-INSTANTIATE_TEST_SUITE_P(Seg, AddResizedLoop, ::testing::Values(nn::KernelLoop::kFastest, nn::KernelLoop::kPortable),
-                         test::KernelLoopName);
+// Every route the CPU can run (test::KernelRouteTest).
+class AddResizedLoop : public test::KernelRouteTest {};
+INSTANTIATE_TEST_SUITE_P(Seg, AddResizedLoop, test::EveryKernelRoute(), test::KernelRouteName);
 
 struct Shape {
   int64_t h, w, coarse_h, coarse_w;

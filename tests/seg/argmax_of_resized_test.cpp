@@ -20,10 +20,10 @@ torch::Tensor ResizeThenArgmax(torch::Tensor logits, const Sizes& sizes, torch::
 
 // Labels agree with libtorch's except at near-ties: where they differ, the
 // two classes' resized logits are within float32 rounding of each other.
-void ExpectSameLabels(const torch::Tensor& logits, const Sizes& sizes, const std::string& what, nn::KernelLoop loop) {
+void ExpectSameLabels(const torch::Tensor& logits, const Sizes& sizes, const std::string& what, nn::KernelRoute route) {
   torch::Tensor resized;
   const torch::Tensor expected = ResizeThenArgmax(logits, sizes, &resized);
-  const torch::Tensor labels = nn::ArgmaxOfResized(logits, sizes, loop);
+  const torch::Tensor labels = nn::ArgmaxOfResized(logits, sizes, route);
   ASSERT_EQ(labels.sizes(), expected.sizes()) << what;
   ASSERT_EQ(labels.scalar_type(), torch::kUInt8) << what;
   const torch::Tensor differ = labels.ne(expected);
@@ -36,10 +36,9 @@ void ExpectSameLabels(const torch::Tensor& logits, const Sizes& sizes, const std
   EXPECT_LT(gap.max().item<float>(), 1e-5f) << what;
 }
 
-// Each loop: AVX-512 where the CPU has it, and the portable one.
-class ArgmaxOfResizedLoop : public ::testing::TestWithParam<nn::KernelLoop> {};
-INSTANTIATE_TEST_SUITE_P(Seg, ArgmaxOfResizedLoop, ::testing::Values(nn::KernelLoop::kFastest, nn::KernelLoop::kPortable),
-                         test::KernelLoopName);
+// Every route the CPU can run (test::KernelRouteTest).
+class ArgmaxOfResizedLoop : public test::KernelRouteTest {};
+INSTANTIATE_TEST_SUITE_P(Seg, ArgmaxOfResizedLoop, test::EveryKernelRoute(), test::KernelRouteName);
 
 // Worked by hand: channel 0 is [0, 4], channel 1 is [2, 2]; doubled, the
 // centres of the four output pixels map back to -0.25 (clamped to 0), 0.25,

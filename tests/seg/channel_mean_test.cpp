@@ -20,10 +20,9 @@ TEST(ChannelMean, HandComputed) {
   }
 }
 
-// Each loop: AVX-512 where the CPU has it, and the portable one.
-class ChannelMeanLoop : public ::testing::TestWithParam<nn::KernelLoop> {};
-INSTANTIATE_TEST_SUITE_P(Seg, ChannelMeanLoop, ::testing::Values(nn::KernelLoop::kFastest, nn::KernelLoop::kPortable),
-                         test::KernelLoopName);
+// Every route the CPU can run (test::KernelRouteTest).
+class ChannelMeanLoop : public test::KernelRouteTest {};
+INSTANTIATE_TEST_SUITE_P(Seg, ChannelMeanLoop, test::EveryKernelRoute(), test::KernelRouteName);
 
 // Against libtorch's pooling: a channel count that is not a multiple of 16,
 // a map of many chunks of pixels with a partial last one, two batch items,

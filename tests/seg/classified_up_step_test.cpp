@@ -49,10 +49,9 @@ torch::Tensor BFloat16Reference(const torch::Tensor& skip, const torch::Tensor& 
                    F::Conv2dFuncOptions().bias(classifier_bias.to(torch::kDouble)));
 }
 
-// Each loop: AVX-512 where the CPU has it, and the portable one.
-class ClassifiedUpStepLoop : public ::testing::TestWithParam<nn::KernelLoop> {};
-INSTANTIATE_TEST_SUITE_P(Seg, ClassifiedUpStepLoop,
-                         ::testing::Values(nn::KernelLoop::kFastest, nn::KernelLoop::kPortable), test::KernelLoopName);
+// Every route the CPU can run (test::KernelRouteTest).
+class ClassifiedUpStepLoop : public test::KernelRouteTest {};
+INSTANTIATE_TEST_SUITE_P(Seg, ClassifiedUpStepLoop, test::EveryKernelRoute(), test::KernelRouteName);
 
 // Exact doubling, the odd sizes of frames that do not halve evenly, a shrink
 // and equal sizes; channel counts of 1 to 8 vectors and one the AVX-512 loop
@@ -118,7 +117,7 @@ TEST(ClassifiedUpStep, NetworksStepTakesBFloat16ProductsWhereTheCpuHasThem) {
   EXPECT_EQ(nn::ClassifiedUpStepTakesBFloat16(nn::QuantizeMap(skip, 0.1f), coarse, 8), CpuHasBFloat16());
   EXPECT_EQ(nn::ClassifiedUpStepTakesBFloat16(skip.to(torch::kBFloat16), coarse, 8), CpuHasBFloat16());
   EXPECT_FALSE(nn::ClassifiedUpStepTakesBFloat16(skip, coarse, 8));  // a float32 map
-  EXPECT_FALSE(nn::ClassifiedUpStepTakesBFloat16(skip.to(torch::kBFloat16), coarse, 8, nn::KernelLoop::kPortable));
+  EXPECT_FALSE(nn::ClassifiedUpStepTakesBFloat16(skip.to(torch::kBFloat16), coarse, 8, nn::KernelRoute::kAvx512));
 }
 
 // The steps before the last: relu(skip conv + resized coarse), rounded once to
@@ -213,8 +212,9 @@ TEST(ClassifiedUpStep, HandComputedPixel) {
   const torch::Tensor skip_weight = torch::tensor({2.0f, 1.0f}).view({2, 1, 1, 1});
   const torch::Tensor classifier_weight = torch::tensor({1.0f, -3.0f}).view({1, 2, 1, 1});
   const torch::Tensor bias = torch::tensor({0.25f});
-  for (const nn::KernelLoop loop : {nn::KernelLoop::kFastest, nn::KernelLoop::kPortable}) {
-    const torch::Tensor out = nn::ClassifiedUpStep(skip, skip_weight, coarse, classifier_weight, bias, loop);
+  for (const nn::KernelRoute route : nn::AllKernelRoutes()) {
+    if (!nn::CanRun(route)) continue;
+    const torch::Tensor out = nn::ClassifiedUpStep(skip, skip_weight, coarse, classifier_weight, bias, route);
     // Pixel 1: h = relu(2 + 0.5, 1 + 1) = (2.5, 2): 2.5 - 6 + 0.25 = -3.25.
     // Pixel 2: h = relu(-4 + 0.5, -2 + 1) = (0, 0): 0.25.
     EXPECT_FLOAT_EQ(out[0][0][0][0].item<float>(), -3.25f);

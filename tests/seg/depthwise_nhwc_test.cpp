@@ -5,10 +5,12 @@
 
 #include <gtest/gtest.h>
 
+#include "../nn_test_support.hpp"
+
 namespace agronav::nn {
 namespace {
 
-class EveryLoop : public ::testing::TestWithParam<DepthwiseLoop> {};
+class EveryLoop : public test::KernelRouteTest {};
 
 TEST_P(EveryLoop, EqualsTorchConvolutionOverShapesStridesAndDilations) {
   torch::manual_seed(11);
@@ -83,15 +85,7 @@ TEST_P(EveryLoop, AppliesTheActivationToTheSums) {
   }
 }
 
-INSTANTIATE_TEST_SUITE_P(DepthwiseConvNhwc, EveryLoop,
-                         ::testing::Values(DepthwiseLoop::kFastest, DepthwiseLoop::kAvx512, DepthwiseLoop::kPortable),
-                         [](const auto& info) {
-                           switch (info.param) {
-                             case DepthwiseLoop::kFastest: return "fastest";
-                             case DepthwiseLoop::kAvx512: return "avx512";
-                             default: return "portable";
-                           }
-                         });
+INSTANTIATE_TEST_SUITE_P(DepthwiseConvNhwc, EveryLoop, test::EveryKernelRoute(), test::KernelRouteName);
 
 }  // namespace
 }  // namespace agronav::nn

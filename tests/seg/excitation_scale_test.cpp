@@ -37,9 +37,8 @@ TEST(ExcitationScale, HandComputed) {
 // last 16 (MobileNetV3-Small's largest block, 576 -> 144, among them),
 // channels-last weights; float32 within float32 rounding, bfloat16 weights
 // and means within the output's bfloat16 step.
-class ExcitationScaleLoop : public ::testing::TestWithParam<nn::KernelLoop> {};
-INSTANTIATE_TEST_SUITE_P(Seg, ExcitationScaleLoop, ::testing::Values(nn::KernelLoop::kFastest, nn::KernelLoop::kPortable),
-                         test::KernelLoopName);
+class ExcitationScaleLoop : public test::KernelRouteTest {};
+INSTANTIATE_TEST_SUITE_P(Seg, ExcitationScaleLoop, test::EveryKernelRoute(), test::KernelRouteName);
 
 TEST_P(ExcitationScaleLoop, EqualsLibtorchsLayers) {
   torch::manual_seed(31);

@@ -6,6 +6,8 @@
 
 #include <gtest/gtest.h>
 
+#include "agronav/precision.hpp"
+
 namespace agronav {
 namespace {
 
@@ -35,11 +37,18 @@ double RelativeMaxError(const torch::Tensor& got, const torch::Tensor& expected)
          (1e-6 + expected.to(torch::kFloat).abs().max().item<double>());
 }
 
-TEST(InferenceConvolution, EqualsLibtorch) {
+// Skips a bfloat16 or int8 case where the route has no oneDNN kernel for it
+// (the product does not run that precision there: precision.hpp).
+constexpr const char* kNoBFloat16 = "no bfloat16 units on this route: oneDNN has no fast bf16 convolution, bf16 runs fp32";
+constexpr const char* kNoInt8Dot =
+    "no int8 dot products (VNNI) on this route: oneDNN's int8 convolutions halve signed weights there, int8 runs as "
+    "float";
+
+void ExpectEqualsLibtorch(torch::ScalarType type) {
   torch::manual_seed(5);
   torch::NoGradGuard no_grad;
   for (const Case& c : kCases) {
-    for (const torch::ScalarType type : {torch::kFloat, torch::kBFloat16}) {
+    {
       const torch::Tensor x = torch::randn({1, c.in, 19, 26}).to(type).contiguous(at::MemoryFormat::ChannelsLast);
       const torch::Tensor w = (torch::randn({c.out, c.in / c.geometry.groups, c.kernel, c.kernel}) * 0.3)
                                   .to(type)
@@ -72,6 +81,13 @@ TEST(InferenceConvolution, EqualsLibtorch) {
       }
     }
   }
+}
+
+TEST(InferenceConvolution, EqualsLibtorch) { ExpectEqualsLibtorch(torch::kFloat); }
+
+TEST(InferenceConvolution, BFloat16EqualsLibtorch) {
+  if (!CpuHasBFloat16()) GTEST_SKIP() << kNoBFloat16;
+  ExpectEqualsLibtorch(torch::kBFloat16);
 }
 
 // The weights are reordered once per shape; a change to them (in place, or
@@ -128,6 +144,7 @@ TEST(InferenceConvolution, OtherCallsGoThroughLibtorch) {
 // output (int8 or float). The one rounding left is the output's: within half a step of its
 // scale (plus float32 noise); a float output agrees to float32 rounding.
 TEST(InferenceConvolution, Int8MapsEqualTheirValuesConvolved) {
+  if (!CpuHasInt8DotProducts()) GTEST_SKIP() << kNoInt8Dot;
   torch::manual_seed(8);
   torch::NoGradGuard no_grad;
   for (const Case& c : kCases) {
@@ -198,6 +215,7 @@ TEST(InferenceConvolution, Int8MapsEqualTheirValuesConvolved) {
 // A float32 residual to a bfloat16 convolution is added in bfloat16, inside
 // oneDNN (it is cast to x's type before it is handed over).
 TEST(InferenceConvolution, ResidualOfAnotherFloatType) {
+  if (!CpuHasBFloat16()) GTEST_SKIP() << kNoBFloat16;
   torch::manual_seed(12);
   torch::NoGradGuard no_grad;
   const ConvolutionGeometry g{1, 0, 1, 1};
@@ -234,6 +252,7 @@ TEST(InferenceConvolution, Int8AndFloatMapsMixed) {
 // An input scale on int8 weights keeps the weights' own scales: the result
 // is that of the scaled weights rounded on those scales.
 TEST(InferenceConvolution, Int8InputScaleKeepsTheWeightScales) {
+  if (!CpuHasInt8DotProducts()) GTEST_SKIP() << kNoInt8Dot;
   torch::manual_seed(9);
   torch::NoGradGuard no_grad;
   const ConvolutionGeometry g{1, 0, 1, 1};

@@ -9,9 +9,8 @@
 namespace agronav {
 namespace {
 
-class Int8WeightsLoop : public ::testing::TestWithParam<nn::KernelLoop> {};
-INSTANTIATE_TEST_SUITE_P(Seg, Int8WeightsLoop, ::testing::Values(nn::KernelLoop::kFastest, nn::KernelLoop::kPortable),
-                         test::KernelLoopName);
+class Int8WeightsLoop : public test::KernelRouteTest {};
+INSTANTIATE_TEST_SUITE_P(Seg, Int8WeightsLoop, test::EveryKernelRoute(), test::KernelRouteName);
 
 // The tensor formula, written out here.
 torch::Tensor Expected(const torch::Tensor& weight, const torch::Tensor& input_scale, const torch::Tensor& scales) {

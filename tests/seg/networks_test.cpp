@@ -5,6 +5,8 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include "agronav/precision.hpp"
+
 #include "../../src/seg/model_file.hpp"
 #include "../../src/seg/nn/layers.hpp"
 #include "../../src/seg/nn/networks.hpp"
@@ -67,6 +69,7 @@ TEST_P(EveryArchitecture, InferenceFormKeepsTheOutput) {
 }
 
 TEST_P(EveryArchitecture, BFloat16InferenceFollowsFloat32) {
+  if (!CpuHasBFloat16()) GTEST_SKIP() << "no bfloat16 units on this route: bf16 runs fp32 (precision.hpp)";
   torch::manual_seed(4);
   const torch::Tensor x = torch::randn({1, 3, 72, 88});
   const std::function<std::shared_ptr<nn::SegNetwork>()> make = [&] { return nn::MakeSegNetwork(GetParam(), 4); };
@@ -134,7 +137,9 @@ TEST(SegModelFile, RoundTripsAndSegments) {
 // resizes (to the input's size, then to the frame's), in both precisions.
 TEST(SegmentWith, OnePassLabelsAreTheResizedLogitsArgmax) {
   torch::manual_seed(5);
-  for (Precision precision : {Precision::kFloat32, Precision::kBFloat16}) {
+  std::vector<Precision> precisions{Precision::kFloat32};
+  if (CpuHasBFloat16()) precisions.push_back(Precision::kBFloat16);  // else bf16 runs fp32 (precision.hpp)
+  for (Precision precision : precisions) {
     auto net = nn::MakeSegNetwork("mobilenetv3-small-lraspp", 8);
     net->train();
     {

@@ -8,6 +8,8 @@
 #include <cstring>
 #include <string>
 
+#include "agronav/precision.hpp"
+
 namespace agronav {
 namespace {
 
@@ -39,12 +41,10 @@ dnnl::memory::desc ChosenLayout(const dnnl::engine& engine, int64_t out, int64_t
   return pd.weights_desc();
 }
 
-bool CpuHasVnni() { return __builtin_cpu_supports("avx512vnni"); }
-
 // MobileNetV3-Small's squeeze-and-excitation projections and expansions
 // (channel counts that do and do not fill the blocks), with a signed and an
 // unsigned input, with and without a residual; weights over the whole int8
-// range. On a CPU with AVX-512 VNNI every one of these layouts is taken.
+// range. On a route with AVX-512 VNNI every one of these layouts is taken.
 TEST(PackedInt8Weights, WritesWhatOneDnnsReorderWrites) {
   const dnnl::engine engine(dnnl::engine::kind::cpu, 0);
   dnnl::stream stream(engine);
@@ -61,7 +61,7 @@ TEST(PackedInt8Weights, WritesWhatOneDnnsReorderWrites) {
         const nn::PackedInt8Weights packer(layout);
         ++cases;
         if (!packer.Taken()) {
-          EXPECT_FALSE(CpuHasVnni()) << what;
+          EXPECT_FALSE(CpuHasInt8DotProducts()) << what;
           continue;
         }
         ++taken;
@@ -84,7 +84,7 @@ TEST(PackedInt8Weights, WritesWhatOneDnnsReorderWrites) {
           EXPECT_EQ(first, -128 * q[0].sum().item<int64_t>()) << what;
         }
       }
-  if (CpuHasVnni()) {
+  if (CpuHasInt8DotProducts()) {
     EXPECT_EQ(taken, cases);
   }
 }

@@ -8,10 +8,9 @@
 namespace agronav {
 namespace {
 
-// Each loop: AVX-512 where the CPU has it, and the portable one.
-class QuantizeMapLoop : public ::testing::TestWithParam<nn::KernelLoop> {};
-INSTANTIATE_TEST_SUITE_P(Seg, QuantizeMapLoop, ::testing::Values(nn::KernelLoop::kFastest, nn::KernelLoop::kPortable),
-                         test::KernelLoopName);
+// Every route the CPU can run (test::KernelRouteTest).
+class QuantizeMapLoop : public test::KernelRouteTest {};
+INSTANTIATE_TEST_SUITE_P(Seg, QuantizeMapLoop, test::EveryKernelRoute(), test::KernelRouteName);
 
 // By hand: scale 0.5, ties to even, saturation at both ends (also of values
 // past the int32 range).

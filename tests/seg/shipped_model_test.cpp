@@ -1,6 +1,8 @@
 // The model committed under models/ still loads and still does its job.
 #include <gtest/gtest.h>
 
+#include "agronav/precision.hpp"
+
 #include "../test_support.hpp"
 #include "agronav/datasets.hpp"
 #include "agronav/metrics.hpp"
@@ -26,6 +28,7 @@ TEST(ShippedModel, SegMobileNetV3SmallFindsVegetationOnRealImages) {
 }
 
 TEST(ShippedModel, BFloat16LabelsAgreeWithFloat32OnRealImages) {
+  if (!CpuHasBFloat16()) GTEST_SKIP() << "no bfloat16 units on this route: bf16 runs fp32 (precision.hpp)";
   const std::string path = std::string(AGRONAV_SOURCE_DIR) + "/models/seg-mobilenetv3-small.agronav";
   SegmenterOptions low;
   low.precision = Precision::kBFloat16;
@@ -43,6 +46,7 @@ TEST(ShippedModel, BFloat16LabelsAgreeWithFloat32OnRealImages) {
 // test images agree with float32's, and vegetation is still found. An
 // uncalibrated model refuses int8 with a message that says what to do.
 TEST(ShippedModel, Int8LabelsAgreeWithFloat32OnRealImages) {
+  if (!CpuHasInt8DotProducts()) GTEST_SKIP() << "no int8 dot products (VNNI) on this route: int8 runs as float";
   const std::string path = std::string(AGRONAV_SOURCE_DIR) + "/models/seg-mobilenetv3-small.agronav";
   SegmenterOptions int8;
   int8.precision = Precision::kInt8;

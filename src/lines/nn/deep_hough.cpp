@@ -8,13 +8,15 @@
 
 #include <ATen/Parallel.h>
 
+#include "../../seg/nn/routed_loop.hpp"
+
 namespace agronav::nn {
 namespace {
 
 constexpr double kPi = 3.14159265358979323846;
 
 // Adds `count` floats of src to dst (the compiler vectorizes it at -O3).
-inline void AddInto(float* __restrict dst, const float* __restrict src, int64_t count) {
+AGRONAV_LOOP_BODY void AddInto(float* __restrict dst, const float* __restrict src, int64_t count) {
   for (int64_t c = 0; c < count; ++c) dst[c] += src[c];
 }
 
@@ -23,8 +25,8 @@ inline void AddInto(float* __restrict dst, const float* __restrict src, int64_t 
 // in registers (kChannels floats) and the row is touched once per run. Sums
 // are re-associated: exact for integer inputs, float rounding otherwise.
 template <int kChannels>
-inline __attribute__((always_inline)) void VoteRuns(const float* __restrict image, const std::uint16_t* __restrict bins,
-                                                    int64_t pixels, float* __restrict row) {
+AGRONAV_LOOP_BODY void VoteRuns(const float* __restrict image, const std::uint16_t* __restrict bins, int64_t pixels,
+                                float* __restrict row) {
   float run[kChannels];
   int bin = bins[0];
   for (int c = 0; c < kChannels; ++c) run[c] = image[c];
@@ -45,15 +47,16 @@ inline __attribute__((always_inline)) void VoteRuns(const float* __restrict imag
   for (int c = 0; c < kChannels; ++c) votes[c] += run[c];
 }
 
-// Built for AVX-512, AVX2 and the baseline, picked at run time. 32 channels
-// (the MobileNetV2 network's DHT layers) keep a run in two AVX-512 registers;
-// other counts scatter pixel by pixel.
-__attribute__((target_clones("avx512f", "avx2", "default"))) void VoteAngle(const float* image,
-                                                                          const std::uint16_t* bins, int64_t pixels,
-                                                                          int64_t channels, float* row) {
-  if (channels == 32) return VoteRuns<32>(image, bins, pixels, row);
-  for (int64_t p = 0; p < pixels; ++p) AddInto(row + bins[p] * channels, image + p * channels, channels);
-}
+// Built for each route (routed_loop.hpp). 32 channels (the MobileNetV2
+// network's DHT layers) keep a run in two AVX-512 registers; other counts
+// scatter pixel by pixel.
+struct VoteAngle {
+  static AGRONAV_LOOP_BODY void Run(const float* image, const std::uint16_t* bins, int64_t pixels, int64_t channels,
+                                    float* row) {
+    if (channels == 32) return VoteRuns<32>(image, bins, pixels, row);
+    for (int64_t p = 0; p < pixels; ++p) AddInto(row + bins[p] * channels, image + p * channels, channels);
+  }
+};
 
 void CheckFeatures(const torch::Tensor& t, int64_t h, int64_t w, const char* what) {
   TORCH_CHECK(t.dim() == 4, what, " must be [N, C, H, W], got ", t.sizes());
@@ -126,13 +129,14 @@ torch::Tensor HoughVote(const torch::Tensor& features, const HoughVotingTable& t
   torch::Tensor out = torch::zeros({n, table.numangle, table.numrho, channels}, features.options());
   const float* src = in.data_ptr<float>();
   float* dst = out.data_ptr<float>();
+  const auto vote_angle = RoutedLoop<VoteAngle>(FastestRoute());
   for (int64_t b = 0; b < n; ++b) {
     const float* image = src + b * pixels * channels;
     float* votes = dst + b * table.numangle * table.numrho * channels;
     // Each angle writes its own rows of the output: no two threads meet.
     at::parallel_for(0, table.numangle, 1, [&](int64_t begin, int64_t end) {
       for (int64_t k = begin; k < end; ++k)
-        VoteAngle(image, table.rho.data() + k * pixels, pixels, channels, votes + k * table.numrho * channels);
+        vote_angle(image, table.rho.data() + k * pixels, pixels, channels, votes + k * table.numrho * channels);
     });
   }
   return out.permute({0, 3, 1, 2});

@@ -13,6 +13,7 @@
 #include "bfloat16_bits.hpp"
 #include "bilinear_taps.hpp"
 #include "layers.hpp"
+#include "routed_loop.hpp"
 
 namespace agronav::nn {
 namespace {
@@ -30,33 +31,21 @@ inline float Combined(float y, float v, float floor) {
 }
 
 // One output pixel's channels: out combined with the four source pixels,
-// weighted as libtorch weights them.
+// weighted as libtorch weights them. The portable and AVX2 routes.
 template <Combine kCombine, class T>
-inline void Blend(T* out, const T* a, const T* b, const T* c, const T* d, float wy, float wx, float floor,
-                  int64_t channels) {
-  const float wy0 = 1.0f - wy, wx0 = 1.0f - wx;
-  for (int64_t k = 0; k < channels; ++k) {
-    const float v = wy0 * (wx0 * AsFloat(a[k]) + wx * AsFloat(b[k])) + wy * (wx0 * AsFloat(c[k]) + wx * AsFloat(d[k]));
-    Store(out + k, Combined<kCombine>(AsFloat(out[k]), v, floor));
+struct BlendLoop {
+  static AGRONAV_LOOP_BODY void Run(T* out, const T* a, const T* b, const T* c, const T* d, float wy, float wx,
+                                    float floor, int64_t channels) {
+    const float wy0 = 1.0f - wy, wx0 = 1.0f - wx;
+    for (int64_t k = 0; k < channels; ++k) {
+      const float v =
+          wy0 * (wx0 * AsFloat(a[k]) + wx * AsFloat(b[k])) + wy * (wx0 * AsFloat(c[k]) + wx * AsFloat(d[k]));
+      Store(out + k, Combined<kCombine>(AsFloat(out[k]), v, floor));
+    }
   }
-}
+};
 
-// The portable loops, for CPUs without AVX-512.
-template <Combine kCombine>
-__attribute__((target_clones("avx2", "default"))) void BlendFloat(float* out, const float* a, const float* b,
-                                                                const float* c, const float* d, float wy, float wx,
-                                                                float floor, int64_t channels) {
-  Blend<kCombine>(out, a, b, c, d, wy, wx, floor, channels);
-}
-
-template <Combine kCombine>
-__attribute__((target_clones("avx2", "default"))) void BlendBFloat16(std::uint16_t* out, const std::uint16_t* a,
-                                                                   const std::uint16_t* b, const std::uint16_t* c,
-                                                                   const std::uint16_t* d, float wy, float wx,
-                                                                   float floor, int64_t channels) {
-  Blend<kCombine>(out, a, b, c, d, wy, wx, floor, channels);
-}
-
+#if AGRONAV_X86_KERNELS
 #pragma GCC diagnostic push
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"  // GCC 12 inside its intrinsics, see avx512_lanes.hpp
 
@@ -117,6 +106,16 @@ AGRONAV_AVX512 void BlendAvx512(std::uint16_t* out, const std::uint16_t* a, cons
 }
 
 #pragma GCC diagnostic pop
+#endif  // AGRONAV_X86_KERNELS
+
+// The blend of one pixel's channels on `route`.
+template <Combine kCombine, class T>
+auto BlendFor(KernelRoute route) {
+#if AGRONAV_X86_KERNELS
+  if (UsesAvx512(route)) return static_cast<decltype(&BlendLoop<kCombine, T>::Run)>(BlendAvx512<kCombine>);
+#endif
+  return RoutedLoop<BlendLoop<kCombine, T>>(route);
+}
 
 // Every pixel of y combined by `blend` with its four source pixels of coarse.
 template <class T, class Blend>
@@ -143,21 +142,18 @@ void BlendRowsResized(T* y, const T* coarse, int64_t n, int64_t channels, int64_
 // both are channels-last maps of one type, float32 or bfloat16; returns
 // false (y untouched) where not.
 template <Combine kCombine>
-bool CombineResized(torch::Tensor& y, const torch::Tensor& coarse, float floor, KernelLoop loop) {
+bool CombineResized(torch::Tensor& y, const torch::Tensor& coarse, float floor, KernelRoute route) {
   const auto cl = at::MemoryFormat::ChannelsLast;
   assert(y.dim() == 4 && coarse.dim() == 4 && y.size(0) == coarse.size(0) && y.size(1) == coarse.size(1));
   assert(y.scalar_type() == coarse.scalar_type());
   if (!y.is_contiguous(cl) || (y.scalar_type() != torch::kFloat && y.scalar_type() != torch::kBFloat16)) return false;
   const torch::Tensor source = coarse.contiguous(cl);
   const int64_t n = y.size(0), c = y.size(1);
-  const bool avx512 = loop == KernelLoop::kFastest && HasAvx512();
   if (y.scalar_type() == torch::kFloat) {
-    const auto blend = avx512 ? static_cast<decltype(&BlendFloat<kCombine>)>(BlendAvx512<kCombine>) : BlendFloat<kCombine>;
     BlendRowsResized(y.data_ptr<float>(), source.data_ptr<float>(), n, c, y.size(2), y.size(3), source.size(2),
-                     source.size(3), floor, blend);
+                     source.size(3), floor, BlendFor<kCombine, float>(route));
   } else {
-    const auto blend =
-        avx512 ? static_cast<decltype(&BlendBFloat16<kCombine>)>(BlendAvx512<kCombine>) : BlendBFloat16<kCombine>;
+    const auto blend = BlendFor<kCombine, std::uint16_t>(route);
     BlendRowsResized(reinterpret_cast<std::uint16_t*>(y.data_ptr<at::BFloat16>()),
                      reinterpret_cast<const std::uint16_t*>(source.data_ptr<at::BFloat16>()), n, c, y.size(2),
                      y.size(3), source.size(2), source.size(3), floor, blend);
@@ -167,11 +163,11 @@ bool CombineResized(torch::Tensor& y, const torch::Tensor& coarse, float floor, 
 
 }  // namespace
 
-torch::Tensor& AddResizedInPlace(torch::Tensor& y, const torch::Tensor& coarse, Activation act, KernelLoop loop) {
+torch::Tensor& AddResizedInPlace(torch::Tensor& y, const torch::Tensor& coarse, Activation act, KernelRoute route) {
   RECORD_FUNCTION("agronav::AddResizedInPlace", std::vector<c10::IValue>({y, coarse}));
   const bool relu = act == Activation::kReLU;
   const float floor = relu ? 0.0f : -std::numeric_limits<float>::infinity();
-  if (!CombineResized<Combine::kAdd>(y, coarse, floor, loop)) {
+  if (!CombineResized<Combine::kAdd>(y, coarse, floor, route)) {
     y = Activate(y.add_(Resize(coarse, {y.size(2), y.size(3)})), act);
     return y;
   }
@@ -179,9 +175,9 @@ torch::Tensor& AddResizedInPlace(torch::Tensor& y, const torch::Tensor& coarse, 
   return y;
 }
 
-torch::Tensor& MultiplyResizedInPlace(torch::Tensor& y, const torch::Tensor& coarse, KernelLoop loop) {
+torch::Tensor& MultiplyResizedInPlace(torch::Tensor& y, const torch::Tensor& coarse, KernelRoute route) {
   RECORD_FUNCTION("agronav::MultiplyResizedInPlace", std::vector<c10::IValue>({y, coarse}));
-  if (!CombineResized<Combine::kMultiply>(y, coarse, 0.0f, loop)) y.mul_(Resize(coarse, {y.size(2), y.size(3)}));
+  if (!CombineResized<Combine::kMultiply>(y, coarse, 0.0f, route)) y.mul_(Resize(coarse, {y.size(2), y.size(3)}));
   return y;
 }
 

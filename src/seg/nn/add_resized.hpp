@@ -6,7 +6,7 @@
 #pragma once
 
 #include "activation.hpp"
-#include "kernel_loop.hpp"
+#include "kernel_route.hpp"
 
 #include <torch/torch.h>
 
@@ -17,13 +17,13 @@ namespace agronav::nn {
 // align_corners = false, computed in float32; act(y + resized) is rounded
 // once (ReLU in the same pass, other activations after it). Returns y.
 torch::Tensor& AddResizedInPlace(torch::Tensor& y, const torch::Tensor& coarse, Activation act = Activation::kNone,
-                                 KernelLoop loop = KernelLoop::kFastest);
+                                 KernelRoute route = FastestRoute());
 
 // y *= bilinear_resize(coarse, size of y), likewise: the LR-ASPP head's
 // ASPP branch times its resized image-pooling branch (a 1x2 map at 1/8 of a
 // 640x360 frame), without the resized map (libtorch: 0.25 ms of resize and
 // multiply a frame).
 torch::Tensor& MultiplyResizedInPlace(torch::Tensor& y, const torch::Tensor& coarse,
-                                      KernelLoop loop = KernelLoop::kFastest);
+                                      KernelRoute route = FastestRoute());
 
 }  // namespace agronav::nn

@@ -11,6 +11,7 @@
 #include <utility>
 
 #include "avx512_lanes.hpp"
+#include "routed_loop.hpp"
 #include "bilinear_taps.hpp"
 
 namespace agronav::nn {
@@ -104,24 +105,26 @@ PaddedTaps Padded(const AxisTaps& axis) {
 // A source row resized along the width, planar: out[k * width + x]. The row
 // is made planar first (`plane`, K x w), so that every class is one loop
 // over x with the taps as gathers; taps beyond an output's own are weight 0.
-__attribute__((target_clones("avx512f", "avx2", "default"))) void ResizeRow(
-    const float* __restrict row, int64_t classes, int64_t source_width, const PaddedTaps& cols,
-    float* __restrict plane, float* __restrict out) {
-  for (int64_t i = 0; i < source_width; ++i)
-    for (int64_t k = 0; k < classes; ++k) plane[k * source_width + i] = row[i * classes + k];
-  const int64_t width = cols.size;
-  for (int64_t k = 0; k < classes; ++k) {
-    const float* __restrict p = plane + k * source_width;
-    float* __restrict o = out + k * width;
-    for (int64_t x = 0; x < width; ++x) o[x] = cols.weight[x] * p[cols.source[x]];
-    for (int64_t t = 1; t < cols.taps; ++t) {
-      const int32_t* __restrict s = cols.source.data() + t * width;
-      const float* __restrict w = cols.weight.data() + t * width;
-      for (int64_t x = 0; x < width; ++x) o[x] += w[x] * p[s[x]];
+struct ResizeRow {
+  static AGRONAV_LOOP_BODY void Run(const float* __restrict row, int64_t classes, int64_t source_width,
+                                    const PaddedTaps& cols, float* __restrict plane, float* __restrict out) {
+    for (int64_t i = 0; i < source_width; ++i)
+      for (int64_t k = 0; k < classes; ++k) plane[k * source_width + i] = row[i * classes + k];
+    const int64_t width = cols.size;
+    for (int64_t k = 0; k < classes; ++k) {
+      const float* __restrict p = plane + k * source_width;
+      float* __restrict o = out + k * width;
+      for (int64_t x = 0; x < width; ++x) o[x] = cols.weight[x] * p[cols.source[x]];
+      for (int64_t t = 1; t < cols.taps; ++t) {
+        const int32_t* __restrict s = cols.source.data() + t * width;
+        const float* __restrict w = cols.weight.data() + t * width;
+        for (int64_t x = 0; x < width; ++x) o[x] += w[x] * p[s[x]];
+      }
     }
   }
-}
+};
 
+#if AGRONAV_X86_KERNELS
 #pragma GCC diagnostic push
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"  // GCC 12 inside its intrinsics, see avx512_lanes.hpp
 
@@ -160,36 +163,39 @@ AGRONAV_AVX512 void ResizeRowAvx512(const float* row, int64_t classes, int64_t s
 }
 
 #pragma GCC diagnostic pop
+#endif  // AGRONAV_X86_KERNELS
 
 // sum = sum of weight[i] * rows[i], then each pixel's first largest class.
-__attribute__((target_clones("avx512f", "avx2", "default"))) void BlendAndArgmax(
-    const float* const* rows, const float* weight, int64_t n_rows, int64_t classes, int64_t width,
-    float* __restrict sum, float* __restrict best, float* __restrict index, std::uint8_t* __restrict label) {
-  const int64_t n = classes * width;
-  {
-    const float* __restrict r = rows[0];
-    for (int64_t j = 0; j < n; ++j) sum[j] = weight[0] * r[j];
-  }
-  for (int64_t i = 1; i < n_rows; ++i) {
-    const float* __restrict r = rows[i];
-    const float w = weight[i];
-    for (int64_t j = 0; j < n; ++j) sum[j] += w * r[j];
-  }
-  // The index is kept as a float, as wide as the values, so that both
-  // selects vectorize (a uint8 one beside float compares does not).
-  for (int64_t x = 0; x < width; ++x) best[x] = sum[x];
-  for (int64_t x = 0; x < width; ++x) index[x] = 0.0f;
-  for (int64_t k = 1; k < classes; ++k) {
-    const float* __restrict v = sum + k * width;
-    const auto class_index = static_cast<float>(k);
-    for (int64_t x = 0; x < width; ++x) {
-      const bool larger = v[x] > best[x];
-      best[x] = larger ? v[x] : best[x];
-      index[x] = larger ? class_index : index[x];
+struct BlendAndArgmax {
+  static AGRONAV_LOOP_BODY void Run(const float* const* rows, const float* weight, int64_t n_rows, int64_t classes,
+                                    int64_t width, float* __restrict sum, float* __restrict best,
+                                    float* __restrict index, std::uint8_t* __restrict label) {
+    const int64_t n = classes * width;
+    {
+      const float* __restrict r = rows[0];
+      for (int64_t j = 0; j < n; ++j) sum[j] = weight[0] * r[j];
     }
+    for (int64_t i = 1; i < n_rows; ++i) {
+      const float* __restrict r = rows[i];
+      const float w = weight[i];
+      for (int64_t j = 0; j < n; ++j) sum[j] += w * r[j];
+    }
+    // The index is kept as a float, as wide as the values, so that both
+    // selects vectorize (a uint8 one beside float compares does not).
+    for (int64_t x = 0; x < width; ++x) best[x] = sum[x];
+    for (int64_t x = 0; x < width; ++x) index[x] = 0.0f;
+    for (int64_t k = 1; k < classes; ++k) {
+      const float* __restrict v = sum + k * width;
+      const auto class_index = static_cast<float>(k);
+      for (int64_t x = 0; x < width; ++x) {
+        const bool larger = v[x] > best[x];
+        best[x] = larger ? v[x] : best[x];
+        index[x] = larger ? class_index : index[x];
+      }
+    }
+    for (int64_t x = 0; x < width; ++x) label[x] = static_cast<std::uint8_t>(index[x]);
   }
-  for (int64_t x = 0; x < width; ++x) label[x] = static_cast<std::uint8_t>(index[x]);
-}
+};
 
 // The width-resized source rows one thread has made, by row index: output
 // rows in order need the same few source rows in turn.
@@ -240,7 +246,7 @@ const ChainTaps& TapsFor(int64_t h, int64_t w, const std::vector<int64_t>& heigh
 }  // namespace
 
 torch::Tensor ArgmaxOfResized(const torch::Tensor& logits, const std::vector<std::array<int64_t, 2>>& sizes,
-                              KernelLoop loop) {
+                              KernelRoute route) {
   RECORD_FUNCTION("agronav::ArgmaxOfResized", std::vector<c10::IValue>({logits}));
   TORCH_CHECK(logits.dim() == 4 && logits.size(1) >= 1 && logits.size(1) <= 255,
               "ArgmaxOfResized: logits [N, K, h, w] with 1 <= K <= 255");
@@ -260,7 +266,11 @@ torch::Tensor ArgmaxOfResized(const torch::Tensor& logits, const std::vector<std
   const float* src = source.data_ptr<float>();
   torch::Tensor labels = torch::empty({n, height, width}, torch::kUInt8);
   std::uint8_t* dst = labels.data_ptr<std::uint8_t>();
-  const bool avx512 = loop == KernelLoop::kFastest && HasAvx512();
+  auto resize_row = RoutedLoop<ResizeRow>(route);
+#if AGRONAV_X86_KERNELS
+  if (UsesAvx512(route)) resize_row = ResizeRowAvx512;
+#endif
+  const auto blend_and_argmax = RoutedLoop<BlendAndArgmax>(route);
   int64_t most_taps = 1;
   for (int64_t y = 0; y < height; ++y) most_taps = std::max(most_taps, rows.count(y));
 
@@ -276,10 +286,10 @@ torch::Tensor ArgmaxOfResized(const torch::Tensor& logits, const std::vector<std
       inputs.clear();
       for (const int64_t key : keys)
         inputs.push_back(cache.Get(key, keys, [&](float* out) {
-          (avx512 ? ResizeRowAvx512 : ResizeRow)(src + key * w * classes, classes, w, cols, plane.data(), out);
+          resize_row(src + key * w * classes, classes, w, cols, plane.data(), out);
         }));
-      BlendAndArgmax(inputs.data(), rows.weight.data() + rows.begin[y], static_cast<int64_t>(inputs.size()), classes,
-                     width, sum.data(), best.data(), index.data(), dst + row * width);
+      blend_and_argmax(inputs.data(), rows.weight.data() + rows.begin[y], static_cast<int64_t>(inputs.size()), classes,
+                       width, sum.data(), best.data(), index.data(), dst + row * width);
     }
   });
   return labels;

@@ -10,7 +10,7 @@
 
 #include <torch/torch.h>
 
-#include "kernel_loop.hpp"
+#include "kernel_route.hpp"
 
 namespace agronav::nn {
 
@@ -22,6 +22,6 @@ namespace agronav::nn {
 // are composed into one set of weights per axis, so that the result differs
 // from Resize then argmax only where two logits tie within float32 rounding.
 torch::Tensor ArgmaxOfResized(const torch::Tensor& logits, const std::vector<std::array<int64_t, 2>>& sizes,
-                              KernelLoop loop = KernelLoop::kFastest);
+                              KernelRoute route = FastestRoute());
 
 }  // namespace agronav::nn

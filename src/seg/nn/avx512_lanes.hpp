@@ -1,19 +1,19 @@
 // Internal: 16 float32 lanes of AVX-512 for the hand-written inference loops
 // (depthwise_nhwc.cpp, add_resized.cpp): loads and stores of float32 and of
 // bfloat16 (raw bits, widened to float32 on load, rounded on store), loads of
-// int8 integers, and
-// whether the CPU has the instructions. Include only from a .cpp file, and
-// call only where HasAvx512() holds.
+// int8 integers. Include only from a .cpp file, use only inside `#if AGRONAV_X86_KERNELS`,
+// and call only on a route that UsesAvx512 (kernel_route.hpp).
 #pragma once
 
-#include "agronav/cpu_isa.hpp"
+#include "kernel_route.hpp"
 
+#if AGRONAV_X86_KERNELS
 #include <immintrin.h>
 
 #include <cstdint>
 
 #define AGRONAV_AVX512 __attribute__((target("avx512f,avx512bw,avx512vl")))
-// And the bfloat16 dot products (AVX512_BF16), where HasAvx512BFloat16() holds.
+// And the bfloat16 dot products (AVX512_BF16), on the kAvx512BFloat16 route.
 #define AGRONAV_AVX512_BF16 __attribute__((target("avx512f,avx512bw,avx512vl,avx512bf16")))
 
 // GCC 12 warns inside its own intrinsics (the self-initialized
@@ -23,11 +23,6 @@
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
 
 namespace agronav::nn {
-
-// The route in use (AGRONAV_ISA may force a lower one than the CPU's).
-inline bool HasAvx512() { return ActiveIsa() == Isa::kAvx512; }
-
-inline bool HasAvx512BFloat16() { return HasAvx512() && CpuHasBFloat16Units(); }
 
 // The first `m` lanes; the others 0.
 AGRONAV_AVX512 inline __m512 Load16(const float* p, __mmask16 m) { return _mm512_maskz_loadu_ps(m, p); }
@@ -68,3 +63,4 @@ inline __mmask32 FirstLanes32(int64_t count) {
 }  // namespace agronav::nn
 
 #pragma GCC diagnostic pop
+#endif  // AGRONAV_X86_KERNELS

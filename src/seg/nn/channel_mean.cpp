@@ -19,6 +19,7 @@ void AddPixels(const T* x, int64_t count, int64_t channels, float* sum) {
     for (int64_t c = 0; c < channels; ++c) sum[c] += AsFloat(x[p * channels + c]);
 }
 
+#if AGRONAV_X86_KERNELS
 #pragma GCC diagnostic push
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"  // GCC 12 inside its intrinsics, see avx512_lanes.hpp
 // The same, 128 channels at a time (eight vectors of sums in registers):
@@ -42,6 +43,7 @@ AGRONAV_AVX512 void AddPixelsAvx512(const T* x, int64_t count, int64_t channels,
   }
 }
 #pragma GCC diagnostic pop
+#endif  // AGRONAV_X86_KERNELS
 
 // The mean of each channel, times `scale` (an int8 map's), as `type`.
 template <class T>
@@ -57,8 +59,13 @@ torch::Tensor Mean(const torch::Tensor& x, const T* data, bool avx512, float sca
       const int64_t count = std::min(kChunk, pixels - first);
       const T* from = data + (item * pixels + first) * c;
       float* sum = partial.data() + i * c;
-      if (avx512) AddPixelsAvx512(from, count, c, sum);
-      else AddPixels(from, count, c, sum);
+#if AGRONAV_X86_KERNELS
+      if (avx512) {
+        AddPixelsAvx512(from, count, c, sum);
+        continue;
+      }
+#endif
+      AddPixels(from, count, c, sum);
     }
   });
   // The chunks' sums added in order and scaled, written as `type` here: two
@@ -80,14 +87,14 @@ torch::Tensor Mean(const torch::Tensor& x, const T* data, bool avx512, float sca
 
 }  // namespace
 
-torch::Tensor ChannelMean(const torch::Tensor& x, KernelLoop loop) {
+torch::Tensor ChannelMean(const torch::Tensor& x, KernelRoute route) {
   RECORD_FUNCTION("agronav::ChannelMean", std::vector<c10::IValue>({x}));
   TORCH_CHECK(x.dim() == 4, "ChannelMean: [N, C, H, W]");
   const auto type = x.scalar_type();
   const bool fast = x.is_contiguous(at::MemoryFormat::ChannelsLast) &&
                     (type == torch::kFloat || type == torch::kBFloat16 || type == torch::kQInt8 || type == torch::kQUInt8);
   if (!fast) return torch::adaptive_avg_pool2d(x, {1, 1});
-  const bool avx512 = loop == KernelLoop::kFastest && HasAvx512();
+  const bool avx512 = UsesAvx512(route);
   if (type == torch::kFloat) return Mean(x, x.data_ptr<float>(), avx512, 1.0f, type);
   if (type == torch::kBFloat16)
     return Mean(x, reinterpret_cast<const std::uint16_t*>(x.data_ptr<at::BFloat16>()), avx512, 1.0f, type);

@@ -6,7 +6,7 @@
 
 #include <torch/torch.h>
 
-#include "kernel_loop.hpp"
+#include "kernel_route.hpp"
 
 namespace agronav::nn {
 
@@ -15,6 +15,6 @@ namespace agronav::nn {
 // summed in float32. Channels-last maps take one pass (parallel over pixels,
 // the partial sums added in a fixed order: the same result for the same
 // thread count); others go through libtorch. No autograd.
-torch::Tensor ChannelMean(const torch::Tensor& x, KernelLoop loop = KernelLoop::kFastest);
+torch::Tensor ChannelMean(const torch::Tensor& x, KernelRoute route = FastestRoute());
 
 }  // namespace agronav::nn

@@ -7,10 +7,12 @@
 
 #include <torch/torch.h>
 
+#include "kernel_route.hpp"
+
 namespace agronav::nn {
 
 // x = min(max(x, lo), hi); lo and hi must be exact in x's type (0, 6, inf).
 // Other types and layouts go through torch::clamp_. Returns x.
-torch::Tensor& ClampInPlace(torch::Tensor& x, float lo, float hi);
+torch::Tensor& ClampInPlace(torch::Tensor& x, float lo, float hi, KernelRoute route = FastestRoute());
 
 }  // namespace agronav::nn

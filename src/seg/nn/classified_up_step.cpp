@@ -15,6 +15,7 @@
 #include "bfloat16_bits.hpp"
 #include "bilinear_taps.hpp"
 #include "quantized_map.hpp"
+#include "routed_loop.hpp"
 
 namespace agronav::nn {
 namespace {
@@ -78,32 +79,34 @@ struct RowLoop {
   RowFunction<std::uint16_t, std::uint8_t> refine_int8 = nullptr;
 };
 
-// The portable loop, for CPUs without AVX-512 and for shapes the AVX-512 one
-// does not take.
-__attribute__((target_clones("avx2", "default"))) void RowPortable(const float* skip, const float* blended,
-                                                                 const BilinearTap* taps, int64_t width,
-                                                                 const StepWeights& w, float* out) {
-  const int64_t s_count = w.inputs, c_count = w.channels;
-  std::vector<float> h(c_count);
-  for (int64_t x = 0; x < width; ++x, skip += s_count, out += w.classes) {
-    const float* a = blended + taps[x].lo * c_count;
-    const float* b = blended + taps[x].hi * c_count;
-    const float hi = taps[x].w_hi, lo = 1.0f - hi;
-    for (int64_t c = 0; c < c_count; ++c) h[c] = lo * a[c] + hi * b[c];
-    for (int64_t k = 0; k < s_count; ++k) {
-      const float* wk = w.skip.data() + k * c_count;
-      for (int64_t c = 0; c < c_count; ++c) h[c] += wk[c] * skip[k];
+// The plain loop (the portable and AVX2 routes), also for shapes the
+// AVX-512 one does not take.
+struct RowPlain {
+  static AGRONAV_LOOP_BODY void Run(const float* skip, const float* blended, const BilinearTap* taps, int64_t width,
+                                    const StepWeights& w, float* out) {
+    const int64_t s_count = w.inputs, c_count = w.channels;
+    std::vector<float> h(c_count);
+    for (int64_t x = 0; x < width; ++x, skip += s_count, out += w.classes) {
+      const float* a = blended + taps[x].lo * c_count;
+      const float* b = blended + taps[x].hi * c_count;
+      const float hi = taps[x].w_hi, lo = 1.0f - hi;
+      for (int64_t c = 0; c < c_count; ++c) h[c] = lo * a[c] + hi * b[c];
+      for (int64_t k = 0; k < s_count; ++k) {
+        const float* wk = w.skip.data() + k * c_count;
+        for (int64_t c = 0; c < c_count; ++c) h[c] += wk[c] * skip[k];
+      }
+      for (int64_t c = 0; c < c_count; ++c) h[c] = std::max(h[c], 0.0f);
+      for (int64_t k = 0; k < w.classes; ++k) {
+        const float* wk = w.classifier.data() + k * c_count;
+        float sum = 0;
+        for (int64_t c = 0; c < c_count; ++c) sum += wk[c] * h[c];
+        out[k] = w.bias[k] + sum;
+      }
     }
-    for (int64_t c = 0; c < c_count; ++c) h[c] = std::max(h[c], 0.0f);
-    for (int64_t k = 0; k < w.classes; ++k) {
-      const float* wk = w.classifier.data() + k * c_count;
-      float sum = 0;
-      for (int64_t c = 0; c < c_count; ++c) sum += wk[c] * h[c];
-      out[k] = w.bias[k] + sum;
-    }
-  }
 }
+};
 
+#if AGRONAV_X86_KERNELS
 #pragma GCC diagnostic push
 // GCC 12 inside its intrinsics (their _mm512_undefined_ps), see avx512_lanes.hpp.
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
@@ -348,14 +351,17 @@ RowLoop BFloat16For(int64_t classes) {
   return {nullptr, classes <= 8 ? RowBFloat16<kBlocks, 8> : RowBFloat16<kBlocks, 16>, nullptr};
 }
 
+#endif  // AGRONAV_X86_KERNELS
+
 bool AVX512Takes(int64_t channels, int64_t classes) { return channels % 16 == 0 && channels <= 128 && classes <= 16; }
 
-bool TakesBFloat16(bool no_float32_map, int64_t channels, int64_t classes, KernelLoop loop) {
-  return no_float32_map && loop == KernelLoop::kFastest && HasAvx512BFloat16() && AVX512Takes(channels, classes) &&
+bool TakesBFloat16(bool no_float32_map, int64_t channels, int64_t classes, KernelRoute route) {
+  return no_float32_map && route == KernelRoute::kAvx512BFloat16 && AVX512Takes(channels, classes) &&
          channels % 32 == 0;
 }
 
-RowLoop ChooseLoop(int64_t channels, int64_t classes, KernelLoop loop, bool bfloat16) {
+RowLoop ChooseLoop(int64_t channels, int64_t classes, KernelRoute route, bool bfloat16) {
+#if AGRONAV_X86_KERNELS
   if (bfloat16) {
     switch (channels / 32) {
       case 1: return BFloat16For<2>(classes);
@@ -364,22 +370,28 @@ RowLoop ChooseLoop(int64_t channels, int64_t classes, KernelLoop loop, bool bflo
       default: return BFloat16For<8>(classes);
     }
   }
-  if (loop != KernelLoop::kFastest || !HasAvx512() || !AVX512Takes(channels, classes)) return {RowPortable, nullptr};
-  switch (channels / 16) {
-    case 1: return Float32For<1>(classes);
-    case 2: return Float32For<2>(classes);
-    case 3: return Float32For<3>(classes);
-    case 4: return Float32For<4>(classes);
-    case 5: return Float32For<5>(classes);
-    case 6: return Float32For<6>(classes);
-    case 7: return Float32For<7>(classes);
-    default: return Float32For<8>(classes);
+  if (UsesAvx512(route) && AVX512Takes(channels, classes)) {
+    switch (channels / 16) {
+      case 1: return Float32For<1>(classes);
+      case 2: return Float32For<2>(classes);
+      case 3: return Float32For<3>(classes);
+      case 4: return Float32For<4>(classes);
+      case 5: return Float32For<5>(classes);
+      case 6: return Float32For<6>(classes);
+      case 7: return Float32For<7>(classes);
+      default: return Float32For<8>(classes);
+    }
   }
+#endif
+  assert(!bfloat16);
+  return {RoutedLoop<RowPlain>(route), nullptr};
 }
 
 template <class T>
 void BlendRows(const T* top, const T* bottom, float wy, int64_t count, float* out, bool avx512) {
+#if AGRONAV_X86_KERNELS
   if (avx512) return BlendRowsAvx512(top, bottom, wy, count, out);
+#endif
   for (int64_t i = 0; i < count; ++i) out[i] = (1.0f - wy) * AsFloat(top[i]) + wy * AsFloat(bottom[i]);
 }
 
@@ -391,11 +403,13 @@ const float* Float32Row(const S* in, int64_t count, std::vector<float>& buffer, 
     return in;
   } else {
     buffer.resize(count);
+#if AGRONAV_X86_KERNELS
     if (avx512) {
       ToFloatAvx512(in, count, buffer.data());
-    } else {
-      for (int64_t i = 0; i < count; ++i) buffer[i] = AsFloat(in[i]);
+      return buffer.data();
     }
+#endif
+    for (int64_t i = 0; i < count; ++i) buffer[i] = AsFloat(in[i]);
     return buffer.data();
   }
 }
@@ -409,7 +423,11 @@ const std::uint16_t* BFloat16Row(const S* in, int64_t width, const StepWeights& 
   }
   buffer.resize(width * w.paired_inputs);
   if (w.paired_inputs == w.inputs) {
+#if AGRONAV_X86_KERNELS
     ToBFloat16Avx512(in, width * w.inputs, buffer.data());
+#else
+    for (int64_t i = 0; i < width * w.inputs; ++i) buffer[i] = FloatToBFloat16(AsFloat(in[i]));
+#endif
   } else {
     for (int64_t x = 0; x < width; ++x) {
       for (int64_t k = 0; k < w.inputs; ++k)
@@ -473,10 +491,10 @@ void RowsOf(const S* skip, const torch::Tensor& coarse, const Geometry& g, const
 }  // namespace
 
 bool ClassifiedUpStepTakesBFloat16(const torch::Tensor& skip, const torch::Tensor& coarse, int64_t classes,
-                                   KernelLoop loop) {
+                                   KernelRoute route) {
   const bool no_float32_map = (skip.is_quantized() || skip.scalar_type() == torch::kBFloat16) &&
                               coarse.scalar_type() == torch::kBFloat16;
-  return TakesBFloat16(no_float32_map, coarse.size(1), classes, loop);
+  return TakesBFloat16(no_float32_map, coarse.size(1), classes, route);
 }
 
 namespace {
@@ -528,23 +546,23 @@ float SkipScale(const torch::Tensor& skip) { return skip.is_quantized() ? static
 
 torch::Tensor ClassifiedUpStep(const torch::Tensor& skip_in, const torch::Tensor& skip_weight,
                                const torch::Tensor& coarse_in, const torch::Tensor& classifier_weight,
-                               const torch::Tensor& classifier_bias, KernelLoop loop) {
+                               const torch::Tensor& classifier_bias, KernelRoute route) {
   RECORD_FUNCTION("agronav::ClassifiedUpStep", std::vector<c10::IValue>({skip_in, coarse_in}));
   TORCH_CHECK(classifier_weight.size(1) == coarse_in.size(1) && classifier_bias.numel() == classifier_weight.size(0),
               "ClassifiedUpStep: the classifier does not match the maps' channels");
   const auto [skip, coarse] = LoopMaps(skip_in, coarse_in, skip_weight, "ClassifiedUpStep");
   const int64_t channels = coarse.size(1), classes = classifier_weight.size(0);
-  const bool bfloat16 = ClassifiedUpStepTakesBFloat16(skip, coarse, classes, loop);
+  const bool bfloat16 = ClassifiedUpStepTakesBFloat16(skip, coarse, classes, route);
   const StepWeights w = WeightsOf(skip_weight, classifier_weight, classifier_bias, SkipScale(skip), bfloat16);
   torch::Tensor logits = torch::empty({skip.size(0), classes, skip.size(2), skip.size(3)},
                                       torch::dtype(torch::kFloat).memory_format(at::MemoryFormat::ChannelsLast));
-  RunRows(skip, coarse, w, ChooseLoop(channels, classes, loop, bfloat16), logits.data_ptr<float>(),
-          loop == KernelLoop::kFastest && HasAvx512());
+  RunRows(skip, coarse, w, ChooseLoop(channels, classes, route, bfloat16), logits.data_ptr<float>(),
+          UsesAvx512(route));
   return logits;
 }
 
 bool RefinedUpStepTakes(const torch::Tensor& skip, const torch::Tensor& coarse) {
-  return ClassifiedUpStepTakesBFloat16(skip, coarse, 0, KernelLoop::kFastest);
+  return ClassifiedUpStepTakesBFloat16(skip, coarse, 0, FastestRoute());
 }
 
 torch::Tensor RefinedUpStep(const torch::Tensor& skip_in, const torch::Tensor& skip_weight,
@@ -554,7 +572,7 @@ torch::Tensor RefinedUpStep(const torch::Tensor& skip_in, const torch::Tensor& s
   TORCH_CHECK(RefinedUpStepTakes(skip, coarse), "RefinedUpStep: maps or CPU it does not take (see RefinedUpStepTakes)");
   const int64_t channels = coarse.size(1);
   StepWeights w = WeightsOf(skip_weight, {}, {}, SkipScale(skip), true);
-  const RowLoop loop = ChooseLoop(channels, 0, KernelLoop::kFastest, true);
+  const RowLoop loop = ChooseLoop(channels, 0, KernelRoute::kAvx512BFloat16, true);
   const std::vector<int64_t> sizes{skip.size(0), channels, skip.size(2), skip.size(3)};
   if (output_scale > 0) {
     w.output_inverse_scale = 1.0f / output_scale;

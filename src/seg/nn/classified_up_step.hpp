@@ -6,7 +6,7 @@
 // live in registers between the skip convolution and the classifier.
 #pragma once
 
-#include "kernel_loop.hpp"
+#include "kernel_route.hpp"
 
 #include <torch/torch.h>
 
@@ -25,13 +25,13 @@ namespace agronav::nn {
 // one of a bf16 network), the sums float32.
 torch::Tensor ClassifiedUpStep(const torch::Tensor& skip, const torch::Tensor& skip_weight, const torch::Tensor& coarse,
                                const torch::Tensor& classifier_weight, const torch::Tensor& classifier_bias,
-                               KernelLoop loop = KernelLoop::kFastest);
+                               KernelRoute route = FastestRoute());
 
 // Whether neither map is float32 (skip bfloat16 or int8, coarse bfloat16: a
 // bf16 or int8 network), the CPU has bfloat16 dot products, the loop is the
 // fastest and C is a multiple of 32 up to 128 and K at most 16.
 bool ClassifiedUpStepTakesBFloat16(const torch::Tensor& skip, const torch::Tensor& coarse, int64_t classes,
-                                   KernelLoop loop = KernelLoop::kFastest);
+                                   KernelRoute route = FastestRoute());
 
 // The up-steps before the last, likewise without a classifier: relu(
 // skip_conv(skip) + resize(coarse)) as a map [N, C, H, W], channels-last,

@@ -10,6 +10,7 @@
 
 #include "avx512_lanes.hpp"
 #include "bfloat16_bits.hpp"
+#include "routed_loop.hpp"
 
 namespace agronav::nn {
 namespace {
@@ -33,41 +34,42 @@ float Activated(float v, Activation act) {
 }
 
 // acc[i] += w[i] * in[i] over the channels: one contiguous multiply-add per
-// tap. Built for AVX2 and the baseline, picked at run time: the portable loop,
-// for CPUs without AVX-512.
-__attribute__((target_clones("avx2,fma", "default"))) void MultiplyAdd(float* __restrict acc, const float* __restrict w,
-                                                                    const float* __restrict in, int64_t channels) {
+// tap, of the plain row below (the portable and AVX2 routes).
+AGRONAV_LOOP_BODY void MultiplyAdd(float* __restrict acc, const float* __restrict w, const float* __restrict in,
+                                   int64_t channels) {
   for (int64_t i = 0; i < channels; ++i) acc[i] += w[i] * in[i];
 }
-__attribute__((target_clones("avx2,fma", "default"))) void MultiplyAdd(float* __restrict acc, const float* __restrict w,
-                                                                    const std::uint16_t* __restrict in,
-                                                                    int64_t channels) {
+AGRONAV_LOOP_BODY void MultiplyAdd(float* __restrict acc, const float* __restrict w, const std::uint16_t* __restrict in,
+                                   int64_t channels) {
   for (int64_t i = 0; i < channels; ++i) acc[i] += w[i] * BFloat16ToFloat(in[i]);
 }
 
 // One output row of one batch item. Float32 output pixels are their own
 // sums; bfloat16 ones are summed in `scratch` (C floats) and rounded once.
 template <typename T>
-void Row(const T* in, const float* taps, const float* bias, const Geometry& g, int64_t oy, T* out, float* scratch) {
-  for (int64_t ox = 0; ox < g.wo; ++ox) {
-    T* pixel = out + ox * g.c;
-    float* acc = std::is_same_v<T, float> ? reinterpret_cast<float*>(pixel) : scratch;
-    std::copy(bias, bias + g.c, acc);
-    for (int64_t ky = 0; ky < g.kh; ++ky) {
-      const int64_t iy = oy * g.stride - g.padding + ky * g.dilation;
-      if (iy < 0 || iy >= g.h) continue;
-      for (int64_t kx = 0; kx < g.kw; ++kx) {
-        const int64_t ix = ox * g.stride - g.padding + kx * g.dilation;
-        if (ix < 0 || ix >= g.w) continue;
-        MultiplyAdd(acc, taps + (ky * g.kw + kx) * g.c, in + (iy * g.w + ix) * g.c, g.c);
+struct PlainRow {
+  static AGRONAV_LOOP_BODY void Run(const T* in, const float* taps, const float* bias, const Geometry& g, int64_t oy,
+                                    T* out, float* scratch) {
+    for (int64_t ox = 0; ox < g.wo; ++ox) {
+      T* pixel = out + ox * g.c;
+      float* acc = std::is_same_v<T, float> ? reinterpret_cast<float*>(pixel) : scratch;
+      std::copy(bias, bias + g.c, acc);
+      for (int64_t ky = 0; ky < g.kh; ++ky) {
+        const int64_t iy = oy * g.stride - g.padding + ky * g.dilation;
+        if (iy < 0 || iy >= g.h) continue;
+        for (int64_t kx = 0; kx < g.kw; ++kx) {
+          const int64_t ix = ox * g.stride - g.padding + kx * g.dilation;
+          if (ix < 0 || ix >= g.w) continue;
+          MultiplyAdd(acc, taps + (ky * g.kw + kx) * g.c, in + (iy * g.w + ix) * g.c, g.c);
+        }
       }
+      if (g.act != Activation::kNone)
+        for (int64_t i = 0; i < g.c; ++i) acc[i] = Activated(acc[i], g.act);
+      if constexpr (!std::is_same_v<T, float>)
+        for (int64_t i = 0; i < g.c; ++i) pixel[i] = FloatToBFloat16(acc[i]);
     }
-    if (g.act != Activation::kNone)
-      for (int64_t i = 0; i < g.c; ++i) acc[i] = Activated(acc[i], g.act);
-    if constexpr (!std::is_same_v<T, float>)
-      for (int64_t i = 0; i < g.c; ++i) pixel[i] = FloatToBFloat16(acc[i]);
   }
-}
+};
 
 // The same row with AVX-512: 16 channels at a time, their sums kept in
 // registers over all taps (the portable loop sums in memory, one pass over C
@@ -79,6 +81,7 @@ void Row(const T* in, const float* taps, const float* bias, const Geometry& g, i
 // inside measured no faster.) The pixel loops are unrolled by pragma: without
 // it GCC 12 kept some of the bfloat16 loop's sums on the stack, a store per
 // dot product.
+#if AGRONAV_X86_KERNELS
 // GCC 12's false warning inside its intrinsics (see avx512_lanes.hpp).
 #pragma GCC diagnostic push
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
@@ -231,12 +234,13 @@ AGRONAV_AVX512_BF16 inline void PixelsBFloat16Dot(const std::uint16_t* in, const
 }
 
 #pragma GCC diagnostic pop
+#endif  // AGRONAV_X86_KERNELS
 
 }  // namespace
 
 torch::Tensor DepthwiseConvNhwc(const torch::Tensor& x_in, const torch::Tensor& weight, const torch::Tensor& bias,
                                 int64_t stride, int64_t padding, int64_t dilation, Activation act,
-                                DepthwiseLoop loop) {
+                                KernelRoute route) {
   RECORD_FUNCTION("agronav::DepthwiseConvNhwc", std::vector<c10::IValue>({x_in}));
   TORCH_CHECK(x_in.dim() == 4 && weight.dim() == 4 && weight.size(1) == 1 && weight.size(0) == x_in.size(1),
               "DepthwiseConvNhwc: weight [C, 1, K, K] for input [N, C, H, W]");
@@ -251,8 +255,9 @@ torch::Tensor DepthwiseConvNhwc(const torch::Tensor& x_in, const torch::Tensor& 
   const torch::Tensor x = x_in.permute({0, 2, 3, 1}).contiguous();
   torch::Tensor out = torch::empty({n, g.ho, g.wo, c}, x.options());
   const int64_t in_item = h * w * c, out_item = g.ho * g.wo * c;
-  const bool avx512 = loop != DepthwiseLoop::kPortable && HasAvx512();
-  if (bf16 && loop == DepthwiseLoop::kFastest && HasAvx512BFloat16()) {
+  const bool avx512 = UsesAvx512(route);
+#if AGRONAV_X86_KERNELS
+  if (bf16 && route == KernelRoute::kAvx512BFloat16) {
     const PairedTaps paired = PairTaps(weight, bias, c);
     const auto* in = reinterpret_cast<const std::uint16_t*>(x.data_ptr<at::BFloat16>());
     auto* dst = reinterpret_cast<std::uint16_t*>(out.data_ptr<at::BFloat16>());
@@ -268,23 +273,28 @@ torch::Tensor DepthwiseConvNhwc(const torch::Tensor& x_in, const torch::Tensor& 
     const torch::Tensor y = out.permute({0, 3, 1, 2});
     return LoopActivates(act) ? y : Activate(y, act);
   }
+#endif
   const torch::Tensor taps = weight.to(torch::kFloat).reshape({c, kh * kw}).t().contiguous();  // [K*K, C]
   const torch::Tensor b = bias.defined() ? bias.to(torch::kFloat).contiguous() : torch::zeros({c});
   const float* tp = taps.data_ptr<float>();
   const float* bp = b.data_ptr<float>();
   // One loop for both types; T is float or the raw bits of a bfloat16.
   auto run = [&](const auto* in, auto* dst) {
+    const auto plain_row = RoutedLoop<PlainRow<std::remove_pointer_t<decltype(dst)>>>(route);
     at::parallel_for(0, n * g.ho, 1, [&](int64_t begin, int64_t end) {
       std::vector<float> acc(bf16 && !avx512 ? static_cast<size_t>(c) : 0);
       for (int64_t row = begin; row < end; ++row) {
         const int64_t item = row / g.ho, oy = row % g.ho;
         auto* out_row = dst + item * out_item + oy * g.wo * c;
-        if (avx512)
+#if AGRONAV_X86_KERNELS
+        if (avx512) {
           WalkRow(g, oy, [&](auto group, int64_t y0, int64_t ky_begin, int64_t ky_end, int64_t ox) {
             PixelsAvx512<decltype(group)::value>(in + item * in_item, tp, bp, g, y0, ky_begin, ky_end, ox, out_row);
           });
-        else
-          Row(in + item * in_item, tp, bp, g, oy, out_row, acc.data());
+          continue;
+        }
+#endif
+        plain_row(in + item * in_item, tp, bp, g, oy, out_row, acc.data());
       }
     });
   };

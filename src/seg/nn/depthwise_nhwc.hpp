@@ -7,23 +7,20 @@
 #pragma once
 
 #include "activation.hpp"
+#include "kernel_route.hpp"
 
 #include <torch/torch.h>
 
 namespace agronav::nn {
 
-// kFastest: for bfloat16, the CPU's bfloat16 dot products where it has them;
-// else AVX-512 where it has it; else the portable loop. The tests run every
-// loop the CPU has.
-enum class DepthwiseLoop { kFastest, kAvx512, kPortable };
-
 // x: [N, C, H, W] float or bfloat16, channels-last; weight: [C, 1, K, K];
 // bias: [C] or undefined. Zero padding `padding`, the given stride and
 // dilation; accumulated in float32, `act` applied to the float32 sums (one
 // pass over the map fewer, one rounding fewer). Returns [N, C, H', W']
-// channels-last, of x's type. No autograd: inference only.
+// channels-last, of x's type. No autograd: inference only. For bfloat16 the
+// kAvx512BFloat16 route uses the CPU's bfloat16 dot products.
 torch::Tensor DepthwiseConvNhwc(const torch::Tensor& x, const torch::Tensor& weight, const torch::Tensor& bias,
                                 int64_t stride, int64_t padding, int64_t dilation,
-                                Activation act = Activation::kNone, DepthwiseLoop loop = DepthwiseLoop::kFastest);
+                                Activation act = Activation::kNone, KernelRoute route = FastestRoute());
 
 }  // namespace agronav::nn

@@ -30,6 +30,7 @@ inline float Dot(const A* a, const B* b, int64_t n) {
 inline float Stored(float v, float) { return v; }
 inline std::uint16_t Stored(float v, std::uint16_t) { return FloatToBFloat16(v); }
 
+#if AGRONAV_X86_KERNELS
 #pragma GCC diagnostic push
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"  // GCC 12 inside its intrinsics, see avx512_lanes.hpp
 
@@ -46,6 +47,7 @@ AGRONAV_AVX512 inline float DotAvx512(const A* a, const B* b, int64_t n) {
 }
 
 #pragma GCC diagnostic pop
+#endif  // AGRONAV_X86_KERNELS
 
 inline float HardSigmoid(float v) { return std::clamp(v + 3.0f, 0.0f, 6.0f) / 6.0f; }  // libtorch's
 
@@ -59,6 +61,7 @@ void Excite(const M* means, const W* reduce_weight, const W* reduce_bias, const 
     out[c] = Stored(HardSigmoid(AsFloat(expand_bias[c]) + Dot(expand_weight + c * squeezed, hidden, squeezed)), W{});
 }
 
+#if AGRONAV_X86_KERNELS
 template <class M, class W>
 AGRONAV_AVX512 void ExciteAvx512(const M* means, const W* reduce_weight, const W* reduce_bias, const W* expand_weight,
                                  const W* expand_bias, int64_t channels, int64_t squeezed, float* hidden, W* out) {
@@ -69,6 +72,7 @@ AGRONAV_AVX512 void ExciteAvx512(const M* means, const W* reduce_weight, const W
     out[c] = Stored(HardSigmoid(v), W{});
   }
 }
+#endif
 
 // [O, I, 1, 1] weights laid out as [O][I].
 bool RowsOfInputs(const torch::Tensor& w) {
@@ -90,16 +94,20 @@ void ExciteAll(const torch::Tensor& means, const torch::Tensor& w1, const torch:
   std::vector<float> hidden(squeezed);
   const M* m = Data<M>(means);
   W* o = Data<W>(out);
+  auto excite = Excite<M, W>;
+#if AGRONAV_X86_KERNELS
+  if (avx512) excite = ExciteAvx512<M, W>;
+#endif
   for (int64_t i = 0; i < n; ++i)
-    (avx512 ? ExciteAvx512<M, W> : Excite<M, W>)(m + i * channels, Data<W>(w1), Data<W>(b1), Data<W>(w2), Data<W>(b2),
-                                                 channels, squeezed, hidden.data(), o + i * channels);
+    excite(m + i * channels, Data<W>(w1), Data<W>(b1), Data<W>(w2), Data<W>(b2), channels, squeezed, hidden.data(),
+           o + i * channels);
 }
 
 }  // namespace
 
 torch::Tensor ExcitationScale(const torch::Tensor& means_in, const torch::Tensor& reduce_weight,
                               const torch::Tensor& reduce_bias, const torch::Tensor& expand_weight,
-                              const torch::Tensor& expand_bias, KernelLoop loop) {
+                              const torch::Tensor& expand_bias, KernelRoute route) {
   RECORD_FUNCTION("agronav::ExcitationScale", std::vector<c10::IValue>({means_in}));
   const auto type = reduce_weight.scalar_type();
   TORCH_CHECK(type == torch::kFloat || type == torch::kBFloat16, "ExcitationScale: float32 or bfloat16 weights");
@@ -119,7 +127,7 @@ torch::Tensor ExcitationScale(const torch::Tensor& means_in, const torch::Tensor
       means_in.scalar_type() == torch::kBFloat16 ? means_in.contiguous() : means_in.to(torch::kFloat).contiguous();
   torch::Tensor out = torch::empty({means.size(0), channels, 1, 1}, torch::dtype(type));
   const bool bfloat16_means = means.scalar_type() == torch::kBFloat16;
-  const bool avx512 = loop == KernelLoop::kFastest && HasAvx512();
+  const bool avx512 = UsesAvx512(route);
   if (type == torch::kFloat) {
     if (bfloat16_means)
       ExciteAll<std::uint16_t, float>(means, w1, b1, w2, b2, out, avx512);

@@ -6,7 +6,7 @@
 
 #include <torch/torch.h>
 
-#include "kernel_loop.hpp"
+#include "kernel_route.hpp"
 
 namespace agronav::nn {
 
@@ -18,6 +18,6 @@ namespace agronav::nn {
 // `loop` kFastest); returns [N, C, 1, 1] of the weights' type. No autograd.
 torch::Tensor ExcitationScale(const torch::Tensor& means, const torch::Tensor& reduce_weight,
                               const torch::Tensor& reduce_bias, const torch::Tensor& expand_weight,
-                              const torch::Tensor& expand_bias, KernelLoop loop = KernelLoop::kFastest);
+                              const torch::Tensor& expand_bias, KernelRoute route = FastestRoute());
 
 }  // namespace agronav::nn

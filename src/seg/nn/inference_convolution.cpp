@@ -9,6 +9,8 @@
 #include <unordered_map>
 #include <vector>
 
+#include "agronav/cpu_isa.hpp"
+#include "agronav/precision.hpp"
 #include "int8_weights.hpp"
 #include "packed_int8_weights.hpp"
 #include "quantized_map.hpp"
@@ -234,8 +236,14 @@ torch::Tensor InferenceConvolution::Run(const torch::Tensor& x, const torch::Ten
     // The residual add must come before the activation; where oneDNN has no
     // fast kernel with it, the add and the activation run after (float
     // maps only: an int8 plan without one goes through libtorch).
+    // oneDNN 2.6 adds a fused residual wrongly in its depthwise kernels below
+    // AVX2 for float maps (88% off on SSE4.1) and without VNNI for int8 ones
+    // (measured, tests/seg/inference_convolution_test.cpp on the forced
+    // routes): there the add runs after the convolution.
+    const bool grouped_sum_is_exact = p.int8() ? CpuHasInt8DotProducts() : ActiveIsa() >= Isa::kAvx2;
     for (const bool fuse_residual : {true, false}) {
       if (fuse_residual && !p.with_residual) continue;
+      if (fuse_residual && g.groups > 1 && !grouped_sum_is_exact) continue;
       if (!fuse_residual && p.with_residual && p.int8()) break;
       dnnl::post_ops ops;
       // int8: a factor still to apply to the scaled sums (the residual's

@@ -21,6 +21,7 @@ void RoundScaledPortable(const T* w, const float* s, float scale, int64_t in, st
   }
 }
 
+#if AGRONAV_X86_KERNELS
 #pragma GCC diagnostic push
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"  // GCC 12 inside its intrinsics, see avx512_lanes.hpp
 
@@ -39,14 +40,17 @@ AGRONAV_AVX512 void RoundScaledAvx512(const T* w, const float* s, float scale, i
 }
 
 #pragma GCC diagnostic pop
+#endif  // AGRONAV_X86_KERNELS
 
 // A 1x1 convolution's weights [O, I] times a scale per input channel.
 template <class T>
 void RoundScaled1x1(const T* w, const float* s, const float* scales, int64_t out, int64_t in, std::int8_t* q,
-                    KernelLoop loop) {
-  const bool avx512 = loop == KernelLoop::kFastest && HasAvx512();
-  for (int64_t o = 0; o < out; ++o)
-    (avx512 ? RoundScaledAvx512<T> : RoundScaledPortable<T>)(w + o * in, s, scales[o], in, q + o * in);
+                    KernelRoute route) {
+  auto round = RoundScaledPortable<T>;
+#if AGRONAV_X86_KERNELS
+  if (UsesAvx512(route)) round = RoundScaledAvx512<T>;
+#endif
+  for (int64_t o = 0; o < out; ++o) round(w + o * in, s, scales[o], in, q + o * in);
 }
 
 }  // namespace
@@ -56,7 +60,7 @@ torch::Tensor Int8WeightScales(const torch::Tensor& weight) {
 }
 
 torch::Tensor Int8Weights(const torch::Tensor& weight, const torch::Tensor& input_scale, const torch::Tensor& scales,
-                          KernelLoop loop) {
+                          KernelRoute route) {
   if (input_scale.defined() && weight.size(2) == 1 && weight.size(3) == 1 && weight.is_contiguous() &&
       (weight.scalar_type() == torch::kFloat || weight.scalar_type() == torch::kBFloat16)) {
     const torch::Tensor s = input_scale.to(torch::kFloat).contiguous();
@@ -65,10 +69,10 @@ torch::Tensor Int8Weights(const torch::Tensor& weight, const torch::Tensor& inpu
     const int64_t out = weight.size(0), in = weight.size(1);
     auto* to = q.data_ptr<std::int8_t>();
     if (weight.scalar_type() == torch::kFloat)
-      RoundScaled1x1(weight.data_ptr<float>(), s.data_ptr<float>(), divisors.data_ptr<float>(), out, in, to, loop);
+      RoundScaled1x1(weight.data_ptr<float>(), s.data_ptr<float>(), divisors.data_ptr<float>(), out, in, to, route);
     else
       RoundScaled1x1(reinterpret_cast<const std::uint16_t*>(weight.data_ptr<at::BFloat16>()), s.data_ptr<float>(),
-                     divisors.data_ptr<float>(), out, in, to, loop);
+                     divisors.data_ptr<float>(), out, in, to, route);
     return q;
   }
   torch::Tensor w = weight.to(torch::kFloat);

@@ -4,7 +4,7 @@
 
 #include <torch/torch.h>
 
-#include "kernel_loop.hpp"
+#include "kernel_route.hpp"
 
 namespace agronav::nn {
 
@@ -17,6 +17,6 @@ torch::Tensor Int8WeightScales(const torch::Tensor& weight);
 // on every frame; for those, one pass (AVX-512 with `loop` kFastest) that
 // gives exactly the tensor formula's integers.
 torch::Tensor Int8Weights(const torch::Tensor& weight, const torch::Tensor& input_scale, const torch::Tensor& scales,
-                          KernelLoop loop = KernelLoop::kFastest);
+                          KernelRoute route = FastestRoute());
 
 }  // namespace agronav::nn

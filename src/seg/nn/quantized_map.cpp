@@ -23,6 +23,7 @@ void RoundPortable(const T* x, std::int8_t* q, int64_t begin, int64_t end, float
   }
 }
 
+#if AGRONAV_X86_KERNELS
 #pragma GCC diagnostic push
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"  // GCC 12 inside its intrinsics, see avx512_lanes.hpp
 
@@ -40,21 +41,20 @@ AGRONAV_AVX512 void RoundAvx512(const T* x, std::int8_t* q, int64_t begin, int64
 }
 
 #pragma GCC diagnostic pop
+#endif  // AGRONAV_X86_KERNELS
 
 template <class T>
-void Round(const T* x, std::int8_t* q, int64_t count, float inverse_scale, KernelLoop loop) {
-  const bool avx512 = loop == KernelLoop::kFastest && HasAvx512();
-  at::parallel_for(0, count, 1 << 14, [&](int64_t begin, int64_t end) {
-    if (avx512)
-      RoundAvx512(x, q, begin, end, inverse_scale);
-    else
-      RoundPortable(x, q, begin, end, inverse_scale);
-  });
+void Round(const T* x, std::int8_t* q, int64_t count, float inverse_scale, KernelRoute route) {
+  auto round = RoundPortable<T>;
+#if AGRONAV_X86_KERNELS
+  if (UsesAvx512(route)) round = RoundAvx512<T>;
+#endif
+  at::parallel_for(0, count, 1 << 14, [&](int64_t begin, int64_t end) { round(x, q, begin, end, inverse_scale); });
 }
 
 }  // namespace
 
-torch::Tensor QuantizeMap(const torch::Tensor& x, float scale, KernelLoop loop) {
+torch::Tensor QuantizeMap(const torch::Tensor& x, float scale, KernelRoute route) {
   RECORD_FUNCTION("agronav::QuantizeMap", std::vector<c10::IValue>({x}));
   const bool bfloat16 = x.scalar_type() == torch::kBFloat16;
   const torch::Tensor values =
@@ -62,9 +62,9 @@ torch::Tensor QuantizeMap(const torch::Tensor& x, float scale, KernelLoop loop) 
   torch::Tensor q = EmptyInt8(values.sizes(), scale, false);
   auto* out = reinterpret_cast<std::int8_t*>(q.data_ptr<c10::qint8>());
   if (bfloat16)
-    Round(reinterpret_cast<const std::uint16_t*>(values.data_ptr<at::BFloat16>()), out, values.numel(), 1.0f / scale, loop);
+    Round(reinterpret_cast<const std::uint16_t*>(values.data_ptr<at::BFloat16>()), out, values.numel(), 1.0f / scale, route);
   else
-    Round(values.data_ptr<float>(), out, values.numel(), 1.0f / scale, loop);
+    Round(values.data_ptr<float>(), out, values.numel(), 1.0f / scale, route);
   return q;
 }
 

@@ -7,7 +7,7 @@
 #include <torch/torch.h>
 
 #include "activation.hpp"
-#include "kernel_loop.hpp"
+#include "kernel_route.hpp"
 
 namespace agronav::nn {
 
@@ -29,7 +29,7 @@ inline torch::Tensor EmptyInt8(torch::IntArrayRef sizes, float scale, bool never
 // A float32 or bfloat16 map rounded onto kQInt8 integers of `scale`
 // (to nearest even, saturating), channels-last: libtorch's quantize_per_tensor
 // in one parallel pass (libtorch's took 2.4 ms for a 640x360 input).
-torch::Tensor QuantizeMap(const torch::Tensor& x, float scale, KernelLoop loop = KernelLoop::kFastest);
+torch::Tensor QuantizeMap(const torch::Tensor& x, float scale, KernelRoute route = FastestRoute());
 
 // The values of a map: an int8 one dequantized to `type`, others as they are.
 inline torch::Tensor Values(const torch::Tensor& t, torch::ScalarType type) {

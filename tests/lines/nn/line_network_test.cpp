@@ -12,6 +12,7 @@
 #include "../../test_support.hpp"
 #include "agronav/error.hpp"
 #include "agronav/line_detector.hpp"
+#include "agronav/precision.hpp"
 
 namespace agronav {
 namespace {
@@ -65,6 +66,7 @@ TEST_P(EveryBackbone, FoldingBatchNormAndChannelsLastKeepTheOutput) {
 }
 
 TEST_P(EveryBackbone, BFloat16InferenceFollowsFloat32) {
+  if (!CpuHasBFloat16()) GTEST_SKIP() << "no bfloat16 units on this route: bf16 runs fp32 (precision.hpp)";
   torch::manual_seed(4);
   const torch::Tensor x = torch::randn({1, 3, 96, 96});
   const std::function<nn::LineNetwork()> make = [&] { return nn::LineNetwork(nn::LineNetworkOptions{GetParam(), 20, 24}); };
