@@ -53,8 +53,7 @@ make_arm64_sysroot() {
   # The extract variant runs no maintainer scripts: the BLAS and LAPACK
   # alternatives that libtorch links against are set by hand.
   local lib=$sysroot/usr/lib/aarch64-linux-gnu
-  ln -sf openblas-openmp/libblas.so.3 "$lib/libblas.so.3"
-  ln -sf openblas-openmp/liblapack.so.3 "$lib/liblapack.so.3"
+  for so in libblas.so.3 liblapack.so.3 libopenblas.so.0; do ln -sf "openblas-openmp/$so" "$lib/$so"; done
   touch "$sysroot/.agronav-complete"
 }
 

@@ -96,6 +96,15 @@ set_source_files_properties(seg/nn/depthwise_nhwc.cpp PROPERTIES COMPILE_OPTIONS
 set_source_files_properties(seg/nn/argmax_of_resized.cpp PROPERTIES COMPILE_OPTIONS "-fno-loop-unroll-and-jam")
 # The Hough voting loops vectorize at -O3; no FMA contraction, so table ties round as the reference's.
 set_source_files_properties(lines/nn/deep_hough.cpp PROPERTIES COMPILE_OPTIONS "-O3;-ffp-contract=off")
+# The torch-free geometry is bit-exact to its references (numpy, the DHT's
+# Python): no FMA contraction, which aarch64's baseline would otherwise do
+# (x86-64's has no FMA). Measured: RescaleLine one pixel off under qemu.
+get_target_property(agronav_sources agronav SOURCES)
+foreach(source IN LISTS agronav_sources)
+  if(source MATCHES "^(core|nav|eval|lines|pipeline)/" AND NOT source MATCHES "/nn/")
+    set_property(SOURCE ${source} APPEND PROPERTY COMPILE_OPTIONS "-ffp-contract=off")
+  endif()
+endforeach()
 target_include_directories(agronav PUBLIC ${PROJECT_SOURCE_DIR}/include PRIVATE ${DNNL_INCLUDE_DIR})
 # at::parallel_for is a header template over OpenMP (libtorch's backend): a
 # file built without OpenMP runs its "parallel" loops on one thread.

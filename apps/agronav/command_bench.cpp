@@ -32,13 +32,15 @@ void AddBenchFlags(CLI::App& command, BenchFlags& flags, const std::string& netw
   AddThreadsFlag(command, flags.threads);
 }
 
-// The kernels in use, and whether the bf16 columns are emulated, so that
-// nobody reads them as the hardware's speed.
-std::string KernelNote(bool bf16_measured) {
+// The kernels in use, and why a bf16 or int8 column is empty: emulated bf16
+// (50-100x slower) or int8 without dot products would not be the speed the
+// product runs at on this route (precision.hpp).
+std::string KernelNote(bool bf16_asked, bool int8_asked) {
   const char* capability = std::getenv("ATEN_CPU_CAPABILITY");
   std::string note = std::string("; element-wise kernels: ") + (capability ? capability : "libtorch's default");
-  if (bf16_measured)
-    note += CpuHasBFloat16() ? "; bf16 on the CPU's bfloat16 units" : "; this CPU has no bfloat16 units: bf16 is emulated";
+  if (bf16_asked)
+    note += CpuHasBFloat16() ? "; bf16 on the CPU's bfloat16 units" : "; no bfloat16 units on this route: bf16 not timed";
+  if (int8_asked && !CpuHasInt8DotProducts()) note += "; no int8 dot products on this route: int8 not timed";
   return note;
 }
 
@@ -48,11 +50,11 @@ int BenchSeg(const BenchFlags& flags) {
   options.repeats = flags.repeats;
   options.training = !flags.no_training;
   options.architectures = flags.networks;
-  options.bfloat16 = !flags.no_bf16;
-  options.int8 = !flags.no_int8;
+  options.bfloat16 = !flags.no_bf16 && CpuHasBFloat16();
+  options.int8 = !flags.no_int8 && CpuHasInt8DotProducts();
   options.profile = flags.profile_top > 0;
   std::printf("segmentation networks, %d threads, median of %d runs (8 classes, random weights)%s\n", threads,
-              flags.repeats, KernelNote(options.bfloat16).c_str());
+              flags.repeats, KernelNote(!flags.no_bf16, !flags.no_int8).c_str());
   std::printf("%-28s %10s %12s %13s %11s %14s %11s %14s %22s\n", "architecture", "params", "640x360 ms",
               "1280x720 ms", "bf16 640", "bf16 1280", "int8 640", "int8 1280", "train img/s (256, b8)");
   const std::vector<SegBenchmarkRow> rows = RunSegBenchmark(options);
@@ -81,10 +83,10 @@ int BenchLines(const BenchFlags& flags) {
   options.repeats = flags.repeats;
   options.training = !flags.no_training;
   options.backbones = flags.networks;
-  options.bfloat16 = !flags.no_bf16;
+  options.bfloat16 = !flags.no_bf16 && CpuHasBFloat16();
   std::printf("Deep Hough line networks at %dx%d, %dx%d bins, %d threads, median of %d runs (random weights)%s\n",
               options.input.width, options.input.height, options.numangle, options.numrho, threads, flags.repeats,
-              KernelNote(options.bfloat16).c_str());
+              KernelNote(!flags.no_bf16, false).c_str());
   const std::vector<LineBenchmarkRow> rows = RunLineBenchmark(options);
   std::printf("%-12s %10s %10s %14s %10s %14s %18s\n", "backbone", "params", "ms/frame", "DHT fwd ms", "DHT share",
               "bf16 ms/frame", "train img/s (b8)");
@@ -121,7 +123,7 @@ int BenchPipeline(const PipelineBenchFlags& flags) {
   options.pipeline.precision = RunnablePrecision(options.pipeline.precision);
   std::printf("pipeline, method %s, %s, %d threads, %d frames of %s (decoded before timing)\n%s%s\n",
               ToString(options.pipeline.method).c_str(), ToString(options.pipeline.precision).c_str(), threads,
-              flags.frames, flags.input.c_str(), IsaReport().c_str(), KernelNote(false).c_str());
+              flags.frames, flags.input.c_str(), IsaReport().c_str(), KernelNote(false, false).c_str());
   std::printf("%-10s %8s %16s %16s %16s %8s %8s\n", "frame", "frames", "segmentation ms", "lines+lane ms",
               "total ms", "FPS", "lanes");
   for (const PipelineBenchmarkRow& r : RunPipelineBenchmark(options))

@@ -23,10 +23,11 @@ Precision FloatPrecision(Precision precision);
 
 // The precision to run when `requested` is asked for: bf16 on a CPU without
 // bfloat16 units would be emulated, 50-100x slower than fp32, so it becomes
-// fp32; int8 without int8 dot products (VNNI) would run oneDNN's older int8
-// kernels, which halve signed weights to 7 bits (about 1% error, measured)
-// and are no faster, so it becomes FloatPrecision(int8). `notice` (when
-// given) says so in one line; else `requested`.
+// fp32; else `requested`. int8 stays int8: without int8 dot products (VNNI)
+// oneDNN's older int8 kernels halve signed weights to 7 bits (about 1% off,
+// measured) and are no faster, so there the calibrated layers run as
+// FloatPrecision(int8) (PrepareForInference), the calibration still
+// required. `notice` (when given) says either in one line.
 Precision PrecisionThisCpuRuns(Precision requested, std::string* notice = nullptr);
 
 // Whether the route in use (cpu_isa.hpp) computes bfloat16 in hardware

@@ -31,13 +31,9 @@ Precision PrecisionThisCpuRuns(Precision requested, std::string* notice) {
     if (notice) *notice = "this CPU has no bfloat16 units (emulated bf16 is 50-100x slower): running fp32 instead";
     return Precision::kFloat32;
   }
-  if (requested == Precision::kInt8 && !CpuHasInt8DotProducts()) {
-    const Precision runs = FloatPrecision(requested);
-    if (notice)
-      *notice = "this CPU has no int8 dot products (VNNI; int8 there is approximate and no faster): running " +
-                ToString(runs) + " instead";
-    return runs;
-  }
+  if (requested == Precision::kInt8 && !CpuHasInt8DotProducts() && notice)
+    *notice = "this CPU has no int8 dot products (VNNI; int8 there is approximate and no faster): the calibrated "
+              "layers run in " + ToString(FloatPrecision(requested)) + " instead";
   return requested;
 }
 

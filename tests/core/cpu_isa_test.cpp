@@ -53,14 +53,12 @@ TEST(Precision, Bf16WithoutBFloat16UnitsRunsFp32WithANotice) {
   EXPECT_EQ(PrecisionThisCpuRuns(Precision::kFloat32), Precision::kFloat32);
 }
 
-TEST(Precision, Int8WithoutDotProductsRunsTheFloatPrecisionWithANotice) {
+TEST(Precision, Int8WithoutDotProductsGivesANotice) {
   std::string notice;
-  const Precision runs = PrecisionThisCpuRuns(Precision::kInt8, &notice);
+  EXPECT_EQ(PrecisionThisCpuRuns(Precision::kInt8, &notice), Precision::kInt8);
   if (CpuHasInt8DotProducts()) {
-    EXPECT_EQ(runs, Precision::kInt8);
     EXPECT_TRUE(notice.empty());
   } else {
-    EXPECT_EQ(runs, FloatPrecision(Precision::kInt8));
     EXPECT_THAT(notice, HasSubstr("no int8 dot products"));
   }
   if (ActiveIsa() != Isa::kAvx512) EXPECT_FALSE(CpuHasInt8DotProducts());

@@ -197,6 +197,15 @@ TEST(SegModelFile, KeepsTheInt8Calibration) {
   const auto ranges = nn::Int8Ranges(*LoadSegModel(dir + "/int8.agronav").network);
   ASSERT_FALSE(ranges.empty());
   for (const auto& [path, r] : ranges) EXPECT_GT(r.output, 0) << path;
+  // Prepared for int8, the calibrated layers run on int8 maps only where the
+  // route has int8 dot products (precision.hpp).
+  SegModel prepared = LoadSegModel(dir + "/int8.agronav");
+  nn::PrepareForInference(*prepared.network, true, true, Precision::kInt8);
+  int int8_enabled = 0;
+  prepared.network->apply([&](torch::nn::Module& m) {
+    if (auto* conv = m.as<nn::ConvNormActImpl>(); conv && conv->int8_enabled()) ++int8_enabled;
+  });
+  EXPECT_EQ(int8_enabled, CpuHasInt8DotProducts() ? static_cast<int>(ranges.size()) : 0);
   EXPECT_EQ(LoadSegModel(dir + "/plain.agronav").info.int8_layers, 0);
   EXPECT_EQ(LoadSegModel(dir + "/int8.agronav").info.int8_layers, static_cast<int>(ranges.size()));
 

@@ -38,7 +38,7 @@ FusedTrainConfig TinyConfig(const std::string& synth, const std::string& out, in
   c.numangle = 16;
   c.numrho = 20;
   c.input = {64, 64};
-  c.sources = {{"synth:" + synth, 1.0}, {"perspective-veg:" + test::SharedData("perspective-veg"), 0.5}};
+  c.sources = {{"synth:" + synth, 1.0, ""}, {"perspective-veg:" + test::SharedData("perspective-veg"), 0.5, ""}};
   c.validation_lines = {"synth:" + synth + ":val"};
   c.validation_seg = {"perspective-veg:" + test::SharedData("perspective-veg")};
   c.iterations = iterations;
@@ -79,7 +79,7 @@ TEST(TrainFused, ResumingEqualsTrainingWithoutInterruption) {
 TEST(TrainFused, SemanticLineSetsAreRefusedWithTheReason) {
   const std::string dir = test::ScratchDir();
   FusedTrainConfig c = TinyConfig(SynthFields(dir + "/synth", 4), dir + "/out", 2);
-  c.sources.push_back({"sel:" + test::SharedData("sel-train") + ":val", 1.0});
+  c.sources.push_back({"sel:" + test::SharedData("sel-train") + ":val", 1.0, ""});
   TrainRun quiet;
   quiet.show_progress = false;
   try {

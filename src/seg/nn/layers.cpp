@@ -182,10 +182,14 @@ void PrepareForInference(torch::nn::Module& module, bool fold_batchnorm, bool ch
   for (auto& p : module.parameters()) p.set_requires_grad(false);
   if (precision == Precision::kInt8) {
     if (!fold_batchnorm) throw ConfigError("int8 inference needs the norms folded");
+    // Without int8 dot products the calibrated layers stay float
+    // (precision.hpp): checked all the same, so that a model's fitness for
+    // int8 does not depend on the CPU.
+    const bool int8_layers = CpuHasInt8DotProducts();
     int calibrated = 0;
     module.apply([&](torch::nn::Module& m) {
       if (auto* conv = m.as<ConvNormActImpl>(); conv && conv->int8_capable() && conv->ranges().output > 0) {
-        conv->EnableInt8();
+        if (int8_layers) conv->EnableInt8();
         ++calibrated;
       }
     });
