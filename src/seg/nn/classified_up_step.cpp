@@ -103,7 +103,7 @@ struct RowPlain {
         out[k] = w.bias[k] + sum;
       }
     }
-}
+  }
 };
 
 #if AGRONAV_X86_KERNELS
