@@ -15,6 +15,12 @@ endif()
 option(AGRONAV_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(AGRONAV_BUILD_BENCHMARKS "Build the Google Benchmark targets" ON)
 option(AGRONAV_SANITIZE "Build with address and undefined-behaviour sanitizers" OFF)
+# Shared libraries: a program that links agronav::core loads no libtorch.
+option(BUILD_SHARED_LIBS "Build the agronav libraries as shared libraries" ON)
+# The programs find the libraries beside them: build/lib from build/bin, and
+# lib from bin once installed.
+set(CMAKE_LIBRARY_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/lib)
+set(CMAKE_INSTALL_RPATH "$ORIGIN/../${CMAKE_INSTALL_LIBDIR};$ORIGIN")
 
 find_program(CCACHE_PROGRAM ccache)
 if(CCACHE_PROGRAM)
@@ -30,7 +36,7 @@ find_package(fmt REQUIRED)
 find_package(Threads REQUIRED)
 find_package(OpenMP REQUIRED)
 # oneDNN, the library libtorch runs its CPU convolutions on, called directly at
-# inference (src/seg/nn/inference_convolution.cpp); the same libdnnl libtorch
+# inference (src/nn/inference_convolution.cpp); the same libdnnl libtorch
 # loads. Found directly: Debian's CMake package for it also demands OpenCL (its
 # GPU runtime), which the CPU API does not use.
 find_path(DNNL_INCLUDE_DIR oneapi/dnnl/dnnl.hpp REQUIRED)
@@ -42,8 +48,10 @@ if(AGRONAV_SANITIZE)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
+include(GNUInstallDirs)
 add_subdirectory(src)
 add_subdirectory(apps/agronav)
+include(cmake/install.cmake)
 
 if(AGRONAV_BUILD_TESTS)
   enable_testing()

@@ -6,13 +6,13 @@
 // Ratios between cases of one run hold on a noisy machine; absolute times drift.
 #include <benchmark/benchmark.h>
 
-#include "../src/seg/nn/add_resized.hpp"
-#include "../src/seg/nn/argmax_of_resized.hpp"
-#include "../src/seg/nn/channel_mean.hpp"
-#include "../src/seg/nn/classified_up_step.hpp"
-#include "../src/seg/nn/depthwise_nhwc.hpp"
-#include "../src/seg/nn/inference_convolution.hpp"
-#include "../src/seg/nn/quantized_map.hpp"
+#include "nn/inference_convolution.hpp"
+#include "nn/kernels/add_resized.hpp"
+#include "nn/kernels/argmax_of_resized.hpp"
+#include "nn/kernels/channel_mean.hpp"
+#include "nn/kernels/classified_up_step.hpp"
+#include "nn/kernels/depthwise_nhwc.hpp"
+#include "nn/kernels/quantized_map.hpp"
 
 namespace agronav {
 namespace {

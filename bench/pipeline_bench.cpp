@@ -6,9 +6,9 @@
 
 #include "agronav/classes.hpp"
 #include "agronav/classical.hpp"
-#include "agronav/synth.hpp"
 #include "agronav/pipeline.hpp"
 #include "agronav/threading.hpp"
+#include "agronav/tools/synth.hpp"
 
 namespace agronav {
 namespace {

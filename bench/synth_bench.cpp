@@ -3,8 +3,8 @@
 // writing not). The goal is >= 50 images/s on 2 cores.
 #include <benchmark/benchmark.h>
 
-#include "agronav/synth.hpp"
 #include "agronav/threading.hpp"
+#include "agronav/tools/synth.hpp"
 
 namespace agronav {
 namespace {

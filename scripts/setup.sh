@@ -3,6 +3,8 @@
 #   scripts/setup.sh demo   install dependencies, build, run `agronav demo`
 #   scripts/setup.sh test   install dependencies, build, run the test suite
 #   scripts/setup.sh build  install dependencies and build only
+#   scripts/setup.sh test-install   build, install into build/install, and
+#                           build and run examples/ out of tree against it
 #   scripts/setup.sh test-arm64   cross-build for aarch64 against an arm64
 #                           sysroot made apart (never :arm64 packages in the
 #                           host) and run the unit tests under qemu
@@ -65,9 +67,33 @@ test_arm64() {
   make_arm64_sysroot "$AGRONAV_ARM64_SYSROOT"
   cmake -S "$root" -B "$build_arm64" -G Ninja -DCMAKE_BUILD_TYPE=Release \
     -DCMAKE_TOOLCHAIN_FILE="$root/cmake/aarch64-linux-gnu.cmake" -DAGRONAV_BUILD_BENCHMARKS=OFF
-  cmake --build "$build_arm64" -j "$jobs" --target agronav_tests agronav_cli
+  cmake --build "$build_arm64" -j "$jobs" --target agronav_core_tests agronav_tests agronav_cli
+  qemu-aarch64-static -L "$AGRONAV_ARM64_SYSROOT" "$build_arm64/tests/agronav_core_tests"
   qemu-aarch64-static -L "$AGRONAV_ARM64_SYSROOT" "$build_arm64/tests/agronav_tests" \
     --gtest_filter="${AGRONAV_ARM64_TESTS:-$arm64_tests}"
+}
+
+# The installed package as a user meets it: cmake --install, then the
+# examples built out of tree (find_package and pkg-config) and run on real
+# field frames; the classical example must load no torch.
+test_install() {
+  local prefix=$build/install frames=$build/install-frames
+  rm -rf "$prefix" "$frames"
+  cmake --install "$build" --prefix "$prefix"
+  mkdir -p "$frames"
+  for i in 0 2 5 7 10; do cp "$root/../shared/data/crdld-train/image/$i.jpg" "$frames/"; done
+  cmake -S "$root/examples/minimal" -B "$build/examples/minimal" -G Ninja -DCMAKE_PREFIX_PATH="$prefix"
+  cmake --build "$build/examples/minimal"
+  AGRONAV_MODEL="$prefix/share/agronav/models/nav-fused-mobilenetv3-small.agronav" \
+    "$build/examples/minimal/agronav_minimal" "$frames" | tee "$build/examples/minimal.out"
+  [ "$(grep -c offset "$build/examples/minimal.out")" -ge 3 ] || { echo "setup: the minimal example steered on fewer than 3 of 5 frames" >&2; return 1; }
+  local classical=$build/examples/agronav_classical
+  # (ldd lists what the libraries load too: OpenCV brings libgomp, never torch.)
+  # shellcheck disable=SC2046  # pkg-config prints several words
+  g++ -O2 "$root/examples/classical/main.cpp" $(PKG_CONFIG_PATH="$prefix/lib/pkgconfig" pkg-config --cflags --libs agronav-core) \
+    -Wl,-rpath,"$prefix/lib" -o "$classical"
+  if ldd "$classical" | grep -E 'lib(torch|c10|dnnl)'; then echo "setup: the classical example loads torch" >&2; return 1; fi
+  "$classical" "$frames"
 }
 
 build_project() {
@@ -85,6 +111,12 @@ case "$mode" in
     install_packages
     build_project
     (cd "$build" && ctest -j "$jobs" --output-on-failure --timeout 900)
+    test_install
+    ;;
+  test-install)
+    install_packages
+    build_project
+    test_install
     ;;
   build)
     install_packages
@@ -94,7 +126,7 @@ case "$mode" in
     test_arm64
     ;;
   *)
-    echo "usage: scripts/setup.sh demo|test|build|test-arm64" >&2
+    echo "usage: scripts/setup.sh demo|test|build|test-install|test-arm64" >&2
     exit 2
     ;;
 esac

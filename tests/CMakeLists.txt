@@ -1,75 +1,104 @@
 # Unit tests mirror src/; the end-to-end tests drive the agronav binary.
 include(GoogleTest)
 
-add_executable(agronav_tests
-  core/geometry_test.cpp
+# agronav_core's tests link agronav_core alone: no torch.
+add_executable(agronav_core_tests
+  core/camera_test.cpp
   core/classes_test.cpp
-  core/contact_sheet_test.cpp
   core/cpu_isa_test.cpp
+  core/frame_source_test.cpp
+  core/geometry_test.cpp
+  core/hough_space_test.cpp
   core/image_io_test.cpp
   core/memory_test.cpp
-  core/operator_profile_test.cpp
+  core/overlay_test.cpp
   core/progress_test.cpp
-  data_formats/datasets_test.cpp
-  eval/evaluation_test.cpp
-  eval/metrics_test.cpp
-  fused/fused_network_test.cpp
-  fused/shipped_fused_model_test.cpp
-  seg/overlay_test.cpp
-  seg/excess_green_test.cpp
-  lines/crop_rows_test.cpp
-  lines/hough_space_test.cpp
-  lines/nn/deep_hough_test.cpp
-  lines/nn/line_network_test.cpp
-  lines/shipped_line_model_test.cpp
-  lines/vanishing_point_test.cpp
-  nav/lane_test.cpp
-  nav/row_curve_test.cpp
-  pipeline/frame_source_test.cpp
-  pipeline/pipeline_config_test.cpp
-  pipeline/runner_test.cpp
-  seg/clamp_in_place_test.cpp
-  seg/add_resized_test.cpp
-  seg/argmax_of_resized_test.cpp
-  seg/channel_mean_test.cpp
-  seg/classified_up_step_test.cpp
-  seg/inference_convolution_test.cpp
-  seg/int8_weights_test.cpp
-  seg/layers_test.cpp
-  seg/lraspp_reference_test.cpp
-  seg/depthwise_nhwc_test.cpp
-  seg/excitation_scale_test.cpp
-  seg/networks_test.cpp
-  seg/packed_int8_weights_test.cpp
-  seg/pseudo_label_test.cpp
-  seg/quantized_map_test.cpp
-  seg/shipped_model_test.cpp
-  synth/camera_test.cpp
-  synth/synth_test.cpp
-  train/fused_training_test.cpp
-  train/line_training_test.cpp
-  train/seg_training_test.cpp
-  train/weight_average_test.cpp
+  core/classical/crop_rows_test.cpp
+  core/classical/excess_green_test.cpp
+  core/classical/vanishing_point_test.cpp
+  core/nav/lane_test.cpp
+  core/nav/row_curve_test.cpp
 )
-# The segmentation and training tests reach into src/ for the network internals.
-target_link_libraries(agronav_tests PRIVATE agronav GTest::gtest GTest::gtest_main GTest::gmock nlohmann_json::nlohmann_json
-                      ${TORCH_LIBRARIES})
-target_compile_definitions(agronav_tests PRIVATE
-  AGRONAV_SHARED_DATA="${PROJECT_SOURCE_DIR}/../shared/data"
-  AGRONAV_TEST_TMP="${PROJECT_BINARY_DIR}/test-tmp"
-  AGRONAV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-if(CMAKE_CROSSCOMPILING)
-  # Under an emulator, each binary runs once (loading libtorch takes seconds).
-  add_test(NAME agronav_tests COMMAND agronav_tests)
-else()
-  gtest_discover_tests(agronav_tests DISCOVERY_TIMEOUT 60)
+target_link_libraries(agronav_core_tests PRIVATE agronav_core GTest::gtest GTest::gtest_main GTest::gmock)
+
+# agronav_nn's: the layers, the oneDNN convolutions and every kernel on every route.
+add_executable(agronav_nn_tests
+  nn/inference_convolution_test.cpp
+  nn/layers_test.cpp
+  nn/packed_int8_weights_test.cpp
+  nn/process_test.cpp
+  nn/threading_test.cpp
+  nn/kernels/add_resized_test.cpp
+  nn/kernels/argmax_of_resized_test.cpp
+  nn/kernels/channel_mean_test.cpp
+  nn/kernels/clamp_in_place_test.cpp
+  nn/kernels/classified_up_step_test.cpp
+  nn/kernels/depthwise_nhwc_test.cpp
+  nn/kernels/excitation_scale_test.cpp
+  nn/kernels/int8_weights_test.cpp
+  nn/kernels/quantized_map_test.cpp
+)
+# The network internals are torch's: the tests use libtorch and oneDNN too.
+target_link_libraries(agronav_nn_tests PRIVATE agronav_nn GTest::gtest GTest::gtest_main GTest::gmock
+                      ${TORCH_LIBRARIES} ${DNNL_LIBRARY})
+
+# The models and the pipeline, and the tools (the shipped models are
+# measured with the evaluation, the runner fed with synthetic videos).
+add_executable(agronav_tests
+  runtime/fused/fused_network_test.cpp
+  runtime/fused/shipped_fused_model_test.cpp
+  runtime/lines/shipped_line_model_test.cpp
+  runtime/lines/nn/deep_hough_test.cpp
+  runtime/lines/nn/line_network_test.cpp
+  runtime/pipeline/pipeline_config_test.cpp
+  runtime/pipeline/pipeline_threads_test.cpp
+  runtime/pipeline/runner_test.cpp
+  runtime/seg/shipped_model_test.cpp
+  runtime/seg/nn/lraspp_reference_test.cpp
+  runtime/seg/nn/networks_test.cpp
+  tools/bench/operator_profile_test.cpp
+  tools/data/contact_sheet_test.cpp
+  tools/data/datasets_test.cpp
+  tools/data/pseudo_label_test.cpp
+  tools/eval/evaluation_test.cpp
+  tools/eval/metrics_test.cpp
+  tools/synth/rendered_rows_test.cpp
+  tools/synth/synth_test.cpp
+  tools/train/fused_training_test.cpp
+  tools/train/line_training_test.cpp
+  tools/train/seg_training_test.cpp
+  tools/train/weight_average_test.cpp
+)
+# The network and training tests reach into src/ for the internals.
+target_link_libraries(agronav_tests PRIVATE agronav_tools GTest::gtest GTest::gtest_main GTest::gmock fmt::fmt
+                      nlohmann_json::nlohmann_json ${TORCH_LIBRARIES} ${DNNL_LIBRARY})
+foreach(tests agronav_core_tests agronav_nn_tests agronav_tests)
+  target_include_directories(${tests} PRIVATE ${PROJECT_SOURCE_DIR}/src ${CMAKE_CURRENT_SOURCE_DIR})
+  target_compile_definitions(${tests} PRIVATE
+    AGRONAV_SHARED_DATA="${PROJECT_SOURCE_DIR}/../shared/data"
+    AGRONAV_TEST_TMP="${PROJECT_BINARY_DIR}/test-tmp"
+    AGRONAV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  if(CMAKE_CROSSCOMPILING)
+    # Under an emulator, each binary runs once (loading libtorch takes seconds).
+    add_test(NAME ${tests} COMMAND ${tests})
+  else()
+    gtest_discover_tests(${tests} DISCOVERY_TIMEOUT 60)
+  endif()
+endforeach()
+# The layering holds: agronav_core and its tests need no torch, oneDNN or OpenMP.
+if(NOT CMAKE_CROSSCOMPILING)
+  add_test(NAME agronav_core.links_without_torch
+           COMMAND ${CMAKE_COMMAND} -DFILES=$<TARGET_FILE:agronav_core>;$<TARGET_FILE:agronav_core_tests>
+                   -P ${CMAKE_CURRENT_SOURCE_DIR}/check_no_torch.cmake)
 endif()
 # x86: the same binary on the lower routes (AGRONAV_ISA, and the same limit for
 # libtorch and oneDNN, as ConfigureCpuIsa sets it), so that an AVX-512 machine
 # also runs what an AVX2-only or a plain x86-64 CPU runs: the route switch,
 # the precisions, the oneDNN convolutions, the networks and the shipped
 # models. The kernels run every route in every process (KernelRouteTest).
-set(AGRONAV_ROUTE_TESTS "CpuIsa.*:Precision.*:InferenceConvolution.*:Seg/EveryArchitecture.*:FusedNetwork.*:FusedModelFile.*:VanishingPoint.*:RowCurve.*:ShippedModel.*:Pipeline.*")
+set(AGRONAV_CORE_ROUTE_TESTS "CpuIsa.*:Precision.*:VanishingPoint.*:RowCurve.*")
+set(AGRONAV_NN_ROUTE_TESTS "InferenceConvolution.*:SetUpProcess.*")
+set(AGRONAV_ROUTE_TESTS "Seg/EveryArchitecture.*:FusedNetwork.*:FusedModelFile.*:ShippedModel.*:Pipeline.*")
 foreach(route avx2 portable)
   if(NOT CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64")
     break()
@@ -79,17 +108,21 @@ foreach(route avx2 portable)
   else()
     set(limits "AGRONAV_ISA=portable;ONEDNN_MAX_CPU_ISA=SSE41;ATEN_CPU_CAPABILITY=default")
   endif()
+  add_test(NAME agronav_core_tests.${route}_route COMMAND agronav_core_tests --gtest_filter=${AGRONAV_CORE_ROUTE_TESTS})
+  add_test(NAME agronav_nn_tests.${route}_route COMMAND agronav_nn_tests --gtest_filter=${AGRONAV_NN_ROUTE_TESTS})
   add_test(NAME agronav_tests.${route}_route COMMAND agronav_tests --gtest_filter=${AGRONAV_ROUTE_TESTS})
-  set_tests_properties(agronav_tests.${route}_route PROPERTIES ENVIRONMENT "${limits}")
+  set_tests_properties(agronav_core_tests.${route}_route agronav_nn_tests.${route}_route agronav_tests.${route}_route
+                       PROPERTIES ENVIRONMENT "${limits}")
 endforeach()
 
 # End to end: the CLI on real field images, a video made here, and bad input.
 add_executable(agronav_e2e_tests e2e/cli_test.cpp)
-target_link_libraries(agronav_e2e_tests PRIVATE agronav GTest::gtest GTest::gtest_main GTest::gmock nlohmann_json::nlohmann_json)
+target_link_libraries(agronav_e2e_tests PRIVATE agronav_tools GTest::gtest GTest::gtest_main GTest::gmock nlohmann_json::nlohmann_json)
 target_compile_definitions(agronav_e2e_tests PRIVATE
   AGRONAV_SHARED_DATA="${PROJECT_SOURCE_DIR}/../shared/data"
   AGRONAV_TEST_TMP="${PROJECT_BINARY_DIR}/test-tmp"
   AGRONAV_BINARY="$<TARGET_FILE:agronav_cli>"
   AGRONAV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+target_include_directories(agronav_e2e_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 add_dependencies(agronav_e2e_tests agronav_cli)
 gtest_discover_tests(agronav_e2e_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS e2e TIMEOUT 600)

@@ -7,8 +7,8 @@
 #include <gtest/gtest.h>
 #include <torch/torch.h>
 
-#include "../src/seg/nn/kernel_route.hpp"
-#include "../src/seg/nn/layers.hpp"
+#include "nn/kernel_route.hpp"
+#include "nn/layers.hpp"
 
 namespace agronav::test {
 

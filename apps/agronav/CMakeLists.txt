@@ -11,6 +11,6 @@ add_executable(agronav_cli
   command_quantize.cpp
 )
 set_target_properties(agronav_cli PROPERTIES OUTPUT_NAME agronav RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
-target_link_libraries(agronav_cli PRIVATE agronav CLI11::CLI11 fmt::fmt)
+target_link_libraries(agronav_cli PRIVATE agronav_tools CLI11::CLI11 fmt::fmt)
 # bench pipeline's default input: real field frames (CRDLD) beside the checkout.
 target_compile_definitions(agronav_cli PRIVATE AGRONAV_DEFAULT_FIELD_FRAMES="${PROJECT_SOURCE_DIR}/../shared/data/crdld-train/image")

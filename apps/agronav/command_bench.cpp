@@ -4,11 +4,11 @@
 #include <fmt/format.h>
 
 #include "agronav/cpu_isa.hpp"
-#include "agronav/line_benchmark.hpp"
-#include "agronav/pipeline_benchmark.hpp"
 #include "agronav/precision.hpp"
-#include "agronav/seg_benchmark.hpp"
 #include "agronav/threading.hpp"
+#include "agronav/tools/line_benchmark.hpp"
+#include "agronav/tools/pipeline_benchmark.hpp"
+#include "agronav/tools/seg_benchmark.hpp"
 #include "commands.hpp"
 
 namespace agronav::cli {

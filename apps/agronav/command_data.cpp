@@ -1,8 +1,8 @@
 #include <cstdio>
 
-#include "agronav/contact_sheet.hpp"
-#include "agronav/datasets.hpp"
 #include "agronav/image_io.hpp"
+#include "agronav/tools/contact_sheet.hpp"
+#include "agronav/tools/datasets.hpp"
 #include "commands.hpp"
 
 namespace agronav::cli {

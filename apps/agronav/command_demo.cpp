@@ -1,10 +1,10 @@
 #include <cstdio>
 #include <filesystem>
 
-#include "agronav/synth.hpp"
 #include "agronav/pipeline.hpp"
 #include "agronav/runner.hpp"
 #include "agronav/threading.hpp"
+#include "agronav/tools/synth.hpp"
 #include "commands.hpp"
 
 namespace agronav::cli {

@@ -3,10 +3,10 @@
 
 #include <fmt/format.h>
 
-#include "agronav/datasets.hpp"
 #include "agronav/error.hpp"
-#include "agronav/evaluation.hpp"
 #include "agronav/threading.hpp"
+#include "agronav/tools/datasets.hpp"
+#include "agronav/tools/evaluation.hpp"
 #include "commands.hpp"
 
 namespace agronav::cli {

@@ -1,9 +1,9 @@
 #include <cstdio>
 
 #include "agronav/error.hpp"
-#include "agronav/pseudo_label.hpp"
 #include "agronav/segmenter.hpp"
 #include "agronav/threading.hpp"
+#include "agronav/tools/pseudo_label.hpp"
 #include "commands.hpp"
 
 namespace agronav::cli {

@@ -54,8 +54,8 @@ int Run(const RunFlags& flags) {
   if (!flags.seg_model.empty()) options.seg_model = flags.seg_model;
   if (!flags.line_model.empty()) UseLineModel(options, flags.line_model, !flags.method.empty());
   if (!flags.precision.empty()) options.precision = ParsePrecision(flags.precision);
-  options.precision = RunnablePrecision(options.precision);
   const Pipeline pipeline(options);
+  if (!pipeline.precision_notice().empty()) std::fprintf(stderr, "agronav: note: %s\n", pipeline.precision_notice().c_str());
 
   RunOptions run;
   run.output_dir = flags.output;
@@ -65,7 +65,7 @@ int Run(const RunFlags& flags) {
   std::signal(SIGINT, RequestStop);
   std::signal(SIGTERM, RequestStop);
   std::fprintf(stderr, "agronav run: %s -> %s (method %s%s, %d threads)\n", flags.input.c_str(), flags.output.c_str(),
-               ToString(options.method).c_str(), options.overlay_input ? ", overlay input" : "", threads);
+               ToString(pipeline.options().method).c_str(), pipeline.options().overlay_input ? ", overlay input" : "", threads);
   const RunSummary summary = RunPipeline(flags.input, pipeline, run);
   PrintSummary(summary);
   if (summary.processed() == 0) {

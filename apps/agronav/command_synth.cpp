@@ -1,8 +1,8 @@
 #include <cstdio>
 
 #include "agronav/error.hpp"
-#include "agronav/synth.hpp"
 #include "agronav/threading.hpp"
+#include "agronav/tools/synth.hpp"
 #include "commands.hpp"
 
 namespace agronav::cli {

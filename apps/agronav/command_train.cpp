@@ -1,11 +1,11 @@
 #include <cstdio>
 
-#include "agronav/fused_training.hpp"
 #include "agronav/line_detector.hpp"
-#include "agronav/line_training.hpp"
-#include "agronav/seg_training.hpp"
 #include "agronav/segmenter.hpp"
 #include "agronav/threading.hpp"
+#include "agronav/tools/fused_training.hpp"
+#include "agronav/tools/line_training.hpp"
+#include "agronav/tools/seg_training.hpp"
 #include "commands.hpp"
 
 namespace agronav::cli {

@@ -4,19 +4,17 @@
 
 #include <CLI/CLI.hpp>
 
-#include "agronav/cpu_isa.hpp"
 #include "agronav/error.hpp"
-#include "agronav/memory.hpp"
+#include "agronav/process.hpp"
 #include "commands.hpp"
 
 int main(int argc, char** argv) {
   try {
-    agronav::ConfigureCpuIsa();  // before any tensor exists
+    agronav::SetUpProcess({});  // before any tensor exists; each command sets its --threads
   } catch (const agronav::Error& e) {
     std::fprintf(stderr, "agronav: error: %s\n", e.what());
     return 2;
   }
-  agronav::KeepFreedMemory();
   CLI::App app{"agronav: crop-row navigation from one RGB camera (segmentation, semantic lines, centerline)"};
   app.require_subcommand(1);
   app.set_version_flag("--version", "agronav 0.1.0");

@@ -27,6 +27,7 @@ struct CameraPose {
   double principal_y = -1;
 };
 
+// Immutable once made: safe to share between threads.
 class PinholeCamera {
  public:
   PinholeCamera(const CameraPose& pose, ImageSize size);

@@ -18,6 +18,7 @@ struct FrameItem {
   std::string error;   // why this item could not be read
 };
 
+// Not thread-safe: one reader per source (Next advances a decoder).
 class FrameSource {
  public:
   virtual ~FrameSource() = default;

@@ -53,7 +53,9 @@ struct FusedAnalysis {
 // "row", "boundary": the fused network's line kinds, in its channel order.
 const std::vector<std::string>& FusedLineKindNames();
 
-// Not thread-safe: one model per thread.
+// Thread-safe: calls from several threads are allowed; their network passes
+// run one at a time (the convolutions keep per-call state), the rest in
+// parallel. For frames in parallel, load one model per thread.
 class FusedModel {
  public:
   // Throws InputError for a missing, corrupt, truncated or foreign file.

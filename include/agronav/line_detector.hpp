@@ -37,6 +37,8 @@ struct LineDetectorOptions {
   Precision precision = Precision::kFloat32;  // bf16: see precision.hpp
 };
 
+// Thread-safe: calls from several threads are allowed; their network passes
+// run one at a time. For frames in parallel, load one detector per thread.
 class LearnedLineDetector {
  public:
   // Throws InputError for a missing, corrupt, truncated or foreign file.

@@ -110,9 +110,16 @@ struct FrameResult {
   StageTiming timing;
 };
 
+// Thread-safe: Process may be called from several threads on one pipeline
+// (its models' network passes then run one at a time: segmenter.hpp,
+// line_detector.hpp, fused_model.hpp); a frame's result does not depend on
+// other calls. For frames in parallel, one pipeline per thread: two
+// pipelines give the same records as one, frame for frame.
 class Pipeline {
  public:
-  // Validates the options; throws ConfigError.
+  // Validates the options; throws ConfigError. A precision the CPU would
+  // emulate runs as the one PrecisionThisCpuRuns picks (options().precision
+  // says which; precision_notice() why, or "").
   explicit Pipeline(PipelineOptions options);
   ~Pipeline();
   Pipeline(Pipeline&&) noexcept;
@@ -125,6 +132,7 @@ class Pipeline {
   cv::Mat OverlayOf(const cv::Mat& bgr) const;
 
   const PipelineOptions& options() const { return options_; }
+  const std::string& precision_notice() const { return precision_notice_; }
 
  private:
   struct Segmentation;
@@ -134,6 +142,7 @@ class Pipeline {
   void FollowRowCurves(FrameResult& result) const;
 
   PipelineOptions options_;
+  std::string precision_notice_;
   std::shared_ptr<const FusedModel> fused_;
   std::string fused_line_kind_;
   std::shared_ptr<const LearnedSegmenter> segmenter_;

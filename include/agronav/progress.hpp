@@ -9,6 +9,7 @@
 
 namespace agronav {
 
+// Not thread-safe: updated by the thread that runs the work.
 class ProgressBar {
  public:
   // total < 0: unknown (a camera or a video without a frame count).

@@ -35,6 +35,8 @@ struct SegmenterOptions {
   Precision precision = Precision::kFloat32;  // bf16, int8: see precision.hpp
 };
 
+// Thread-safe: calls from several threads are allowed; their network passes
+// run one at a time. For frames in parallel, load one segmenter per thread.
 class LearnedSegmenter {
  public:
   // Throws InputError for a missing, corrupt, truncated or foreign file.

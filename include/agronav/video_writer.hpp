@@ -10,6 +10,7 @@
 
 namespace agronav {
 
+// Not thread-safe: one writer, frames in order.
 class AtomicVideoWriter {
  public:
   // mp4v at `fps` (10 when not positive); opened with the first frame's size.

@@ -5,7 +5,6 @@
 
 #include "agronav/error.hpp"
 #include "agronav/precision.hpp"
-#include "agronav/threading.hpp"
 
 namespace agronav {
 namespace {
@@ -36,7 +35,9 @@ TEST(CpuIsa, TheRouteIsTheLowerOfTheCpuAndTheSwitch) {
   EXPECT_THAT(report, HasSubstr("route " + ToString(ActiveIsa())));
   EXPECT_THAT(report, HasSubstr(CpuModelName()));
   // bfloat16 units are used only on the AVX-512 route.
-  if (ActiveIsa() != Isa::kAvx512) EXPECT_FALSE(CpuHasBFloat16());
+  if (ActiveIsa() != Isa::kAvx512) {
+    EXPECT_FALSE(CpuHasBFloat16());
+  }
   EXPECT_EQ(CpuHasBFloat16(), ActiveIsa() == Isa::kAvx512 && CpuHasBFloat16Units());
 }
 
@@ -61,20 +62,9 @@ TEST(Precision, Int8WithoutDotProductsGivesANotice) {
   } else {
     EXPECT_THAT(notice, HasSubstr("no int8 dot products"));
   }
-  if (ActiveIsa() != Isa::kAvx512) EXPECT_FALSE(CpuHasInt8DotProducts());
-}
-
-TEST(Threads, AHugeCountIsAClearErrorNotAHang) {
-  EXPECT_GE(MaxThreads(), 16);
-  try {
-    ConfigureThreads(100000);
-    FAIL();
-  } catch (const ConfigError& e) {
-    EXPECT_THAT(e.what(), HasSubstr("100000"));
-    EXPECT_THAT(e.what(), HasSubstr(std::to_string(MaxThreads())));
+  if (ActiveIsa() != Isa::kAvx512) {
+    EXPECT_FALSE(CpuHasInt8DotProducts());
   }
-  EXPECT_THROW(ConfigureThreads(-1), ConfigError);
-  EXPECT_EQ(ConfigureThreads(1), 1);
 }
 
 }  // namespace

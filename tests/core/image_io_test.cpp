@@ -9,8 +9,8 @@
 #include <gtest/gtest.h>
 #include <opencv2/imgcodecs.hpp>
 
-#include "../test_support.hpp"
 #include "agronav/error.hpp"
+#include "test_support.hpp"
 
 namespace agronav {
 namespace {

@@ -14,9 +14,9 @@
 #include <opencv2/imgproc.hpp>
 #include <opencv2/videoio.hpp>
 
-#include "../test_support.hpp"
-#include "agronav/synth.hpp"
 #include "agronav/lane.hpp"
+#include "agronav/tools/synth.hpp"
+#include "test_support.hpp"
 
 namespace agronav {
 namespace {
@@ -167,7 +167,7 @@ TEST(Cli, RunOnAGeneratedVideo) {
     const RenderedField field = RenderFieldScene(scene);
     writer.write(field.image);
     std::vector<ScoredLine> rows;
-    for (const Line& l : field.truth.row_lines) rows.push_back({l, 1.0});
+    for (const Line& l : field.truth.row_lines) rows.push_back({l, 1.0, {}});
     const LaneEstimate truth = EstimateLane(rows, scene.size, {});  // the classical method reports row lanes
     ASSERT_EQ(truth.status, LaneStatus::kOk);
     true_offsets.push_back(truth.steering->offset);

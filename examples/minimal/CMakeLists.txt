@@ -1,0 +1,6 @@
+cmake_minimum_required(VERSION 3.22)
+project(agronav_minimal LANGUAGES CXX)
+set(CMAKE_CXX_STANDARD 17)
+find_package(agronav 0.1 REQUIRED)
+add_executable(agronav_minimal main.cpp)
+target_link_libraries(agronav_minimal PRIVATE agronav::agronav)

@@ -1,0 +1,24 @@
+# agronav_core: what the classical method needs, and nothing of torch.
+agronav_library(agronav_core core
+  camera.cpp
+  classes.cpp
+  cpu_isa.cpp
+  frame_source.cpp
+  geometry.cpp
+  hough_space.cpp
+  image_io.cpp
+  memory.cpp
+  overlay.cpp
+  precision.cpp
+  progress.cpp
+  video_writer.cpp
+  classical/crop_rows.cpp
+  classical/excess_green.cpp
+  classical/vanishing_point.cpp
+  nav/ground_steering.cpp
+  nav/lane.cpp
+  nav/row_curve.cpp
+)
+get_target_property(core_sources agronav_core SOURCES)
+agronav_exact_arithmetic(${core_sources})
+target_link_libraries(agronav_core PUBLIC ${OpenCV_LIBS} PRIVATE fmt::fmt)

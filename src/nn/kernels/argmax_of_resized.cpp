@@ -1,0 +1,298 @@
+#include "nn/kernels/argmax_of_resized.hpp"
+
+#include <ATen/Parallel.h>
+#include <ATen/record_function.h>
+
+#include <algorithm>
+#include <cassert>
+#include <cstdint>
+#include <limits>
+#include <map>
+#include <utility>
+
+#include "nn/kernels/bilinear_taps.hpp"
+#include "nn/kernels/x86/avx512_lanes.hpp"
+#include "nn/routed_loop.hpp"
+
+namespace agronav::nn {
+namespace {
+
+// One axis: for each output index, the source indices and their weights,
+// the resizes of the chain composed (in double; weights of 0 dropped).
+struct AxisTaps {
+  std::vector<int64_t> begin;  // output o's taps are [begin[o], begin[o + 1])
+  std::vector<int64_t> source;
+  std::vector<float> weight;
+  int64_t size() const { return static_cast<int64_t>(begin.size()) - 1; }
+  int64_t count(int64_t o) const { return begin[o + 1] - begin[o]; }
+};
+
+AxisTaps ComposedTaps(int64_t in, const std::vector<int64_t>& chain) {
+  std::vector<std::map<int64_t, double>> current(in);
+  for (int64_t i = 0; i < in; ++i) current[i][i] = 1.0;
+  for (const int64_t out : chain) {
+    if (out == static_cast<int64_t>(current.size())) continue;  // a resize to the same size is the identity
+    const std::vector<BilinearTap> taps = BilinearTaps(static_cast<int64_t>(current.size()), out);
+    std::vector<std::map<int64_t, double>> next(out);
+    for (int64_t o = 0; o < out; ++o) {
+      // libtorch weighs the low neighbour with 1 - w_hi, rounded to float32.
+      const double w_lo = 1.0f - taps[o].w_hi, w_hi = taps[o].w_hi;
+      for (const auto& [s, w] : current[taps[o].lo]) next[o][s] += w_lo * w;
+      for (const auto& [s, w] : current[taps[o].hi]) next[o][s] += w_hi * w;
+    }
+    current = std::move(next);
+  }
+  AxisTaps axis;
+  axis.begin.push_back(0);
+  for (const auto& sources : current) {
+    for (const auto& [s, w] : sources)
+      if (w != 0.0) {
+        axis.source.push_back(s);
+        axis.weight.push_back(static_cast<float>(w));
+      }
+    axis.begin.push_back(static_cast<int64_t>(axis.source.size()));
+  }
+  return axis;
+}
+
+// The same taps, `taps` per output (the most any output has), tap-major:
+// source[t * size + o], weight[t * size + o]; the missing ones weigh 0.
+// For the AVX-512 loop, per block of 16 outputs: where all their sources
+// (of weight > 0) lie within 16 samples from window[block], their offsets
+// from it in local[t * size + o] (0 for the missing taps); else window -1.
+struct PaddedTaps {
+  int64_t size = 0, taps = 0;
+  std::vector<int32_t> source;
+  std::vector<float> weight;
+  std::vector<int32_t> window, local;
+};
+
+void FindWindows(PaddedTaps& p) {
+  p.local.assign(p.source.size(), 0);
+  for (int64_t begin = 0; begin < p.size; begin += 16) {
+    const int64_t end = std::min(p.size, begin + 16);
+    int32_t lo = std::numeric_limits<int32_t>::max(), hi = -1;
+    for (int64_t t = 0; t < p.taps; ++t)
+      for (int64_t o = begin; o < end; ++o)
+        if (p.weight[t * p.size + o] != 0.0f) {
+          lo = std::min(lo, p.source[t * p.size + o]);
+          hi = std::max(hi, p.source[t * p.size + o]);
+        }
+    const bool fits = hi < 0 || hi - lo < 16;
+    p.window.push_back(fits ? std::max(lo, 0) : -1);
+    if (!fits) continue;
+    for (int64_t t = 0; t < p.taps; ++t)
+      for (int64_t o = begin; o < end; ++o)
+        if (p.weight[t * p.size + o] != 0.0f) p.local[t * p.size + o] = p.source[t * p.size + o] - p.window.back();
+  }
+}
+
+PaddedTaps Padded(const AxisTaps& axis) {
+  PaddedTaps p;
+  p.size = axis.size();
+  for (int64_t o = 0; o < p.size; ++o) p.taps = std::max(p.taps, axis.count(o));
+  p.source.assign(p.taps * p.size, 0);
+  p.weight.assign(p.taps * p.size, 0.0f);
+  for (int64_t o = 0; o < p.size; ++o)
+    for (int64_t t = 0; t < axis.count(o); ++t) {
+      p.source[t * p.size + o] = static_cast<int32_t>(axis.source[axis.begin[o] + t]);
+      p.weight[t * p.size + o] = axis.weight[axis.begin[o] + t];
+    }
+  FindWindows(p);
+  return p;
+}
+
+// A source row resized along the width, planar: out[k * width + x]. The row
+// is made planar first (`plane`, K x w), so that every class is one loop
+// over x with the taps as gathers; taps beyond an output's own are weight 0.
+struct ResizeRow {
+  static AGRONAV_LOOP_BODY void Run(const float* __restrict row, int64_t classes, int64_t source_width,
+                                    const PaddedTaps& cols, float* __restrict plane, float* __restrict out) {
+    for (int64_t i = 0; i < source_width; ++i)
+      for (int64_t k = 0; k < classes; ++k) plane[k * source_width + i] = row[i * classes + k];
+    const int64_t width = cols.size;
+    for (int64_t k = 0; k < classes; ++k) {
+      const float* __restrict p = plane + k * source_width;
+      float* __restrict o = out + k * width;
+      for (int64_t x = 0; x < width; ++x) o[x] = cols.weight[x] * p[cols.source[x]];
+      for (int64_t t = 1; t < cols.taps; ++t) {
+        const int32_t* __restrict s = cols.source.data() + t * width;
+        const float* __restrict w = cols.weight.data() + t * width;
+        for (int64_t x = 0; x < width; ++x) o[x] += w[x] * p[s[x]];
+      }
+    }
+  }
+};
+
+#if AGRONAV_X86_KERNELS
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"  // GCC 12 inside its intrinsics, see avx512_lanes.hpp
+
+// The same with AVX-512: the planar copy by gathers of 16, and the taps of
+// a block of 16 outputs within 16 source samples as one load and a permute
+// each (GCC made the loop above's gathers scalar loads: 40% of the pass).
+AGRONAV_AVX512 void ResizeRowAvx512(const float* row, int64_t classes, int64_t source_width, const PaddedTaps& cols,
+                                    float* plane, float* out) {
+  const __m512i lanes = _mm512_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15);
+  const __m512i across = _mm512_mullo_epi32(lanes, _mm512_set1_epi32(static_cast<int>(classes)));
+  for (int64_t k = 0; k < classes; ++k)
+    for (int64_t i = 0; i < source_width; i += 16) {
+      const __mmask16 m = FirstLanes(source_width - i);
+      const __m512 v = _mm512_mask_i32gather_ps(_mm512_setzero_ps(), m, across, row + i * classes + k, 4);
+      _mm512_mask_storeu_ps(plane + k * source_width + i, m, v);
+    }
+  const int64_t width = cols.size;
+  for (int64_t k = 0; k < classes; ++k) {
+    const float* p = plane + k * source_width;
+    for (int64_t x = 0, block = 0; x < width; x += 16, ++block) {
+      const __mmask16 m = FirstLanes(width - x);
+      const int32_t start = cols.window[block];
+      const __m512 window = start >= 0 ? _mm512_maskz_loadu_ps(FirstLanes(source_width - start), p + start)
+                                       : _mm512_setzero_ps();
+      __m512 sum = _mm512_setzero_ps();
+      for (int64_t t = 0; t < cols.taps; ++t) {
+        const int64_t at = t * width + x;
+        const __m512 sample =
+            start >= 0 ? _mm512_permutexvar_ps(_mm512_maskz_loadu_epi32(m, cols.local.data() + at), window)
+                       : _mm512_mask_i32gather_ps(_mm512_setzero_ps(), m, _mm512_maskz_loadu_epi32(m, cols.source.data() + at), p, 4);
+        sum = _mm512_fmadd_ps(_mm512_maskz_loadu_ps(m, cols.weight.data() + at), sample, sum);
+      }
+      _mm512_mask_storeu_ps(out + k * width + x, m, sum);
+    }
+  }
+}
+
+#pragma GCC diagnostic pop
+#endif  // AGRONAV_X86_KERNELS
+
+// sum = sum of weight[i] * rows[i], then each pixel's first largest class.
+struct BlendAndArgmax {
+  static AGRONAV_LOOP_BODY void Run(const float* const* rows, const float* weight, int64_t n_rows, int64_t classes,
+                                    int64_t width, float* __restrict sum, float* __restrict best,
+                                    float* __restrict index, std::uint8_t* __restrict label) {
+    const int64_t n = classes * width;
+    {
+      const float* __restrict r = rows[0];
+      for (int64_t j = 0; j < n; ++j) sum[j] = weight[0] * r[j];
+    }
+    for (int64_t i = 1; i < n_rows; ++i) {
+      const float* __restrict r = rows[i];
+      const float w = weight[i];
+      for (int64_t j = 0; j < n; ++j) sum[j] += w * r[j];
+    }
+    // The index is kept as a float, as wide as the values, so that both
+    // selects vectorize (a uint8 one beside float compares does not).
+    for (int64_t x = 0; x < width; ++x) best[x] = sum[x];
+    for (int64_t x = 0; x < width; ++x) index[x] = 0.0f;
+    for (int64_t k = 1; k < classes; ++k) {
+      const float* __restrict v = sum + k * width;
+      const auto class_index = static_cast<float>(k);
+      for (int64_t x = 0; x < width; ++x) {
+        const bool larger = v[x] > best[x];
+        best[x] = larger ? v[x] : best[x];
+        index[x] = larger ? class_index : index[x];
+      }
+    }
+    for (int64_t x = 0; x < width; ++x) label[x] = static_cast<std::uint8_t>(index[x]);
+  }
+};
+
+// The width-resized source rows one thread has made, by row index: output
+// rows in order need the same few source rows in turn.
+class RowCache {
+ public:
+  RowCache(size_t slots, int64_t floats) : keys_(slots, -1), rows_(slots, std::vector<float>(floats)) {}
+  // The row `key`, made by `make(float*)` unless cached; the rows in `keep`
+  // (the current output row's other sources) are not evicted.
+  template <class Make>
+  const float* Get(int64_t key, const std::vector<int64_t>& keep, const Make& make) {
+    for (size_t i = 0; i < keys_.size(); ++i)
+      if (keys_[i] == key) return rows_[i].data();
+    size_t victim = 0;
+    while (std::find(keep.begin(), keep.end(), keys_[victim]) != keep.end()) ++victim;
+    assert(victim < keys_.size());
+    keys_[victim] = key;
+    make(rows_[victim].data());
+    return rows_[victim].data();
+  }
+
+ private:
+  std::vector<int64_t> keys_;
+  std::vector<std::vector<float>> rows_;
+};
+
+// Both axes' taps for a source size and a chain of sizes. Video frames ask
+// for the same ones every frame; composing them (maps of taps per output)
+// took about 15% of the pass at 640x360, on one thread while the other waited.
+struct ChainTaps {
+  AxisTaps rows;
+  PaddedTaps cols;
+};
+
+const ChainTaps& TapsFor(int64_t h, int64_t w, const std::vector<int64_t>& heights, const std::vector<int64_t>& widths) {
+  // The last chain this thread asked for.
+  thread_local std::vector<int64_t> key;
+  thread_local ChainTaps taps;
+  std::vector<int64_t> wanted{h, w};
+  wanted.insert(wanted.end(), heights.begin(), heights.end());
+  wanted.insert(wanted.end(), widths.begin(), widths.end());
+  if (wanted != key) {
+    taps = {ComposedTaps(h, heights), Padded(ComposedTaps(w, widths))};
+    key = std::move(wanted);
+  }
+  return taps;
+}
+
+}  // namespace
+
+torch::Tensor ArgmaxOfResized(const torch::Tensor& logits, const std::vector<std::array<int64_t, 2>>& sizes,
+                              KernelRoute route) {
+  RECORD_FUNCTION("agronav::ArgmaxOfResized", std::vector<c10::IValue>({logits}));
+  TORCH_CHECK(logits.dim() == 4 && logits.size(1) >= 1 && logits.size(1) <= 255,
+              "ArgmaxOfResized: logits [N, K, h, w] with 1 <= K <= 255");
+  const int64_t n = logits.size(0), classes = logits.size(1), h = logits.size(2), w = logits.size(3);
+  std::vector<int64_t> heights, widths;
+  for (const auto& [height, width] : sizes) {
+    TORCH_CHECK(height > 0 && width > 0, "ArgmaxOfResized: sizes must be positive");
+    heights.push_back(height);
+    widths.push_back(width);
+  }
+  const ChainTaps& taps = TapsFor(h, w, heights, widths);
+  const AxisTaps& rows = taps.rows;
+  const PaddedTaps& cols = taps.cols;
+  const int64_t height = rows.size(), width = cols.size;
+  // [N, h, w, K] float32: each source pixel's classes side by side.
+  const torch::Tensor source = logits.to(torch::kFloat).permute({0, 2, 3, 1}).contiguous();
+  const float* src = source.data_ptr<float>();
+  torch::Tensor labels = torch::empty({n, height, width}, torch::kUInt8);
+  std::uint8_t* dst = labels.data_ptr<std::uint8_t>();
+  auto resize_row = RoutedLoop<ResizeRow>(route);
+#if AGRONAV_X86_KERNELS
+  if (UsesAvx512(route)) resize_row = ResizeRowAvx512;
+#endif
+  const auto blend_and_argmax = RoutedLoop<BlendAndArgmax>(route);
+  int64_t most_taps = 1;
+  for (int64_t y = 0; y < height; ++y) most_taps = std::max(most_taps, rows.count(y));
+
+  at::parallel_for(0, n * height, 16, [&](int64_t begin, int64_t end) {
+    RowCache cache(static_cast<size_t>(most_taps) + 1, classes * width);
+    std::vector<float> sum(classes * width), best(width), index(width), plane(classes * w);
+    std::vector<const float*> inputs;
+    std::vector<int64_t> keys;
+    for (int64_t row = begin; row < end; ++row) {
+      const int64_t image = row / height, y = row % height;
+      keys.clear();
+      for (int64_t t = rows.begin[y]; t < rows.begin[y + 1]; ++t) keys.push_back(image * h + rows.source[t]);
+      inputs.clear();
+      for (const int64_t key : keys)
+        inputs.push_back(cache.Get(key, keys, [&](float* out) {
+          resize_row(src + key * w * classes, classes, w, cols, plane.data(), out);
+        }));
+      blend_and_argmax(inputs.data(), rows.weight.data() + rows.begin[y], static_cast<int64_t>(inputs.size()), classes,
+                       width, sum.data(), best.data(), index.data(), dst + row * width);
+    }
+  });
+  return labels;
+}
+
+}  // namespace agronav::nn

@@ -1,0 +1,83 @@
+#include "nn/kernels/int8_weights.hpp"
+
+#include <algorithm>
+#include <cstdint>
+
+#include "nn/bfloat16_bits.hpp"
+#include "nn/kernels/x86/avx512_lanes.hpp"
+
+namespace agronav::nn {
+namespace {
+
+// Divided, not multiplied by the inverse: the tensor formula's roundings.
+// Adding 1.5 * 2^23 rounds to the nearest even integer in float32's default
+// rounding (|v| <= 127 here), and vectorizes where nearbyint does not on
+// plain x86-64.
+template <class T>
+void RoundScaledPortable(const T* w, const float* s, float scale, int64_t in, std::int8_t* q) {
+  for (int64_t i = 0; i < in; ++i) {
+    const float v = std::clamp(AsFloat(w[i]) * s[i] / scale, -127.0f, 127.0f);
+    q[i] = static_cast<std::int8_t>((v + 12582912.0f) - 12582912.0f);
+  }
+}
+
+#if AGRONAV_X86_KERNELS
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"  // GCC 12 inside its intrinsics, see avx512_lanes.hpp
+
+// The same, 16 weights a step (the scalar loop took about 0.5 ms a frame for
+// MobileNetV3-Small's nine squeeze-and-excitation projections).
+template <class T>
+AGRONAV_AVX512 void RoundScaledAvx512(const T* w, const float* s, float scale, int64_t in, std::int8_t* q) {
+  const __m512 divisor = _mm512_set1_ps(scale), lowest = _mm512_set1_ps(-127.0f), highest = _mm512_set1_ps(127.0f);
+  for (int64_t i = 0; i < in; i += 16) {
+    const __mmask16 m = FirstLanes(in - i);
+    const __m512 v = _mm512_div_ps(_mm512_mul_ps(Load16(w + i, m), _mm512_maskz_loadu_ps(m, s + i)), divisor);
+    const __m512 clamped = _mm512_min_ps(_mm512_max_ps(v, lowest), highest);
+    const __m512i rounded = _mm512_cvt_roundps_epi32(clamped, _MM_FROUND_TO_NEAREST_INT | _MM_FROUND_NO_EXC);
+    _mm_mask_storeu_epi8(q + i, m, _mm512_cvtsepi32_epi8(rounded));
+  }
+}
+
+#pragma GCC diagnostic pop
+#endif  // AGRONAV_X86_KERNELS
+
+// A 1x1 convolution's weights [O, I] times a scale per input channel.
+template <class T>
+void RoundScaled1x1(const T* w, const float* s, const float* scales, int64_t out, int64_t in, std::int8_t* q,
+                    KernelRoute route) {
+  auto round = RoundScaledPortable<T>;
+#if AGRONAV_X86_KERNELS
+  if (UsesAvx512(route)) round = RoundScaledAvx512<T>;
+#endif
+  for (int64_t o = 0; o < out; ++o) round(w + o * in, s, scales[o], in, q + o * in);
+}
+
+}  // namespace
+
+torch::Tensor Int8WeightScales(const torch::Tensor& weight) {
+  return (weight.to(torch::kFloat).abs().amax({1, 2, 3}) / 127.0f).clamp_min_(1e-12f).contiguous();
+}
+
+torch::Tensor Int8Weights(const torch::Tensor& weight, const torch::Tensor& input_scale, const torch::Tensor& scales,
+                          KernelRoute route) {
+  if (input_scale.defined() && weight.size(2) == 1 && weight.size(3) == 1 && weight.is_contiguous() &&
+      (weight.scalar_type() == torch::kFloat || weight.scalar_type() == torch::kBFloat16)) {
+    const torch::Tensor s = input_scale.to(torch::kFloat).contiguous();
+    const torch::Tensor divisors = scales.to(torch::kFloat).contiguous();
+    torch::Tensor q = torch::empty(weight.sizes(), torch::kChar);
+    const int64_t out = weight.size(0), in = weight.size(1);
+    auto* to = q.data_ptr<std::int8_t>();
+    if (weight.scalar_type() == torch::kFloat)
+      RoundScaled1x1(weight.data_ptr<float>(), s.data_ptr<float>(), divisors.data_ptr<float>(), out, in, to, route);
+    else
+      RoundScaled1x1(reinterpret_cast<const std::uint16_t*>(weight.data_ptr<at::BFloat16>()), s.data_ptr<float>(),
+                     divisors.data_ptr<float>(), out, in, to, route);
+    return q;
+  }
+  torch::Tensor w = weight.to(torch::kFloat);
+  if (input_scale.defined()) w = w * input_scale.to(torch::kFloat).view({1, -1, 1, 1});
+  return (w / scales.view({-1, 1, 1, 1})).round_().clamp_(-127, 127).to(torch::kChar).contiguous();
+}
+
+}  // namespace agronav::nn

@@ -1,0 +1,84 @@
+// YAML -> PipelineOptions. Every key is checked: a typo is an error, not a
+// silently ignored setting.
+#include <string>
+
+#include <yaml-cpp/yaml.h>
+
+#include "agronav/error.hpp"
+#include "agronav/pipeline.hpp"
+#include "core/yaml_section.hpp"
+
+namespace agronav {
+
+PipelineOptions LoadPipelineOptions(const std::string& path) {
+  const YAML::Node root = LoadYamlFile(path);
+  PipelineOptions options;
+  Section top(root, path, "");
+  std::string method;  // empty: not in the file
+  top.Read("method", method);
+  top.Read("model", options.model);
+  top.Read("line_kind", options.line_kind);
+  top.Read("overlay_input", options.overlay_input);
+  top.Read("analysis_width", options.analysis_width);
+  top.Read("seg_model", options.seg_model);
+  top.Read("seg_input_width", options.seg_input_width);
+  std::string line_model;
+  top.Read("line_model", line_model);
+  top.Read("line_threshold", options.line_threshold);
+  top.Read("fused_threshold", options.fused_threshold);
+  top.Read("max_lines", options.max_lines);
+  std::string precision = ToString(options.precision);
+  top.Read("precision", precision);
+
+  Section exg = top.Child("excess_green");
+  exg.Read("min_exg", options.excess_green.min_exg);
+  exg.Read("detect_sky", options.excess_green.detect_sky);
+  exg.RejectUnknown();
+
+  Section rows = top.Child("rows");
+  rows.Read("roi_top_fraction", options.rows.roi_top_fraction);
+  rows.Read("working_width", options.rows.working_width);
+  rows.Read("smoothing_fraction", options.rows.smoothing_fraction);
+  rows.Read("min_contrast", options.rows.min_contrast);
+  rows.Read("min_separation_fraction", options.rows.min_separation_fraction);
+  rows.Read("max_tilt_deg", options.rows.max_tilt_deg);
+  rows.Read("max_rows", options.rows.max_rows);
+  rows.RejectUnknown();
+
+  Section vp = top.Child("vanishing_point");
+  vp.Read("enabled", options.vanishing_point.enabled);
+  vp.Read("tolerance_deg", options.vanishing_point.tolerance_deg);
+  vp.Read("max_row_fraction", options.vanishing_point.max_row_fraction);
+  vp.Read("min_lines", options.vanishing_point.min_lines);
+  vp.RejectUnknown();
+
+  Section curves = top.Child("curves");
+  curves.Read("enabled", options.curves.enabled);
+  curves.Read("band_fraction", options.curves.band_fraction);
+  curves.Read("min_rows", options.curves.min_rows);
+  curves.Read("max_rms_fraction", options.curves.max_rms_fraction);
+  curves.Read("max_spread_fraction", options.curves.max_spread_fraction);
+  curves.Read("step_px", options.curves.step_px);
+  curves.RejectUnknown();
+
+  Section lane = top.Child("lane");
+  lane.Read("max_tilt_deg", options.lane.max_tilt_deg);
+  lane.Read("top_fraction", options.lane.top_fraction);
+  lane.Read("min_width_fraction", options.lane.min_width_fraction);
+  lane.Read("centerline_step_px", options.lane.centerline_step_px);
+  lane.Read("min_relative_score", options.lane.min_relative_score);
+  lane.RejectUnknown();
+  top.RejectUnknown();
+
+  try {
+    if (!method.empty()) options.method = ParseMethod(method);
+    UseLineModel(options, line_model, !method.empty());
+    options.precision = ParsePrecision(precision);
+    options.Validate();
+  } catch (const ConfigError& e) {
+    throw ConfigError(path + ": " + e.what());
+  }
+  return options;
+}
+
+}  // namespace agronav

@@ -1,0 +1,39 @@
+# agronav_tools: data sets, evaluation, synthetic fields, training and benchmarks.
+agronav_library(agronav_tools tools
+  bench/line_benchmark.cpp
+  bench/operator_profile.cpp
+  bench/pipeline_benchmark.cpp
+  bench/seg_benchmark.cpp
+  data/contact_sheet.cpp
+  data/dataset_spec.cpp
+  data/line_formats.cpp
+  data/paired_dataset.cpp
+  data/pseudo_label.cpp
+  data/segmentation_formats.cpp
+  eval/centerline_metrics.cpp
+  eval/evaluation.cpp
+  eval/line_metrics.cpp
+  eval/predictors.cpp
+  eval/segmentation_metrics.cpp
+  synth/demo_inputs.cpp
+  synth/field_render.cpp
+  synth/objects.cpp
+  synth/scene_sampler.cpp
+  synth/synth_writer.cpp
+  train/fused_augment.cpp
+  train/fused_train_config.cpp
+  train/fused_trainer.cpp
+  train/line_train_config.cpp
+  train/line_trainer.cpp
+  train/seg_augment.cpp
+  train/seg_train_config.cpp
+  train/seg_trainer.cpp
+  train/training_log.cpp
+  train/training_loop.cpp
+  train/weight_average.cpp
+)
+agronav_exact_arithmetic(eval/centerline_metrics.cpp eval/evaluation.cpp eval/line_metrics.cpp eval/predictors.cpp
+                         eval/segmentation_metrics.cpp)
+target_link_libraries(agronav_tools
+  PUBLIC agronav
+  PRIVATE ${TORCH_LIBRARIES} nlohmann_json::nlohmann_json yaml-cpp fmt::fmt Threads::Threads OpenMP::OpenMP_CXX)

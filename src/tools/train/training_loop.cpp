@@ -1,0 +1,188 @@
+#include "tools/train/training_loop.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <filesystem>
+#include <future>
+
+#include <fmt/format.h>
+
+#include "agronav/error.hpp"
+#include "agronav/image_io.hpp"
+#include "agronav/progress.hpp"
+#include "nn/layers.hpp"
+#include "tools/train/training_log.hpp"
+
+namespace agronav {
+namespace fs = std::filesystem;
+namespace {
+
+constexpr int kLogEvery = 10;  // iterations per log row (mean loss over them)
+
+struct State {
+  int stage = 0;
+  int iteration = 0;  // within the stage
+  double best = -1;
+  int best_iteration = 0;
+};
+
+void SaveCheckpoint(const std::string& path, const TrainingTask& task, const State& state) {
+  torch::serialize::OutputArchive archive, model;
+  task.save_state(model);
+  archive.write("fingerprint", c10::IValue(task.fingerprint));
+  archive.write("stage", c10::IValue(static_cast<int64_t>(state.stage)));
+  archive.write("iteration", c10::IValue(static_cast<int64_t>(state.iteration)));
+  archive.write("best_metric", c10::IValue(state.best));
+  archive.write("best_iteration", c10::IValue(static_cast<int64_t>(state.best_iteration)));
+  archive.write("state", model);
+  const std::string partial = path + ".partial";
+  archive.save_to(partial);
+  CommitPartial(partial, path);
+}
+
+State LoadCheckpoint(const std::string& path, const TrainingTask& task) {
+  if (!fs::exists(path)) throw InputError(path + ": no checkpoint to resume from");
+  torch::serialize::InputArchive archive, model;
+  c10::IValue value;
+  State state;
+  try {
+    archive.load_from(path);
+    archive.read("fingerprint", value);
+    if (value.toStringRef() != task.fingerprint)
+      throw ConfigError(path + ": the checkpoint was made with another config; resume with the same config or start afresh");
+    archive.read("stage", value);
+    state.stage = static_cast<int>(value.toInt());
+    archive.read("iteration", value);
+    state.iteration = static_cast<int>(value.toInt());
+    archive.read("best_metric", value);
+    state.best = value.toDouble();
+    archive.read("best_iteration", value);
+    state.best_iteration = static_cast<int>(value.toInt());
+    archive.read("state", model);
+    task.load_state(model);
+  } catch (const c10::Error&) {
+    throw InputError(path + ": not a readable checkpoint (corrupt or truncated)");
+  }
+  return state;
+}
+
+}  // namespace
+
+void BindTrainingState(TrainingTask& task, torch::nn::Module& network, torch::optim::Optimizer& optimizer) {
+  task.save_state = [&network, &optimizer](torch::serialize::OutputArchive& archive) {
+    torch::serialize::OutputArchive net, opt;
+    network.save(net);
+    optimizer.save(opt);
+    archive.write("network", net);
+    archive.write("optimizer", opt);
+  };
+  task.load_state = [&network, &optimizer](torch::serialize::InputArchive& archive) {
+    torch::serialize::InputArchive net, opt;
+    archive.read("network", net);
+    archive.read("optimizer", opt);
+    network.load(net);
+    optimizer.load(opt);
+    // Loading may change the layout; keep NHWC so that numerics match an uninterrupted run.
+    nn::ToChannelsLast(network);
+  };
+}
+
+TrainSummary RunTrainingLoop(const TrainingTask& task, const std::string& output_dir, const TrainRun& run) {
+  EnsureWritableDirectory(output_dir);
+  const fs::path dir(output_dir);
+  TrainSummary summary;
+  summary.best_model = (dir / "best.agronav").string();
+  summary.last_model = (dir / "last.agronav").string();
+  summary.log = (dir / "train_log.csv").string();
+  summary.curve = (dir / "training_curve.png").string();
+  const std::string checkpoint = (dir / "checkpoint.pt").string();
+
+  State state;
+  std::vector<TrainingLogRow> rows;
+  if (run.resume) {
+    state = LoadCheckpoint(checkpoint, task);
+    rows = ReadTrainingLog(summary.log);
+  }
+  int done_before = 0;  // iterations of earlier stages
+  for (int s = 0; s < state.stage; ++s) done_before += task.stages[s].iterations;
+  const int global_start = done_before + state.iteration;
+  rows.erase(std::remove_if(rows.begin(), rows.end(), [&](const TrainingLogRow& r) { return r.iteration > global_start; }),
+             rows.end());
+  int total_iterations = 0;
+  for (const LoopStage& st : task.stages) total_iterations += st.iterations;
+
+  const auto bar = MakeProgressBar(run.show_progress, task.title, total_iterations, global_start);
+  int run_iterations = 0;
+  bool stopped = false;
+  const auto started = std::chrono::steady_clock::now();
+  long long images_seen = 0;
+  double loss_sum = 0;
+  int loss_count = 0;
+  for (; state.stage < static_cast<int>(task.stages.size()); ++state.stage, state.iteration = 0) {
+    const LoopStage& stage = task.stages[state.stage];
+    // One batch ahead in a worker thread, so that decoding and augmenting
+    // overlap the training step.
+    std::future<std::any> next;
+    if (state.iteration < stage.iterations)
+      next = std::async(std::launch::async, task.make_batch, state.stage, state.iteration);
+    while (state.iteration < stage.iterations && !stopped) {
+      std::any batch = next.get();
+      if (state.iteration + 1 < stage.iterations)
+        next = std::async(std::launch::async, task.make_batch, state.stage, state.iteration + 1);
+      const int global = done_before + state.iteration;
+      torch::manual_seed(task.seed * 1000003ULL + static_cast<std::uint64_t>(global));  // dropout
+      const StepResult step = task.step(batch, state.stage, state.iteration);
+      if (step.trained) {
+        loss_sum += step.loss;
+        ++loss_count;
+      }
+      images_seen += task.batch_size;
+      ++state.iteration;
+      stopped = run.stop_after >= 0 && ++run_iterations >= run.stop_after;
+      const int now = done_before + state.iteration;
+      const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+      summary.images_per_second = images_seen / std::max(seconds, 1e-9);
+
+      const bool stage_end = state.iteration == stage.iterations;
+      double metric = -1;
+      if (task.has_validation && ((task.validate_every > 0 && now % task.validate_every == 0) || stage_end)) {
+        metric = task.validate();
+        if (metric > state.best) {
+          state.best = metric;
+          state.best_iteration = now;
+          task.save_model(summary.best_model);
+        }
+      }
+      if (now % kLogEvery == 0 || stage_end || metric >= 0) {
+        rows.push_back({now, stage.name, loss_count ? loss_sum / loss_count : 0.0, step.lr, summary.images_per_second,
+                        metric});
+        loss_sum = 0;
+        loss_count = 0;
+      }
+      if (now % task.checkpoint_every == 0 || stage_end || stopped) {
+        SaveCheckpoint(checkpoint, task, state);
+        WriteTrainingLog(rows, task.metric, summary.log, summary.curve);
+      }
+      if (bar)
+        bar->Update(now, fmt::format("{} loss {:.3f} lr {:.2g} {:.1f} img/s{}", stage.name, step.loss, step.lr,
+                                     summary.images_per_second,
+                                     state.best >= 0 ? fmt::format(" best {} {:.3f}", task.metric, state.best) : ""));
+    }
+    if (stopped) {
+      // Let the batch prepared for the next iteration finish before leaving.
+      if (next.valid()) next.wait();
+      break;
+    }
+    done_before += stage.iterations;
+  }
+  if (bar) bar->Finish();
+  task.save_model(summary.last_model);
+  WriteTrainingLog(rows, task.metric, summary.log, summary.curve);
+  summary.iterations = done_before + (stopped ? state.iteration : 0);
+  summary.best_metric = state.best;
+  summary.best_iteration = state.best_iteration;
+  if (!task.has_validation) summary.best_model.clear();
+  return summary;
+}
+
+}  // namespace agronav
