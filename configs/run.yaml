@@ -47,3 +47,13 @@ lane:                      # lane boundaries, centerline, steering
   min_width_fraction: 0.03
   centerline_step_px: 1
   min_relative_score: 0.0  # a line bounds the lane only if it scores at least this share of the frame's best
+
+tracking:                  # agronav run: the lane's steering tracked over time (a Kalman filter)
+  mode: auto               # auto (videos and cameras; each image file on its own) | on | off (every frame alone)
+  offset_noise: 0.02       # one frame's offset error, standard deviation (fraction of the width)
+  heading_noise_deg: 2.0   # one frame's heading error, degrees
+  offset_acceleration: 0.2 # how fast the true offset may change: acceleration std, widths / s^2
+  heading_acceleration_deg: 20.0  # the same for the heading, deg / s^2
+  gate: 13.8               # outlier gate on the squared normalized innovation (2 dof: 1 good frame in 1000 rejected)
+  coast_s: 0.5             # predict through dropouts this long, then the lane is lost
+  reacquire_frames: 3      # consecutive agreeing outliers that start a new track

@@ -40,18 +40,21 @@ install_packages() {
 arm64_tools=(build-essential cmake ninja-build ccache pkg-config g++-aarch64-linux-gnu qemu-user-static mmdebstrap)
 arm64_libraries=libtorch-dev,libdnnl-dev,libopenblas0-openmp,libopencv-dev,libgtest-dev,libgmock-dev,libcli11-dev
 arm64_libraries+=,nlohmann-json3-dev,libyaml-cpp-dev,libspdlog-dev,libfmt-dev,libeigen3-dev,libstdc++-12-dev
-# The unit tests that run under qemu (about 10x slower than native; each
-# binary once, since loading libtorch alone takes seconds): the kernels on
-# every route, geometry, lanes, the pipeline and the networks.
-arm64_tests='Seg/*Loop*:DepthwiseConvNhwc/*:ClassifiedUpStep*:RefinedUpStep*:CpuIsa*:Precision*:Geometry*:Lane*'
-arm64_tests+=':Centerline*:Steering*:VanishingPoint*:RowCurve*:CropRows*:HoughSpace*:DeepHough*:FusedNetwork*'
-arm64_tests+=':FusedModelFile*:Pipeline*:ShippedModel*:InferenceConvolution*:ExcessGreen*'
+# Under qemu (about 10x slower than native; each binary once, since loading
+# libtorch alone takes seconds), as a Cortex-A76 (Raspberry Pi 5; NEON, no
+# SVE; AGRONAV_QEMU_CPU sets another): the core and network-runtime suites
+# whole (geometry, classical rows, lanes; layers, convolutions, every kernel),
+# then these of the models and the pipeline.
+arm64_tests='DeepHough*:FusedNetwork*:FusedModelFile*:Pipeline.*:LoadPipelineOptions*:ShippedModel.TheDefault*'
 
 make_arm64_sysroot() {
   local sysroot=$1
   [ -f "$sysroot/.agronav-complete" ] && return 0
   rm -rf "$sysroot"
-  mmdebstrap --variant=extract --arch=arm64 --include="$arm64_libraries" bookworm "$sysroot"
+  if ! mmdebstrap --variant=extract --arch=arm64 --include="$arm64_libraries" bookworm "$sysroot"; then
+    echo "setup: cannot make the arm64 sysroot (mmdebstrap needs a Debian mirror)" >&2
+    return 3
+  fi
   # The extract variant runs no maintainer scripts: the BLAS and LAPACK
   # alternatives that libtorch links against are set by hand.
   local lib=$sysroot/usr/lib/aarch64-linux-gnu
@@ -59,18 +62,25 @@ make_arm64_sysroot() {
   touch "$sysroot/.agronav-complete"
 }
 
+# AGRONAV_ARM64_SCOPE=nn: only agronav_core and agronav_nn and their tests
+# (what CI runs: about 10 minutes); all (the default): the models, the
+# pipeline and the CLI as well.
 test_arm64() {
   packages=("${arm64_tools[@]}")
   install_packages
-  local build_arm64=${AGRONAV_ARM64_BUILD_DIR:-$root/build-arm64}
+  local build_arm64=${AGRONAV_ARM64_BUILD_DIR:-$root/build-arm64} scope=${AGRONAV_ARM64_SCOPE:-all}
   export AGRONAV_ARM64_SYSROOT=${AGRONAV_ARM64_SYSROOT:-$build_arm64/sysroot}
-  make_arm64_sysroot "$AGRONAV_ARM64_SYSROOT"
+  make_arm64_sysroot "$AGRONAV_ARM64_SYSROOT" || exit $?
   cmake -S "$root" -B "$build_arm64" -G Ninja -DCMAKE_BUILD_TYPE=Release \
     -DCMAKE_TOOLCHAIN_FILE="$root/cmake/aarch64-linux-gnu.cmake" -DAGRONAV_BUILD_BENCHMARKS=OFF
-  cmake --build "$build_arm64" -j "$jobs" --target agronav_core_tests agronav_tests agronav_cli
-  qemu-aarch64-static -L "$AGRONAV_ARM64_SYSROOT" "$build_arm64/tests/agronav_core_tests"
-  qemu-aarch64-static -L "$AGRONAV_ARM64_SYSROOT" "$build_arm64/tests/agronav_tests" \
-    --gtest_filter="${AGRONAV_ARM64_TESTS:-$arm64_tests}"
+  local targets=(agronav_core_tests agronav_nn_tests)
+  [ "$scope" = all ] && targets+=(agronav_tests agronav_cli)
+  cmake --build "$build_arm64" -j "$jobs" --target "${targets[@]}"
+  local qemu=(qemu-aarch64-static -cpu "${AGRONAV_QEMU_CPU:-cortex-a76}" -L "$AGRONAV_ARM64_SYSROOT")
+  "${qemu[@]}" "$build_arm64/tests/agronav_core_tests"
+  "${qemu[@]}" "$build_arm64/tests/agronav_nn_tests"
+  [ "$scope" = all ] || return 0
+  "${qemu[@]}" "$build_arm64/tests/agronav_tests" --gtest_filter="${AGRONAV_ARM64_TESTS:-$arm64_tests}"
 }
 
 # The installed package as a user meets it: cmake --install, then the

@@ -17,6 +17,7 @@ add_executable(agronav_core_tests
   core/classical/excess_green_test.cpp
   core/classical/vanishing_point_test.cpp
   core/nav/lane_test.cpp
+  core/nav/lane_tracker_test.cpp
   core/nav/row_curve_test.cpp
 )
 target_link_libraries(agronav_core_tests PRIVATE agronav_core GTest::gtest GTest::gtest_main GTest::gmock)
@@ -48,6 +49,7 @@ add_executable(agronav_tests
   runtime/fused/fused_network_test.cpp
   runtime/fused/shipped_fused_model_test.cpp
   runtime/lines/shipped_line_model_test.cpp
+  runtime/navigator/navigator_test.cpp
   runtime/lines/nn/deep_hough_test.cpp
   runtime/lines/nn/line_network_test.cpp
   runtime/pipeline/pipeline_config_test.cpp

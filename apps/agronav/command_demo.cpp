@@ -23,13 +23,14 @@ int Demo(const DemoFlags& flags) {
   std::fprintf(stderr, "agronav demo: rendering a field scene (%d frames) into %s (%d threads)\n", flags.frames,
                (out / "input").c_str(), threads);
   const DemoInputs inputs = WriteDemoInputs((out / "input").string(), flags.frames, {640, 360});
-  const Pipeline pipeline(PipelineOptions{});
+  Navigator navigator(NavigatorOptions{});
 
   RunOptions run;
   run.output_dir = (out / "image").string();
-  const RunSummary image = RunPipeline(inputs.image, pipeline, run);
+  const RunSummary image = RunNavigator(inputs.image, navigator, run);
   run.output_dir = (out / "video").string();
-  const RunSummary video = RunPipeline(inputs.video, pipeline, run);
+  navigator.Reset();
+  const RunSummary video = RunNavigator(inputs.video, navigator, run);
 
   std::printf("\nagronav demo done.\n");
   std::printf("  still frame: %s -> %s (lane found: %s)\n", inputs.image.c_str(), image.annotated_path.c_str(),

@@ -3,7 +3,7 @@
 
 #include <fmt/format.h>
 
-#include "agronav/pipeline.hpp"
+#include "agronav/navigator.hpp"
 #include "agronav/runner.hpp"
 #include "agronav/threading.hpp"
 #include "commands.hpp"
@@ -29,6 +29,7 @@ struct RunFlags {
   int threads = 0;
   long long max_frames = -1;
   bool no_annotated = false;
+  std::string tracking;  // empty: the config's, else auto
 };
 
 void PrintSummary(const RunSummary& s) {
@@ -46,7 +47,9 @@ void PrintSummary(const RunSummary& s) {
 
 int Run(const RunFlags& flags) {
   const int threads = ConfigureThreads(flags.threads);
-  PipelineOptions options = flags.config.empty() ? PipelineOptions{} : LoadPipelineOptions(flags.config);
+  NavigatorOptions navigation = flags.config.empty() ? NavigatorOptions{} : LoadNavigatorOptions(flags.config);
+  if (!flags.tracking.empty()) navigation.tracking = ParseTracking(flags.tracking);
+  PipelineOptions& options = navigation.pipeline;
   if (!flags.method.empty()) options.method = ParseMethod(flags.method);
   if (!flags.model.empty()) options.model = flags.model;
   if (!flags.line_kind.empty()) options.line_kind = flags.line_kind;
@@ -54,7 +57,8 @@ int Run(const RunFlags& flags) {
   if (!flags.seg_model.empty()) options.seg_model = flags.seg_model;
   if (!flags.line_model.empty()) UseLineModel(options, flags.line_model, !flags.method.empty());
   if (!flags.precision.empty()) options.precision = ParsePrecision(flags.precision);
-  const Pipeline pipeline(options);
+  Navigator navigator(navigation);
+  const Pipeline& pipeline = navigator.pipeline();
   if (!pipeline.precision_notice().empty()) std::fprintf(stderr, "agronav: note: %s\n", pipeline.precision_notice().c_str());
 
   RunOptions run;
@@ -64,9 +68,10 @@ int Run(const RunFlags& flags) {
   run.stop = &g_stop;
   std::signal(SIGINT, RequestStop);
   std::signal(SIGTERM, RequestStop);
-  std::fprintf(stderr, "agronav run: %s -> %s (method %s%s, %d threads)\n", flags.input.c_str(), flags.output.c_str(),
-               ToString(pipeline.options().method).c_str(), pipeline.options().overlay_input ? ", overlay input" : "", threads);
-  const RunSummary summary = RunPipeline(flags.input, pipeline, run);
+  std::fprintf(stderr, "agronav run: %s -> %s (method %s%s, tracking %s, %d threads)\n", flags.input.c_str(),
+               flags.output.c_str(), ToString(pipeline.options().method).c_str(),
+               ToString(navigator.options().tracking).c_str(), pipeline.options().overlay_input ? ", overlay input" : "", threads);
+  const RunSummary summary = RunNavigator(flags.input, navigator, run);
   PrintSummary(summary);
   if (summary.processed() == 0) {
     std::fprintf(stderr, "agronav: error: no frame of %s could be processed\n", flags.input.c_str());
@@ -137,6 +142,11 @@ void AddRunCommand(CLI::App& app, int& exit_code) {
                   "rows are voted on the mask");
   run->add_option("--max-frames", flags->max_frames, "Stop after this many frames (-1 = all)")->capture_default_str();
   run->add_flag("--no-annotated", flags->no_annotated, "Write only results.jsonl and summary.json");
+  run->add_option("--tracking", flags->tracking,
+                  "Track the lane over time (a Kalman filter: outliers gated, dropouts coasted, records gain "
+                  "\"tracked\"): auto (videos and cameras; each image file on its own), on, or off (every frame "
+                  "alone). Default: the config's, else auto")
+      ->check(CLI::IsMember({"auto", "on", "off"}));
   AddPrecisionFlag(*run, flags->precision);
   AddThreadsFlag(*run, flags->threads);
   run->callback([flags, &exit_code] { exit_code = Run(*flags); });

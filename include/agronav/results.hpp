@@ -6,18 +6,24 @@
 //  "lane": {"left": {...}, "right": {...}}|null, "centerline": {"points": [[x, y]]}|null,
 //  "steering": {"offset_px", "offset", "heading_deg"}|null,
 //  "timing_ms": {"segmentation", "lines", "total"}}
+// and, from a navigator (agronav run), "timestamp_s" and "tracked" (below).
 #pragma once
 
 #include <optional>
 #include <string>
 #include <vector>
 
+#include "agronav/navigator.hpp"
 #include "agronav/pipeline.hpp"
 
 namespace agronav {
 
 // One line of JSON (no trailing newline) for a processed frame.
 std::string ResultRecordJson(const std::string& source, long long frame, const FrameResult& result);
+// The same for a navigator's frame, with "timestamp_s" and "tracked":
+// {"state": "searching"|"tracking"|"coasting"|"lost", "reason", "steering": {...}|null,
+//  "offset_std", "heading_std_deg"} (the steering to follow; "steering" is the frame's own).
+std::string ResultRecordJson(const std::string& source, long long frame, const NavState& state);
 
 // The record of a frame that could not be processed (status "error").
 std::string ErrorRecordJson(const std::string& source, long long frame, const std::string& reason);

@@ -1,4 +1,4 @@
-// Runs the pipeline over an input (image, directory, video, camera) and
+// Runs the navigator over an input (image, directory, video, camera) and
 // writes, in the output directory:
 //   results.jsonl      one record per frame (see results.hpp)
 //   annotated/<name>.jpg, or annotated.mp4 for a stream
@@ -10,7 +10,7 @@
 #include <string>
 #include <vector>
 
-#include "agronav/pipeline.hpp"
+#include "agronav/navigator.hpp"
 
 namespace agronav {
 
@@ -20,6 +20,9 @@ struct RunOptions {
   long long max_frames = -1;  // stop after this many frames (-1: all)
   const std::atomic<bool>* stop = nullptr;  // set (e.g. by SIGINT) to end a camera run cleanly
   bool show_progress = true;
+  // The frame rate that times a sequence of image files when tracking is on
+  // (videos carry their own; camera frames are timed as they arrive).
+  double files_fps = 10;
 };
 
 struct RunSummary {
@@ -36,8 +39,10 @@ struct RunSummary {
   long long processed() const { return ok + no_lane; }
 };
 
+// Each frame goes through navigator.Update with its timestamp; with tracking
+// auto, the images of a file or directory go through Still, each on its own.
 // Throws InputError when the input cannot be opened and OutputError when the
 // output cannot be written; bad items inside the input are counted instead.
-RunSummary RunPipeline(const std::string& input, const Pipeline& pipeline, const RunOptions& options);
+RunSummary RunNavigator(const std::string& input, Navigator& navigator, const RunOptions& options);
 
 }  // namespace agronav

@@ -17,6 +17,7 @@ agronav_library(agronav_core core
   classical/vanishing_point.cpp
   nav/ground_steering.cpp
   nav/lane.cpp
+  nav/lane_tracker.cpp
   nav/row_curve.cpp
 )
 get_target_property(core_sources agronav_core SOURCES)

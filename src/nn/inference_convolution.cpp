@@ -80,7 +80,16 @@ std::vector<int64_t> OutputSizes(const torch::Tensor& x, const torch::Tensor& we
   return {x.size(0), weight.size(0), extent(x.size(2), weight.size(2)), extent(x.size(3), weight.size(3))};
 }
 
-bool IsReference(const std::string& implementation) { return implementation.rfind("ref", 0) == 0; }
+// The oneDNN implementations left to libtorch: the reference kernels; the
+// convolutions over the reference gemm ("gemm:ref", all that aarch64 without
+// SVE gets: slower than libtorch's, and 60-90% off with a fused residual
+// under qemu as a Cortex-A76); and the SVE depthwise kernels (a dilated 5x5
+// with hard-swish 88% off under qemu's SVE-512; no SVE hardware here to
+// tell whether qemu or oneDNN is at fault).
+bool Refused(const std::string& implementation) {
+  return implementation.rfind("ref", 0) == 0 || implementation.find(":ref") != std::string::npos ||
+         implementation.rfind("jit_dw:sve", 0) == 0;
+}
 
 }  // namespace
 
@@ -267,7 +276,7 @@ torch::Tensor InferenceConvolution::Run(const torch::Tensor& x, const torch::Ten
       try {
         const dnnl::convolution_forward::primitive_desc pd(desc, attr, Engine());
         p.implementation = pd.impl_info_str();
-        if (IsReference(p.implementation)) continue;
+        if (Refused(p.implementation)) continue;
         p.primitive = dnnl::convolution_forward(pd);
         p.packed_weights = dnnl::memory(pd.weights_desc(), Engine());
         if (p.int8() && g.groups == 1 && w.size(2) == 1 && w.size(3) == 1) {

@@ -8,6 +8,8 @@ agronav_library(agronav agronav
   lines/nn/deep_hough.cpp
   lines/nn/line_backbones.cpp
   lines/nn/line_network.cpp
+  navigator/navigator.cpp
+  navigator/navigator_config.cpp
   pipeline/annotate.cpp
   pipeline/pipeline.cpp
   pipeline/pipeline_config.cpp

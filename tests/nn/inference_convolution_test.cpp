@@ -1,6 +1,7 @@
 // The oneDNN convolution with fused activation and residual against
 // libtorch's conv2d + activation + add, for the shapes the networks use.
 #include "nn/inference_convolution.hpp"
+#include "nn/kernel_route.hpp"  // AGRONAV_X86_KERNELS
 
 #include "nn/kernels/quantized_map.hpp"
 
@@ -74,8 +75,12 @@ void ExpectEqualsLibtorch(torch::ScalarType type) {
             ASSERT_EQ(got.sizes(), expected.sizes()) << what;
             EXPECT_EQ(got.scalar_type(), type) << what;
             EXPECT_TRUE(got.is_contiguous(at::MemoryFormat::ChannelsLast)) << what;
-            EXPECT_LT(RelativeMaxError(got, expected), tolerance) << what;
+            EXPECT_LT(RelativeMaxError(got, expected), tolerance) << what << " (" << conv.Implementation() << ")";
+#if AGRONAV_X86_KERNELS
+            // x86 has oneDNN kernels at every level; elsewhere (aarch64
+            // without SVE) only its reference ones, refused for libtorch's.
             EXPECT_FALSE(conv.Implementation().empty()) << what << ": not through oneDNN";
+#endif
           }
         }
       }
@@ -185,7 +190,11 @@ TEST(InferenceConvolution, Int8MapsEqualTheirValuesConvolved) {
               const bool network_case = (!with_residual || act == Activation::kNone) &&
                                         act != Activation::kHardSigmoid && act != Activation::kSigmoid;
               if (network_case) {
-                EXPECT_FALSE(conv.Implementation().empty()) << what << ": not through oneDNN";
+    #if AGRONAV_X86_KERNELS
+            // x86 has oneDNN kernels at every level; elsewhere (aarch64
+            // without SVE) only its reference ones, refused for libtorch's.
+            EXPECT_FALSE(conv.Implementation().empty()) << what << ": not through oneDNN";
+#endif
               }
               if (output_scale > 0) {
                 ASSERT_TRUE(got.is_quantized()) << what;

@@ -46,6 +46,8 @@ dnnl::memory::desc ChosenLayout(const dnnl::engine& engine, int64_t out, int64_t
 // unsigned input, with and without a residual; weights over the whole int8
 // range. On a route with AVX-512 VNNI every one of these layouts is taken.
 TEST(PackedInt8Weights, WritesWhatOneDnnsReorderWrites) {
+  // Without them int8 layers run as float (precision.hpp): nothing is packed.
+  if (!CpuHasInt8DotProducts()) GTEST_SKIP() << "no int8 dot products (VNNI) on this route: int8 runs as float";
   const dnnl::engine engine(dnnl::engine::kind::cpu, 0);
   dnnl::stream stream(engine);
   torch::manual_seed(41);
@@ -60,10 +62,7 @@ TEST(PackedInt8Weights, WritesWhatOneDnnsReorderWrites) {
                                  (residual ? " + residual, " : ", ") + implementation;
         const nn::PackedInt8Weights packer(layout);
         ++cases;
-        if (!packer.Taken()) {
-          EXPECT_FALSE(CpuHasInt8DotProducts()) << what;
-          continue;
-        }
+        if (!packer.Taken()) continue;
         ++taken;
         const torch::Tensor q = torch::randint(-127, 128, {out, in, 1, 1}, torch::kChar);
         dnnl::memory plain({{out, in, 1, 1}, DataType::s8, Tag::abcd}, engine, q.data_ptr());
@@ -84,9 +83,7 @@ TEST(PackedInt8Weights, WritesWhatOneDnnsReorderWrites) {
           EXPECT_EQ(first, -128 * q[0].sum().item<int64_t>()) << what;
         }
       }
-  if (CpuHasInt8DotProducts()) {
-    EXPECT_EQ(taken, cases);
-  }
+  EXPECT_EQ(taken, cases);
 }
 
 // A layout it does not know (a 3x3 kernel's) is left to the reorder.

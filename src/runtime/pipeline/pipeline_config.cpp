@@ -7,13 +7,12 @@
 #include "agronav/error.hpp"
 #include "agronav/pipeline.hpp"
 #include "core/yaml_section.hpp"
+#include "runtime/pipeline/pipeline_config.hpp"
 
 namespace agronav {
 
-PipelineOptions LoadPipelineOptions(const std::string& path) {
-  const YAML::Node root = LoadYamlFile(path);
+PipelineOptions ReadPipelineOptions(Section& top, const std::string& path) {
   PipelineOptions options;
-  Section top(root, path, "");
   std::string method;  // empty: not in the file
   top.Read("method", method);
   top.Read("model", options.model);
@@ -68,7 +67,6 @@ PipelineOptions LoadPipelineOptions(const std::string& path) {
   lane.Read("centerline_step_px", options.lane.centerline_step_px);
   lane.Read("min_relative_score", options.lane.min_relative_score);
   lane.RejectUnknown();
-  top.RejectUnknown();
 
   try {
     if (!method.empty()) options.method = ParseMethod(method);
@@ -78,6 +76,15 @@ PipelineOptions LoadPipelineOptions(const std::string& path) {
   } catch (const ConfigError& e) {
     throw ConfigError(path + ": " + e.what());
   }
+  return options;
+}
+
+PipelineOptions LoadPipelineOptions(const std::string& path) {
+  const YAML::Node root = LoadYamlFile(path);
+  Section top(root, path, "");
+  const PipelineOptions options = ReadPipelineOptions(top, path);
+  top.Child("tracking");  // the navigator's section (LoadNavigatorOptions), allowed in the same file
+  top.RejectUnknown();
   return options;
 }
 

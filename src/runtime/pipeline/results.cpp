@@ -28,9 +28,14 @@ json BaseRecord(const std::string& source, long long frame, ImageSize size) {
   return {{"source", source}, {"frame", frame}, {"width", size.width}, {"height", size.height}};
 }
 
-}  // namespace
+json SteeringJson(const std::optional<Steering>& steering) {
+  if (!steering) return nullptr;
+  return {{"offset_px", Round(steering->offset_px, kPixel)},
+          {"offset", Round(steering->offset, 1e-6)},
+          {"heading_deg", Round(steering->heading_deg, 1e-3)}};
+}
 
-std::string ResultRecordJson(const std::string& source, long long frame, const FrameResult& result) {
+json FrameRecord(const std::string& source, long long frame, const FrameResult& result) {
   json record = BaseRecord(source, frame, result.size);
   const LaneEstimate& lane = result.lane;
   const bool ok = lane.status == LaneStatus::kOk;
@@ -56,9 +61,7 @@ std::string ResultRecordJson(const std::string& source, long long frame, const F
     json points = json::array();
     for (const Point& p : lane.centerline) points.push_back({Round(p.x, kPixel), Round(p.y, kPixel)});
     record["centerline"] = {{"points", points}};
-    record["steering"] = {{"offset_px", Round(lane.steering->offset_px, kPixel)},
-                          {"offset", Round(lane.steering->offset, 1e-6)},
-                          {"heading_deg", Round(lane.steering->heading_deg, 1e-3)}};
+    record["steering"] = SteeringJson(lane.steering);
   } else {
     record["centerline"] = nullptr;
     record["steering"] = nullptr;
@@ -66,6 +69,24 @@ std::string ResultRecordJson(const std::string& source, long long frame, const F
   record["timing_ms"] = {{"segmentation", Round(result.timing.segmentation_ms, 1e-3)},
                          {"lines", Round(result.timing.lines_ms, 1e-3)},
                          {"total", Round(result.timing.total_ms, 1e-3)}};
+  return record;
+}
+
+}  // namespace
+
+std::string ResultRecordJson(const std::string& source, long long frame, const FrameResult& result) {
+  return FrameRecord(source, frame, result).dump();
+}
+
+std::string ResultRecordJson(const std::string& source, long long frame, const NavState& state) {
+  json record = FrameRecord(source, frame, state.frame);
+  record["timestamp_s"] = Round(state.timestamp_s, 1e-6);
+  const TrackedSteering& t = state.tracked;
+  record["tracked"] = {{"state", ToString(t.state)},
+                       {"reason", t.reason.empty() ? json(nullptr) : json(t.reason)},
+                       {"steering", SteeringJson(t.steering)},
+                       {"offset_std", Round(t.offset_std, 1e-6)},
+                       {"heading_std_deg", Round(t.heading_std_deg, 1e-3)}};
   return record.dump();
 }
 

@@ -1,6 +1,7 @@
 #include "agronav/runner.hpp"
 
 #include <algorithm>
+#include <chrono>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -62,9 +63,10 @@ std::string PictureName(const std::string& source, long long index, std::map<std
   return used[stem]++ == 0 ? stem + ".jpg" : stem + "_" + std::to_string(index) + ".jpg";
 }
 
-void WriteSummary(const RunSummary& s, const std::string& input, const Pipeline& pipeline, const std::string& dir) {
+void WriteSummary(const RunSummary& s, const std::string& input, const Navigator& navigator, const std::string& dir) {
   nlohmann::json j = {{"input", input},
-                      {"method", ToString(pipeline.options().method)},
+                      {"method", ToString(navigator.pipeline().options().method)},
+                      {"tracking", ToString(navigator.options().tracking)},
                       {"frames", s.frames},
                       {"ok", s.ok},
                       {"no_lane", s.no_lane},
@@ -82,7 +84,7 @@ void WriteSummary(const RunSummary& s, const std::string& input, const Pipeline&
 
 }  // namespace
 
-RunSummary RunPipeline(const std::string& input, const Pipeline& pipeline, const RunOptions& options) {
+RunSummary RunNavigator(const std::string& input, Navigator& navigator, const RunOptions& options) {
   EnsureWritableDirectory(options.output_dir);
   std::unique_ptr<FrameSource> source = OpenFrameSource(input);
   const fs::path dir(options.output_dir);
@@ -102,6 +104,11 @@ RunSummary RunPipeline(const std::string& input, const Pipeline& pipeline, const
   long long total = source->Total();
   if (options.max_frames >= 0 && (total < 0 || total > options.max_frames)) total = options.max_frames;
   const auto bar = MakeProgressBar(options.show_progress, "frames", total);
+  const bool stills = !source->IsStream() && navigator.options().tracking == Tracking::kAuto;
+  // Cameras are timed by the clock (frames may be dropped), videos by their
+  // frame rate, files by files_fps.
+  const double period = 1.0 / (source->Fps() > 0 ? source->Fps() : options.files_fps);
+  const auto start = std::chrono::steady_clock::now();
 
   FrameItem item;
   while ((options.max_frames < 0 || summary.frames < options.max_frames) && !(options.stop && *options.stop) &&
@@ -112,12 +119,16 @@ RunSummary RunPipeline(const std::string& input, const Pipeline& pipeline, const
       summary.error_messages.push_back(item.error);
       results.WriteLine(ErrorRecordJson(item.source, item.index, item.error));
     } else {
-      const FrameResult result = pipeline.Process(item.bgr);
+      const bool camera = item.source.rfind("camera:", 0) == 0;
+      const double timestamp = camera ? std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count()
+                                      : item.index * period;
+      const NavState state = stills ? navigator.Still(item.bgr) : navigator.Update(item.bgr, timestamp);
+      const FrameResult& result = state.frame;
       (result.lane.status == LaneStatus::kOk ? summary.ok : summary.no_lane) += 1;
       seg_ms.push_back(result.timing.segmentation_ms);
       lines_ms.push_back(result.timing.lines_ms);
       total_ms.push_back(result.timing.total_ms);
-      results.WriteLine(ResultRecordJson(item.source, item.index, result));
+      results.WriteLine(ResultRecordJson(item.source, item.index, state));
       if (options.write_annotated) {
         const cv::Mat picture = DrawResult(result);
         if (video) video->Write(picture);
@@ -133,7 +144,7 @@ RunSummary RunPipeline(const std::string& input, const Pipeline& pipeline, const
   if (video && video->Commit()) summary.annotated_path = video->path();
   else if (options.write_annotated && !video) summary.annotated_path = pictures.string();
   summary.median = {Median(seg_ms), Median(lines_ms), Median(total_ms)};
-  WriteSummary(summary, input, pipeline, options.output_dir);
+  WriteSummary(summary, input, navigator, options.output_dir);
   return summary;
 }
 

@@ -17,10 +17,11 @@ namespace agronav {
 namespace {
 
 // The runner's mechanics, on the fastest pipeline.
-Pipeline ClassicalPipeline() {
-  PipelineOptions options;
-  options.method = Method::kClassical;
-  return Pipeline(options);
+Navigator ClassicalNavigator(Tracking tracking = Tracking::kAuto) {
+  NavigatorOptions options;
+  options.pipeline.method = Method::kClassical;
+  options.tracking = tracking;
+  return Navigator(options);
 }
 namespace fs = std::filesystem;
 using ::testing::HasSubstr;
@@ -38,7 +39,7 @@ bool AnyPartialFile(const std::string& dir) {
   return false;
 }
 
-TEST(RunPipeline, DirectoryWithABadImageWritesEveryRecord) {
+TEST(RunNavigator, DirectoryWithABadImageWritesEveryRecord) {
   const std::string dir = test::ScratchDir();
   fs::create_directories(dir + "/in");
   cv::imwrite(dir + "/in/a.png", RenderFieldScene(FieldScene{}).image);
@@ -48,7 +49,8 @@ TEST(RunPipeline, DirectoryWithABadImageWritesEveryRecord) {
   RunOptions options;
   options.output_dir = dir + "/out";
   options.show_progress = false;
-  const RunSummary summary = RunPipeline(dir + "/in", ClassicalPipeline(), options);
+  Navigator navigator = ClassicalNavigator();
+  const RunSummary summary = RunNavigator(dir + "/in", navigator, options);
   EXPECT_EQ(summary.frames, 3);
   EXPECT_EQ(summary.ok, 1);
   EXPECT_EQ(summary.no_lane, 1);
@@ -64,6 +66,9 @@ TEST(RunPipeline, DirectoryWithABadImageWritesEveryRecord) {
   EXPECT_EQ(records[0]["steering"].size(), 3u);
   EXPECT_EQ(records[1]["status"], "error");
   EXPECT_THAT(records[1]["reason"].get<std::string>(), HasSubstr("b.jpg"));
+  EXPECT_EQ(records[0]["tracked"]["state"], "tracking");  // stills (tracking auto): each image on its own
+  EXPECT_EQ(records[0]["tracked"]["steering"], records[0]["steering"]);
+  EXPECT_EQ(records[2]["tracked"]["state"], "searching");
   EXPECT_EQ(records[2]["status"], "no_lane");
   EXPECT_TRUE(records[2]["lane"].is_null());
   EXPECT_TRUE(records[2]["reason"].is_string());
@@ -78,7 +83,7 @@ TEST(RunPipeline, DirectoryWithABadImageWritesEveryRecord) {
   EXPECT_FALSE(AnyPartialFile(dir + "/out"));
 }
 
-TEST(RunPipeline, VideoGivesAnAnnotatedVideoAndStopsAtMaxFrames) {
+TEST(RunNavigator, VideoGivesAnAnnotatedVideoAndStopsAtMaxFrames) {
   const std::string dir = test::ScratchDir();
   const std::string video = dir + "/clip.avi";
   cv::VideoWriter writer(video, cv::VideoWriter::fourcc('M', 'J', 'P', 'G'), 10, cv::Size(320, 180));
@@ -94,10 +99,21 @@ TEST(RunPipeline, VideoGivesAnAnnotatedVideoAndStopsAtMaxFrames) {
   options.output_dir = dir + "/out";
   options.show_progress = false;
   options.max_frames = 4;
-  const RunSummary summary = RunPipeline(video, ClassicalPipeline(), options);
+  Navigator navigator = ClassicalNavigator();
+  const RunSummary summary = RunNavigator(video, navigator, options);
   EXPECT_EQ(summary.frames, 4);
   EXPECT_EQ(summary.ok, 4);
-  EXPECT_EQ(ReadRecords(summary.results_path).size(), 4u);
+  const auto records = ReadRecords(summary.results_path);
+  ASSERT_EQ(records.size(), 4u);
+  // A video is tracked: timestamps from its 10 fps, the tracked steering beside the frame's own.
+  for (size_t i = 0; i < records.size(); ++i) {
+    EXPECT_NEAR(records[i]["timestamp_s"].get<double>(), 0.1 * i, 1e-6);
+    EXPECT_EQ(records[i]["tracked"]["state"], "tracking") << i;
+    EXPECT_FALSE(records[i]["tracked"]["steering"].is_null()) << i;
+  }
+  // The first frame starts the track at its own measurement.
+  EXPECT_NEAR(records[0]["tracked"]["steering"]["offset"].get<double>(), records[0]["steering"]["offset"].get<double>(),
+              1e-6);
   ASSERT_EQ(summary.annotated_path, dir + "/out/annotated.mp4");
   cv::VideoCapture annotated(summary.annotated_path);
   ASSERT_TRUE(annotated.isOpened());
@@ -105,13 +121,14 @@ TEST(RunPipeline, VideoGivesAnAnnotatedVideoAndStopsAtMaxFrames) {
   EXPECT_FALSE(AnyPartialFile(dir + "/out"));
 }
 
-TEST(RunPipeline, UnwritableOutputFailsBeforeReading) {
+TEST(RunNavigator, UnwritableOutputFailsBeforeReading) {
   const std::string dir = test::ScratchDir();
   std::ofstream(dir + "/file") << "x";
   RunOptions options;
   options.output_dir = dir + "/file/out";
   options.show_progress = false;
-  EXPECT_THROW(RunPipeline(dir, ClassicalPipeline(), options), OutputError);
+  Navigator navigator = ClassicalNavigator();
+  EXPECT_THROW(RunNavigator(dir, navigator, options), OutputError);
 }
 
 }  // namespace

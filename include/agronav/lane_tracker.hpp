@@ -1,0 +1,111 @@
+// The lane's steering tracked over time, for a controller to follow.
+//
+// A frame's lane (lane.hpp) is measured alone: its offset and heading jump
+// with every noisy detection, and a missed frame is no lane at all. The
+// tracker runs a constant-velocity Kalman filter over (offset, heading),
+// each with its rate: measurements far from the prediction (the normalized
+// innovation beyond a chi-square gate) are rejected as outliers, dropouts are
+// coasted through on the prediction for a bounded time, and a new lane that
+// several frames agree on replaces the track (re-acquisition).
+//
+//   LaneTracker tracker;
+//   for (each frame) {
+//     const TrackedSteering s = tracker.Update(t_seconds, result.lane.steering);
+//     if (s.steering) steer(s.steering->offset);  // kTracking or kCoasting
+//   }
+//
+// The units are the measurement's: image terms (offset as a fraction of the
+// width, heading in degrees); the same filter serves ground terms (metres).
+// No torch here.
+#pragma once
+
+#include <optional>
+#include <string>
+
+#include "agronav/lane.hpp"
+
+namespace agronav {
+
+struct LaneTrackerOptions {
+  // Standard deviations of one frame's measurement: offset (its units) and
+  // heading (degrees).
+  double offset_noise = 0.02;
+  double heading_noise_deg = 2.0;
+  // How fast the true lane may change: the standard deviation of its
+  // acceleration, per second squared (white-noise acceleration model).
+  double offset_acceleration = 0.2;
+  double heading_acceleration_deg = 20.0;
+  // A measurement whose squared normalized innovation (2 degrees of freedom)
+  // exceeds this is an outlier: 13.8 rejects 1 in 1000 good ones.
+  double gate = 13.8;
+  // Through dropouts and outliers the prediction stands in for this long
+  // (seconds); then the lane is lost.
+  double coast_s = 0.5;
+  // This many consecutive outliers that agree with each other (within the
+  // gate, measured against the first of them) start a new track.
+  int reacquire_frames = 3;
+
+  // Throws ConfigError naming the field, the value and the rule.
+  void Validate() const;
+};
+
+enum class TrackState {
+  kSearching,  // no lane yet
+  kTracking,   // this frame's measurement updated the track
+  kCoasting,   // no usable measurement: the prediction, for at most coast_s
+  kLost,       // no usable measurement for longer than coast_s
+};
+std::string ToString(TrackState state);  // "searching" | "tracking" | "coasting" | "lost"
+
+struct TrackedSteering {
+  TrackState state = TrackState::kSearching;
+  std::string reason;                 // why there is no usable measurement; empty when tracking
+  std::optional<Steering> steering;   // the filtered offset and heading; none when searching or lost
+  double offset_std = 0;              // their standard deviations (0 without steering)
+  double heading_std_deg = 0;
+  double offset_rate = 0;             // per second
+  double heading_rate_deg = 0;
+};
+
+// Not thread-safe: one tracker per camera, updated in frame order.
+class LaneTracker {
+ public:
+  explicit LaneTracker(LaneTrackerOptions options = {});
+
+  // timestamp_s: strictly increasing (throws InputError otherwise);
+  // measurement: the frame's steering, nothing for a frame without a lane.
+  // offset_px of the result is the measurement's offset_px scaled as its offset.
+  TrackedSteering Update(double timestamp_s, const std::optional<Steering>& measurement);
+
+  // Forgets the track (e.g. at the end of a row, before turning into the next).
+  void Reset();
+
+  const LaneTrackerOptions& options() const { return options_; }
+
+ private:
+  // One tracked quantity: value and rate, their 2x2 covariance.
+  struct Axis {
+    double value = 0, rate = 0;
+    double p00 = 0, p01 = 0, p11 = 0;
+    void Start(double measured, double noise, double rate_std);
+    void Predict(double dt, double acceleration);
+    double InnovationSquared(double measured, double noise) const;  // normalized
+    void Correct(double measured, double noise);
+  };
+
+  TrackedSteering Output(TrackState state, std::string reason) const;
+  bool Agrees(const Steering& a, const Steering& b) const;
+
+  LaneTrackerOptions options_;
+  bool tracking_ = false;
+  bool ever_tracked_ = false;
+  bool started_ = false;
+  double last_time_ = 0;
+  double last_accepted_ = 0;
+  double pixels_per_offset_ = 0;  // offset_px / offset of the last measurement
+  Axis offset_, heading_;
+  std::optional<Steering> candidate_;  // the first of the outliers that agree
+  int candidate_count_ = 0;
+};
+
+}  // namespace agronav

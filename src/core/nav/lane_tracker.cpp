@@ -1,0 +1,154 @@
+#include "agronav/lane_tracker.hpp"
+
+#include <cmath>
+
+#include <fmt/format.h>
+
+#include "agronav/error.hpp"
+
+namespace agronav {
+
+void LaneTrackerOptions::Validate() const {
+  const auto positive = [](const char* field, double value) {
+    if (!(value > 0)) throw ConfigError(fmt::format("tracking.{} = {}: must be > 0", field, value));
+  };
+  positive("offset_noise", offset_noise);
+  positive("heading_noise_deg", heading_noise_deg);
+  positive("offset_acceleration", offset_acceleration);
+  positive("heading_acceleration_deg", heading_acceleration_deg);
+  positive("gate", gate);
+  if (!(coast_s >= 0)) throw ConfigError(fmt::format("tracking.coast_s = {}: must be >= 0", coast_s));
+  if (reacquire_frames < 1)
+    throw ConfigError(fmt::format("tracking.reacquire_frames = {}: must be >= 1", reacquire_frames));
+}
+
+std::string ToString(TrackState state) {
+  switch (state) {
+    case TrackState::kSearching: return "searching";
+    case TrackState::kTracking: return "tracking";
+    case TrackState::kCoasting: return "coasting";
+    case TrackState::kLost: return "lost";
+  }
+  return "?";
+}
+
+void LaneTracker::Axis::Start(double measured, double noise, double rate_std) {
+  value = measured;
+  rate = 0;
+  p00 = noise * noise;
+  p01 = 0;
+  p11 = rate_std * rate_std;
+}
+
+// x += dt v; P = F P F' + Q, with Q of a white-noise acceleration.
+void LaneTracker::Axis::Predict(double dt, double acceleration) {
+  value += dt * rate;
+  const double q = acceleration * acceleration;
+  p00 += 2 * dt * p01 + dt * dt * p11 + q * dt * dt * dt * dt / 4;
+  p01 += dt * p11 + q * dt * dt * dt / 2;
+  p11 += q * dt * dt;
+}
+
+double LaneTracker::Axis::InnovationSquared(double measured, double noise) const {
+  const double y = measured - value;
+  return y * y / (p00 + noise * noise);
+}
+
+void LaneTracker::Axis::Correct(double measured, double noise) {
+  const double s = p00 + noise * noise;
+  const double k0 = p00 / s, k1 = p01 / s;
+  const double y = measured - value;
+  value += k0 * y;
+  rate += k1 * y;
+  p11 -= k1 * p01;
+  p01 *= 1 - k0;
+  p00 *= 1 - k0;
+}
+
+LaneTracker::LaneTracker(LaneTrackerOptions options) : options_(options) { options_.Validate(); }
+
+void LaneTracker::Reset() { *this = LaneTracker(options_); }
+
+bool LaneTracker::Agrees(const Steering& a, const Steering& b) const {
+  // The difference of two measurements has twice one's variance.
+  const double d_offset = a.offset - b.offset, d_heading = a.heading_deg - b.heading_deg;
+  const double r_offset = options_.offset_noise * options_.offset_noise;
+  const double r_heading = options_.heading_noise_deg * options_.heading_noise_deg;
+  return d_offset * d_offset / (2 * r_offset) + d_heading * d_heading / (2 * r_heading) <= options_.gate;
+}
+
+TrackedSteering LaneTracker::Output(TrackState state, std::string reason) const {
+  TrackedSteering out;
+  out.state = state;
+  out.reason = std::move(reason);
+  if (state != TrackState::kTracking && state != TrackState::kCoasting) return out;
+  Steering s;
+  s.offset = offset_.value;
+  s.offset_px = offset_.value * pixels_per_offset_;
+  s.heading_deg = heading_.value;
+  out.steering = s;
+  out.offset_std = std::sqrt(offset_.p00);
+  out.heading_std_deg = std::sqrt(heading_.p00);
+  out.offset_rate = offset_.rate;
+  out.heading_rate_deg = heading_.rate;
+  return out;
+}
+
+TrackedSteering LaneTracker::Update(double timestamp_s, const std::optional<Steering>& measurement) {
+  if (!std::isfinite(timestamp_s) || (started_ && timestamp_s <= last_time_))
+    throw InputError(fmt::format("lane tracker: timestamp {} s is not after the previous frame's {} s", timestamp_s,
+                                 last_time_));
+  const double dt = started_ ? timestamp_s - last_time_ : 0;
+  started_ = true;
+  last_time_ = timestamp_s;
+  if (measurement && measurement->offset != 0) pixels_per_offset_ = measurement->offset_px / measurement->offset;
+
+  const auto start = [&](const Steering& m) {
+    // The rate that a second of the modelled acceleration builds up.
+    offset_.Start(m.offset, options_.offset_noise, options_.offset_acceleration);
+    heading_.Start(m.heading_deg, options_.heading_noise_deg, options_.heading_acceleration_deg);
+    tracking_ = ever_tracked_ = true;
+    last_accepted_ = timestamp_s;
+    candidate_.reset();
+    candidate_count_ = 0;
+    return Output(TrackState::kTracking, "");
+  };
+  if (!tracking_) {
+    if (measurement) return start(*measurement);
+    return Output(ever_tracked_ ? TrackState::kLost : TrackState::kSearching, "no lane in this frame");
+  }
+
+  offset_.Predict(dt, options_.offset_acceleration);
+  heading_.Predict(dt, options_.heading_acceleration_deg);
+  std::string reason = "no lane in this frame";
+  if (measurement) {
+    const double nis = offset_.InnovationSquared(measurement->offset, options_.offset_noise) +
+                       heading_.InnovationSquared(measurement->heading_deg, options_.heading_noise_deg);
+    if (nis <= options_.gate) {
+      offset_.Correct(measurement->offset, options_.offset_noise);
+      heading_.Correct(measurement->heading_deg, options_.heading_noise_deg);
+      last_accepted_ = timestamp_s;
+      candidate_.reset();
+      candidate_count_ = 0;
+      return Output(TrackState::kTracking, "");
+    }
+    // An outlier, or the first frames of a new lane: several that agree replace the track.
+    if (candidate_ && Agrees(*candidate_, *measurement)) {
+      ++candidate_count_;
+    } else {
+      candidate_ = measurement;
+      candidate_count_ = 1;
+    }
+    if (candidate_count_ >= options_.reacquire_frames) return start(*measurement);
+    reason = fmt::format("outlier: offset {:.3f}, heading {:.1f} deg far from the track (innovation {:.1f} > gate {:.1f})",
+                         measurement->offset, measurement->heading_deg, nis, options_.gate);
+  }
+  if (timestamp_s - last_accepted_ > options_.coast_s) {
+    tracking_ = false;
+    return Output(TrackState::kLost, fmt::format("{}; no usable lane for {:.2f} s (coast_s {:.2f})", reason,
+                                                 timestamp_s - last_accepted_, options_.coast_s));
+  }
+  return Output(TrackState::kCoasting, reason);
+}
+
+}  // namespace agronav

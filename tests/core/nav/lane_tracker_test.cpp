@@ -1,0 +1,157 @@
+// The lane tracker on sequences with a known truth: noise is smoothed, a
+// ramp is followed without lag, outliers are rejected, dropouts coasted
+// through for coast_s and no longer, and a new lane is taken after
+// reacquire_frames agreeing frames.
+#include "agronav/lane_tracker.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <random>
+#include <vector>
+
+#include "test_support.hpp"
+
+namespace agronav {
+namespace {
+
+Steering Measured(double offset, double heading_deg) {
+  Steering s;
+  s.offset = offset;
+  s.offset_px = offset * 640;
+  s.heading_deg = heading_deg;
+  return s;
+}
+
+double Median(std::vector<double> v) {
+  std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
+  return v[v.size() / 2];
+}
+
+// Median |x(t) - x(t-1)| of a series.
+double Jitter(const std::vector<double>& x) {
+  std::vector<double> d;
+  for (size_t i = 1; i < x.size(); ++i) d.push_back(std::abs(x[i] - x[i - 1]));
+  return Median(d);
+}
+
+TEST(LaneTracker, SmoothsTheNoiseOfAStillLane) {
+  std::mt19937 rng(3);
+  std::normal_distribution<double> offset_noise(0, 0.02), heading_noise(0, 2);
+  LaneTracker tracker;
+  std::vector<double> raw, tracked;
+  for (int i = 0; i < 200; ++i) {
+    const Steering m = Measured(0.1 + offset_noise(rng), 3 + heading_noise(rng));
+    const TrackedSteering s = tracker.Update(i * 0.1, m);
+    ASSERT_EQ(s.state, TrackState::kTracking) << i;
+    raw.push_back(m.offset);
+    tracked.push_back(s.steering->offset);
+  }
+  EXPECT_LT(Jitter(tracked), Jitter(raw) / 3);
+  const TrackedSteering last = tracker.Update(20.0, Measured(0.1, 3));
+  EXPECT_NEAR(last.steering->offset, 0.1, 0.01);
+  EXPECT_NEAR(last.steering->heading_deg, 3, 1.0);
+  EXPECT_NEAR(last.steering->offset_px, last.steering->offset * 640, 1e-9);
+  EXPECT_GT(last.offset_std, 0);
+  EXPECT_LT(last.offset_std, 0.02);  // tighter than one measurement
+}
+
+TEST(LaneTracker, FollowsARampWithoutLag) {
+  LaneTracker tracker;
+  TrackedSteering s;
+  // The vehicle drifts across the lane at 0.05 widths a second, turning at 2 deg/s.
+  for (int i = 0; i <= 100; ++i) s = tracker.Update(i * 0.1, Measured(-0.2 + 0.005 * i, -5 + 0.2 * i));
+  EXPECT_NEAR(s.steering->offset, 0.3, 0.005);
+  EXPECT_NEAR(s.steering->heading_deg, 15, 0.5);
+  EXPECT_NEAR(s.offset_rate, 0.05, 0.01);
+  EXPECT_NEAR(s.heading_rate_deg, 2, 0.3);
+}
+
+TEST(LaneTracker, RejectsAnOutlierAndKeepsTheTrack) {
+  LaneTracker tracker;
+  for (int i = 0; i < 20; ++i) tracker.Update(i * 0.1, Measured(0.05, 0));
+  const TrackedSteering outlier = tracker.Update(2.0, Measured(0.45, 20));  // a weed row mistaken for the lane
+  EXPECT_EQ(outlier.state, TrackState::kCoasting);
+  EXPECT_THAT(outlier.reason, ::testing::HasSubstr("outlier"));
+  EXPECT_NEAR(outlier.steering->offset, 0.05, 0.005);
+  const TrackedSteering next = tracker.Update(2.1, Measured(0.05, 0));
+  EXPECT_EQ(next.state, TrackState::kTracking);
+  EXPECT_NEAR(next.steering->offset, 0.05, 0.005);
+}
+
+TEST(LaneTracker, CoastsThroughShortDropoutsAndLosesTheLaneAfterCoastS) {
+  LaneTrackerOptions options;
+  options.coast_s = 0.45;  // off the 0.1 s frame grid
+  LaneTracker tracker(options);
+  for (int i = 0; i < 20; ++i) tracker.Update(i * 0.1, Measured(0.1 + 0.01 * i, 0));  // moving at 0.1/s
+  // 0.3 s without a lane: the prediction carries on at the tracked rate.
+  for (int i = 20; i < 23; ++i) {
+    const TrackedSteering s = tracker.Update(i * 0.1, std::nullopt);
+    EXPECT_EQ(s.state, TrackState::kCoasting) << i;
+    EXPECT_NEAR(s.steering->offset, 0.1 + 0.01 * i, 0.01) << i;
+  }
+  EXPECT_EQ(tracker.Update(2.3, Measured(0.33, 0)).state, TrackState::kTracking);
+  // Longer than coast_s: lost, with no steering to follow, until a lane comes back.
+  int coasted = 0;
+  TrackedSteering s;
+  for (int i = 24; i <= 30 && s.state != TrackState::kLost; ++i) {
+    s = tracker.Update(i * 0.1, std::nullopt);
+    if (s.state == TrackState::kCoasting) ++coasted;
+  }
+  EXPECT_EQ(coasted, 4);  // 0.1 .. 0.4 s after the last lane; lost at 0.5 s
+  EXPECT_EQ(s.state, TrackState::kLost);
+  EXPECT_FALSE(s.steering.has_value());
+  EXPECT_THAT(s.reason, ::testing::HasSubstr("coast_s"));
+  EXPECT_EQ(tracker.Update(3.1, std::nullopt).state, TrackState::kLost);
+  const TrackedSteering back = tracker.Update(3.2, Measured(-0.1, 4));
+  EXPECT_EQ(back.state, TrackState::kTracking);
+  EXPECT_DOUBLE_EQ(back.steering->offset, -0.1);
+}
+
+TEST(LaneTracker, TakesANewLaneThatSeveralFramesAgreeOn) {
+  LaneTrackerOptions options;
+  options.reacquire_frames = 3;
+  LaneTracker tracker(options);
+  for (int i = 0; i < 20; ++i) tracker.Update(i * 0.1, Measured(0.0, 0));
+  // The detector moves to the next lane over: two frames are outliers, the third starts the new track.
+  EXPECT_EQ(tracker.Update(2.0, Measured(0.5, 1)).state, TrackState::kCoasting);
+  EXPECT_EQ(tracker.Update(2.1, Measured(0.51, 1)).state, TrackState::kCoasting);
+  const TrackedSteering third = tracker.Update(2.2, Measured(0.5, 1));
+  EXPECT_EQ(third.state, TrackState::kTracking);
+  EXPECT_NEAR(third.steering->offset, 0.5, 1e-9);
+  // Outliers that disagree with each other never replace the track.
+  for (int i = 0; i < 4; ++i) tracker.Update(2.3 + 0.1 * i, Measured(0.5, 1));
+  const TrackedSteering a = tracker.Update(2.8, Measured(-0.3, 0));
+  const TrackedSteering b = tracker.Update(2.9, Measured(0.9, 0));
+  EXPECT_EQ(a.state, TrackState::kCoasting);
+  EXPECT_EQ(b.state, TrackState::kCoasting);
+  EXPECT_NEAR(b.steering->offset, 0.5, 0.01);
+}
+
+TEST(LaneTracker, SearchesUntilTheFirstLaneAndResetForgets) {
+  LaneTracker tracker;
+  EXPECT_EQ(tracker.Update(0.0, std::nullopt).state, TrackState::kSearching);
+  EXPECT_EQ(tracker.Update(0.1, Measured(0.2, 0)).state, TrackState::kTracking);
+  tracker.Reset();
+  EXPECT_EQ(tracker.Update(0.0, std::nullopt).state, TrackState::kSearching);  // time starts again too
+}
+
+TEST(LaneTracker, TimeMustMoveForwardAndOptionsAreChecked) {
+  LaneTracker tracker;
+  tracker.Update(1.0, Measured(0, 0));
+  EXPECT_THROW(tracker.Update(1.0, Measured(0, 0)), InputError);
+  EXPECT_THROW(tracker.Update(0.5, Measured(0, 0)), InputError);
+  LaneTrackerOptions bad;
+  bad.reacquire_frames = 0;
+  try {
+    LaneTracker{bad};
+    ADD_FAILURE() << "reacquire_frames 0 accepted";
+  } catch (const ConfigError& e) {
+    EXPECT_THAT(e.what(), ::testing::HasSubstr("reacquire_frames"));
+  }
+  bad = {};
+  bad.coast_s = -1;
+  EXPECT_THROW(LaneTracker{bad}, ConfigError);
+}
+
+}  // namespace
+}  // namespace agronav

@@ -1,0 +1,93 @@
+// The navigator: per-frame results as the pipeline's, tracking on the
+// frames of a moving camera, the tracking switch, and its YAML section.
+#include "agronav/navigator.hpp"
+
+#include <fstream>
+
+#include "agronav/tools/synth.hpp"
+#include "test_support.hpp"
+
+namespace agronav {
+namespace {
+
+NavigatorOptions Classical(Tracking tracking) {
+  NavigatorOptions options;
+  options.pipeline.method = Method::kClassical;
+  options.tracking = tracking;
+  return options;
+}
+
+// A camera driving down a rendered field, 10 frames a second.
+std::vector<cv::Mat> Drive(int frames) {
+  std::vector<cv::Mat> out;
+  FieldScene scene;
+  scene.size = {320, 180};
+  for (int i = 0; i < frames; ++i) {
+    scene.camera.forward_m = 0.1 * i;
+    scene.camera.lateral_offset_m = 0.002 * i;
+    out.push_back(RenderFieldScene(scene).image);
+  }
+  return out;
+}
+
+TEST(Navigator, TracksTheLaneOfAMovingCamera) {
+  const std::vector<cv::Mat> frames = Drive(12);
+  Navigator navigator(Classical(Tracking::kOn));
+  const Pipeline reference(Classical(Tracking::kOff).pipeline);
+  for (size_t i = 0; i < frames.size(); ++i) {
+    const NavState s = navigator.Update(frames[i], 0.1 * i);
+    EXPECT_DOUBLE_EQ(s.timestamp_s, 0.1 * i);
+    // The frame's own result is the pipeline's.
+    ASSERT_TRUE(s.frame.lane.steering) << i;
+    EXPECT_DOUBLE_EQ(s.frame.lane.steering->offset, reference.Process(frames[i]).lane.steering->offset) << i;
+    ASSERT_EQ(s.tracked.state, TrackState::kTracking) << i << " " << s.tracked.reason;
+    // The track stays within a measurement's noise of the frames.
+    EXPECT_NEAR(s.tracked.steering->offset, s.frame.lane.steering->offset, 0.03) << i;
+  }
+  EXPECT_THROW(navigator.Update(frames[0], 0.5), InputError);  // time went back
+}
+
+TEST(Navigator, WithTrackingOffEveryFrameStandsAlone) {
+  const std::vector<cv::Mat> frames = Drive(3);
+  Navigator navigator(Classical(Tracking::kOff));
+  EXPECT_FALSE(navigator.tracking());
+  for (size_t i = 0; i < frames.size(); ++i) {
+    const NavState s = navigator.Update(frames[i], 1.0);  // no clock needed
+    EXPECT_EQ(s.tracked.state, TrackState::kTracking);
+    EXPECT_DOUBLE_EQ(s.tracked.steering->offset, s.frame.lane.steering->offset);
+  }
+  const cv::Mat soil(90, 160, CV_8UC3, cv::Scalar(60, 90, 120));
+  const NavState none = navigator.Still(soil);
+  EXPECT_EQ(none.tracked.state, TrackState::kSearching);
+  EXPECT_FALSE(none.tracked.reason.empty());
+}
+
+TEST(LoadNavigatorOptions, ReadsTheTrackingSectionAndRefusesTypos) {
+  const std::string dir = test::ScratchDir();
+  std::ofstream(dir + "/run.yaml") << "method: classical\ntracking:\n  mode: off\n  coast_s: 1.5\n";
+  const NavigatorOptions options = LoadNavigatorOptions(dir + "/run.yaml");
+  EXPECT_EQ(options.pipeline.method, Method::kClassical);
+  EXPECT_EQ(options.tracking, Tracking::kOff);
+  EXPECT_DOUBLE_EQ(options.tracker.coast_s, 1.5);
+  // The pipeline's own loader accepts the navigator's section in the same file.
+  EXPECT_EQ(LoadPipelineOptions(dir + "/run.yaml").method, Method::kClassical);
+  std::ofstream(dir + "/typo.yaml") << "tracking:\n  coast: 1.5\n";
+  try {
+    LoadNavigatorOptions(dir + "/typo.yaml");
+    ADD_FAILURE() << "tracking.coast accepted";
+  } catch (const ConfigError& e) {
+    EXPECT_THAT(e.what(), ::testing::HasSubstr("typo.yaml"));
+    EXPECT_THAT(e.what(), ::testing::HasSubstr("coast"));
+  }
+  std::ofstream(dir + "/mode.yaml") << "tracking:\n  mode: sometimes\n";
+  EXPECT_THROW(LoadNavigatorOptions(dir + "/mode.yaml"), ConfigError);
+  // The shipped config is the defaults.
+  const NavigatorOptions shipped = LoadNavigatorOptions(std::string(AGRONAV_SOURCE_DIR) + "/configs/run.yaml");
+  EXPECT_EQ(shipped.tracking, Tracking::kAuto);
+  EXPECT_DOUBLE_EQ(shipped.tracker.coast_s, LaneTrackerOptions{}.coast_s);
+  EXPECT_DOUBLE_EQ(shipped.tracker.gate, LaneTrackerOptions{}.gate);
+  EXPECT_EQ(shipped.tracker.reacquire_frames, LaneTrackerOptions{}.reacquire_frames);
+}
+
+}  // namespace
+}  // namespace agronav
