@@ -52,6 +52,7 @@ add_executable(agronav_tests
   runtime/navigator/navigator_test.cpp
   runtime/lines/nn/deep_hough_test.cpp
   runtime/lines/nn/line_network_test.cpp
+  runtime/pipeline/annotate_test.cpp
   runtime/pipeline/pipeline_config_test.cpp
   runtime/pipeline/pipeline_threads_test.cpp
   runtime/pipeline/runner_test.cpp

@@ -76,4 +76,24 @@ cv::Mat DrawResult(const FrameResult& result) {
   return image;
 }
 
+cv::Mat DrawState(const NavState& state) {
+  cv::Mat image = DrawResult(state.frame);
+  const TrackedSteering& t = state.tracked;
+  if (!t.steering) {
+    DrawText(image, fmt::format("TRACK {}: {}", ToString(t.state), t.reason), 2, cv::Scalar(0, 0, 255));
+    return image;
+  }
+  const Steering& s = *t.steering;
+  DrawText(image, fmt::format("TRACK {}  offset {:+.3f} (+-{:.3f})  heading {:+.1f} deg  t {:.2f} s", ToString(t.state),
+                              s.offset, t.offset_std, s.heading_deg, state.timestamp_s),
+           2, t.state == TrackState::kTracking ? cv::Scalar(0, 255, 0) : cv::Scalar(0, 200, 255));
+  // The tracked lane centre at the bottom row: a triangle pointing up.
+  const int size = std::max(6, image.cols / 60);
+  const int x = static_cast<int>(std::lround(image.cols / 2.0 + s.offset * image.cols));
+  const int y = image.rows - 1;
+  const std::vector<cv::Point> marker = {{x, y - 2 * size}, {x - size, y}, {x + size, y}};
+  cv::fillConvexPoly(image, marker, cv::Scalar(0, 255, 0), cv::LINE_AA);
+  return image;
+}
+
 }  // namespace agronav

@@ -130,7 +130,7 @@ RunSummary RunNavigator(const std::string& input, Navigator& navigator, const Ru
       total_ms.push_back(result.timing.total_ms);
       results.WriteLine(ResultRecordJson(item.source, item.index, state));
       if (options.write_annotated) {
-        const cv::Mat picture = DrawResult(result);
+        const cv::Mat picture = DrawState(state);
         if (video) video->Write(picture);
         else WriteImageAtomic((pictures / PictureName(item.source, item.index, used_names)).string(), picture);
       }
