@@ -57,3 +57,15 @@ tracking:                  # agronav run: the lane's steering tracked over time 
   gate: 13.8               # outlier gate on the squared normalized innovation (2 dof: 1 good frame in 1000 rejected)
   coast_s: 0.5             # predict through dropouts this long, then the lane is lost
   reacquire_frames: 3      # consecutive agreeing outliers that start a new track
+
+# camera:                  # a calibrated camera: records gain ground_steering (metres, degrees on the ground)
+#   width: 1280            # the frame size the intrinsics are for (other sizes are scaled)
+#   height: 720
+#   fx: 910.0              # focal lengths and principal point, pixels (cv::calibrateCamera)
+#   fy: 912.0
+#   cx: 640.5
+#   cy: 362.0
+#   distortion: [-0.28, 0.09, 0.0, 0.0, -0.01]   # k1 k2 p1 p2 [k3]
+#   height_m: 1.2          # above the ground
+#   pitch_deg: 30.0        # down from the horizon
+#   roll_deg: 0.0          # clockwise as seen from behind

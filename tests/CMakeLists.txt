@@ -16,6 +16,7 @@ add_executable(agronav_core_tests
   core/classical/crop_rows_test.cpp
   core/classical/excess_green_test.cpp
   core/classical/vanishing_point_test.cpp
+  core/nav/ground_steering_test.cpp
   core/nav/lane_test.cpp
   core/nav/lane_tracker_test.cpp
   core/nav/row_curve_test.cpp

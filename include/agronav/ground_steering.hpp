@@ -12,6 +12,7 @@
 #pragma once
 
 #include <optional>
+#include <vector>
 
 #include "agronav/camera.hpp"
 #include "agronav/lane.hpp"
@@ -28,5 +29,27 @@ struct GroundSteering {
 // lateral offset and forward position are ignored (they are what is measured).
 std::optional<GroundSteering> GroundSteeringFrom(const LaneBoundaries& lane, ImageSize size, const CameraPose& calibration,
                                                  const LaneOptions& options = {});
+
+// A real camera's calibration (OpenCV's model, as cv::calibrateCamera gives
+// it) and its mounting: what `camera:` in configs/run.yaml holds.
+struct CameraCalibration {
+  ImageSize image;              // the frame size the intrinsics are for; other sizes are scaled to it
+  double fx = 0, fy = 0;        // focal lengths, pixels
+  double cx = 0, cy = 0;        // principal point, pixels
+  std::vector<double> distortion;  // k1 k2 p1 p2 [k3]: none, 4 or 5 values
+  double height_m = 1.0;        // above the ground
+  double pitch_deg = 35.0;      // down from the horizon
+  double roll_deg = 0.0;        // clockwise as seen from behind
+
+  // Throws ConfigError naming the field (prefixed "camera.").
+  void Validate() const;
+};
+
+// The same from a lane's centerline points (top to bottom, in the pixels of
+// a frame of `size`, distorted as the camera sees): the bottom point and the
+// top one are undistorted and laid on the ground. Nothing for fewer than two
+// points or a point at or above the horizon.
+std::optional<GroundSteering> GroundSteeringFrom(const std::vector<Point>& centerline, ImageSize size,
+                                                 const CameraCalibration& camera);
 
 }  // namespace agronav

@@ -15,6 +15,7 @@
 
 #include <opencv2/core.hpp>
 
+#include "agronav/ground_steering.hpp"
 #include "agronav/lane_tracker.hpp"
 #include "agronav/pipeline.hpp"
 
@@ -30,18 +31,24 @@ struct NavigatorOptions {
   PipelineOptions pipeline;
   Tracking tracking = Tracking::kAuto;
   LaneTrackerOptions tracker;
+  // With a calibrated camera, each frame's lane also in metres and degrees
+  // on the ground (ground_steering.hpp).
+  std::optional<CameraCalibration> camera;
   void Validate() const;
 };
 
-// Reads the pipeline's keys (LoadPipelineOptions) and a `tracking:` section
-// (mode: auto|on|off, and the tracker's fields); unknown keys and wrong types
-// throw ConfigError naming the file and the key.
+// Reads the pipeline's keys (LoadPipelineOptions), a `tracking:` section
+// (mode: auto|on|off, and the tracker's fields) and, when present, a
+// `camera:` section (width, height, fx, fy, cx, cy, distortion, height_m,
+// pitch_deg, roll_deg); unknown keys and wrong types throw ConfigError naming
+// the file and the key.
 NavigatorOptions LoadNavigatorOptions(const std::string& path);
 
 struct NavState {
   double timestamp_s = 0;
   FrameResult frame;        // the frame's own result (its lane is measured on it alone)
   TrackedSteering tracked;  // the steering to follow
+  std::optional<GroundSteering> ground;  // the frame's lane on the ground (a calibrated camera)
 };
 
 // Thread-safe as its pipeline for Process, but Update changes the track:
@@ -64,6 +71,8 @@ class Navigator {
   const Pipeline& pipeline() const { return pipeline_; }
 
  private:
+  std::optional<GroundSteering> Ground(const FrameResult& frame) const;
+
   NavigatorOptions options_;
   Pipeline pipeline_;
   LaneTracker tracker_;

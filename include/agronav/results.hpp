@@ -22,7 +22,9 @@ namespace agronav {
 std::string ResultRecordJson(const std::string& source, long long frame, const FrameResult& result);
 // The same for a navigator's frame, with "timestamp_s" and "tracked":
 // {"state": "searching"|"tracking"|"coasting"|"lost", "reason", "steering": {...}|null,
-//  "offset_std", "heading_std_deg"} (the steering to follow; "steering" is the frame's own).
+//  "offset_std", "heading_std_deg"} (the steering to follow; "steering" is the frame's own),
+// and "ground_steering": {"offset_m", "heading_deg"}|null (the frame's lane on
+// the ground; null without a calibrated camera or a lane).
 std::string ResultRecordJson(const std::string& source, long long frame, const NavState& state);
 
 // The record of a frame that could not be processed (status "error").

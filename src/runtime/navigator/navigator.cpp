@@ -35,6 +35,7 @@ Tracking ParseTracking(const std::string& name) {
 void NavigatorOptions::Validate() const {
   pipeline.Validate();
   tracker.Validate();
+  if (camera) camera->Validate();
 }
 
 Navigator::Navigator(NavigatorOptions options)
@@ -45,6 +46,7 @@ NavState Navigator::Update(const cv::Mat& frame_bgr, double timestamp_s) {
   s.timestamp_s = timestamp_s;
   s.frame = pipeline_.Process(frame_bgr);
   s.tracked = tracking() ? tracker_.Update(timestamp_s, s.frame.lane.steering) : Untracked(s.frame.lane);
+  s.ground = Ground(s.frame);
   return s;
 }
 
@@ -52,7 +54,13 @@ NavState Navigator::Still(const cv::Mat& frame_bgr) {
   NavState s;
   s.frame = pipeline_.Process(frame_bgr);
   s.tracked = Untracked(s.frame.lane);
+  s.ground = Ground(s.frame);
   return s;
+}
+
+std::optional<GroundSteering> Navigator::Ground(const FrameResult& frame) const {
+  if (!options_.camera || frame.lane.status != LaneStatus::kOk) return std::nullopt;
+  return GroundSteeringFrom(frame.lane.centerline, frame.size, *options_.camera);
 }
 
 }  // namespace agronav

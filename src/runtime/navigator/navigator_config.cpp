@@ -27,10 +27,27 @@ NavigatorOptions LoadNavigatorOptions(const std::string& path) {
   tracking.Read("coast_s", t.coast_s);
   tracking.Read("reacquire_frames", t.reacquire_frames);
   tracking.RejectUnknown();
+  if (root["camera"]) {
+    Section camera = top.Child("camera");
+    CameraCalibration c;
+    camera.Read("width", c.image.width);
+    camera.Read("height", c.image.height);
+    camera.Read("fx", c.fx);
+    camera.Read("fy", c.fy);
+    camera.Read("cx", c.cx);
+    camera.Read("cy", c.cy);
+    camera.Read("distortion", c.distortion);
+    camera.Read("height_m", c.height_m);
+    camera.Read("pitch_deg", c.pitch_deg);
+    camera.Read("roll_deg", c.roll_deg);
+    camera.RejectUnknown();
+    options.camera = c;
+  }
   top.RejectUnknown();
   try {
     options.tracking = ParseTracking(mode);
     options.tracker.Validate();
+    if (options.camera) options.camera->Validate();
   } catch (const ConfigError& e) {
     throw ConfigError(path + ": " + e.what());
   }

@@ -83,7 +83,8 @@ PipelineOptions LoadPipelineOptions(const std::string& path) {
   const YAML::Node root = LoadYamlFile(path);
   Section top(root, path, "");
   const PipelineOptions options = ReadPipelineOptions(top, path);
-  top.Child("tracking");  // the navigator's section (LoadNavigatorOptions), allowed in the same file
+  top.Child("tracking");  // the navigator's sections (LoadNavigatorOptions), allowed in the same file
+  top.Child("camera");
   top.RejectUnknown();
   return options;
 }

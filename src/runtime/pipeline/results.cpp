@@ -87,6 +87,9 @@ std::string ResultRecordJson(const std::string& source, long long frame, const N
                        {"steering", SteeringJson(t.steering)},
                        {"offset_std", Round(t.offset_std, 1e-6)},
                        {"heading_std_deg", Round(t.heading_std_deg, 1e-3)}};
+  record["ground_steering"] = state.ground ? json{{"offset_m", Round(state.ground->offset_m, 1e-4)},
+                                                  {"heading_deg", Round(state.ground->heading_deg, 1e-3)}}
+                                           : json(nullptr);
   return record.dump();
 }
 

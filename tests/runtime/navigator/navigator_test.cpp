@@ -2,6 +2,7 @@
 // frames of a moving camera, the tracking switch, and its YAML section.
 #include "agronav/navigator.hpp"
 
+#include <cmath>
 #include <fstream>
 
 #include "agronav/tools/synth.hpp"
@@ -62,6 +63,32 @@ TEST(Navigator, WithTrackingOffEveryFrameStandsAlone) {
   EXPECT_FALSE(none.tracked.reason.empty());
 }
 
+// The renderer's camera written as a calibration: the lane found on its
+// frame comes back on the ground as the camera's offset and yaw.
+TEST(Navigator, ACalibratedCameraGivesTheGroundSteering) {
+  FieldScene scene;
+  scene.size = {640, 360};
+  scene.camera.lateral_offset_m = 0.1;
+  scene.camera.yaw_deg = 4;
+  NavigatorOptions options = Classical(Tracking::kOff);
+  CameraCalibration c;
+  c.image = scene.size;
+  c.fx = c.fy = (scene.size.width / 2.0) / std::tan(0.5 * scene.camera.hfov_deg * 3.14159265358979323846 / 180);
+  c.cx = (scene.size.width - 1) / 2.0;
+  c.cy = (scene.size.height - 1) / 2.0;
+  c.height_m = scene.camera.height_m;
+  c.pitch_deg = scene.camera.pitch_deg;
+  c.roll_deg = scene.camera.roll_deg;
+  options.camera = c;
+  Navigator navigator(options);
+  const NavState s = navigator.Still(RenderFieldScene(scene).image);
+  ASSERT_TRUE(s.ground.has_value()) << s.frame.lane.reason;
+  EXPECT_NEAR(s.ground->offset_m, -0.1, 0.04);
+  EXPECT_NEAR(s.ground->heading_deg, -4, 1.5);
+  // Uncalibrated: none.
+  EXPECT_FALSE(Navigator(Classical(Tracking::kOff)).Still(RenderFieldScene(scene).image).ground.has_value());
+}
+
 TEST(LoadNavigatorOptions, ReadsTheTrackingSectionAndRefusesTypos) {
   const std::string dir = test::ScratchDir();
   std::ofstream(dir + "/run.yaml") << "method: classical\ntracking:\n  mode: off\n  coast_s: 1.5\n";
@@ -81,6 +108,25 @@ TEST(LoadNavigatorOptions, ReadsTheTrackingSectionAndRefusesTypos) {
   }
   std::ofstream(dir + "/mode.yaml") << "tracking:\n  mode: sometimes\n";
   EXPECT_THROW(LoadNavigatorOptions(dir + "/mode.yaml"), ConfigError);
+  std::ofstream(dir + "/camera.yaml") << "camera:\n  width: 640\n  height: 480\n  fx: 500\n  fy: 505\n  cx: 320\n"
+                                          "  cy: 240\n  distortion: [-0.2, 0.05, 0, 0]\n  height_m: 1.1\n  pitch_deg: 25\n";
+  const NavigatorOptions calibrated = LoadNavigatorOptions(dir + "/camera.yaml");
+  ASSERT_TRUE(calibrated.camera.has_value());
+  EXPECT_DOUBLE_EQ(calibrated.camera->fy, 505);
+  EXPECT_EQ(calibrated.camera->distortion.size(), 4u);
+  EXPECT_EQ(calibrated.camera->image.height, 480);
+  std::ofstream(dir + "/bad_camera.yaml") << "camera:\n  width: 640\n  height: 480\n  fx: 500\n  fy: 500\n  cx: 900\n";
+  try {
+    LoadNavigatorOptions(dir + "/bad_camera.yaml");
+    ADD_FAILURE() << "a principal point outside the frame accepted";
+  } catch (const ConfigError& e) {
+    EXPECT_THAT(e.what(), ::testing::HasSubstr("bad_camera.yaml"));
+    EXPECT_THAT(e.what(), ::testing::HasSubstr("camera.cx"));
+  }
+  std::ofstream(dir + "/bad_distortion.yaml") << "camera:\n  width: 640\n  height: 480\n  fx: 500\n  fy: 500\n"
+                                                  "  distortion: [0.1]\n";
+  EXPECT_THROW(LoadNavigatorOptions(dir + "/bad_distortion.yaml"), ConfigError);
+  EXPECT_FALSE(options.camera.has_value());
   // The shipped config is the defaults.
   const NavigatorOptions shipped = LoadNavigatorOptions(std::string(AGRONAV_SOURCE_DIR) + "/configs/run.yaml");
   EXPECT_EQ(shipped.tracking, Tracking::kAuto);
