@@ -59,7 +59,8 @@ int Run(const RunFlags& flags) {
   if (!flags.precision.empty()) options.precision = ParsePrecision(flags.precision);
   Navigator navigator(navigation);
   const Pipeline& pipeline = navigator.pipeline();
-  if (!pipeline.precision_notice().empty()) std::fprintf(stderr, "agronav: note: %s\n", pipeline.precision_notice().c_str());
+  if (!pipeline.precision_notice().empty())
+    std::fprintf(stderr, "agronav: note: %s\n", pipeline.precision_notice().c_str());
 
   RunOptions run;
   run.output_dir = flags.output;
@@ -70,7 +71,8 @@ int Run(const RunFlags& flags) {
   std::signal(SIGTERM, RequestStop);
   std::fprintf(stderr, "agronav run: %s -> %s (method %s%s, tracking %s, %d threads)\n", flags.input.c_str(),
                flags.output.c_str(), ToString(pipeline.options().method).c_str(),
-               ToString(navigator.options().tracking).c_str(), pipeline.options().overlay_input ? ", overlay input" : "", threads);
+               ToString(navigator.options().tracking).c_str(), pipeline.options().overlay_input ? ", overlay input" : "",
+               threads);
   const RunSummary summary = RunNavigator(flags.input, navigator, run);
   PrintSummary(summary);
   if (summary.processed() == 0) {

@@ -1,5 +1,6 @@
 #include "agronav/cpu_isa.hpp"
 
+#include <algorithm>
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
@@ -54,7 +55,7 @@ Isa ActiveIsa() {
     if (!value) return CpuIsa();
     try {
       const Isa limit = ParseIsa(value);
-      return static_cast<int>(limit) < static_cast<int>(CpuIsa()) ? limit : CpuIsa();
+      return std::min(limit, CpuIsa());
     } catch (const ConfigError& e) {
       std::fprintf(stderr, "agronav: warning: %s; using the CPU's %s\n", e.what(), ToString(CpuIsa()).c_str());
       return CpuIsa();

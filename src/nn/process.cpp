@@ -1,5 +1,6 @@
 #include "agronav/process.hpp"
 
+#include <algorithm>
 #include <cstdlib>
 
 #include "agronav/error.hpp"
@@ -11,7 +12,7 @@ namespace agronav {
 ProcessSettings SetUpProcess(const ProcessOptions& options) {
   if (!options.isa.empty()) {
     const Isa limit = ParseIsa(options.isa);
-    const Isa expected = static_cast<int>(limit) < static_cast<int>(CpuIsa()) ? limit : CpuIsa();
+    const Isa expected = std::min(limit, CpuIsa());
     const char* before = std::getenv("AGRONAV_ISA");
     const std::string previous = before ? before : "";
     setenv("AGRONAV_ISA", options.isa.c_str(), 1);

@@ -46,8 +46,7 @@ NavigatorOptions LoadNavigatorOptions(const std::string& path) {
   top.RejectUnknown();
   try {
     options.tracking = ParseTracking(mode);
-    options.tracker.Validate();
-    if (options.camera) options.camera->Validate();
+    options.Validate();
   } catch (const ConfigError& e) {
     throw ConfigError(path + ": " + e.what());
   }
