@@ -57,8 +57,26 @@ tracking:                  # agronav run: the lane's steering tracked over time 
   gate: 13.8               # outlier gate on the squared normalized innovation (2 dof: 1 good frame in 1000 rejected)
   coast_s: 0.5             # predict through dropouts this long, then the lane is lost
   reacquire_frames: 3      # consecutive agreeing outliers that start a new track
+  ground:                  # the same filter on the ground (with a camera: section), in metres
+    offset_noise: 0.03     # one frame's cross-track error, standard deviation (m)
+    offset_acceleration: 0.3  # lateral acceleration std, m / s^2
+    # heading_noise_deg, heading_acceleration_deg, gate, coast_s, reacquire_frames as above
 
-# camera:                  # a calibrated camera: records gain ground_steering (metres, degrees on the ground)
+stops:                     # state "stop" and its reason (agronav run records: state, stop_reason)
+  enabled: true            # false: only "lane lost" and "no frames" stop
+  corridor_margin: 0.25    # the path ahead: the lane widened by this share of its width on each side
+  lookahead_m: 5.0         # how far ahead the path reaches (a calibrated camera) ...
+  lookahead_fraction: 0.5  # ... else this share of the way from the frame's bottom to the lane's vanishing point
+  min_hazard_pixels: 20    # a person / vehicle in the path: this many connected pixels at least, standing (lowest row) in it
+  hazard_frames: 2         # consecutive frames that show it before the stop
+  clear_s: 1.0             # seconds without it before the vehicle may go on
+  row_bands: 8             # end of row: the path's vegetation in bands, near to far ...
+  row_end_ratio: 0.2       # ... falls below this share of the nearest bands' cover to the lookahead
+  min_row_cover: 0.05      # ... while the nearest bands still have this much (the vehicle is in the rows)
+  row_end_frames: 3        # ... in this many consecutive frames (then it holds until the navigator is reset)
+  no_frames_s: 1.0         # a live camera silent this long: stop, "no frames"
+
+# camera:                  # a calibrated camera: records gain ground (tracked cross-track error in metres, heading in degrees)
 #   width: 1280            # the frame size the intrinsics are for (other sizes are scaled)
 #   height: 720
 #   fx: 910.0              # focal lengths and principal point, pixels (cv::calibrateCamera)

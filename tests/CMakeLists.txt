@@ -7,6 +7,7 @@ add_executable(agronav_core_tests
   core/classes_test.cpp
   core/cpu_isa_test.cpp
   core/frame_source_test.cpp
+  core/live_source_test.cpp
   core/geometry_test.cpp
   core/hough_space_test.cpp
   core/image_io_test.cpp
@@ -20,6 +21,7 @@ add_executable(agronav_core_tests
   core/nav/lane_test.cpp
   core/nav/lane_tracker_test.cpp
   core/nav/row_curve_test.cpp
+  core/nav/stops_test.cpp
 )
 target_link_libraries(agronav_core_tests PRIVATE agronav_core GTest::gtest GTest::gtest_main GTest::gmock)
 
@@ -68,6 +70,7 @@ add_executable(agronav_tests
   tools/eval/metrics_test.cpp
   tools/synth/rendered_rows_test.cpp
   tools/synth/synth_test.cpp
+  tools/sim/field_simulation_test.cpp
   tools/train/fused_training_test.cpp
   tools/train/line_training_test.cpp
   tools/train/seg_training_test.cpp

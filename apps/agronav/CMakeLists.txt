@@ -5,6 +5,7 @@ add_executable(agronav_cli
   command_eval.cpp
   command_data.cpp
   command_synth.cpp
+  command_sim.cpp
   command_train.cpp
   command_bench.cpp
   command_pseudo_label.cpp

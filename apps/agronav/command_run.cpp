@@ -146,7 +146,7 @@ void AddRunCommand(CLI::App& app, int& exit_code) {
   run->add_flag("--no-annotated", flags->no_annotated, "Write only results.jsonl and summary.json");
   run->add_option("--tracking", flags->tracking,
                   "Track the lane over time (a Kalman filter: outliers gated, dropouts coasted, records gain "
-                  "\"tracked\"): auto (videos and cameras; each image file on its own), on, or off (every frame "
+                  "\"tracking\", \"state\", \"stop_reason\"): auto (videos and cameras; each image file on its own), on, or off (every frame "
                   "alone). Default: the config's, else auto")
       ->check(CLI::IsMember({"auto", "on", "off"}));
   AddPrecisionFlag(*run, flags->precision);

@@ -16,6 +16,7 @@ struct SynthFlags {
   std::string size = "640x360";
   bool sequence = false;
   double fps = 10;
+  bool hazards = false;
   int threads = 0;
 };
 
@@ -38,6 +39,7 @@ int Synth(const SynthFlags& flags) {
   options.size = ParseSize(flags.size);
   options.sequence = flags.sequence;
   options.fps = flags.fps;
+  options.hazards = flags.hazards;
   const int written = WriteSynthDataset(options);
   std::printf("%d %s %s written to %s (seed %u)\n", written, flags.preset.c_str(),
               flags.sequence ? "sequence frames" : "images", flags.out.c_str(), flags.seed);
@@ -60,6 +62,9 @@ void AddSynthCommand(CLI::App& app, int& exit_code) {
   synth->add_option("--size", flags->size, "Image size WxH")->capture_default_str();
   synth->add_flag("--sequence", flags->sequence, "One smooth drive along a lane (frames + sequence.mp4)");
   synth->add_option("--fps", flags->fps, "Frame rate of a sequence")->check(CLI::Range(1.0, 120.0))->capture_default_str();
+  synth->add_flag("--hazards", flags->hazards,
+                  "A person or a vehicle in or near the camera's path in every image (teaches and tests the stops)")
+      ->excludes("--sequence");
   AddThreadsFlag(*synth, flags->threads);
   synth->callback([flags, &exit_code] { exit_code = Synth(*flags); });
 }

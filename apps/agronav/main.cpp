@@ -24,6 +24,7 @@ int main(int argc, char** argv) {
   agronav::cli::AddEvalCommand(app, exit_code);
   agronav::cli::AddDataCommand(app, exit_code);
   agronav::cli::AddSynthCommand(app, exit_code);
+  agronav::cli::AddSimCommand(app, exit_code);
   agronav::cli::AddTrainCommand(app, exit_code);
   agronav::cli::AddBenchCommand(app, exit_code);
   agronav::cli::AddPseudoLabelCommand(app, exit_code);

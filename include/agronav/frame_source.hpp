@@ -4,6 +4,7 @@
 // at all throws InputError.
 #pragma once
 
+#include <functional>
 #include <memory>
 #include <string>
 
@@ -16,6 +17,7 @@ struct FrameItem {
   long long index = 0; // 0-based position in the input
   cv::Mat bgr;         // 8-bit BGR; empty when error is set
   std::string error;   // why this item could not be read
+  double capture_s = -1;  // live sources: when it was captured (seconds since the source opened)
 };
 
 // Not thread-safe: one reader per source (Next advances a decoder).
@@ -32,7 +34,27 @@ class FrameSource {
   virtual double Fps() const { return 0; }
   // A note on how the input ended, e.g. a video shorter than its header says.
   virtual std::string EndNote() const { return ""; }
+
+  // Live sources (cameras) run on their own clock: Next gives the newest
+  // frame, frames replaced by a newer one before they were taken are
+  // dropped (and counted), and NextWithin waits a bounded time.
+  virtual bool IsLive() const { return false; }
+  virtual long long Dropped() const { return 0; }
+  enum class Wait { kFrame, kEnd, kTimeout };
+  // The next frame within timeout_s (live sources; the others never time out).
+  virtual Wait NextWithin(FrameItem& item, double timeout_s) {
+    (void)timeout_s;
+    return Next(item) ? Wait::kFrame : Wait::kEnd;
+  }
 };
+
+// What a live source's grab function returns.
+enum class Grab { kFrame, kNone, kEnd };  // a frame; none this time (retried); the source ended
+
+// A live source over `grab` (called on a thread of its own until kEnd or
+// destruction; it may block until a frame arrives): always the newest frame,
+// the stale ones dropped. Cameras open as one of these.
+std::unique_ptr<FrameSource> OpenLiveSource(std::function<Grab(cv::Mat&)> grab, std::string name);
 
 // "7" opens camera 7; a directory, its images in natural order ("2.jpg"
 // before "10.jpg"); a video extension, the video; anything else, one image.

@@ -63,6 +63,10 @@ struct TrackedSteering {
   std::optional<Steering> steering;   // the filtered offset and heading; none when searching or lost
   double offset_std = 0;              // their standard deviations (0 without steering)
   double heading_std_deg = 0;
+  // How much the steering can be trusted, in [0, 1]: 1 while the track's
+  // offset is known to a frame's measurement noise or better, falling as it
+  // coasts (noise / standard deviation); 0 without steering.
+  double confidence = 0;
   double offset_rate = 0;             // per second
   double heading_rate_deg = 0;
 };

@@ -6,7 +6,8 @@
 //  "lane": {"left": {...}, "right": {...}}|null, "centerline": {"points": [[x, y]]}|null,
 //  "steering": {"offset_px", "offset", "heading_deg"}|null,
 //  "timing_ms": {"segmentation", "lines", "total"}}
-// and, from a navigator (agronav run), "timestamp_s" and "tracked" (below).
+// and, from a navigator (agronav run), "t", "state", "stop_reason", "tracking"
+// and "ground" (below).
 #pragma once
 
 #include <optional>
@@ -20,10 +21,13 @@ namespace agronav {
 
 // One line of JSON (no trailing newline) for a processed frame.
 std::string ResultRecordJson(const std::string& source, long long frame, const FrameResult& result);
-// The same for a navigator's frame, with "timestamp_s" and "tracked":
-// {"state": "searching"|"tracking"|"coasting"|"lost", "reason", "steering": {...}|null,
-//  "offset_std", "heading_std_deg"} (the steering to follow; "steering" is the frame's own),
-// and "ground_steering": {"offset_m", "heading_deg"}|null (the frame's lane on
+// The same for a navigator's frame, with "t" (seconds), "state":
+// "follow"|"coast"|"stop", "stop_reason": null|"human in path"|"vehicle in
+// path"|"end of row"|"lane lost"|"no frames", "tracking": {"state":
+// "searching"|"tracking"|"coasting"|"lost", "reason", "confidence", and with
+// a track "offset_px", "offset", "heading_deg", "offset_std",
+// "heading_std_deg"} (the steering to follow; "steering" is the frame's own),
+// and "ground": {"cross_track_m", "heading_deg"}|null (the tracked lane on
 // the ground; null without a calibrated camera or a lane).
 std::string ResultRecordJson(const std::string& source, long long frame, const NavState& state);
 

@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "agronav/frame_source.hpp"
 #include "agronav/navigator.hpp"
 
 namespace agronav {
@@ -30,6 +31,8 @@ struct RunSummary {
   long long ok = 0;       // lane found
   long long no_lane = 0;  // processed, no lane
   long long errors = 0;   // could not be read or processed
+  long long dropped = 0;  // live camera frames replaced by newer ones before they could be processed
+  long long no_frame_stops = 0;  // times a live camera gave no frame for stops.no_frames_s (a "no frames" record each)
   std::vector<std::string> error_messages;
   std::string end_note;
   std::string results_path;
@@ -44,5 +47,8 @@ struct RunSummary {
 // Throws InputError when the input cannot be opened and OutputError when the
 // output cannot be written; bad items inside the input are counted instead.
 RunSummary RunNavigator(const std::string& input, Navigator& navigator, const RunOptions& options);
+// The same over a source already open (`input` names it in the summary).
+RunSummary RunNavigator(std::unique_ptr<FrameSource> source, const std::string& input, Navigator& navigator,
+                        const RunOptions& options);
 
 }  // namespace agronav

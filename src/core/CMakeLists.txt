@@ -4,6 +4,7 @@ agronav_library(agronav_core core
   classes.cpp
   cpu_isa.cpp
   frame_source.cpp
+  live_source.cpp
   geometry.cpp
   hough_space.cpp
   image_io.cpp
@@ -18,8 +19,10 @@ agronav_library(agronav_core core
   nav/ground_steering.cpp
   nav/lane.cpp
   nav/lane_tracker.cpp
+  nav/path_corridor.cpp
   nav/row_curve.cpp
+  nav/stop_monitor.cpp
 )
 get_target_property(core_sources agronav_core SOURCES)
 agronav_exact_arithmetic(${core_sources})
-target_link_libraries(agronav_core PUBLIC ${OpenCV_LIBS} PRIVATE fmt::fmt)
+target_link_libraries(agronav_core PUBLIC ${OpenCV_LIBS} PRIVATE fmt::fmt Threads::Threads)

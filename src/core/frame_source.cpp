@@ -40,10 +40,9 @@ class ImageFiles : public FrameSource {
 
 class VideoStream : public FrameSource {
  public:
-  VideoStream(cv::VideoCapture capture, std::string name, bool camera)
-      : capture_(std::move(capture)), name_(std::move(name)), camera_(camera) {
+  VideoStream(cv::VideoCapture capture, std::string name) : capture_(std::move(capture)), name_(std::move(name)) {
     const double count = capture_.get(cv::CAP_PROP_FRAME_COUNT);
-    expected_ = camera_ || !(count > 0) ? -1 : static_cast<long long>(count);
+    expected_ = !(count > 0) ? -1 : static_cast<long long>(count);
     fps_ = capture_.get(cv::CAP_PROP_FPS);
   }
 
@@ -56,7 +55,7 @@ class VideoStream : public FrameSource {
       ok = false;
     }
     if (!ok || frame.empty()) {
-      if (read_ == 0 && !camera_) throw InputError(name_ + ": no frame could be decoded (corrupt or empty video)");
+      if (read_ == 0) throw InputError(name_ + ": no frame could be decoded (corrupt or empty video)");
       return false;
     }
     item = FrameItem{};
@@ -82,7 +81,6 @@ class VideoStream : public FrameSource {
  private:
   cv::VideoCapture capture_;
   std::string name_;
-  bool camera_;
   long long expected_ = -1;
   long long read_ = 0;
   double fps_ = 0;
@@ -132,9 +130,10 @@ bool NaturalLess(const std::string& a, const std::string& b) {
 
 std::unique_ptr<FrameSource> OpenFrameSource(const std::string& input) {
   if (IsCameraIndex(input) && !fs::exists(input)) {
-    cv::VideoCapture camera(std::stoi(input));
-    if (!camera.isOpened()) throw InputError("camera " + input + ": cannot open (no such device or busy)");
-    return std::make_unique<VideoStream>(std::move(camera), "camera:" + input, true);
+    auto camera = std::make_shared<cv::VideoCapture>(std::stoi(input));
+    if (!camera->isOpened()) throw InputError("camera " + input + ": cannot open (no such device or busy)");
+    return OpenLiveSource([camera](cv::Mat& frame) { return camera->read(frame) ? Grab::kFrame : Grab::kNone; },
+                          "camera:" + input);
   }
   std::error_code ec;
   if (!fs::exists(input, ec)) throw InputError(input + ": no such file or directory");
@@ -154,7 +153,7 @@ std::unique_ptr<FrameSource> OpenFrameSource(const std::string& input) {
     } catch (const cv::Exception&) {
     }
     if (!video.isOpened()) throw InputError(input + ": cannot open video (corrupt file or unsupported codec)");
-    return std::make_unique<VideoStream>(std::move(video), input, false);
+    return std::make_unique<VideoStream>(std::move(video), input);
   }
   return std::make_unique<ImageFiles>(std::vector<std::string>{input});
 }

@@ -20,6 +20,9 @@ agronav_library(agronav_tools tools
   synth/objects.cpp
   synth/scene_sampler.cpp
   synth/synth_writer.cpp
+  sim/cross_track_plot.cpp
+  sim/field_simulation.cpp
+  sim/sim_config.cpp
   train/fused_augment.cpp
   train/fused_train_config.cpp
   train/fused_trainer.cpp

@@ -96,7 +96,8 @@ double DistanceToLabelledRows(const Line& line, const cv::Mat& label) {
 }
 
 TEST(Cli, EveryCommandHasHelp) {
-  for (const char* command : {"--help", "run --help", "demo --help", "train lines --help", "bench lines --help"}) {
+  for (const char* command :
+       {"--help", "run --help", "demo --help", "sim --help", "train lines --help", "bench lines --help"}) {
     const Outcome o = Agronav(command);
     EXPECT_EQ(o.exit_code, 0) << command;
     EXPECT_THAT(o.output, HasSubstr("--")) << command;
@@ -590,6 +591,27 @@ TEST(Cli, DemoWritesItsOutputs) {
   const auto records = Records(dir + "/demo/video/results.jsonl");
   ASSERT_EQ(records.size(), 6u);
   for (const json& r : records) EXPECT_EQ(r["status"], "ok");
+}
+
+// The closed loop with the shipped model: a person walks into the lane and a
+// tractor crosses it on 30 m of rows; the vehicle stops for each before it
+// could reach it (at 1 m/s, within 3.5 s of its entering the 5 m path; the
+// goal of 0.5 s is measured by scripts/simulate_navigation.sh, not held
+// here), raises no other stop, keeps to the lane and stops at the headland.
+TEST(Cli, SimStopsForHazardsWithTheDefaultModel) {
+  const std::string dir = test::ScratchDir();
+  const Outcome o = Agronav("sim --output " + dir + "/sim --length 30 --hazards 2 --seed 3 --threads 2");
+  ASSERT_EQ(o.exit_code, 0) << o.output;
+  const json s = json::parse(std::ifstream(dir + "/sim/summary.json"));
+  EXPECT_GE(s["hazards"]["total"].get<int>(), 1) << s.dump();
+  EXPECT_EQ(s["hazards"]["stopped"], s["hazards"]["total"]) << s.dump();
+  EXPECT_LE(s["hazards"]["max_delay_s"].get<double>(), 3.5) << s.dump();
+  EXPECT_EQ(s["false_stops"], 0) << s.dump();
+  EXPECT_EQ(s["departures"], 0) << s.dump();
+  EXPECT_LT(s["cross_track_m"]["mean"].get<double>(), 0.05) << s.dump();
+  EXPECT_GT(s["distance_m"].get<double>(), 30 - 5 - 1.5) << s.dump();
+  EXPECT_TRUE(fs::exists(dir + "/sim/sim.mp4"));
+  EXPECT_TRUE(fs::exists(dir + "/sim/cross_track.png"));
 }
 
 }  // namespace

@@ -15,12 +15,14 @@
 //
 // The model validated and saved is an exponential moving average of the
 // weights (weight_average). Validation: the mean F (EA thresholds) of each
-// line set of its kind, and the vegetation IoU of each segmentation set; the
+// line set of its kind, the vegetation IoU of each segmentation set, and the
+// mean IoU of human and vehicle (what the stops read) of each hazard set; the
 // metric is their mean (each score goes into validation.csv). Hold out whole
 // data sets.
 #pragma once
 
 #include <cstdint>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -49,6 +51,7 @@ struct FusedTrainConfig {
   std::vector<FusedTrainSource> sources;
   std::vector<std::string> validation_lines;  // row or boundary sets: mean F
   std::vector<std::string> validation_seg;    // segmentation sets: vegetation IoU
+  std::vector<std::string> validation_hazards;  // segmentation sets: mean IoU of human and vehicle
   int iterations = 8000;
   int batch_size = 8;
   double lr = 1e-3;           // AdamW
@@ -57,6 +60,10 @@ struct FusedTrainConfig {
   double poly_power = 0.9;
   double min_lr = 1e-5;
   double line_loss_weight = 10;
+  // Weights of adaptation classes in the cross-entropy (by name, e.g.
+  // {human: 4}); the others weigh 1. People and vehicles cover a small share
+  // of the pixels, and a stop must not miss them.
+  std::map<std::string, double> class_weights;
   // Decay of the weight average that is validated and saved (0: the raw
   // weights); 0.998 averages over about the last 500 iterations.
   double weight_average = 0.998;

@@ -15,6 +15,7 @@
 #pragma once
 
 #include <cstdint>
+#include <limits>
 #include <optional>
 #include <string>
 #include <vector>
@@ -46,6 +47,8 @@ struct FieldLayout {
   SoilKind soil = SoilKind::kDry;
   bool tyre_tracks = false;       // a tramline two lanes either side of the camera
   double stone_density = 0.04;    // chance of a stone per 0.12 m cell
+  // The rows end here (Y, metres): bare headland beyond. Infinity: no end.
+  double rows_end_m = std::numeric_limits<double>::infinity();
 };
 
 enum class ObjectKind { kHuman, kVehicle, kBuilding, kFence };
@@ -107,8 +110,11 @@ enum class Preset { kGround, kAerial, kMixed };
 Preset ParsePreset(const std::string& name);  // throws ConfigError
 std::string ToString(Preset preset);
 
-// A random scene of the preset, deterministic in (preset, size, seed).
-FieldScene SampleScene(Preset preset, ImageSize size, std::uint32_t seed);
+// A random scene of the preset, deterministic in (preset, size, seed,
+// hazards). hazards: every scene has a person or a vehicle in or near the
+// camera's path (for teaching and testing the stops: people and vehicles are
+// otherwise rare and far, a small share of the pixels).
+FieldScene SampleScene(Preset preset, ImageSize size, std::uint32_t seed, bool hazards = false);
 
 // Frames of a camera driving along a lane: smooth drift and steering,
 // bumps; deterministic in (preset, size, seed, frames).
@@ -122,6 +128,7 @@ struct SynthOptions {
   ImageSize size{640, 360};
   bool sequence = false;  // one camera drive (plus sequence.mp4) instead of independent images
   double fps = 10;
+  bool hazards = false;   // a person or a vehicle in or near the path of every image (SampleScene)
   bool show_progress = true;
 };
 

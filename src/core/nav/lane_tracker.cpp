@@ -1,5 +1,6 @@
 #include "agronav/lane_tracker.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 #include <fmt/format.h>
@@ -89,6 +90,7 @@ TrackedSteering LaneTracker::Output(TrackState state, std::string reason) const 
   out.steering = s;
   out.offset_std = std::sqrt(offset_.p00);
   out.heading_std_deg = std::sqrt(heading_.p00);
+  out.confidence = std::min(1.0, options_.offset_noise / std::max(1e-12, out.offset_std));
   out.offset_rate = offset_.rate;
   out.heading_rate_deg = heading_.rate;
   return out;

@@ -32,21 +32,63 @@ Tracking ParseTracking(const std::string& name) {
   throw ConfigError("tracking = '" + name + "': must be auto, on or off");
 }
 
+std::string ToString(DriveState state) {
+  switch (state) {
+    case DriveState::kFollow: return "follow";
+    case DriveState::kCoast: return "coast";
+    case DriveState::kStop: return "stop";
+  }
+  return "?";
+}
+
+LaneTrackerOptions NavigatorOptions::GroundTrackerDefaults() {
+  LaneTrackerOptions o;
+  o.offset_noise = 0.03;
+  o.offset_acceleration = 0.3;
+  return o;
+}
+
 void NavigatorOptions::Validate() const {
   pipeline.Validate();
   tracker.Validate();
   if (camera) camera->Validate();
+  ground_tracker.Validate();
+  stops.Validate();
 }
 
 Navigator::Navigator(NavigatorOptions options)
-    : options_((options.Validate(), std::move(options))), pipeline_(options_.pipeline), tracker_(options_.tracker) {}
+    : options_((options.Validate(), std::move(options))),
+      pipeline_(options_.pipeline),
+      tracker_(options_.tracker),
+      ground_tracker_(options_.ground_tracker),
+      stops_(options_.stops) {}
+
+void Navigator::Reset() {
+  tracker_.Reset();
+  ground_tracker_.Reset();
+  stops_.Reset();
+  last_lane_.reset();
+}
 
 NavState Navigator::Update(const cv::Mat& frame_bgr, double timestamp_s) {
   NavState s;
   s.timestamp_s = timestamp_s;
   s.frame = pipeline_.Process(frame_bgr);
-  s.tracked = tracking() ? tracker_.Update(timestamp_s, s.frame.lane.steering) : Untracked(s.frame.lane);
-  s.ground = Ground(s.frame);
+  if (!tracking()) {
+    s.tracked = Untracked(s.frame.lane);
+    s.ground = FrameGround(s.frame);
+    ObservePath(s.frame.lane.lane, s);
+  } else {
+    s.tracked = tracker_.Update(timestamp_s, s.frame.lane.steering);
+    // The track took this frame's lane: the path follows it; coasting, the
+    // last lane it took stands in.
+    const bool accepted = s.tracked.state == TrackState::kTracking;
+    if (accepted) last_lane_ = s.frame.lane.lane;
+    s.ground = TrackGround(timestamp_s, s.frame, s.tracked.state);
+    ObservePath(accepted ? s.frame.lane.lane : s.tracked.state == TrackState::kCoasting ? last_lane_ : std::nullopt, s);
+  }
+  const bool lane_lost = s.tracked.state == TrackState::kSearching || s.tracked.state == TrackState::kLost;
+  Decide(s, stops_.Update(timestamp_s, s.path, lane_lost));
   return s;
 }
 
@@ -54,13 +96,60 @@ NavState Navigator::Still(const cv::Mat& frame_bgr) {
   NavState s;
   s.frame = pipeline_.Process(frame_bgr);
   s.tracked = Untracked(s.frame.lane);
-  s.ground = Ground(s.frame);
+  s.ground = FrameGround(s.frame);
+  ObservePath(s.frame.lane.lane, s);
+  // One frame is all there is: what it shows decides.
+  StopOptions alone = options_.stops;
+  alone.hazard_frames = alone.row_end_frames = 1;
+  Decide(s, StopMonitor(alone).Update(0, s.path, s.tracked.state != TrackState::kTracking));
   return s;
 }
 
-std::optional<GroundSteering> Navigator::Ground(const FrameResult& frame) const {
+NavState Navigator::Missing(double timestamp_s) {
+  NavState s;
+  s.timestamp_s = timestamp_s;
+  s.frame.method = pipeline_.options().method;
+  s.frame.lane.reason = "no frame";
+  if (tracking()) {
+    s.tracked = tracker_.Update(timestamp_s, std::nullopt);
+    s.ground = TrackGround(timestamp_s, s.frame, s.tracked.state);
+  } else {
+    s.tracked = Untracked(s.frame.lane);
+  }
+  Decide(s, StopReason::kNoFrames);
+  return s;
+}
+
+std::optional<GroundSteering> Navigator::FrameGround(const FrameResult& frame) const {
   if (!options_.camera || frame.lane.status != LaneStatus::kOk) return std::nullopt;
   return GroundSteeringFrom(frame.lane.centerline, frame.size, *options_.camera);
+}
+
+std::optional<GroundSteering> Navigator::TrackGround(double timestamp_s, const FrameResult& frame, TrackState image) {
+  if (!options_.camera) return std::nullopt;
+  if (image == TrackState::kSearching || image == TrackState::kLost) {
+    ground_tracker_.Reset();
+    return std::nullopt;
+  }
+  // Only the frames the image track took: one gate decides what is an outlier.
+  std::optional<Steering> measured;
+  if (image == TrackState::kTracking)
+    if (const auto g = FrameGround(frame)) measured = Steering{0, g->offset_m, g->heading_deg};
+  const TrackedSteering t = ground_tracker_.Update(timestamp_s, measured);
+  if (!t.steering) return std::nullopt;
+  return GroundSteering{t.steering->offset, t.steering->heading_deg};
+}
+
+void Navigator::ObservePath(const std::optional<LaneBoundaries>& lane, NavState& s) const {
+  if (!lane || s.frame.labels.empty()) return;
+  s.corridor = CorridorOf(*lane, s.frame.size, options_.stops, options_.camera ? &*options_.camera : nullptr);
+  if (s.corridor) s.path = agronav::ObservePath(s.frame.labels, *s.corridor, options_.stops);
+}
+
+void Navigator::Decide(NavState& s, std::optional<StopReason> stop) const {
+  s.stop_reason = stop;
+  s.state = stop ? DriveState::kStop
+                 : s.tracked.state == TrackState::kCoasting ? DriveState::kCoast : DriveState::kFollow;
 }
 
 }  // namespace agronav

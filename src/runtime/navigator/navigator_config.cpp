@@ -1,4 +1,4 @@
-// YAML -> NavigatorOptions: the pipeline's keys and the tracking section.
+// YAML -> NavigatorOptions: the pipeline's keys, the tracking, camera and stops sections.
 #include <string>
 
 #include <yaml-cpp/yaml.h>
@@ -9,6 +9,35 @@
 #include "runtime/pipeline/pipeline_config.hpp"
 
 namespace agronav {
+namespace {
+
+void ReadTracker(Section& section, LaneTrackerOptions& t) {
+  section.Read("offset_noise", t.offset_noise);
+  section.Read("heading_noise_deg", t.heading_noise_deg);
+  section.Read("offset_acceleration", t.offset_acceleration);
+  section.Read("heading_acceleration_deg", t.heading_acceleration_deg);
+  section.Read("gate", t.gate);
+  section.Read("coast_s", t.coast_s);
+  section.Read("reacquire_frames", t.reacquire_frames);
+}
+
+void ReadStops(Section section, StopOptions& o) {
+  section.Read("enabled", o.enabled);
+  section.Read("corridor_margin", o.corridor_margin);
+  section.Read("lookahead_m", o.lookahead_m);
+  section.Read("lookahead_fraction", o.lookahead_fraction);
+  section.Read("min_hazard_pixels", o.min_hazard_pixels);
+  section.Read("hazard_frames", o.hazard_frames);
+  section.Read("clear_s", o.clear_s);
+  section.Read("row_bands", o.row_bands);
+  section.Read("row_end_ratio", o.row_end_ratio);
+  section.Read("min_row_cover", o.min_row_cover);
+  section.Read("row_end_frames", o.row_end_frames);
+  section.Read("no_frames_s", o.no_frames_s);
+  section.RejectUnknown();
+}
+
+}  // namespace
 
 NavigatorOptions LoadNavigatorOptions(const std::string& path) {
   const YAML::Node root = LoadYamlFile(path);
@@ -18,15 +47,12 @@ NavigatorOptions LoadNavigatorOptions(const std::string& path) {
   Section tracking = top.Child("tracking");
   std::string mode = ToString(options.tracking);
   tracking.Read("mode", mode);
-  LaneTrackerOptions& t = options.tracker;
-  tracking.Read("offset_noise", t.offset_noise);
-  tracking.Read("heading_noise_deg", t.heading_noise_deg);
-  tracking.Read("offset_acceleration", t.offset_acceleration);
-  tracking.Read("heading_acceleration_deg", t.heading_acceleration_deg);
-  tracking.Read("gate", t.gate);
-  tracking.Read("coast_s", t.coast_s);
-  tracking.Read("reacquire_frames", t.reacquire_frames);
+  ReadTracker(tracking, options.tracker);
+  Section ground = tracking.Child("ground");
+  ReadTracker(ground, options.ground_tracker);
+  ground.RejectUnknown();
   tracking.RejectUnknown();
+  ReadStops(top.Child("stops"), options.stops);
   if (root["camera"]) {
     Section camera = top.Child("camera");
     CameraCalibration c;

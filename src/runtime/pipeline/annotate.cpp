@@ -77,16 +77,33 @@ cv::Mat DrawResult(const FrameResult& result) {
 }
 
 cv::Mat DrawState(const NavState& state) {
+  if (state.frame.overlay.empty()) return {};  // no frame (Navigator::Missing): nothing to draw on
   cv::Mat image = DrawResult(state.frame);
+  // The corridor the stops read: orange, red when it holds a hazard.
+  if (state.corridor) {
+    std::vector<cv::Point> corners;
+    for (const Point& p : state.corridor->corners)
+      corners.emplace_back(static_cast<int>(std::lround(p.x)), static_cast<int>(std::lround(p.y)));
+    const bool hazard = state.path && (state.path->human || state.path->vehicle);
+    cv::polylines(image, corners, true, hazard ? cv::Scalar(0, 0, 255) : cv::Scalar(0, 140, 255),
+                  std::max(1, image.cols / 320), cv::LINE_AA);
+  }
   const TrackedSteering& t = state.tracked;
+  const std::string decision =
+      ToString(state.state) + (state.stop_reason ? ": " + ToString(*state.stop_reason) : std::string());
+  const cv::Scalar colour = state.state == DriveState::kStop    ? cv::Scalar(0, 0, 255)
+                            : state.state == DriveState::kCoast ? cv::Scalar(0, 200, 255)
+                                                                : cv::Scalar(0, 255, 0);
   if (!t.steering) {
-    DrawText(image, fmt::format("TRACK {}: {}", ToString(t.state), t.reason), 2, cv::Scalar(0, 0, 255));
+    DrawText(image, fmt::format("{}  track {}: {}", decision, ToString(t.state), t.reason), 2, colour);
     return image;
   }
   const Steering& s = *t.steering;
-  DrawText(image, fmt::format("TRACK {}  offset {:+.3f} (+-{:.3f})  heading {:+.1f} deg  t {:.2f} s", ToString(t.state),
-                              s.offset, t.offset_std, s.heading_deg, state.timestamp_s),
-           2, t.state == TrackState::kTracking ? cv::Scalar(0, 255, 0) : cv::Scalar(0, 200, 255));
+  const std::string ground =
+      state.ground ? fmt::format("  ground {:+.3f} m {:+.1f} deg", state.ground->offset_m, state.ground->heading_deg) : "";
+  DrawText(image, fmt::format("{}  track {} offset {:+.3f} (+-{:.3f}) heading {:+.1f} deg{}  t {:.2f} s", decision,
+                              ToString(t.state), s.offset, t.offset_std, s.heading_deg, ground, state.timestamp_s),
+           2, colour);
   // The tracked lane centre at the bottom row: a triangle pointing up.
   const int size = std::max(6, image.cols / 60);
   const int x = static_cast<int>(std::lround(image.cols / 2.0 + s.offset * image.cols));

@@ -85,6 +85,7 @@ PipelineOptions LoadPipelineOptions(const std::string& path) {
   const PipelineOptions options = ReadPipelineOptions(top, path);
   top.Child("tracking");  // the navigator's sections (LoadNavigatorOptions), allowed in the same file
   top.Child("camera");
+  top.Child("stops");
   top.RejectUnknown();
   return options;
 }

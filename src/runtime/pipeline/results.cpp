@@ -80,16 +80,24 @@ std::string ResultRecordJson(const std::string& source, long long frame, const F
 
 std::string ResultRecordJson(const std::string& source, long long frame, const NavState& state) {
   json record = FrameRecord(source, frame, state.frame);
-  record["timestamp_s"] = Round(state.timestamp_s, 1e-6);
+  record["t"] = Round(state.timestamp_s, 1e-6);
+  record["state"] = ToString(state.state);
+  record["stop_reason"] = state.stop_reason ? json(ToString(*state.stop_reason)) : json(nullptr);
   const TrackedSteering& t = state.tracked;
-  record["tracked"] = {{"state", ToString(t.state)},
-                       {"reason", t.reason.empty() ? json(nullptr) : json(t.reason)},
-                       {"steering", SteeringJson(t.steering)},
-                       {"offset_std", Round(t.offset_std, 1e-6)},
-                       {"heading_std_deg", Round(t.heading_std_deg, 1e-3)}};
-  record["ground_steering"] = state.ground ? json{{"offset_m", Round(state.ground->offset_m, 1e-4)},
-                                                  {"heading_deg", Round(state.ground->heading_deg, 1e-3)}}
-                                           : json(nullptr);
+  json tracking = {{"state", ToString(t.state)},
+                   {"reason", t.reason.empty() ? json(nullptr) : json(t.reason)},
+                   {"confidence", Round(t.confidence, 1e-4)}};
+  if (t.steering) {
+    tracking["offset_px"] = Round(t.steering->offset_px, kPixel);
+    tracking["offset"] = Round(t.steering->offset, 1e-6);
+    tracking["heading_deg"] = Round(t.steering->heading_deg, 1e-3);
+    tracking["offset_std"] = Round(t.offset_std, 1e-6);
+    tracking["heading_std_deg"] = Round(t.heading_std_deg, 1e-3);
+  }
+  record["tracking"] = tracking;
+  record["ground"] = state.ground ? json{{"cross_track_m", Round(state.ground->offset_m, 1e-4)},
+                                         {"heading_deg", Round(state.ground->heading_deg, 1e-3)}}
+                                  : json(nullptr);
   return record.dump();
 }
 

@@ -71,6 +71,8 @@ void WriteSummary(const RunSummary& s, const std::string& input, const Navigator
                       {"ok", s.ok},
                       {"no_lane", s.no_lane},
                       {"errors", s.errors},
+                      {"dropped_frames", s.dropped},
+                      {"no_frame_stops", s.no_frame_stops},
                       {"error_messages", s.error_messages},
                       {"end_note", s.end_note},
                       {"results", s.results_path},
@@ -86,7 +88,12 @@ void WriteSummary(const RunSummary& s, const std::string& input, const Navigator
 
 RunSummary RunNavigator(const std::string& input, Navigator& navigator, const RunOptions& options) {
   EnsureWritableDirectory(options.output_dir);
-  std::unique_ptr<FrameSource> source = OpenFrameSource(input);
+  return RunNavigator(OpenFrameSource(input), input, navigator, options);
+}
+
+RunSummary RunNavigator(std::unique_ptr<FrameSource> source, const std::string& input, Navigator& navigator,
+                        const RunOptions& options) {
+  EnsureWritableDirectory(options.output_dir);
   const fs::path dir(options.output_dir);
   RunSummary summary;
   summary.results_path = (dir / "results.jsonl").string();
@@ -105,24 +112,34 @@ RunSummary RunNavigator(const std::string& input, Navigator& navigator, const Ru
   if (options.max_frames >= 0 && (total < 0 || total > options.max_frames)) total = options.max_frames;
   const auto bar = MakeProgressBar(options.show_progress, "frames", total);
   const bool stills = !source->IsStream() && navigator.options().tracking == Tracking::kAuto;
-  // Cameras are timed by the clock (frames may be dropped), videos by their
-  // frame rate, files by files_fps.
+  // Live cameras are timed by their capture clock (stale frames dropped),
+  // videos by their frame rate, files by files_fps.
   const double period = 1.0 / (source->Fps() > 0 ? source->Fps() : options.files_fps);
   const auto start = std::chrono::steady_clock::now();
 
+  // The navigator's clock must move forward; a live camera's capture times
+  // and the wall clock of its silences come from two sources.
+  double last_time = -1;
+  auto next_time = [&](double t) { return last_time = std::max(t, last_time + 1e-6); };
   FrameItem item;
-  while ((options.max_frames < 0 || summary.frames < options.max_frames) && !(options.stop && *options.stop) &&
-         source->Next(item)) {
+  while ((options.max_frames < 0 || summary.frames < options.max_frames) && !(options.stop && *options.stop)) {
+    // A live camera: the newest frame, or a stop when none comes in time.
+    const FrameSource::Wait wait = source->NextWithin(item, navigator.options().stops.no_frames_s);
+    if (wait == FrameSource::Wait::kEnd) break;
+    if (wait == FrameSource::Wait::kTimeout) {
+      const double now = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+      ++summary.no_frame_stops;
+      results.WriteLine(ResultRecordJson(input, -1, navigator.Missing(next_time(now))));
+      continue;
+    }
     ++summary.frames;
     if (!item.error.empty()) {
       ++summary.errors;
       summary.error_messages.push_back(item.error);
       results.WriteLine(ErrorRecordJson(item.source, item.index, item.error));
     } else {
-      const bool camera = item.source.rfind("camera:", 0) == 0;
-      const double timestamp = camera ? std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count()
-                                      : item.index * period;
-      const NavState state = stills ? navigator.Still(item.bgr) : navigator.Update(item.bgr, timestamp);
+      const double timestamp = item.capture_s >= 0 ? item.capture_s : item.index * period;
+      const NavState state = stills ? navigator.Still(item.bgr) : navigator.Update(item.bgr, next_time(timestamp));
       const FrameResult& result = state.frame;
       (result.lane.status == LaneStatus::kOk ? summary.ok : summary.no_lane) += 1;
       seg_ms.push_back(result.timing.segmentation_ms);
@@ -140,6 +157,7 @@ RunSummary RunNavigator(const std::string& input, Navigator& navigator, const Ru
   if (bar) bar->Finish();
 
   summary.end_note = source->EndNote();
+  summary.dropped = source->Dropped();
   results.Commit();
   if (video && video->Commit()) summary.annotated_path = video->path();
   else if (options.write_annotated && !video) summary.annotated_path = pictures.string();

@@ -105,6 +105,7 @@ struct Shader {
   // Crop at ground point (x, y)? Sets the leaf shade in [0, 1].
   bool Crop(double x, double y, double& shade) const {
     const FieldLayout& f = scene.field;
+    if (y > f.rows_end_m) return false;  // the headland
     const std::uint32_t seed = scene.seed;
     const double xc = x - f.curvature_per_m * y * y;
     const double k = std::floor(xc / f.row_spacing_m);
@@ -138,12 +139,17 @@ struct Shader {
   // row's length: the crop / soil boundary of the ground truth.
   double EdgeHalfWidth() const {
     const FieldLayout& f = scene.field;
-    constexpr int kSamples = 400;
-    const double length = 40 * f.plant_spacing_m;
+    constexpr int kSamples = 2000;
+    const double length = 200 * f.plant_spacing_m;
+    // Along a stretch of row 0 (behind the camera, never past a headland),
+    // dx from its centre wherever it bends.
     auto covered_half = [&](double dx) {
       double shade = 0;
       int covered = 0;
-      for (int i = 0; i < kSamples; ++i) covered += Crop(0.5 * f.row_spacing_m + dx, 100.0 + length * i / kSamples, shade);
+      for (int i = 0; i < kSamples; ++i) {
+        const double y = -100.0 - length * i / kSamples;
+        covered += Crop(0.5 * f.row_spacing_m + dx + f.curvature_per_m * y * y, y, shade);
+      }
       return 2 * covered >= kSamples;
     };
     // Cover falls with the distance from the row centre: bisect to 1 mm.
@@ -233,7 +239,7 @@ struct Shader {
       const FieldLayout& f = scene.field;
       const double xc = x - f.curvature_per_m * y * y;
       const double dx = xc - (std::floor(xc / f.row_spacing_m) + 0.5) * f.row_spacing_m;
-      const bool crop = std::abs(dx) < mean_half_width;
+      const bool crop = std::abs(dx) < mean_half_width && y <= f.rows_end_m;
       colour = crop ? style.leaf * 0.8 : Soil(x, y);
       label = crop ? agroscapes::kCrop : agroscapes::kSoil;
     } else if (Crop(x, y, shade)) {

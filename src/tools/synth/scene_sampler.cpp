@@ -98,6 +98,21 @@ void AddObjects(Random& r, FieldScene& scene, bool aerial) {
         r.Uniform(20, 45));
 }
 
+// People and vehicles where a stop must see them: in the lane ahead or
+// beside it, near and far, one scene in three with both.
+void AddHazards(Random& r, FieldScene& scene, bool aerial) {
+  const CameraPose& p = scene.camera;
+  const double ahead = aerial ? p.height_m / std::tan(std::max(10.0, p.pitch_deg) * kPi / 180) : 0.0;
+  auto place = [&](double near_m, double far_m) { return p.forward_m + ahead + r.Uniform(aerial ? -2.0 : near_m, aerial ? 2.0 : far_m); };
+  const double choice = r.Uniform(0, 1);
+  if (choice < 0.67)
+    scene.objects.push_back({ObjectKind::kHuman, p.lateral_offset_m + r.Uniform(-1.5, 1.5), place(1.5, 14), 0, 0,
+                             static_cast<std::uint32_t>(r.Next())});
+  if (choice > 0.33)
+    scene.objects.push_back({ObjectKind::kVehicle, p.lateral_offset_m + r.Uniform(-3.5, 3.5), place(4, 25),
+                             r.Uniform(-180, 180), 0, static_cast<std::uint32_t>(r.Next())});
+}
+
 }  // namespace
 
 Preset ParsePreset(const std::string& name) {
@@ -111,7 +126,7 @@ std::string ToString(Preset preset) {
   return preset == Preset::kGround ? "ground" : preset == Preset::kAerial ? "aerial" : "mixed";
 }
 
-FieldScene SampleScene(Preset preset, ImageSize size, std::uint32_t seed) {
+FieldScene SampleScene(Preset preset, ImageSize size, std::uint32_t seed, bool hazards) {
   Random r(seed);
   const bool aerial = preset == Preset::kAerial || (preset == Preset::kMixed && r.Chance(0.5));
   FieldScene scene;
@@ -137,6 +152,7 @@ FieldScene SampleScene(Preset preset, ImageSize size, std::uint32_t seed) {
   }
   scene.look = SampleLook(r, aerial);
   AddObjects(r, scene, aerial);
+  if (hazards) AddHazards(r, scene, aerial);
   return scene;
 }
 

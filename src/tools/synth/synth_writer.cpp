@@ -91,13 +91,16 @@ int WriteSynthDataset(const SynthOptions& o) {
   if (o.count < 1) throw ConfigError("count = " + std::to_string(o.count) + ": must be >= 1");
   if (o.size.width < 32 || o.size.height < 32)
     throw ConfigError("size " + std::to_string(o.size.width) + "x" + std::to_string(o.size.height) + ": must be at least 32x32");
+  if (o.hazards && o.sequence) throw ConfigError("hazards: for independent images only, not a sequence");
   const fs::path dir(o.output_dir);
   for (const char* sub : {"images", "labels", "boundaries", "rows", "truth", "splits"})
     EnsureWritableDirectory((dir / sub).string());
 
-  const json manifest = {{"preset", ToString(o.preset)}, {"seed", o.seed},       {"count", o.count},
+  json manifest = {{"preset", ToString(o.preset)}, {"seed", o.seed},       {"count", o.count},
                          {"width", o.size.width},        {"height", o.size.height}, {"sequence", o.sequence},
                          {"fps", o.fps}};
+  // Written only when set, so that sets made before the option still match.
+  if (o.hazards) manifest["hazards"] = true;
   const fs::path manifest_path = dir / "synth.json";
   if (fs::exists(manifest_path)) {
     const json previous = json::parse(std::ifstream(manifest_path), nullptr, false);
@@ -118,7 +121,7 @@ int WriteSynthDataset(const SynthOptions& o) {
     (i % 10 == 9 ? val : train) += stem + "\n";
     const fs::path truth_path = dir / "truth" / (stem + ".json");
     const std::uint32_t seed = o.sequence ? o.seed : ItemSeed(o.seed, i);
-    const FieldScene scene = o.sequence ? scenes[i] : SampleScene(o.preset, o.size, seed);
+    const FieldScene scene = o.sequence ? scenes[i] : SampleScene(o.preset, o.size, seed, o.hazards);
     // A finished item is kept, unless a video has to be written again.
     if (!video && fs::exists(truth_path)) {
       if (bar) bar->Update(i + 1);

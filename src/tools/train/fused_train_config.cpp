@@ -1,3 +1,6 @@
+#include <algorithm>
+
+#include "agronav/classes.hpp"
 #include "agronav/error.hpp"
 #include "agronav/tools/fused_training.hpp"
 #include "core/yaml_section.hpp"
@@ -19,7 +22,13 @@ void FusedTrainConfig::Validate() const {
     if (!s.pseudo_labels.empty() && s.pseudo_labels != "excess-green")
       fail("sources.pseudo_labels", "must be excess-green or empty (" + s.dataset + ")");
   }
-  if (validation_lines.empty() && validation_seg.empty())
+  const auto& classes = Classes(ClassSet::kAdaptation);
+  for (const auto& [name, weight] : class_weights) {
+    if (std::none_of(classes.begin(), classes.end(), [&](const ClassInfo& c) { return c.name == name; }))
+      fail("class_weights." + name, "is not an adaptation class (soil, vegetation, sky, human, vehicle, building, fence, other)");
+    if (!(weight > 0)) fail("class_weights." + name, "must be > 0");
+  }
+  if (validation_lines.empty() && validation_seg.empty() && validation_hazards.empty())
     fail("validation", "must list at least one line or segmentation set (held-out data picks the best model)");
   if (iterations < 1) fail("iterations", "must be >= 1");
   if (batch_size < 1) fail("batch_size", "must be >= 1");
@@ -62,6 +71,7 @@ FusedTrainConfig LoadFusedTrainConfig(const std::string& path) {
   Section validation = top.Child("validation");
   validation.Read("lines", c.validation_lines);
   validation.Read("seg", c.validation_seg);
+  validation.Read("hazards", c.validation_hazards);
   validation.RejectUnknown();
   top.Read("iterations", c.iterations);
   top.Read("batch_size", c.batch_size);
@@ -73,6 +83,7 @@ FusedTrainConfig LoadFusedTrainConfig(const std::string& path) {
   optimizer.Read("min_lr", c.min_lr);
   optimizer.RejectUnknown();
   top.Read("line_loss_weight", c.line_loss_weight);
+  top.Read("class_weights", c.class_weights);
   top.Read("weight_average", c.weight_average);
   Section augment = top.Child("augment");
   augment.Read("crop_probability", c.crop_probability);

@@ -176,14 +176,29 @@ Batch MakeBatch(const FusedTrainConfig& c, const std::vector<SourceSet>& sets, i
   return batch;
 }
 
+// The cross-entropy's weight of each adaptation class (1 unless the config
+// names it); nothing when all weigh 1.
+std::optional<torch::Tensor> ClassWeightTensor(const FusedTrainConfig& c) {
+  if (c.class_weights.empty()) return std::nullopt;
+  const auto& classes = Classes(ClassSet::kAdaptation);
+  torch::Tensor weights = torch::ones({static_cast<int64_t>(classes.size())});
+  for (size_t i = 0; i < classes.size(); ++i)
+    if (const auto it = c.class_weights.find(classes[i].name); it != c.class_weights.end())
+      weights[static_cast<int64_t>(i)] = it->second;
+  return weights;
+}
+
 // The loss of a batch: class cross-entropy over labelled pixels plus the
 // weighted Hough BCE of the supervised kinds.
-torch::Tensor FusedLoss(nn::FusedNetworkImpl& network, const Batch& batch, double line_loss_weight) {
+torch::Tensor FusedLoss(nn::FusedNetworkImpl& network, const Batch& batch, double line_loss_weight,
+                        const std::optional<torch::Tensor>& class_weights) {
   const nn::FusedOutputs out = network.forward(batch.images);
   torch::Tensor loss = torch::zeros({}, torch::kFloat);
   if (batch.has_labels) {
     const torch::Tensor logits = nn::Resize(out.seg_logits, {batch.images.size(2), batch.images.size(3)});
-    loss = loss + F::cross_entropy(logits, batch.labels, F::CrossEntropyFuncOptions().ignore_index(kIgnoreLabel));
+    auto options = F::CrossEntropyFuncOptions().ignore_index(kIgnoreLabel);
+    if (class_weights) options.weight(*class_weights);
+    loss = loss + F::cross_entropy(logits, batch.labels, options);
   }
   const torch::Tensor supervised = batch.line_mask.sum();
   if (supervised.item<float>() > 0) {
@@ -205,8 +220,8 @@ struct LineValidation {
 };
 struct SegValidation {
   std::string name;
-  std::vector<cv::Mat> images;      // BGR, longer side at most max_side
-  std::vector<cv::Mat> vegetation;  // 1 vegetation, 0 other, 255 ignore
+  std::vector<cv::Mat> images;  // BGR, longer side at most max_side
+  std::vector<cv::Mat> labels;  // adaptation classes, 255 ignore
 };
 
 LineValidation PrepareLineValidation(const std::string& spec_text, const FusedTrainConfig& c) {
@@ -234,7 +249,7 @@ SegValidation PrepareSegValidation(const std::string& spec_text, const FusedTrai
     s.labels = ToAdaptation(ss.labels, data->classes());
     Shrink(s, c.max_side);
     v.images.push_back(s.image);
-    v.vegetation.push_back(VegetationLabels(s.labels, ClassSet::kAdaptation));
+    v.labels.push_back(s.labels);
   }
   return v;
 }
@@ -260,18 +275,39 @@ double ScoreLines(nn::FusedNetworkImpl& network, const FusedTrainConfig& c, cons
   return LineMetricsFrom(counts).mean_f;
 }
 
-double ScoreVegetation(nn::FusedNetworkImpl& network, const FusedTrainConfig& c, const SegValidation& v) {
-  ConfusionMatrix matrix(2);
+// The adaptation-class confusion of the network's labels over a set.
+ConfusionMatrix Confusion(nn::FusedNetworkImpl& network, const FusedTrainConfig& c, const SegValidation& v) {
+  ConfusionMatrix matrix(adaptation::kCount);
   for (size_t i = 0; i < v.images.size(); ++i) {
     const cv::Mat& image = v.images[i];
     const nn::FusedOutputs out = network.forward(LineBatch({ResizeForLines(image, c.input)}, true));
     const torch::Tensor labels =
         nn::ArgmaxOfResized(out.seg_logits.to(torch::kFloat), {{c.input.height, c.input.width}, {image.rows, image.cols}})[0]
             .contiguous();
-    const cv::Mat predicted(image.rows, image.cols, CV_8UC1, labels.data_ptr<std::uint8_t>());
-    matrix.Add(VegetationLabels(predicted, ClassSet::kAdaptation), v.vegetation[i]);
+    matrix.Add(cv::Mat(image.rows, image.cols, CV_8UC1, labels.data_ptr<std::uint8_t>()), v.labels[i]);
   }
-  return matrix.IoU()[1];
+  return matrix;
+}
+
+// Vegetation against everything else (the IoU of a two-class confusion).
+double ScoreVegetation(nn::FusedNetworkImpl& network, const FusedTrainConfig& c, const SegValidation& v) {
+  const ConfusionMatrix m = Confusion(network, c, v);
+  const int veg = adaptation::kVegetation;
+  long long hit = m.count(veg, veg), claimed = 0, labelled = 0;
+  for (int k = 0; k < m.num_classes(); ++k) {
+    claimed += m.count(k, veg);
+    labelled += m.count(veg, k);
+  }
+  const long long union_ = claimed + labelled - hit;
+  return union_ > 0 ? double(hit) / double(union_) : std::nan("");
+}
+
+// Mean IoU of human and vehicle; a class the set never shows nor the network
+// predicts counts as 1 (nothing to find, nothing claimed).
+double ScoreHazards(nn::FusedNetworkImpl& network, const FusedTrainConfig& c, const SegValidation& v) {
+  const std::vector<double> iou = Confusion(network, c, v).IoU();
+  auto score = [](double x) { return std::isnan(x) ? 1.0 : x; };
+  return 0.5 * (score(iou[adaptation::kHuman]) + score(iou[adaptation::kVehicle]));
 }
 
 // Each kind's share of parameter space that is a line, over the sources'
@@ -310,6 +346,7 @@ std::string Fingerprint(const FusedTrainConfig& c) {
       c.threshold);
   if (c.weight_average > 0) s += fmt::format("|average {}", c.weight_average);
   if (!c.init_from.empty()) s += "|init " + c.init_from;
+  for (const auto& [name, weight] : c.class_weights) s += fmt::format("|class {}*{}", name, weight);
   for (const FusedTrainSource& source : c.sources)
     s += fmt::format("|{}*{}", source.dataset, source.weight) +
          (source.pseudo_labels.empty() ? "" : "+" + source.pseudo_labels);
@@ -349,10 +386,12 @@ TrainSummary TrainFused(const FusedTrainConfig& config, const TrainRun& run) {
   for (const FusedTrainSource& s : config.sources) sources.push_back(PrepareSource(s, config.max_side, run.show_progress));
   std::vector<LineValidation> line_validation;
   for (const std::string& s : config.validation_lines) line_validation.push_back(PrepareLineValidation(s, config));
-  std::vector<SegValidation> seg_validation;
+  std::vector<SegValidation> seg_validation, hazard_validation;
   for (const std::string& s : config.validation_seg) seg_validation.push_back(PrepareSegValidation(s, config));
+  for (const std::string& s : config.validation_hazards) hazard_validation.push_back(PrepareSegValidation(s, config));
 
   nn::FusedNetworkImpl& network = *model.network;
+  const std::optional<torch::Tensor> class_weights = ClassWeightTensor(config);
   if (config.init_from.empty()) network.line_head()->SetOutputPrior(MeanTargets(sources, config));
   nn::ToChannelsLast(network);
   torch::optim::AdamW optimizer(network.parameters(),
@@ -386,7 +425,7 @@ TrainSummary TrainFused(const FusedTrainConfig& config, const TrainRun& run) {
     const double lr = LearningRate(config, iteration);
     for (auto& group : optimizer.param_groups()) static_cast<torch::optim::AdamWOptions&>(group.options()).lr(lr);
     optimizer.zero_grad();
-    const torch::Tensor loss = FusedLoss(network, batch, config.line_loss_weight);
+    const torch::Tensor loss = FusedLoss(network, batch, config.line_loss_weight, class_weights);
     loss.backward();
     optimizer.step();
     if (average) average->Update(iteration);
@@ -400,6 +439,8 @@ TrainSummary TrainFused(const FusedTrainConfig& config, const TrainRun& run) {
     std::vector<std::pair<std::string, double>> scores;
     for (const LineValidation& v : line_validation) scores.emplace_back(v.name, ScoreLines(validated, config, v));
     for (const SegValidation& v : seg_validation) scores.emplace_back(v.name, ScoreVegetation(validated, config, v));
+    for (const SegValidation& v : hazard_validation)
+      scores.emplace_back("hazards " + v.name, ScoreHazards(validated, config, v));
     network.train();
     const bool header = !std::filesystem::exists(validation_csv);
     std::ofstream csv(validation_csv, std::ios::app);

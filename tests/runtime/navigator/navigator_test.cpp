@@ -89,6 +89,75 @@ TEST(Navigator, ACalibratedCameraGivesTheGroundSteering) {
   EXPECT_FALSE(Navigator(Classical(Tracking::kOff)).Still(RenderFieldScene(scene).image).ground.has_value());
 }
 
+TEST(Navigator, FollowsThenCoastsThenStopsWhenFramesStop) {
+  const std::vector<cv::Mat> frames = Drive(3);
+  Navigator navigator(Classical(Tracking::kOn));
+  for (size_t i = 0; i < frames.size(); ++i) {
+    const NavState s = navigator.Update(frames[i], 0.1 * i);
+    EXPECT_EQ(s.state, DriveState::kFollow) << i;
+    EXPECT_FALSE(s.stop_reason.has_value()) << i;
+    ASSERT_TRUE(s.corridor.has_value()) << i;  // the path ahead of the lane
+    ASSERT_TRUE(s.path.has_value()) << i;
+    EXPECT_FALSE(s.path->human || s.path->vehicle || s.path->rows_end) << i;
+  }
+  // A frame without a lane: the track coasts, the vehicle with it.
+  const cv::Mat soil(180, 320, CV_8UC3, cv::Scalar(60, 90, 120));
+  EXPECT_EQ(navigator.Update(soil, 0.3).state, DriveState::kCoast);
+  // The camera stalls: a stop, whatever the track does.
+  const NavState missing = navigator.Missing(0.4);
+  EXPECT_EQ(missing.state, DriveState::kStop);
+  EXPECT_EQ(missing.stop_reason, StopReason::kNoFrames);
+  // Past coast_s without a lane: lost.
+  const NavState lost = navigator.Update(soil, 1.0);
+  EXPECT_EQ(lost.state, DriveState::kStop);
+  EXPECT_EQ(lost.stop_reason, StopReason::kLaneLost);
+}
+
+// A camera driving up to a headland: the navigator stops before the rows end
+// and holds the stop until reset.
+TEST(Navigator, StopsAtTheEndOfTheRow) {
+  FieldScene scene;
+  scene.size = {320, 180};
+  scene.field.rows_end_m = 6;
+  Navigator navigator(Classical(Tracking::kOn));
+  double stopped_at = -1;
+  for (int i = 0; i <= 60 && stopped_at < 0; ++i) {
+    scene.camera.forward_m = 0.1 * i;
+    const NavState s = navigator.Update(RenderFieldScene(scene).image, 0.1 * i);
+    if (s.state == DriveState::kStop) {
+      EXPECT_EQ(s.stop_reason, StopReason::kEndOfRow) << i;
+      stopped_at = scene.camera.forward_m;
+    }
+  }
+  ASSERT_GE(stopped_at, 0) << "no stop before the headland";
+  // The default lookahead (half way to the vanishing point) sees a few metres ahead.
+  EXPECT_GT(stopped_at, 1.0);
+  EXPECT_LT(stopped_at, 6.0);
+  scene.camera.forward_m = 0;  // back in the rows (the next one)
+  EXPECT_EQ(navigator.Update(RenderFieldScene(scene).image, 10).stop_reason, StopReason::kEndOfRow);
+  navigator.Reset();
+  EXPECT_EQ(navigator.Update(RenderFieldScene(scene).image, 11).state, DriveState::kFollow);
+}
+
+TEST(LoadNavigatorOptions, ReadsTheStopsAndTheGroundTrackerAndRefusesTypos) {
+  const std::string dir = test::ScratchDir();
+  std::ofstream(dir + "/run.yaml") << "method: classical\ntracking:\n  ground:\n    offset_noise: 0.05\n"
+                                      "stops:\n  lookahead_m: 7\n  hazard_frames: 3\n";
+  const NavigatorOptions options = LoadNavigatorOptions(dir + "/run.yaml");
+  EXPECT_EQ(options.ground_tracker.offset_noise, 0.05);
+  EXPECT_EQ(options.stops.lookahead_m, 7);
+  EXPECT_EQ(options.stops.hazard_frames, 3);
+  std::ofstream(dir + "/typo.yaml") << "stops:\n  lookahed_m: 7\n";
+  try {
+    LoadNavigatorOptions(dir + "/typo.yaml");
+    ADD_FAILURE() << "a typo was accepted";
+  } catch (const ConfigError& e) {
+    EXPECT_THAT(e.what(), ::testing::HasSubstr("stops.lookahed_m"));
+  }
+  std::ofstream(dir + "/bad.yaml") << "stops:\n  hazard_frames: 0\n";
+  EXPECT_THROW(LoadNavigatorOptions(dir + "/bad.yaml"), ConfigError);
+}
+
 TEST(LoadNavigatorOptions, ReadsTheTrackingSectionAndRefusesTypos) {
   const std::string dir = test::ScratchDir();
   std::ofstream(dir + "/run.yaml") << "method: classical\ntracking:\n  mode: off\n  coast_s: 1.5\n";

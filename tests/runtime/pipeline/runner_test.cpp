@@ -1,6 +1,9 @@
 #include "agronav/runner.hpp"
 
+#include <atomic>
+#include <chrono>
 #include <filesystem>
+#include <thread>
 #include <fstream>
 
 #include <gmock/gmock.h>
@@ -66,9 +69,16 @@ TEST(RunNavigator, DirectoryWithABadImageWritesEveryRecord) {
   EXPECT_EQ(records[0]["steering"].size(), 3u);
   EXPECT_EQ(records[1]["status"], "error");
   EXPECT_THAT(records[1]["reason"].get<std::string>(), HasSubstr("b.jpg"));
-  EXPECT_EQ(records[0]["tracked"]["state"], "tracking");  // stills (tracking auto): each image on its own
-  EXPECT_EQ(records[0]["tracked"]["steering"], records[0]["steering"]);
-  EXPECT_EQ(records[2]["tracked"]["state"], "searching");
+  EXPECT_EQ(records[0]["tracking"]["state"], "tracking");  // stills (tracking auto): each image on its own
+  EXPECT_EQ(records[0]["state"], "follow");
+  EXPECT_TRUE(records[0]["stop_reason"].is_null());
+  for (const char* key : {"offset_px", "offset", "heading_deg"})
+    EXPECT_EQ(records[0]["tracking"][key], records[0]["steering"][key]) << key;
+  EXPECT_EQ(records[2]["tracking"]["state"], "searching");
+  EXPECT_EQ(records[2]["state"], "stop");
+  EXPECT_EQ(records[2]["stop_reason"], "lane lost");
+  EXPECT_EQ(records[2]["tracking"]["confidence"], 0.0);
+  EXPECT_TRUE(records[2]["ground"].is_null());  // no calibrated camera
   EXPECT_EQ(records[2]["status"], "no_lane");
   EXPECT_TRUE(records[2]["lane"].is_null());
   EXPECT_TRUE(records[2]["reason"].is_string());
@@ -107,18 +117,78 @@ TEST(RunNavigator, VideoGivesAnAnnotatedVideoAndStopsAtMaxFrames) {
   ASSERT_EQ(records.size(), 4u);
   // A video is tracked: timestamps from its 10 fps, the tracked steering beside the frame's own.
   for (size_t i = 0; i < records.size(); ++i) {
-    EXPECT_NEAR(records[i]["timestamp_s"].get<double>(), 0.1 * i, 1e-6);
-    EXPECT_EQ(records[i]["tracked"]["state"], "tracking") << i;
-    EXPECT_FALSE(records[i]["tracked"]["steering"].is_null()) << i;
+    EXPECT_NEAR(records[i]["t"].get<double>(), 0.1 * i, 1e-6);
+    EXPECT_EQ(records[i]["tracking"]["state"], "tracking") << i;
+    EXPECT_EQ(records[i]["state"], "follow") << i;
+    EXPECT_TRUE(records[i]["tracking"]["offset"].is_number()) << i;
+    EXPECT_EQ(records[i]["tracking"]["confidence"], 1.0) << i;
   }
   // The first frame starts the track at its own measurement.
-  EXPECT_NEAR(records[0]["tracked"]["steering"]["offset"].get<double>(), records[0]["steering"]["offset"].get<double>(),
-              1e-6);
+  EXPECT_NEAR(records[0]["tracking"]["offset"].get<double>(), records[0]["steering"]["offset"].get<double>(), 1e-6);
   ASSERT_EQ(summary.annotated_path, dir + "/out/annotated.mp4");
   cv::VideoCapture annotated(summary.annotated_path);
   ASSERT_TRUE(annotated.isOpened());
   EXPECT_EQ(static_cast<int>(annotated.get(cv::CAP_PROP_FRAME_COUNT)), 4);
   EXPECT_FALSE(AnyPartialFile(dir + "/out"));
+}
+
+// A live camera that delivers frames, falls silent, then ends: its frames are
+// tracked on their capture times, and each silence of no_frames_s is a
+// record with the stop "no frames".
+TEST(RunNavigator, ALiveCameraThatFallsSilentStopsWithNoFrames) {
+  FieldScene scene;
+  scene.size = {320, 180};
+  const cv::Mat frame = RenderFieldScene(scene).image;
+  std::atomic<int> calls{0};
+  const auto silent_until = std::chrono::steady_clock::now() + std::chrono::seconds(60);
+  std::atomic<bool> silent{false};
+  std::chrono::steady_clock::time_point silence_start;
+  auto source = OpenLiveSource(
+      [&](cv::Mat& out) {
+        const int n = calls++;
+        if (n < 4) {
+          std::this_thread::sleep_for(std::chrono::milliseconds(30));
+          out = frame.clone();
+          return Grab::kFrame;
+        }
+        if (!silent) {
+          silence_start = std::chrono::steady_clock::now();
+          silent = true;
+        }
+        const auto now = std::chrono::steady_clock::now();
+        if (now - silence_start > std::chrono::milliseconds(450) || now > silent_until) return Grab::kEnd;
+        return Grab::kNone;
+      },
+      "camera:fake");
+  NavigatorOptions options;
+  options.pipeline.method = Method::kClassical;
+  options.stops.no_frames_s = 0.1;
+  Navigator navigator(options);
+  RunOptions run;
+  run.output_dir = test::ScratchDir() + "/out";
+  run.show_progress = false;
+  const RunSummary summary = RunNavigator(std::move(source), "camera:fake", navigator, run);
+  EXPECT_GE(summary.frames, 1);
+  EXPECT_EQ(summary.frames + summary.dropped, 4);
+  EXPECT_GE(summary.no_frame_stops, 2);
+  const auto records = ReadRecords(summary.results_path);
+  ASSERT_EQ(records.size(), static_cast<size_t>(summary.frames + summary.no_frame_stops));
+  int silences = 0;
+  double previous = -1;
+  for (const auto& r : records) {
+    EXPECT_GT(r["t"].get<double>(), previous);  // one clock, forward
+    previous = r["t"].get<double>();
+    if (r["frame"] == -1) {
+      ++silences;
+      EXPECT_EQ(r["state"], "stop");
+      EXPECT_EQ(r["stop_reason"], "no frames");
+    }
+  }
+  EXPECT_EQ(silences, summary.no_frame_stops);
+  EXPECT_EQ(records.back()["stop_reason"], "no frames");
+  const auto summary_json = nlohmann::json::parse(std::ifstream(run.output_dir + "/summary.json"));
+  EXPECT_EQ(summary_json["no_frame_stops"], summary.no_frame_stops);
+  EXPECT_EQ(summary_json["dropped_frames"], summary.dropped);
 }
 
 TEST(RunNavigator, UnwritableOutputFailsBeforeReading) {

@@ -1,5 +1,6 @@
 #include "agronav/tools/synth.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -125,6 +126,35 @@ TEST(RenderFieldScene, ObjectsGetTheirClasses) {
   const RenderedField f = RenderFieldScene(scene);
   for (int cls : {agroscapes::kHuman, agroscapes::kVehicle, agroscapes::kBuilding, agroscapes::kFence, agroscapes::kSky})
     EXPECT_GT(cv::countNonZero(f.labels == cls), 20) << Classes(ClassSet::kAgroscapes)[cls].name;
+}
+
+TEST(SampleScene, HazardsPutAPersonOrAVehicleNearThePath) {
+  for (std::uint32_t seed = 1; seed <= 30; ++seed) {
+    const FieldScene scene = SampleScene(Preset::kGround, {320, 180}, seed, true);
+    const bool near = std::any_of(scene.objects.begin(), scene.objects.end(), [&](const SceneObject& o) {
+      const bool hazard = o.kind == ObjectKind::kHuman || o.kind == ObjectKind::kVehicle;
+      const double ahead = o.y - scene.camera.forward_m;
+      return hazard && std::abs(o.x - scene.camera.lateral_offset_m) <= 3.5 && ahead >= 1.5 && ahead <= 25;
+    });
+    EXPECT_TRUE(near) << seed;
+  }
+}
+
+TEST(RenderFieldScene, NoCropBeyondTheEndOfTheRows) {
+  FieldScene scene;
+  scene.size = {320, 180};
+  scene.field.rows_end_m = 4;
+  const RenderedField field = RenderFieldScene(scene);
+  const PinholeCamera camera(scene.camera, scene.size);
+  int crop_beyond = 0, crop_before = 0;
+  for (int v = 0; v < field.labels.rows; ++v)
+    for (int u = 0; u < field.labels.cols; ++u) {
+      const auto ground = camera.GroundAt(u, v);
+      if (!ground || field.labels.at<std::uint8_t>(v, u) != agroscapes::kCrop) continue;
+      (ground->y > 4.05 ? crop_beyond : crop_before) += 1;
+    }
+  EXPECT_GT(crop_before, 500);
+  EXPECT_EQ(crop_beyond, 0);
 }
 
 TEST(SampleSequence, MovesSmoothlyAlongTheLane) {

@@ -157,9 +157,14 @@ TEST(FusedTrainConfig, BadConfigsNameTheField) {
   expect("sources: [{dataset: 'crdld:x'}]\n", "validation");
   expect(ok + "optimizer: {lr: -1}\n", "lr");
   expect(ok + "weight_average: 1\n", "weight_average");
-  std::ofstream(dir + "/good.yaml") << ok << "iterations: 7\naugment: {flip: false}\nweight_average: 0\ninit_from: m.agronav\n";
+  expect(ok + "class_weights: {person: 2}\n", "class_weights.person");
+  expect(ok + "class_weights: {human: 0}\n", "class_weights.human");
+  std::ofstream(dir + "/good.yaml") << ok << "iterations: 7\naugment: {flip: false}\nweight_average: 0\ninit_from: m.agronav\n"
+                                    << "class_weights: {human: 3, vehicle: 2}\n";
   const FusedTrainConfig c = LoadFusedTrainConfig(dir + "/good.yaml");
   EXPECT_EQ(c.iterations, 7);
+  EXPECT_EQ(c.class_weights.at("human"), 3);
+  EXPECT_EQ(c.class_weights.at("vehicle"), 2);
   EXPECT_EQ(c.weight_average, 0);
   EXPECT_EQ(c.init_from, "m.agronav");
   EXPECT_FALSE(c.flip);
