@@ -43,6 +43,9 @@ struct CameraCalibration {
 
   // Throws ConfigError naming the field (prefixed "camera.").
   void Validate() const;
+  // The ideal camera of these intrinsics (square pixels of focal fx, no
+  // distortion) at this mounting, at the world origin looking along +Y.
+  CameraPose IdealPose() const;
 };
 
 // The same from a lane's centerline points (top to bottom, in the pixels of

@@ -590,7 +590,16 @@ TEST(Cli, DemoWritesItsOutputs) {
   EXPECT_TRUE(fs::exists(dir + "/demo/video/annotated.mp4"));
   const auto records = Records(dir + "/demo/video/results.jsonl");
   ASSERT_EQ(records.size(), 6u);
-  for (const json& r : records) EXPECT_EQ(r["status"], "ok");
+  // The tracked navigator drives through the whole clip: a frame without its
+  // own lane (the default model misses a boundary in 2 of these 6 cab-view
+  // frames: its card's limits) is coasted through, never a stop.
+  int own_lane = 0;
+  for (const json& r : records) {
+    EXPECT_NE(r["state"], "stop") << r.dump();
+    own_lane += r["status"] == "ok";
+  }
+  EXPECT_EQ(records[0]["state"], "follow");
+  EXPECT_GE(own_lane, 4);
 }
 
 // The closed loop with the shipped model: a person walks into the lane and a

@@ -54,7 +54,7 @@ struct SimSummary {
   SimStats cross_track_m;  // |true cross-track error| over the frames driven in the rows
   SimStats heading_deg;    // |true heading error|
   int departures = 0;      // times the vehicle's centre left the lane's free soil (or overran the headland)
-  int false_stops = 0;     // stops with no hazard in the path and no headland ahead
+  int false_stops = 0;     // stops with no hazard in or close to the path (0.5 m) and no headland ahead
   int hazards_total = 0;    // hazards that came into the path (the corridor within the stops' lookahead)
   int hazards_stopped = 0;  // of those, the ones the vehicle stopped for while they were in it
   double hazards_max_delay_s = 0;  // from entering the path to the stop, over the stopped ones

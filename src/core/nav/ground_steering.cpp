@@ -66,15 +66,19 @@ std::optional<GroundSteering> GroundSteeringFrom(const std::vector<Point>& cente
   std::vector<cv::Point2d> normalized;
   cv::undistortPoints(distorted, normalized, k, camera.distortion);
   // An ideal camera of focal fx with square pixels sees them here.
-  CameraPose pose;
-  pose.height_m = camera.height_m;
-  pose.pitch_deg = camera.pitch_deg;
-  pose.roll_deg = camera.roll_deg;
-  pose.focal_px = camera.fx;
-  pose.principal_x = camera.cx;
-  pose.principal_y = camera.cy;
   const auto ideal = [&](const cv::Point2d& n) { return Point{camera.fx * n.x + camera.cx, camera.fx * n.y + camera.cy}; };
-  return SteeringOnGround(PinholeCamera(pose, camera.image), ideal(normalized[0]), ideal(normalized[1]));
+  return SteeringOnGround(PinholeCamera(camera.IdealPose(), camera.image), ideal(normalized[0]), ideal(normalized[1]));
+}
+
+CameraPose CameraCalibration::IdealPose() const {
+  CameraPose pose;
+  pose.height_m = height_m;
+  pose.pitch_deg = pitch_deg;
+  pose.roll_deg = roll_deg;
+  pose.focal_px = fx;
+  pose.principal_x = cx;
+  pose.principal_y = cy;
+  return pose;
 }
 
 }  // namespace agronav

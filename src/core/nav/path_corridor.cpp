@@ -25,14 +25,7 @@ std::optional<double> XAt(const Line& line, double y) {
 // ahead of a calibrated camera; the ideal camera of its intrinsics (the
 // distortion moves a row near the image centre little).
 std::optional<double> RowAhead(const CameraCalibration& camera, double distance_m, ImageSize size) {
-  CameraPose pose;
-  pose.height_m = camera.height_m;
-  pose.pitch_deg = camera.pitch_deg;
-  pose.roll_deg = camera.roll_deg;
-  pose.focal_px = camera.fx;
-  pose.principal_x = camera.cx;
-  pose.principal_y = camera.cy;
-  const auto p = PinholeCamera(pose, camera.image).Project(0, distance_m, 0);
+  const auto p = PinholeCamera(camera.IdealPose(), camera.image).Project(0, distance_m, 0);
   if (!p) return std::nullopt;
   return p->y * size.height / camera.image.height;
 }

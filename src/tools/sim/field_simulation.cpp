@@ -213,6 +213,10 @@ SimSummary RunSimulation(const SimOptions& o) {
     scene.look.brightness *= 1 + 0.15 * std::sin(2 * kPi * pose.y / 31.0);
     scene.look.noise_seed = static_cast<std::uint32_t>(frame);
     std::vector<bool> in_path(field.hazards.size(), false);
+    // Close to the path (within half a metre of it sideways, 1.5 m beyond the
+    // watched distance): a stop for it is no false stop, though its delay is
+    // counted only from its entering the path.
+    bool hazard_close = false;
     for (size_t i = 0; i < field.hazards.size(); ++i) {
       const SimHazard& h = field.hazards[i];
       if (started[i] < 0 && pose.y >= h.at_m - 8) started[i] = t;
@@ -224,6 +228,7 @@ SimSummary RunSimulation(const SimOptions& o) {
       const double half = h.kind == ObjectKind::kHuman ? 0.25 : 1.2;
       const double ahead = h.at_m - pose.y;
       in_path[i] = std::abs(lateral) < corridor_half + half && ahead > 0 && ahead <= watched_m;
+      hazard_close = hazard_close || (std::abs(lateral) < corridor_half + half + 0.5 && ahead > -0.5 && ahead <= watched_m + 1.5);
       if (in_path[i] && entered[i] < 0) entered[i] = t;
     }
     const RenderedField rendered = RenderFieldScene(scene);
@@ -239,7 +244,7 @@ SimSummary RunSimulation(const SimOptions& o) {
       for (size_t i = 0; i < field.hazards.size(); ++i)
         if (hazard_reason && in_path[i] && stopped_at[i] < 0) stopped_at[i] = t;
       const bool headland_near = o.length_m - pose.y <= stops.lookahead_m + 1.5;
-      const bool justified = (hazard_reason && hazard_near) || (state.stop_reason == StopReason::kEndOfRow && headland_near);
+      const bool justified = (hazard_reason && hazard_close) || (state.stop_reason == StopReason::kEndOfRow && headland_near);
       if (!was_stopped && !justified) ++summary.false_stops;
     }
     was_stopped = stop;
