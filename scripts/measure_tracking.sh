@@ -2,8 +2,9 @@
 # Issue 18's tracking goals on synthetic drives with a known truth: the
 # frame-to-frame jitter of the steering offset (median and p95 of
 # |offset(t) - offset(t-1)|, fractions of the width) with tracking on and
-# off, and the tracked offset's lag behind the truth (the shift, in frames,
-# that best aligns the two). `agronav synth --sequence` renders the drives.
+# off (and the truth's own, which the drive's steering makes), and the
+# tracked offset's lag behind the truth (the shift, in frames, that best
+# aligns the two). `agronav synth --sequence` renders the drives.
 #   [SEEDS="11 12 13"] [FLAGS="--model M"] scripts/measure_tracking.sh [build/bin/agronav]
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
@@ -37,11 +38,12 @@ for seed in seeds:
     truth = [json.load(open(f"{d}/truth/{i:06}.json")) for i in range(200)]
     true = [t["steering"]["offset"] if t["steering"] else None for t in truth]
     on, off = offsets(f"{d}/run-on/results.jsonl", "tracking"), offsets(f"{d}/run-off/results.jsonl", "frame")
-    (m_on, p_on), (m_off, p_off) = jitter(on), jitter(off)
+    (m_on, p_on), (m_off, p_off), (m_true, p_true) = jitter(on), jitter(off), jitter(true)
     def error(shift):
         pairs = [(on[i], true[i - shift]) for i in range(max(0, shift), len(on)) if on[i] is not None and true[i - shift] is not None]
         return statistics.mean((a - b) ** 2 for a, b in pairs)
     lag = min(range(0, 6), key=error)
     print(f"seed {seed}: jitter median {m_on:.4f} W on / {m_off:.4f} W off (ratio {m_on / max(m_off, 1e-9):.2f}), "
-          f"p95 {p_on:.4f} / {p_off:.4f} (ratio {p_on / max(p_off, 1e-9):.2f}); lag {lag} frames")
+          f"p95 {p_on:.4f} / {p_off:.4f} (ratio {p_on / max(p_off, 1e-9):.2f}); the truth's own {m_true:.4f} / {p_true:.4f}; "
+          f"lag {lag} frames")
 PY

@@ -285,8 +285,9 @@ SimSummary RunSimulation(const SimOptions& o) {
       const bool out = std::abs(error.cross_track_m) > free_half;
       if (out && !outside) ++summary.departures;
       outside = out;
-      // Steer on the tracked ground lane (coasting included), then move.
-      if (state.ground) steer_deg = PursuitSteer(*state.ground, o);
+      // Steer on the tracked ground lane; coasting, hold the last command
+      // (the track's prediction knows nothing of the vehicle's own turning).
+      if (state.ground && state.state == DriveState::kFollow) steer_deg = PursuitSteer(*state.ground, o);
       const double step = o.speed_mps * dt;
       const double yaw = pose.yaw_deg * kRad;
       pose.x += step * std::sin(yaw);
