@@ -1,6 +1,7 @@
 // Reading frames safely and writing outputs atomically.
 #pragma once
 
+#include <fstream>
 #include <string>
 
 #include <opencv2/core.hpp>
@@ -36,6 +37,25 @@ void WriteTextAtomic(const std::string& path, const std::string& text);
 // Renames a finished partial file onto `path`, the last step of every
 // atomic write. Throws OutputError.
 void CommitPartial(const std::string& partial, const std::string& path);
+
+// A text file written line by line as "<path>.partial" (flushed each line)
+// and renamed onto `path` by Commit; removed if never committed. Throws
+// OutputError when it cannot be written.
+class PartialTextFile {
+ public:
+  explicit PartialTextFile(std::string path);
+  ~PartialTextFile();
+  PartialTextFile(const PartialTextFile&) = delete;
+  PartialTextFile& operator=(const PartialTextFile&) = delete;
+  void WriteLine(const std::string& line);
+  void Commit();
+
+ private:
+  std::string path_;
+  std::string partial_;
+  std::ofstream out_;
+  bool committed_ = false;
+};
 
 // Throws OutputError unless `dir` exists (it is created) and is writable.
 void EnsureWritableDirectory(const std::string& dir);

@@ -138,6 +138,30 @@ void CommitPartial(const std::string& partial, const std::string& path) {
   if (ec) throw OutputError(path + ": cannot rename from " + partial + " (" + ec.message() + ")");
 }
 
+PartialTextFile::PartialTextFile(std::string path)
+    : path_(std::move(path)), partial_(path_ + ".partial"), out_(partial_) {
+  if (!out_) throw OutputError(path_ + ": cannot write");
+}
+
+PartialTextFile::~PartialTextFile() {
+  if (!committed_) {
+    std::error_code ec;
+    std::filesystem::remove(partial_, ec);
+  }
+}
+
+void PartialTextFile::WriteLine(const std::string& line) {
+  out_ << line << '\n';
+  out_.flush();
+  if (!out_) throw OutputError(path_ + ": write failed (disk full?)");
+}
+
+void PartialTextFile::Commit() {
+  out_.close();
+  CommitPartial(partial_, path_);
+  committed_ = true;
+}
+
 void EnsureWritableDirectory(const std::string& dir) {
   std::error_code ec;
   fs::create_directories(dir, ec);

@@ -94,6 +94,7 @@ std::pair<double, double> EdgesAt(const PathCorridor& c, double y) {
 // corridor's far row when it stands inside the lookahead; its foot decides.
 long long PixelsStandingIn(const cv::Mat& labels, std::uint8_t label, const PathCorridor& c, int min_pixels) {
   const cv::Mat mask = labels == label;
+  if (cv::countNonZero(mask) < min_pixels) return 0;  // the usual frame: nothing to label
   cv::Mat ids, stats, centroids;
   const int n = cv::connectedComponentsWithStats(mask, ids, stats, centroids, 8, CV_32S);
   long long pixels = 0;

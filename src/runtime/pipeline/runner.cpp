@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <chrono>
 #include <filesystem>
-#include <fstream>
 #include <map>
 
 #include <nlohmann/json.hpp>
@@ -26,36 +25,6 @@ double Median(std::vector<double> v) {
   const size_t n = v.size();
   return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
 }
-
-// A text file appended frame by frame and renamed into place at the end.
-class PartialFile {
- public:
-  explicit PartialFile(std::string path) : path_(std::move(path)), partial_(path_ + ".partial"), out_(partial_) {
-    if (!out_) throw OutputError(path_ + ": cannot write");
-  }
-  ~PartialFile() {
-    if (!committed_) {
-      std::error_code ec;
-      fs::remove(partial_, ec);
-    }
-  }
-  void WriteLine(const std::string& line) {
-    out_ << line << '\n';
-    out_.flush();
-    if (!out_) throw OutputError(path_ + ": write failed (disk full?)");
-  }
-  void Commit() {
-    out_.close();
-    CommitPartial(partial_, path_);
-    committed_ = true;
-  }
-
- private:
-  std::string path_;
-  std::string partial_;
-  std::ofstream out_;
-  bool committed_ = false;
-};
 
 // annotated/<stem>.jpg, with the frame index added when two inputs share a stem.
 std::string PictureName(const std::string& source, long long index, std::map<std::string, int>& used) {
@@ -97,7 +66,7 @@ RunSummary RunNavigator(std::unique_ptr<FrameSource> source, const std::string& 
   const fs::path dir(options.output_dir);
   RunSummary summary;
   summary.results_path = (dir / "results.jsonl").string();
-  PartialFile results(summary.results_path);
+  PartialTextFile results(summary.results_path);
 
   std::unique_ptr<AtomicVideoWriter> video;
   const fs::path pictures = dir / "annotated";

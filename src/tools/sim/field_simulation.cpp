@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
-#include <fstream>
 #include <optional>
 
 #include <fmt/format.h>
@@ -175,8 +174,7 @@ SimSummary RunSimulation(const SimOptions& o) {
   Navigator navigator(nav_options);
   const StopOptions& stops = nav_options.stops;
 
-  std::ofstream results((dir / "results.jsonl.partial").string());
-  if (!results) throw OutputError((dir / "results.jsonl").string() + ": cannot write");
+  PartialTextFile results((dir / "results.jsonl").string());
   std::unique_ptr<AtomicVideoWriter> video;
   if (o.write_video) video = std::make_unique<AtomicVideoWriter>((dir / "sim.mp4").string(), o.fps);
 
@@ -193,7 +191,9 @@ SimSummary RunSimulation(const SimOptions& o) {
   std::vector<double> started(field.hazards.size(), -1);   // when each began to move
   std::vector<double> entered(field.hazards.size(), -1);   // when each first was in the path
   std::vector<double> stopped_at(field.hazards.size(), -1);  // the first stop for each while in the path
-  std::vector<double> cross_track, heading, plot_distance, plot_error;
+  // Over the frames driven in the rows: the distance, the signed cross-track
+  // error, the heading error.
+  std::vector<double> driven_m, cross_track, heading;
   SimSummary summary;
   bool outside = false, was_stopped = false;
   double steer_deg = 0;
@@ -237,7 +237,7 @@ SimSummary RunSimulation(const SimOptions& o) {
 
     // Was the stop called for? A hazard in the path, or the headland ahead.
     const bool stop = state.state == DriveState::kStop;
-    const bool hazard_near = std::any_of(in_path.begin(), in_path.end(), [](bool b) { return b; });
+    const bool any_in_path = std::any_of(in_path.begin(), in_path.end(), [](bool b) { return b; });
     if (stop) {
       const bool hazard_reason =
           state.stop_reason == StopReason::kHumanInPath || state.stop_reason == StopReason::kVehicleInPath;
@@ -257,7 +257,7 @@ SimSummary RunSimulation(const SimOptions& o) {
                      {"cross_track_m", error.cross_track_m},
                      {"heading_deg", error.heading_deg},
                      {"steer_deg", steer_deg},
-                     {"hazard_in_path", hazard_near}};
+                     {"hazard_in_path", any_in_path}};
     if (state.path) {
       std::vector<double> cover;
       for (double v : state.path->vegetation_cover) cover.push_back(std::round(v * 1000) / 1000);
@@ -267,7 +267,7 @@ SimSummary RunSimulation(const SimOptions& o) {
                                {"vegetation_cover", cover},
                                {"rows_end", state.path->rows_end}};
     }
-    results << record.dump() << '\n';
+    results.WriteLine(record.dump());
     if (video) video->Write(DrawState(state));
 
     if (stop && state.stop_reason == StopReason::kEndOfRow) break;
@@ -277,10 +277,9 @@ SimSummary RunSimulation(const SimOptions& o) {
     }
     if (!stop) {
       if (pose.y < o.length_m) {
-        cross_track.push_back(std::abs(error.cross_track_m));
+        driven_m.push_back(pose.y);
+        cross_track.push_back(error.cross_track_m);
         heading.push_back(std::abs(error.heading_deg));
-        plot_distance.push_back(pose.y);
-        plot_error.push_back(error.cross_track_m);
       }
       const bool out = std::abs(error.cross_track_m) > free_half;
       if (out && !outside) ++summary.departures;
@@ -307,12 +306,13 @@ SimSummary RunSimulation(const SimOptions& o) {
     ++summary.hazards_stopped;
     summary.hazards_max_delay_s = std::max(summary.hazards_max_delay_s, stopped_at[i] - entered[i]);
   }
-  summary.cross_track_m = StatsOf(cross_track, true);
+  std::vector<double> off_track(cross_track.size());
+  std::transform(cross_track.begin(), cross_track.end(), off_track.begin(), [](double e) { return std::abs(e); });
+  summary.cross_track_m = StatsOf(off_track, true);
   summary.heading_deg = StatsOf(heading, false);
-  results.close();
-  CommitPartial((dir / "results.jsonl.partial").string(), (dir / "results.jsonl").string());
+  results.Commit();
   if (video) video->Commit();
-  WriteCrossTrackPlot(plot_distance, plot_error, free_half, (dir / "cross_track.png").string());
+  WriteCrossTrackPlot(driven_m, cross_track, free_half, (dir / "cross_track.png").string());
   WriteTextAtomic((dir / "summary.json").string(), SummaryJson(summary).dump(2) + "\n");
   return summary;
 }
