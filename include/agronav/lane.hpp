@@ -75,6 +75,10 @@ std::vector<Point> CenterlineFrom(const LaneBoundaries& lane, ImageSize size, co
 // Offset and heading of the lane (see the file comment for the conventions).
 Steering SteeringFrom(const LaneBoundaries& lane, ImageSize size, const LaneOptions& options);
 
+// The lane's width at the bottom row, a fraction of the image width (0 for
+// a horizontal boundary, which has no width there).
+double LaneWidth(const LaneBoundaries& lane, ImageSize size);
+
 // The same from centerline points (a least-squares line x = a + b y through
 // them); nothing for fewer than two distinct rows.
 std::optional<Steering> SteeringFromCenterline(const std::vector<Point>& points, ImageSize size);

@@ -8,9 +8,19 @@
 // coasted through on the prediction for a bounded time, and a new lane that
 // several frames agree on replaces the track (re-acquisition).
 //
+// The lane's width (at the bottom row) is the field's row spacing seen by
+// the camera: it does not jump. A frame whose lane is much wider or narrower
+// than the track's is another lane (a missed row makes a lane two rows wide,
+// whose centre is a row and whose heading is that row's), an outlier that
+// cannot start a new track while the old one coasts; after a loss, a lane
+// as wide as the last track's starts again at once, a narrower or somewhat
+// wider one only once several frames agree on it, and one about twice as
+// wide or more (a row missed) never, until Reset.
+//
 //   LaneTracker tracker;
 //   for (each frame) {
-//     const TrackedSteering s = tracker.Update(t_seconds, result.lane.steering);
+//     const TrackedSteering s = tracker.Update(t_seconds, result.lane.steering,
+//                                              result.lane.lane ? LaneWidth(*result.lane.lane, size) : 0);
 //     if (s.steering) steer(s.steering->offset);  // kTracking or kCoasting
 //   }
 //
@@ -44,6 +54,9 @@ struct LaneTrackerOptions {
   // This many consecutive outliers that agree with each other (within the
   // gate, measured against the first of them) start a new track.
   int reacquire_frames = 3;
+  // A lane whose width differs from the track's by more than this share of
+  // it is another lane. 0: the width is not checked.
+  double width_tolerance = 0.3;
 
   // Throws ConfigError naming the field, the value and the rule.
   void Validate() const;
@@ -77,9 +90,11 @@ class LaneTracker {
   explicit LaneTracker(LaneTrackerOptions options = {});
 
   // timestamp_s: strictly increasing (throws InputError otherwise);
-  // measurement: the frame's steering, nothing for a frame without a lane.
+  // measurement: the frame's steering, nothing for a frame without a lane;
+  // lane_width: its lane's width in any fixed unit (LaneWidth), 0 when not
+  // measured (the width check is then skipped for this frame).
   // offset_px of the result is the measurement's offset_px scaled as its offset.
-  TrackedSteering Update(double timestamp_s, const std::optional<Steering>& measurement);
+  TrackedSteering Update(double timestamp_s, const std::optional<Steering>& measurement, double lane_width = 0);
 
   // Forgets the track (e.g. at the end of a row, before turning into the next).
   void Reset();
@@ -99,6 +114,11 @@ class LaneTracker {
 
   TrackedSteering Output(TrackState state, std::string reason) const;
   bool Agrees(const Steering& a, const Steering& b) const;
+  bool WidthAgrees(double track_width, double lane_width) const;
+  // Counts a measurement towards a new track: whether reacquire_frames
+  // consecutive ones now agree (offset, heading and width).
+  bool Confirms(const Steering& measurement, double lane_width);
+  std::string AnotherLane(double lane_width) const;  // the reason for refusing it
 
   LaneTrackerOptions options_;
   bool tracking_ = false;
@@ -108,7 +128,9 @@ class LaneTracker {
   double last_accepted_ = 0;
   double pixels_per_offset_ = 0;  // offset_px / offset of the last measurement
   Axis offset_, heading_;
+  double width_ = 0;  // the accepted lanes' width, smoothed; 0 while unmeasured
   std::optional<Steering> candidate_;  // the first of the outliers that agree
+  double candidate_width_ = 0;
   int candidate_count_ = 0;
 };
 

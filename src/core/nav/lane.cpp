@@ -68,6 +68,12 @@ Steering SteeringFrom(const LaneBoundaries& lane, ImageSize size, const LaneOpti
   return steering;
 }
 
+double LaneWidth(const LaneBoundaries& lane, ImageSize size) {
+  const double bottom = size.height - 1.0;
+  const auto left = XAtRow(lane.left, bottom), right = XAtRow(lane.right, bottom);
+  return left && right ? (*right - *left) / size.width : 0.0;
+}
+
 std::optional<Steering> SteeringFromCenterline(const std::vector<Point>& points, ImageSize size) {
   if (points.size() < 2) return std::nullopt;
   double my = 0, mx = 0;

@@ -8,6 +8,12 @@
 #include "agronav/error.hpp"
 
 namespace agronav {
+namespace {
+
+// Share of each accepted frame's lane width in the track's width.
+constexpr double kWidthSmoothing = 0.2;
+
+}  // namespace
 
 void LaneTrackerOptions::Validate() const {
   const auto positive = [](const char* field, double value) {
@@ -21,6 +27,8 @@ void LaneTrackerOptions::Validate() const {
   if (!(coast_s >= 0)) throw ConfigError(fmt::format("tracking.coast_s = {}: must be >= 0", coast_s));
   if (reacquire_frames < 1)
     throw ConfigError(fmt::format("tracking.reacquire_frames = {}: must be >= 1", reacquire_frames));
+  if (!(width_tolerance >= 0 && width_tolerance < 1))
+    throw ConfigError(fmt::format("tracking.width_tolerance = {}: must be in [0, 1)", width_tolerance));
 }
 
 std::string ToString(TrackState state) {
@@ -78,6 +86,27 @@ bool LaneTracker::Agrees(const Steering& a, const Steering& b) const {
   return d_offset * d_offset / (2 * r_offset) + d_heading * d_heading / (2 * r_heading) <= options_.gate;
 }
 
+bool LaneTracker::WidthAgrees(double track_width, double lane_width) const {
+  if (options_.width_tolerance == 0 || track_width <= 0 || lane_width <= 0) return true;
+  return std::abs(lane_width - track_width) <= options_.width_tolerance * track_width;
+}
+
+bool LaneTracker::Confirms(const Steering& measurement, double lane_width) {
+  if (candidate_ && Agrees(*candidate_, measurement) && WidthAgrees(candidate_width_, lane_width)) {
+    ++candidate_count_;
+  } else {
+    candidate_ = measurement;
+    candidate_width_ = lane_width;
+    candidate_count_ = 1;
+  }
+  return candidate_count_ >= options_.reacquire_frames;
+}
+
+std::string LaneTracker::AnotherLane(double lane_width) const {
+  return fmt::format("another lane: {:.3f} wide, the track's {:.3f} (tolerance {:.0f}%)", lane_width, width_,
+                     100 * options_.width_tolerance);
+}
+
 TrackedSteering LaneTracker::Output(TrackState state, std::string reason) const {
   TrackedSteering out;
   out.state = state;
@@ -96,7 +125,8 @@ TrackedSteering LaneTracker::Output(TrackState state, std::string reason) const 
   return out;
 }
 
-TrackedSteering LaneTracker::Update(double timestamp_s, const std::optional<Steering>& measurement) {
+TrackedSteering LaneTracker::Update(double timestamp_s, const std::optional<Steering>& measurement,
+                                    double lane_width) {
   if (!std::isfinite(timestamp_s) || (started_ && timestamp_s <= last_time_))
     throw InputError(fmt::format("lane tracker: timestamp {} s is not after the previous frame's {} s", timestamp_s,
                                  last_time_));
@@ -104,11 +134,13 @@ TrackedSteering LaneTracker::Update(double timestamp_s, const std::optional<Stee
   started_ = true;
   last_time_ = timestamp_s;
   if (measurement && measurement->offset != 0) pixels_per_offset_ = measurement->offset_px / measurement->offset;
+  if (!measurement || !std::isfinite(lane_width)) lane_width = 0;
 
   const auto start = [&](const Steering& m) {
     // The rate that a second of the modelled acceleration builds up.
     offset_.Start(m.offset, options_.offset_noise, options_.offset_acceleration);
     heading_.Start(m.heading_deg, options_.heading_noise_deg, options_.heading_acceleration_deg);
+    if (lane_width > 0) width_ = lane_width;
     tracking_ = ever_tracked_ = true;
     last_accepted_ = timestamp_s;
     candidate_.reset();
@@ -116,32 +148,40 @@ TrackedSteering LaneTracker::Update(double timestamp_s, const std::optional<Stee
     return Output(TrackState::kTracking, "");
   };
   if (!tracking_) {
-    if (measurement) return start(*measurement);
-    return Output(ever_tracked_ ? TrackState::kLost : TrackState::kSearching, "no lane in this frame");
+    if (!measurement)
+      return Output(ever_tracked_ ? TrackState::kLost : TrackState::kSearching, "no lane in this frame");
+    // The field's lanes keep their width through a loss: a lane as wide as
+    // the last track's starts again at once, one of another width (another
+    // field, or a camera moved) once reacquire_frames agree on it, but never
+    // one about twice as wide or more: that spans a missed row, and a
+    // stopped vehicle sees the same miss in every frame.
+    if (WidthAgrees(width_, lane_width)) return start(*measurement);
+    const bool missed_rows = lane_width >= (2 - options_.width_tolerance) * width_;
+    if (!missed_rows && Confirms(*measurement, lane_width)) return start(*measurement);
+    return Output(TrackState::kLost, AnotherLane(lane_width) +
+                                         (missed_rows ? ": a row missed, never a new track" : ", not yet confirmed"));
   }
-
   offset_.Predict(dt, options_.offset_acceleration);
   heading_.Predict(dt, options_.heading_acceleration_deg);
   std::string reason = "no lane in this frame";
-  if (measurement) {
+  if (measurement && !WidthAgrees(width_, lane_width)) {
+    // Not this field's lane: neither an update nor the start of a new track.
+    reason = AnotherLane(lane_width);
+  } else if (measurement) {
     const double nis = offset_.InnovationSquared(measurement->offset, options_.offset_noise) +
                        heading_.InnovationSquared(measurement->heading_deg, options_.heading_noise_deg);
     if (nis <= options_.gate) {
       offset_.Correct(measurement->offset, options_.offset_noise);
       heading_.Correct(measurement->heading_deg, options_.heading_noise_deg);
+      // The width drifts only with the camera's pose: a slow average.
+      if (lane_width > 0) width_ = width_ > 0 ? width_ + kWidthSmoothing * (lane_width - width_) : lane_width;
       last_accepted_ = timestamp_s;
       candidate_.reset();
       candidate_count_ = 0;
       return Output(TrackState::kTracking, "");
     }
     // An outlier, or the first frames of a new lane: several that agree replace the track.
-    if (candidate_ && Agrees(*candidate_, *measurement)) {
-      ++candidate_count_;
-    } else {
-      candidate_ = measurement;
-      candidate_count_ = 1;
-    }
-    if (candidate_count_ >= options_.reacquire_frames) return start(*measurement);
+    if (Confirms(*measurement, lane_width)) return start(*measurement);
     reason = fmt::format("outlier: offset {:.3f}, heading {:.1f} deg far from the track (innovation {:.1f} > gate {:.1f})",
                          measurement->offset, measurement->heading_deg, nis, options_.gate);
   }

@@ -13,9 +13,14 @@
 
 #include "nn/bfloat16_bits.hpp"
 #include "nn/kernels/bilinear_taps.hpp"
+#include "nn/kernels/float_lanes.hpp"
 #include "nn/kernels/quantized_map.hpp"
 #include "nn/kernels/x86/avx512_lanes.hpp"
 #include "nn/routed_loop.hpp"
+
+// RowPlain's vectors (float_lanes.hpp) never cross a call: GCC's ABI note
+// for the builds without AVX, given at the end of the file, does not apply.
+#pragma GCC diagnostic ignored "-Wpsabi"
 
 namespace agronav::nn {
 namespace {
@@ -26,6 +31,7 @@ struct StepWeights {
   std::vector<float> skip;        // [S][C]: input k's weight for each channel, times an int8 skip's scale
   std::vector<float> classifier;  // [K rounded up to 8 or 16][C], the rows past K zero
   std::vector<float> bias;        // as many, the same padding
+  std::vector<float> classifier_by_channel;  // the classifier transposed, [C][K rounded up]: the plain loop's
   // For bfloat16 products only: S rounded up to even; the skip weights of
   // inputs 2i and 2i + 1 side by side, [S / 2][C][2]; the classifier's.
   int64_t paired_inputs = 0;
@@ -49,6 +55,9 @@ StepWeights WeightsOf(const torch::Tensor& skip_weight, const torch::Tensor& cla
     const torch::Tensor bias = classifier_bias.to(torch::kFloat).contiguous();
     w.bias.assign(padded, 0.0f);
     std::copy_n(bias.data_ptr<float>(), w.classes, w.bias.begin());
+    w.classifier_by_channel.resize(w.classifier.size());
+    for (int64_t k = 0; k < padded; ++k)
+      for (int64_t c = 0; c < w.channels; ++c) w.classifier_by_channel[c * padded + k] = w.classifier[k * w.channels + c];
   }
   if (!bfloat16) return w;
   w.paired_inputs = (w.inputs + 1) / 2 * 2;
@@ -80,27 +89,39 @@ struct RowLoop {
 };
 
 // The plain loop (the portable and AVX2 routes), also for shapes the
-// AVX-512 one does not take.
+// AVX-512 one does not take. Eight channels, then eight classes, at a time
+// (float_lanes.hpp): summed in memory (a pass over C per skip input, a store and reload per
+// channel of the classifier's sums) the loop ran at the speed of its
+// stores, and in eight scalar locals GCC 12 did not vectorise it. Each sum
+// keeps its order: a channel's blend, then its skip inputs in order; a
+// class's channels in order.
 struct RowPlain {
+
   static AGRONAV_LOOP_BODY void Run(const float* skip, const float* blended, const BilinearTap* taps, int64_t width,
                                     const StepWeights& w, float* out) {
     const int64_t s_count = w.inputs, c_count = w.channels;
+    const int64_t k_padded = static_cast<int64_t>(w.bias.size());  // a multiple of kFloatLanes
     std::vector<float> h(c_count);
     for (int64_t x = 0; x < width; ++x, skip += s_count, out += w.classes) {
       const float* a = blended + taps[x].lo * c_count;
       const float* b = blended + taps[x].hi * c_count;
       const float hi = taps[x].w_hi, lo = 1.0f - hi;
-      for (int64_t c = 0; c < c_count; ++c) h[c] = lo * a[c] + hi * b[c];
-      for (int64_t k = 0; k < s_count; ++k) {
-        const float* wk = w.skip.data() + k * c_count;
-        for (int64_t c = 0; c < c_count; ++c) h[c] += wk[c] * skip[k];
+      int64_t c = 0;
+      for (; c + kFloatLanes <= c_count; c += kFloatLanes) {
+        FloatLanes v = lo * LoadLanes(a + c) + hi * LoadLanes(b + c);
+        for (int64_t k = 0; k < s_count; ++k) v += LoadLanes(w.skip.data() + k * c_count + c) * skip[k];
+        StoreLanes(h.data() + c, MaxLanes(v, 0.0f));
       }
-      for (int64_t c = 0; c < c_count; ++c) h[c] = std::max(h[c], 0.0f);
-      for (int64_t k = 0; k < w.classes; ++k) {
-        const float* wk = w.classifier.data() + k * c_count;
-        float sum = 0;
-        for (int64_t c = 0; c < c_count; ++c) sum += wk[c] * h[c];
-        out[k] = w.bias[k] + sum;
+      for (; c < c_count; ++c) {
+        float v = lo * a[c] + hi * b[c];
+        for (int64_t k = 0; k < s_count; ++k) v += w.skip[k * c_count + c] * skip[k];
+        h[c] = std::max(v, 0.0f);
+      }
+      for (int64_t k0 = 0; k0 < k_padded; k0 += kFloatLanes) {
+        FloatLanes sums{};
+        for (int64_t ch = 0; ch < c_count; ++ch)
+          sums += LoadLanes(w.classifier_by_channel.data() + ch * k_padded + k0) * h[ch];
+        for (int64_t j = 0; j < kFloatLanes && k0 + j < w.classes; ++j) out[k0 + j] = w.bias[k0 + j] + sums[j];
       }
     }
   }

@@ -23,13 +23,21 @@ struct Geometry {
 // The activations the loops apply themselves (the others run after them).
 bool LoopActivates(Activation act) { return act != Activation::kSigmoid; }
 
-float Activated(float v, Activation act) {
+// The activation over n sums, one loop per kind so that each vectorises.
+// Inlined into each route's build: an out-of-line scalar helper called per
+// element from the AVX2 loop ran 7x slower than the portable build (its SSE
+// code after the loop's AVX: a state-transition stall on every call).
+AGRONAV_LOOP_BODY void Activate(float* __restrict x, int64_t n, Activation act) {
+  const auto each = [&](auto f) {
+    for (int64_t i = 0; i < n; ++i) x[i] = f(x[i]);
+  };
   switch (act) {
-    case Activation::kReLU: return std::max(v, 0.0f);
-    case Activation::kReLU6: return std::min(std::max(v, 0.0f), 6.0f);
-    case Activation::kHardSwish: return v * std::min(std::max(v + 3.0f, 0.0f), 6.0f) / 6.0f;
-    case Activation::kHardSigmoid: return std::min(std::max(v + 3.0f, 0.0f), 6.0f) / 6.0f;
-    default: return v;
+    case Activation::kReLU: return each([](float v) { return std::max(v, 0.0f); });
+    case Activation::kReLU6: return each([](float v) { return std::min(std::max(v, 0.0f), 6.0f); });
+    case Activation::kHardSwish:
+      return each([](float v) { return v * std::min(std::max(v + 3.0f, 0.0f), 6.0f) / 6.0f; });
+    case Activation::kHardSigmoid: return each([](float v) { return std::min(std::max(v + 3.0f, 0.0f), 6.0f) / 6.0f; });
+    default: return;
   }
 }
 
@@ -46,6 +54,9 @@ AGRONAV_LOOP_BODY void MultiplyAdd(float* __restrict acc, const float* __restric
 
 // One output row of one batch item. Float32 output pixels are their own
 // sums; bfloat16 ones are summed in `scratch` (C floats) and rounded once.
+// (Eight channels at a time in registers over all taps, as the up step's
+// plain loop does, measured slower here: the taps' walk once per eight
+// channels.)
 template <typename T>
 struct PlainRow {
   static AGRONAV_LOOP_BODY void Run(const T* in, const float* taps, const float* bias, const Geometry& g, int64_t oy,
@@ -63,8 +74,7 @@ struct PlainRow {
           MultiplyAdd(acc, taps + (ky * g.kw + kx) * g.c, in + (iy * g.w + ix) * g.c, g.c);
         }
       }
-      if (g.act != Activation::kNone)
-        for (int64_t i = 0; i < g.c; ++i) acc[i] = Activated(acc[i], g.act);
+      Activate(acc, g.c, g.act);
       if constexpr (!std::is_same_v<T, float>)
         for (int64_t i = 0; i < g.c; ++i) pixel[i] = FloatToBFloat16(acc[i]);
     }
@@ -89,7 +99,7 @@ struct PlainRow {
 AGRONAV_AVX512 inline __m512 Relu6(__m512 v) {
   return _mm512_min_ps(_mm512_max_ps(v, _mm512_setzero_ps()), _mm512_set1_ps(6.0f));
 }
-// In the order of Activated (and libtorch): hardswish is v * relu6(v + 3) / 6.
+// In the order of Activate (and libtorch): hardswish is v * relu6(v + 3) / 6.
 AGRONAV_AVX512 inline __m512 Activated16(__m512 v, Activation act) {
   const __m512 six = _mm512_set1_ps(6.0f);
   switch (act) {

@@ -79,7 +79,8 @@ NavState Navigator::Update(const cv::Mat& frame_bgr, double timestamp_s) {
     s.ground = FrameGround(s.frame);
     ObservePath(s.frame.lane.lane, s);
   } else {
-    s.tracked = tracker_.Update(timestamp_s, s.frame.lane.steering);
+    const double width = s.frame.lane.lane ? LaneWidth(*s.frame.lane.lane, s.frame.size) : 0;
+    s.tracked = tracker_.Update(timestamp_s, s.frame.lane.steering, width);
     // The track took this frame's lane: the path follows it; coasting, the
     // last lane it took stands in.
     const bool accepted = s.tracked.state == TrackState::kTracking;

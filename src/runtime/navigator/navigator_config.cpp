@@ -19,6 +19,7 @@ void ReadTracker(Section& section, LaneTrackerOptions& t) {
   section.Read("gate", t.gate);
   section.Read("coast_s", t.coast_s);
   section.Read("reacquire_frames", t.reacquire_frames);
+  section.Read("width_tolerance", t.width_tolerance);
 }
 
 void ReadStops(Section section, StopOptions& o) {

@@ -24,6 +24,9 @@ TEST(EstimateLane, PicksThePairBracketingTheBottomCentre) {
   EXPECT_TRUE(lane.reason.empty());
   EXPECT_DOUBLE_EQ(lane.lane->left.p2.x, 200);
   EXPECT_DOUBLE_EQ(lane.lane->right.p2.x, 450);
+  EXPECT_DOUBLE_EQ(LaneWidth(*lane.lane, kSize), 250.0 / 640);
+  // A horizontal boundary has no width at the bottom row.
+  EXPECT_EQ(LaneWidth({Line{{0, 100}, {639, 100}}, lane.lane->right}, kSize), 0.0);
 }
 
 TEST(EstimateLane, WeakLinesBetweenRowsDoNotBoundTheLane) {

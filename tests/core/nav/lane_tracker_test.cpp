@@ -127,6 +127,69 @@ TEST(LaneTracker, TakesANewLaneThatSeveralFramesAgreeOn) {
   EXPECT_NEAR(b.steering->offset, 0.5, 0.01);
 }
 
+// A closed-loop drive's failure (agronav sim, seed 1): the detector missed
+// the lane's left row for half a second and bracketed the bottom centre by
+// the rows on either side of it, a lane twice as wide whose centre is the
+// missed row and whose heading is that row's. Those frames agree with each
+// other, so without the width they replaced the track.
+TEST(LaneTracker, ALaneOfAnotherWidthIsNeverTakenForTheTrack) {
+  LaneTracker tracker;
+  for (int i = 0; i < 20; ++i) tracker.Update(i * 0.1, Measured(0.0, -1.5), 0.30);
+  for (int i = 0; i < 5; ++i) {
+    const TrackedSteering s = tracker.Update(2.0 + 0.1 * i, Measured(-0.15, 14), 0.60);
+    ASSERT_EQ(s.state, TrackState::kCoasting) << i;
+    EXPECT_THAT(s.reason, ::testing::HasSubstr("another lane"));
+    EXPECT_NEAR(s.steering->offset, 0.0, 0.01);
+  }
+  const TrackedSteering back = tracker.Update(2.5, Measured(0.005, -1.0), 0.29);
+  EXPECT_EQ(back.state, TrackState::kTracking);
+  EXPECT_NEAR(back.steering->offset, 0.0, 0.01);
+
+  // The same frames without their width: three agreeing ones take over.
+  LaneTracker blind;
+  for (int i = 0; i < 20; ++i) blind.Update(i * 0.1, Measured(0.0, -1.5));
+  TrackedSteering s;
+  for (int i = 0; i < 3; ++i) s = blind.Update(2.0 + 0.1 * i, Measured(-0.15, 14));
+  EXPECT_EQ(s.state, TrackState::kTracking);
+  EXPECT_NEAR(s.steering->offset, -0.15, 1e-9);
+}
+
+TEST(LaneTracker, ANewLaneOfTheTracksWidthIsTakenAndAfterLossAnyLane) {
+  LaneTracker tracker;
+  for (int i = 0; i < 20; ++i) tracker.Update(i * 0.1, Measured(0.0, 0), 0.30);
+  // The neighbouring lane, as wide (within 30%): re-acquired after three frames.
+  tracker.Update(2.0, Measured(0.5, 1), 0.33);
+  tracker.Update(2.1, Measured(0.5, 1), 0.33);
+  EXPECT_EQ(tracker.Update(2.2, Measured(0.5, 1), 0.33).state, TrackState::kTracking);
+  // Lost (no lane for longer than coast_s): a lane as wide as the last
+  // track's starts again at once ...
+  for (int i = 0; i < 7; ++i) tracker.Update(2.3 + 0.1 * i, std::nullopt);
+  EXPECT_EQ(tracker.Update(3.0, std::nullopt).state, TrackState::kLost);
+  EXPECT_EQ(tracker.Update(3.1, Measured(0.1, 0), 0.31).state, TrackState::kTracking);
+  // ... one twice as wide (a row missed) never, however many frames show
+  // it (a stopped vehicle sees the same miss in each) ...
+  for (int i = 0; i < 6; ++i) tracker.Update(3.2 + 0.1 * i, std::nullopt);
+  ASSERT_EQ(tracker.Update(3.8, std::nullopt).state, TrackState::kLost);
+  for (int i = 0; i < 10; ++i) {
+    const TrackedSteering s = tracker.Update(3.9 + 0.1 * i, Measured(-0.15, 14), 0.60);
+    ASSERT_EQ(s.state, TrackState::kLost) << i;
+    EXPECT_THAT(s.reason, ::testing::HasSubstr("a row missed"));
+  }
+  // ... and one of another width (another field, a camera moved) once
+  // reacquire_frames agree on it.
+  const TrackedSteering first = tracker.Update(5.0, Measured(0.02, 1), 0.20);
+  EXPECT_EQ(first.state, TrackState::kLost);
+  EXPECT_THAT(first.reason, ::testing::HasSubstr("not yet confirmed"));
+  EXPECT_EQ(tracker.Update(5.1, Measured(0.02, 1), 0.20).state, TrackState::kLost);
+  EXPECT_EQ(tracker.Update(5.2, Measured(0.02, 1), 0.20).state, TrackState::kTracking);
+  // A tolerance of 0 turns the check off.
+  LaneTrackerOptions off;
+  off.width_tolerance = 0;
+  LaneTracker unchecked(off);
+  unchecked.Update(0.0, Measured(0.0, 0), 0.30);
+  EXPECT_EQ(unchecked.Update(0.1, Measured(0.0, 0), 0.90).state, TrackState::kTracking);
+}
+
 TEST(LaneTracker, SearchesUntilTheFirstLaneAndResetForgets) {
   LaneTracker tracker;
   EXPECT_EQ(tracker.Update(0.0, std::nullopt).state, TrackState::kSearching);
@@ -150,6 +213,9 @@ TEST(LaneTracker, TimeMustMoveForwardAndOptionsAreChecked) {
   }
   bad = {};
   bad.coast_s = -1;
+  EXPECT_THROW(LaneTracker{bad}, ConfigError);
+  bad = {};
+  bad.width_tolerance = 1;
   EXPECT_THROW(LaneTracker{bad}, ConfigError);
 }
 
