@@ -51,6 +51,7 @@ make_arm64_sysroot() {
   local sysroot=$1
   [ -f "$sysroot/.agronav-complete" ] && return 0
   rm -rf "$sysroot"
+  mkdir -p "$(dirname "$sysroot")"  # mmdebstrap needs the target's parent (a clean clone has no build-arm64/)
   if ! mmdebstrap --variant=extract --arch=arm64 --include="$arm64_libraries" bookworm "$sysroot"; then
     echo "setup: cannot make the arm64 sysroot (mmdebstrap needs a Debian mirror)" >&2
     return 3

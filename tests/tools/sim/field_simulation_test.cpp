@@ -88,7 +88,9 @@ TEST(SampleSimField, SpreadsTheHazardsAlongTheRows) {
   for (size_t i = 0; i < f.hazards.size(); ++i) {
     EXPECT_GE(f.hazards[i].at_m, 10);
     EXPECT_LE(f.hazards[i].at_m, o.length_m - 15);
-    if (i > 0) EXPECT_GT(f.hazards[i].at_m, f.hazards[i - 1].at_m);
+    if (i > 0) {
+      EXPECT_GT(f.hazards[i].at_m, f.hazards[i - 1].at_m);
+    }
   }
   EXPECT_EQ(f.scene.field.rows_end_m, o.length_m);
 }
