@@ -90,13 +90,12 @@ struct RowLoop {
 
 // The plain loop (the portable and AVX2 routes), also for shapes the
 // AVX-512 one does not take. Eight channels, then eight classes, at a time
-// (float_lanes.hpp): summed in memory (a pass over C per skip input, a store and reload per
-// channel of the classifier's sums) the loop ran at the speed of its
-// stores, and in eight scalar locals GCC 12 did not vectorise it. Each sum
-// keeps its order: a channel's blend, then its skip inputs in order; a
-// class's channels in order.
+// (float_lanes.hpp): summed in memory (a pass over C per skip input, a store
+// and reload per channel of the classifier's sums) the loop ran at the speed
+// of its stores, and in eight scalar locals GCC 12 did not vectorise it.
+// Each sum keeps its order: a channel's blend, then its skip inputs in
+// order; a class's channels in order.
 struct RowPlain {
-
   static AGRONAV_LOOP_BODY void Run(const float* skip, const float* blended, const BilinearTap* taps, int64_t width,
                                     const StepWeights& w, float* out) {
     const int64_t s_count = w.inputs, c_count = w.channels;

@@ -10,7 +10,9 @@
 #include "nn/routed_loop.hpp"
 
 // Always inlined, these functions never pass a vector by the ABI that GCC
-// warns of for the builds without AVX (a file that uses them silences it: GCC gives it at the file's end).
+// warns of (-Wpsabi) for the builds without AVX: silenced here for their
+// definitions; GCC repeats the note at the end of a file that uses them, so
+// that file silences it too.
 #pragma GCC diagnostic push
 #pragma GCC diagnostic ignored "-Wpsabi"
 
@@ -26,7 +28,6 @@ AGRONAV_LOOP_BODY FloatLanes LoadLanes(const float* p) {
 }
 AGRONAV_LOOP_BODY void StoreLanes(float* p, FloatLanes v) { std::memcpy(p, &v, sizeof v); }
 AGRONAV_LOOP_BODY FloatLanes MaxLanes(FloatLanes v, float s) { return v > s ? v : s - FloatLanes{}; }
-AGRONAV_LOOP_BODY FloatLanes MinLanes(FloatLanes v, float s) { return v < s ? v : s - FloatLanes{}; }
 
 }  // namespace agronav::nn
 

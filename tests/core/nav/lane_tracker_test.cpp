@@ -154,7 +154,7 @@ TEST(LaneTracker, ALaneOfAnotherWidthIsNeverTakenForTheTrack) {
   EXPECT_NEAR(s.steering->offset, -0.15, 1e-9);
 }
 
-TEST(LaneTracker, ANewLaneOfTheTracksWidthIsTakenAndAfterLossAnyLane) {
+TEST(LaneTracker, ANewLaneOfTheTracksWidthIsTakenAndAfterALossOneOfAnotherWidthOnlyConfirmed) {
   LaneTracker tracker;
   for (int i = 0; i < 20; ++i) tracker.Update(i * 0.1, Measured(0.0, 0), 0.30);
   // The neighbouring lane, as wide (within 30%): re-acquired after three frames.

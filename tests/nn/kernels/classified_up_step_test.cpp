@@ -55,7 +55,8 @@ INSTANTIATE_TEST_SUITE_P(Seg, ClassifiedUpStepLoop, test::EveryKernelRoute(), te
 
 // Exact doubling, the odd sizes of frames that do not halve evenly, a shrink
 // and equal sizes; channel counts of 1 to 8 vectors and one the AVX-512 loop
-// leaves to the portable one (40); 1, 8 (the Agronav classes), 11, 16 and 19
+// leaves to the portable one (40), and one that is not a multiple of 8 (20:
+// the plain loop's eight-channel vectors and its tail); 1, 8 (the Agronav classes), 11, 16 and 19
 // classes (the AVX-512 loop's two reductions, and again the portable loop);
 // a batch of two; odd and even widths (pixels in pairs and one left over);
 // an odd count of skip channels (bfloat16 products take them in pairs).
@@ -68,7 +69,7 @@ TEST_P(ClassifiedUpStepLoop, IsLibtorchsSkipConvolutionResizeAddReluAndClassifie
   for (const Case& k : {Case{36, 44, 18, 22, 16, 128, 8}, Case{35, 45, 18, 23, 16, 128, 8}, Case{9, 12, 18, 23, 3, 32, 11},
                         Case{7, 5, 7, 5, 5, 16, 1}, Case{12, 9, 6, 5, 16, 48, 16}, Case{10, 14, 5, 7, 7, 40, 8},
                         Case{8, 10, 4, 5, 16, 128, 19}, Case{6, 7, 3, 4, 2, 112, 13},
-                        Case{11, 13, 6, 7, 7, 64, 16}}) {
+                        Case{11, 13, 6, 7, 7, 64, 16}, Case{9, 11, 5, 6, 3, 20, 8}}) {
     const std::string what = std::to_string(k.h) + "x" + std::to_string(k.w) + " from " + std::to_string(k.coarse_h) +
                              "x" + std::to_string(k.coarse_w) + ", " + std::to_string(k.skip_channels) + " -> " +
                              std::to_string(k.channels) + " -> " + std::to_string(k.classes);
