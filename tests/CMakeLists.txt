@@ -53,6 +53,7 @@ add_executable(agronav_tests
   runtime/fused/shipped_fused_model_test.cpp
   runtime/lines/shipped_line_model_test.cpp
   runtime/navigator/navigator_test.cpp
+  runtime/lines/line_batch_test.cpp
   runtime/lines/nn/deep_hough_test.cpp
   runtime/lines/nn/line_network_test.cpp
   runtime/pipeline/annotate_test.cpp
@@ -61,6 +62,7 @@ add_executable(agronav_tests
   runtime/pipeline/runner_test.cpp
   runtime/seg/shipped_model_test.cpp
   runtime/seg/nn/lraspp_reference_test.cpp
+  runtime/seg/nn/mobilenetv3_test.cpp
   runtime/seg/nn/networks_test.cpp
   tools/bench/operator_profile_test.cpp
   tools/data/contact_sheet_test.cpp

@@ -44,6 +44,12 @@ std::string KernelNote(bool bf16_asked, bool int8_asked) {
   return note;
 }
 
+void PrintOperators(const std::vector<OperatorTime>& operators, int top) {
+  std::printf("%-40s %9s %7s\n", "operator", "ms", "calls");
+  for (size_t i = 0; i < operators.size() && i < static_cast<size_t>(top); ++i)
+    std::printf("%-40s %9.2f %7.0f\n", operators[i].name.c_str(), operators[i].self_ms, operators[i].calls);
+}
+
 int BenchSeg(const BenchFlags& flags) {
   const int threads = ConfigureThreads(flags.threads);
   SegBenchmarkOptions options;
@@ -69,10 +75,7 @@ int BenchSeg(const BenchFlags& flags) {
     for (size_t p = 0; p < r.profiles.size(); ++p) {
       std::printf("\n%s at 640x360, %s: operator self times per frame (libtorch profiler, %d runs)\n",
                   r.architecture.c_str(), ToString(r.precisions[p]).c_str(), flags.repeats);
-      std::printf("%-40s %9s %7s\n", "operator", "ms", "calls");
-      const std::vector<OperatorTime>& ops = r.profiles[p];
-      for (size_t i = 0; i < ops.size() && i < static_cast<size_t>(flags.profile_top); ++i)
-        std::printf("%-40s %9.2f %7.0f\n", ops[i].name.c_str(), ops[i].self_ms, ops[i].calls);
+      PrintOperators(r.profiles[p], flags.profile_top);
     }
   return 0;
 }
@@ -107,6 +110,7 @@ struct PipelineBenchFlags {
   std::string input = std::string(AGRONAV_DEFAULT_FIELD_FRAMES);
   int frames = 100;
   int threads = 2;
+  int profile_top = 0;  // operators listed per frame size (0: no profile)
   std::string method, model, line_kind, config, precision;
 };
 
@@ -121,18 +125,26 @@ int BenchPipeline(const PipelineBenchFlags& flags) {
   if (!flags.line_kind.empty()) options.pipeline.line_kind = flags.line_kind;
   if (!flags.precision.empty()) options.pipeline.precision = ParsePrecision(flags.precision);
   options.pipeline.precision = RunnablePrecision(options.pipeline.precision);
+  options.profile = flags.profile_top > 0;
   std::printf("pipeline, method %s, %s, %d threads, %d frames of %s (decoded before timing)\n%s%s\n",
               ToString(options.pipeline.method).c_str(), ToString(options.pipeline.precision).c_str(), threads,
               flags.frames, flags.input.c_str(), IsaReport().c_str(), KernelNote(false, false).c_str());
   std::printf("%-10s %8s %16s %16s %16s %8s %8s\n", "frame", "frames", "segmentation ms", "lines+lane ms",
               "total ms", "FPS", "lanes");
-  for (const PipelineBenchmarkRow& r : RunPipelineBenchmark(options))
+  const std::vector<PipelineBenchmarkRow> rows = RunPipelineBenchmark(options);
+  for (const PipelineBenchmarkRow& r : rows)
     std::printf("%-10s %8d %16s %16s %16s %8.1f %8d\n", fmt::format("{}x{}", r.size.width, r.size.height).c_str(),
                 r.frames, fmt::format("{:.2f} (p90 {:.2f})", r.segmentation.median_ms, r.segmentation.p90_ms).c_str(),
                 fmt::format("{:.2f} (p90 {:.2f})", r.lines.median_ms, r.lines.p90_ms).c_str(),
                 fmt::format("{:.2f} (p90 {:.2f})", r.total.median_ms, r.total.p90_ms).c_str(), r.frames_per_second,
                 r.with_lane);
   std::printf("medians over the frames; FPS = 1000 / median total; the route: AGRONAV_ISA=portable|avx2|avx512\n");
+  for (const PipelineBenchmarkRow& r : rows)
+    if (!r.operators.empty()) {
+      std::printf("\n%dx%d: operator self times per frame (libtorch profiler, %d frames)\n", r.size.width,
+                  r.size.height, r.frames);
+      PrintOperators(r.operators, flags.profile_top);
+    }
   return 0;
 }
 
@@ -168,6 +180,9 @@ void AddBenchCommand(CLI::App& app, int& exit_code) {
   pipeline->add_option("--threads", pipeline_flags->threads, "Worker threads (the goals are for 2)")
       ->check(CLI::Range(0, MaxThreads()))
       ->capture_default_str();
+  pipeline->add_option("--profile", pipeline_flags->profile_top,
+                       "Also list the N slowest operators per frame size (libtorch's profiler, self times)")
+      ->check(CLI::NonNegativeNumber);
   pipeline->callback([pipeline_flags, &exit_code] { exit_code = BenchPipeline(*pipeline_flags); });
 }
 

@@ -23,7 +23,7 @@ namespace agronav {
 
 struct FusedModelInfo {
   std::string path;
-  std::string architecture = "fused-mobilenetv3-small";  // fused-mobilenetv3-small | fused-mobilenetv3-large
+  std::string architecture = "fused-mobilenetv3-small";  // fused-mobilenetv3-small | -small-os16 | -large
   ClassSet classes = ClassSet::kAdaptation;
   int num_classes = 8;
   int numangle = 100;

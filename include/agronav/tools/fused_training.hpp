@@ -45,8 +45,9 @@ struct FusedTrainConfig {
   ImageSize input{320, 320};
   std::string default_line_kind = "row";  // recorded in the model
   // A fused model to start from instead of the reference initialization: a
-  // further stage with its own schedule and data (architecture, classes and
-  // Hough bins must match). Empty: from scratch.
+  // further stage with its own schedule and data (classes and Hough bins
+  // must match, and the architecture's weights: small and small-os16 share
+  // theirs). Empty: from scratch.
   std::string init_from;
   std::vector<FusedTrainSource> sources;
   std::vector<std::string> validation_lines;  // row or boundary sets: mean F

@@ -8,6 +8,7 @@
 
 #include "agronav/geometry.hpp"
 #include "agronav/pipeline.hpp"
+#include "agronav/tools/operator_profile.hpp"
 
 namespace agronav {
 
@@ -16,6 +17,7 @@ struct PipelineBenchmarkOptions {
   int frames = 100;   // timed frames per size: the first `frames` of the input, cycled if it has fewer
   int warmup = 5;     // untimed frames first, per size
   std::vector<ImageSize> sizes = {{640, 360}, {1280, 720}};
+  bool profile = false;  // also the operators' self times at each size (libtorch's profiler)
   PipelineOptions pipeline;
 
   void Validate() const;  // throws ConfigError
@@ -31,6 +33,7 @@ struct PipelineBenchmarkRow {
   StageStatistics segmentation, lines, total;
   double frames_per_second = 0;  // 1000 / median total
   int with_lane = 0;             // frames whose lane was found
+  std::vector<OperatorTime> operators;  // slowest first, per frame; with `profile` only
 };
 
 std::vector<PipelineBenchmarkRow> RunPipelineBenchmark(const PipelineBenchmarkOptions& options);

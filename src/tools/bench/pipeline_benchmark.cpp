@@ -68,6 +68,10 @@ std::vector<PipelineBenchmarkRow> RunPipelineBenchmark(const PipelineBenchmarkOp
     row.lines = Statistics(lines);
     row.total = Statistics(total);
     row.frames_per_second = 1000.0 / row.total.median_ms;
+    if (options.profile) {
+      size_t next = 0;
+      row.operators = ProfileOperators(options.frames, [&] { pipeline.Process(frames[next++ % frames.size()]); });
+    }
     rows.push_back(row);
   }
   return rows;

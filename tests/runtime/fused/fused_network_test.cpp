@@ -102,6 +102,23 @@ TEST(FusedNetwork, TheInferenceFormKeepsBothOutputs) {
   EXPECT_LT(relative(after.hough_logits, before.hough_logits), tolerance);
 }
 
+// Output stride 16 halves the deepest map: the same outputs' sizes, the same
+// weights as stride 8 (so that one can start from the other), not Large's.
+TEST(FusedNetwork, OutputStride16KeepsTheOutputsAndTheWeights) {
+  torch::manual_seed(6);
+  nn::FusedNetwork net(nn::FusedNetworkOptions{"fused-mobilenetv3-small-os16", 8, 20, 24});
+  net->eval();
+  torch::NoGradGuard no_grad;
+  const nn::FusedOutputs out = net->forward(torch::randn({1, 3, 96, 128}));
+  EXPECT_EQ(out.seg_logits.sizes(), (std::vector<int64_t>{1, 8, 48, 64}));
+  EXPECT_EQ(out.hough_logits.sizes(), (std::vector<int64_t>{1, 2, 20, 24}));
+  nn::FusedNetwork stride8(Small());
+  nn::CopyWeights(*net, *stride8);  // asserts the same parameters
+  EXPECT_EQ(net->parameters().size(), stride8->parameters().size());
+  EXPECT_TRUE(nn::SameFusedWeights("fused-mobilenetv3-small", "fused-mobilenetv3-small-os16"));
+  EXPECT_FALSE(nn::SameFusedWeights("fused-mobilenetv3-small", "fused-mobilenetv3-large"));
+}
+
 TEST(FusedNetwork, UnknownArchitectureNamesTheKnownOnes) {
   try {
     nn::FusedNetwork net(nn::FusedNetworkOptions{"fused-resnet", 8, 20, 24});

@@ -230,6 +230,18 @@ TEST(TrainFused, InitFromStartsWhereTheEarlierModelEnded) {
   }
   EXPECT_GT(differ_from_scratch, 10);
 
+  c.architecture = "fused-mobilenetv3-small-os16";  // the same weights at output stride 16
+  c.output_dir = dir + "/os16";
+  TrainFused(c, quiet);
+  const FusedModelFile os16 = LoadFusedModel(dir + "/os16/last.agronav");
+  EXPECT_EQ(os16.info.architecture, "fused-mobilenetv3-small-os16");
+  for (const auto& p : first.network->named_parameters())
+    EXPECT_TRUE(torch::allclose(p.value(), os16.network->named_parameters()[p.key()], 1e-3, 1e-6)) << p.key();
+  c.architecture = "fused-mobilenetv3-large";  // other weights
+  c.output_dir = dir + "/large";
+  EXPECT_THROW(TrainFused(c, quiet), ConfigError);
+  c.architecture = "fused-mobilenetv3-small";
+
   c.numangle = 24;  // another Hough space than the start's
   c.output_dir = dir + "/mismatch";
   try {

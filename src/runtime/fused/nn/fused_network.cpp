@@ -32,21 +32,33 @@ torch::Tensor ProbabilitiesAt(const torch::Tensor& probabilities, const torch::T
   return F::adaptive_avg_pool2d(probabilities, F::AdaptiveAvgPool2dFuncOptions({like.size(2), like.size(3)}));
 }
 
-MobileNetV3Size SizeOf(const std::string& architecture) {
-  if (architecture == "fused-mobilenetv3-small") return MobileNetV3Size::kSmall;
-  if (architecture == "fused-mobilenetv3-large") return MobileNetV3Size::kLarge;
+struct Encoder {
+  MobileNetV3Size size;
+  int output_stride;
+};
+
+Encoder EncoderOf(const std::string& architecture) {
+  if (architecture == "fused-mobilenetv3-small") return {MobileNetV3Size::kSmall, 8};
+  if (architecture == "fused-mobilenetv3-small-os16") return {MobileNetV3Size::kSmall, 16};
+  if (architecture == "fused-mobilenetv3-large") return {MobileNetV3Size::kLarge, 8};
   throw ConfigError(fmt::format("fused architecture '{}' is not known ({})", architecture,
                                 fmt::join(FusedArchitectures(), ", ")));
 }
 
 }  // namespace
 
+bool SameFusedWeights(const std::string& architecture, const std::string& other) {
+  return EncoderOf(architecture).size == EncoderOf(other).size;
+}
+
 const std::vector<std::string>& FusedLineKinds() {
   static const std::vector<std::string> kinds = {"row", "boundary"};
   return kinds;
 }
 
-std::vector<std::string> FusedArchitectures() { return {"fused-mobilenetv3-small", "fused-mobilenetv3-large"}; }
+std::vector<std::string> FusedArchitectures() {
+  return {"fused-mobilenetv3-small", "fused-mobilenetv3-small-os16", "fused-mobilenetv3-large"};
+}
 
 // Small on purpose: a Hough map has numangle x numrho cells whatever the
 // frame, and its context convolutions cost more than the encoder's last
@@ -89,7 +101,8 @@ void FusedLineHeadImpl::SetOutputPrior(const std::vector<double>& probability) {
 FusedNetworkImpl::FusedNetworkImpl(const FusedNetworkOptions& options) : options_(options) {
   if (options.numangle < 4 || options.numrho < 16)
     throw ConfigError("fused network needs numangle >= 4 and numrho >= 16");
-  backbone_ = register_module("backbone", MobileNetV3(SizeOf(options.architecture)));
+  const Encoder encoder = EncoderOf(options.architecture);
+  backbone_ = register_module("backbone", MobileNetV3(encoder.size, encoder.output_stride));
   const std::vector<int> channels = backbone_->out_channels();
   const std::vector<int> branch = {32, 64};  // the reference LR-ASPP head's, for both sizes
   seg_head_ = register_module("decode_head", LRASPPHead(channels, branch, 128, options.num_classes));

@@ -1,7 +1,8 @@
 // Internal: the fused navigation network: one encoder pass per frame for
 // both the segmentation and the semantic lines.
 //
-//   MobileNetV3 (LR-ASPP configuration: 1/2, 1/4 and 1/8 features)
+//   MobileNetV3 (LR-ASPP configuration: 1/2, 1/4 and 1/8 features; the
+//     -os16 architecture's deepest at 1/16)
 //     -> LR-ASPP head -> segmentation logits at 1/2
 //     -> line head: the encoder's 1/8 and 1/4 features together with the
 //        head's class probabilities (the paper's overlay, learned end to
@@ -24,7 +25,7 @@ namespace agronav::nn {
 const std::vector<std::string>& FusedLineKinds();
 
 struct FusedNetworkOptions {
-  std::string architecture = "fused-mobilenetv3-small";  // or fused-mobilenetv3-large
+  std::string architecture = "fused-mobilenetv3-small";  // FusedArchitectures()
   int num_classes = 8;
   int numangle = 100;
   int numrho = 100;
@@ -68,5 +69,8 @@ class FusedNetworkImpl : public torch::nn::Module {
 TORCH_MODULE(FusedNetwork);
 
 std::vector<std::string> FusedArchitectures();
+// Whether two architectures have the same weights (they differ only in the
+// encoder's output stride): one's training can start from the other's.
+bool SameFusedWeights(const std::string& architecture, const std::string& other);
 
 }  // namespace agronav::nn

@@ -1,6 +1,7 @@
 #include "runtime/seg/nn/mobilenetv3.hpp"
 
 #include <algorithm>
+#include <cassert>
 
 namespace agronav::nn {
 namespace {
@@ -46,12 +47,16 @@ torch::Tensor InvertedResidualImpl::forward(const torch::Tensor& x) {
   return project_->ForwardScaledPlus(y, se_ ? se_->Scale(y) : torch::Tensor(), residual_ ? x : torch::Tensor());
 }
 
-MobileNetV3Impl::MobileNetV3Impl(MobileNetV3Size size) {
+MobileNetV3Impl::MobileNetV3Impl(MobileNetV3Size size, int output_stride) {
+  assert(output_stride == 8 || output_stride == 16);
   const bool large = size == MobileNetV3Size::kLarge;
   const std::vector<BlockSpec>& specs = large ? kLarge : kSmall;
-  // Dilation: Large from layer 7 (2) and 13 (4), Small from 4 (2) and 9 (4);
-  // those layers' stride 2 becomes 1.
+  // Dilation (output stride 8): Large from layer 7 (2) and 13 (4), Small
+  // from 4 (2) and 9 (4); those layers' stride 2 becomes 1. Output stride
+  // 16: the first of them keeps its stride 2 (with dilation 2: the stride-8
+  // layer's taps), the layers after it dilation 1, from the second on 2.
   const int first_dilated = large ? 7 : 4, second_dilated = large ? 13 : 9;
+  const int halving = output_stride == 16 ? 2 : 1;
   layers_ = register_module("layers", torch::nn::ModuleList());
   layers_->push_back(ConvNormAct(ConvNormActOptions{3, 16, 3, 2, 1, 1, true, false, Activation::kHardSwish, true}));
   int in = 16;
@@ -59,9 +64,10 @@ MobileNetV3Impl::MobileNetV3Impl(MobileNetV3Size size) {
     const int layer = static_cast<int>(i) + 1;
     const BlockSpec& b = specs[i];
     int stride = b.stride, dilation = 1;
-    if (layer >= second_dilated) dilation = 4;
-    else if (layer >= first_dilated) dilation = 2;
-    if (layer == first_dilated || layer == second_dilated) stride = 1;
+    if (layer >= second_dilated) dilation = 4 / halving;
+    else if (layer > first_dilated) dilation = 2 / halving;
+    else if (layer == first_dilated) dilation = 2;
+    if (layer == second_dilated || (layer == first_dilated && output_stride == 8)) stride = 1;
     layers_->push_back(InvertedResidual(in, b.mid, b.out, b.kernel, stride, dilation, b.se, b.act));
     in = b.out;
   }
