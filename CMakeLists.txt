@@ -51,6 +51,7 @@ endif()
 include(GNUInstallDirs)
 add_subdirectory(src)
 add_subdirectory(apps/agronav)
+add_subdirectory(apps/agronav_ros)
 include(cmake/install.cmake)
 
 if(AGRONAV_BUILD_TESTS)

@@ -21,7 +21,8 @@ packages=(build-essential cmake ninja-build ccache pkg-config
   libgtest-dev libgmock-dev libbenchmark-dev libcli11-dev nlohmann-json3-dev
   libyaml-cpp-dev libspdlog-dev libfmt-dev libeigen3-dev
   python3 python3-numpy python3-torch
-  python3-torchvision)  # bench/peer_lraspp.py's torchvision peer
+  python3-torchvision  # bench/peer_lraspp.py's torchvision peer
+  ros-core libroscpp-dev libsensor-msgs-dev libgeometry-msgs-dev libstd-msgs-dev libcv-bridge-dev)  # agronav_ros
 
 install_packages() {
   local missing=()

@@ -135,3 +135,20 @@ target_compile_definitions(agronav_e2e_tests PRIVATE
 target_include_directories(agronav_e2e_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 add_dependencies(agronav_e2e_tests agronav_cli)
 gtest_discover_tests(agronav_e2e_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS e2e TIMEOUT 600)
+
+# The ROS node (where ROS is installed): its parts, then the node itself
+# against a real roscore fed real field frames.
+if(AGRONAV_ROS_FOUND)
+  add_executable(agronav_ros_tests ros/node_parts_test.cpp)
+  target_link_libraries(agronav_ros_tests PRIVATE agronav_ros_parts GTest::gtest GTest::gtest_main GTest::gmock)
+  target_include_directories(agronav_ros_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  target_compile_definitions(agronav_ros_tests PRIVATE AGRONAV_TEST_TMP="${PROJECT_BINARY_DIR}/test-tmp"
+                             AGRONAV_SHARED_DATA="${PROJECT_SOURCE_DIR}/../shared/data")
+  gtest_discover_tests(agronav_ros_tests DISCOVERY_TIMEOUT 60)
+  add_executable(agronav_ros_check ros/frame_publisher_check.cpp)
+  target_link_libraries(agronav_ros_check PRIVATE PkgConfig::ROS nlohmann_json::nlohmann_json opencv_imgcodecs opencv_core)
+  add_test(NAME agronav_ros.against_roscore
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/ros/ros_node_test.sh $<TARGET_FILE:agronav_ros>
+                   $<TARGET_FILE:agronav_ros_check> ${PROJECT_SOURCE_DIR}/../shared/data/crdld-train/image)
+  set_tests_properties(agronav_ros.against_roscore PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300 LABELS e2e)
+endif()

@@ -55,4 +55,11 @@ struct CameraCalibration {
 std::optional<GroundSteering> GroundSteeringFrom(const std::vector<Point>& centerline, ImageSize size,
                                                  const CameraCalibration& camera);
 
+// Pure pursuit on a ground lane: the curvature (1/m, > 0 turning right) of
+// the arc from the camera to the point `lookahead_m` ahead of it on the
+// lane's centre line (the foot of the perpendicular, then along the lane).
+// A vehicle of wheelbase L steers atan(L * curvature); a differential drive
+// at speed v turns at v * curvature. lookahead_m > 0.
+double PursuitCurvature(const GroundSteering& lane, double lookahead_m);
+
 }  // namespace agronav

@@ -55,6 +55,9 @@ struct NavigatorOptions {
 // `stops:` section (StopOptions' fields); unknown keys and wrong types throw
 // ConfigError naming the file and the key.
 NavigatorOptions LoadNavigatorOptions(const std::string& path);
+// The same from YAML text (a file's, merged with a robot's parameters, say);
+// `origin` names it in the errors.
+NavigatorOptions ParseNavigatorOptions(const std::string& yaml, const std::string& origin);
 
 // What the vehicle should do: follow the tracked lane, coast on its
 // prediction (a short dropout), or stop (stop_reason says why).

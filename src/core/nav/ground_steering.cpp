@@ -1,5 +1,7 @@
 #include "agronav/ground_steering.hpp"
 
+#include <algorithm>
+#include <cassert>
 #include <cmath>
 
 #include <fmt/format.h>
@@ -79,6 +81,14 @@ CameraPose CameraCalibration::IdealPose() const {
   pose.principal_x = cx;
   pose.principal_y = cy;
   return pose;
+}
+
+double PursuitCurvature(const GroundSteering& lane, double lookahead_m) {
+  assert(lookahead_m > 0);
+  const double psi = lane.heading_deg * CV_PI / 180, e = lane.offset_m;
+  const double along = std::sqrt(std::max(0.0, lookahead_m * lookahead_m - e * e));
+  const double right = e * std::cos(psi) + along * std::sin(psi);
+  return 2 * right / (lookahead_m * lookahead_m);
 }
 
 }  // namespace agronav

@@ -38,10 +38,7 @@ void ReadStops(Section section, StopOptions& o) {
   section.RejectUnknown();
 }
 
-}  // namespace
-
-NavigatorOptions LoadNavigatorOptions(const std::string& path) {
-  const YAML::Node root = LoadYamlFile(path);
+NavigatorOptions ReadNavigatorOptions(const YAML::Node& root, const std::string& path) {
   Section top(root, path, "");
   NavigatorOptions options;
   options.pipeline = ReadPipelineOptions(top, path);
@@ -78,6 +75,20 @@ NavigatorOptions LoadNavigatorOptions(const std::string& path) {
     throw ConfigError(path + ": " + e.what());
   }
   return options;
+}
+
+}  // namespace
+
+NavigatorOptions LoadNavigatorOptions(const std::string& path) { return ReadNavigatorOptions(LoadYamlFile(path), path); }
+
+NavigatorOptions ParseNavigatorOptions(const std::string& yaml, const std::string& origin) {
+  YAML::Node root;
+  try {
+    root = YAML::Load(yaml);
+  } catch (const YAML::Exception& e) {
+    throw ConfigError(origin + ": invalid YAML at line " + std::to_string(e.mark.line + 1) + ": " + e.msg);
+  }
+  return ReadNavigatorOptions(root, origin);
 }
 
 }  // namespace agronav

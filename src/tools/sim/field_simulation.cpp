@@ -85,16 +85,10 @@ nlohmann::json SummaryJson(const SimSummary& s) {
           {"hazards", {{"total", s.hazards_total}, {"stopped", s.hazards_stopped}, {"max_delay_s", r(s.hazards_max_delay_s)}}}};
 }
 
-// Pure pursuit on the tracked ground lane: the point pursuit_m ahead on the
-// lane's centre line, in the vehicle's frame, and the steering angle that
-// reaches it (degrees, > 0 to the right).
+// Pure pursuit on the tracked ground lane: the steering angle (degrees, > 0
+// to the right) that reaches the point pursuit_m ahead on its centre line.
 double PursuitSteer(const GroundSteering& lane, const SimOptions& o) {
-  const double psi = lane.heading_deg * kRad, e = lane.offset_m;
-  // The foot of the perpendicular to the centre line, then along it.
-  const double along = std::sqrt(std::max(0.0, o.pursuit_m * o.pursuit_m - e * e));
-  const double right = e * std::cos(psi) + along * std::sin(psi);
-  const double curvature = 2 * right / (o.pursuit_m * o.pursuit_m);
-  const double steer = std::atan(o.wheelbase_m * curvature) / kRad;
+  const double steer = std::atan(o.wheelbase_m * PursuitCurvature(lane, o.pursuit_m)) / kRad;
   return std::clamp(steer, -o.max_steer_deg, o.max_steer_deg);
 }
 

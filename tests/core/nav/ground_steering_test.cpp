@@ -99,5 +99,18 @@ TEST(GroundSteeringCalibrated, ValidateNamesTheField) {
   EXPECT_THROW(c.Validate(), ConfigError);
 }
 
+// Hand-computed arcs: on the centre line and along it, none; 0.1 m left of
+// it (the lane centre to the right) at 1.5 m, 2 * 0.1 / 1.5^2; turned 90
+// degrees away from a lane straight ahead, the arc through the point 1.5 m
+// to the right (e = 0): 2 * 1.5 / 1.5^2.
+TEST(PursuitCurvature, HandComputedArcs) {
+  EXPECT_DOUBLE_EQ(PursuitCurvature({0.0, 0.0}, 1.5), 0.0);
+  EXPECT_NEAR(PursuitCurvature({0.1, 0.0}, 1.5), 0.2 / 2.25, 1e-12);
+  EXPECT_NEAR(PursuitCurvature({-0.1, 0.0}, 1.5), -0.2 / 2.25, 1e-12);
+  EXPECT_NEAR(PursuitCurvature({0.0, 90.0}, 1.5), 2 / 1.5, 1e-12);
+  // Farther off than the look-ahead: straight at the foot of the perpendicular.
+  EXPECT_NEAR(PursuitCurvature({3.0, 0.0}, 1.5), 2 * 3.0 / 2.25, 1e-12);
+}
+
 }  // namespace
 }  // namespace agronav

@@ -158,6 +158,22 @@ TEST(LoadNavigatorOptions, ReadsTheStopsAndTheGroundTrackerAndRefusesTypos) {
   EXPECT_THROW(LoadNavigatorOptions(dir + "/bad.yaml"), ConfigError);
 }
 
+// YAML text (a file's merged with a robot's parameters) reads as a file
+// does, and its errors name the origin given.
+TEST(ParseNavigatorOptions, ReadsTextAndNamesItsOrigin) {
+  const NavigatorOptions options = ParseNavigatorOptions("method: classical\ntracking: {mode: off}\n", "/agronav");
+  EXPECT_EQ(options.pipeline.method, Method::kClassical);
+  EXPECT_EQ(options.tracking, Tracking::kOff);
+  for (const char* bad : {"tracking: {coast: 1}\n", "method: [unclosed\n"}) {
+    try {
+      ParseNavigatorOptions(bad, "/agronav");
+      ADD_FAILURE() << bad;
+    } catch (const ConfigError& e) {
+      EXPECT_THAT(e.what(), ::testing::HasSubstr("/agronav"));
+    }
+  }
+}
+
 TEST(LoadNavigatorOptions, ReadsTheTrackingSectionAndRefusesTypos) {
   const std::string dir = test::ScratchDir();
   std::ofstream(dir + "/run.yaml") << "method: classical\ntracking:\n  mode: off\n  coast_s: 1.5\n";
