@@ -66,6 +66,7 @@ add_executable(agronav_tests
   runtime/seg/nn/networks_test.cpp
   tools/bench/operator_profile_test.cpp
   tools/data/contact_sheet_test.cpp
+  tools/export/torchscript_export_test.cpp
   tools/data/datasets_test.cpp
   tools/data/pseudo_label_test.cpp
   tools/eval/evaluation_test.cpp

@@ -10,6 +10,7 @@ add_executable(agronav_cli
   command_bench.cpp
   command_pseudo_label.cpp
   command_quantize.cpp
+  command_export.cpp
 )
 set_target_properties(agronav_cli PROPERTIES OUTPUT_NAME agronav RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
 target_link_libraries(agronav_cli PRIVATE agronav_tools CLI11::CLI11 fmt::fmt)

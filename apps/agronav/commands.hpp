@@ -18,6 +18,7 @@ void AddTrainCommand(CLI::App& app, int& exit_code);
 void AddBenchCommand(CLI::App& app, int& exit_code);
 void AddPseudoLabelCommand(CLI::App& app, int& exit_code);
 void AddQuantizeCommand(CLI::App& app, int& exit_code);
+void AddExportCommand(CLI::App& app, int& exit_code);
 
 // --threads, shared by every command that computes.
 void AddThreadsFlag(CLI::App& command, int& threads);

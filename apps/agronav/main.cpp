@@ -29,6 +29,7 @@ int main(int argc, char** argv) {
   agronav::cli::AddBenchCommand(app, exit_code);
   agronav::cli::AddPseudoLabelCommand(app, exit_code);
   agronav::cli::AddQuantizeCommand(app, exit_code);
+  agronav::cli::AddExportCommand(app, exit_code);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

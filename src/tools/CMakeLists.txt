@@ -15,6 +15,7 @@ agronav_library(agronav_tools tools
   eval/line_metrics.cpp
   eval/predictors.cpp
   eval/segmentation_metrics.cpp
+  export/torchscript_export.cpp
   synth/demo_inputs.cpp
   synth/field_render.cpp
   synth/objects.cpp

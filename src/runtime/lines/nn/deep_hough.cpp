@@ -7,6 +7,7 @@
 #include <tuple>
 
 #include <ATen/Parallel.h>
+#include <torch/csrc/jit/frontend/tracer.h>
 
 #include "nn/routed_loop.hpp"
 
@@ -166,7 +167,24 @@ torch::Tensor HoughVoteTranspose(const torch::Tensor& votes, const HoughVotingTa
   return out.permute({0, 3, 1, 2});
 }
 
+torch::Tensor HoughVoteByIndexAdd(const torch::Tensor& features, const HoughVotingTable& table) {
+  CheckFeatures(features, table.height, table.width, "DHT input");
+  const int64_t n = features.size(0), channels = features.size(1);
+  const int64_t pixels = static_cast<int64_t>(table.height) * table.width;
+  std::vector<int64_t> bins(table.rho.size());
+  for (size_t i = 0; i < bins.size(); ++i)
+    bins[i] = static_cast<int64_t>(i / static_cast<size_t>(pixels)) * table.numrho + table.rho[i];
+  const torch::Tensor index = torch::tensor(bins, torch::kLong);
+  const torch::Tensor every_angle = features.reshape({n, channels, pixels}).repeat({1, 1, table.numangle});
+  return torch::zeros({n, channels, static_cast<int64_t>(table.numangle) * table.numrho}, features.options())
+      .index_add(2, index, every_angle)
+      .view({n, channels, table.numangle, table.numrho});
+}
+
 torch::Tensor DeepHoughTransform(const torch::Tensor& features, int numangle, int numrho) {
+  if (torch::jit::tracer::isTracing())
+    return HoughVoteByIndexAdd(features, VotingTableFor(static_cast<int>(features.size(2)),
+                                                        static_cast<int>(features.size(3)), numangle, numrho));
   return DeepHoughFunction::apply(features, static_cast<int64_t>(numangle), static_cast<int64_t>(numrho));
 }
 

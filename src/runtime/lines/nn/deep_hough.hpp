@@ -36,6 +36,11 @@ torch::Tensor HoughVote(const torch::Tensor& features, const HoughVotingTable& t
 // The transpose: [N, C, numangle, numrho] -> [N, C, H, W] (channels-last).
 torch::Tensor HoughVoteTranspose(const torch::Tensor& votes, const HoughVotingTable& table);
 
+// The same votes in libtorch's own operations (an index_add over the table's
+// bins, in the same order): what a traced export records, since tracing sees
+// no raw loops. The operator takes it while tracing.
+torch::Tensor HoughVoteByIndexAdd(const torch::Tensor& features, const HoughVotingTable& table);
+
 // The differentiable operator: float32 input [N, C, H, W].
 torch::Tensor DeepHoughTransform(const torch::Tensor& features, int numangle, int numrho);
 
