@@ -1,6 +1,7 @@
 // Test helpers for the libtorch networks (segmentation and lines).
 #pragma once
 
+#include <fstream>
 #include <functional>
 #include <string>
 
@@ -54,6 +55,14 @@ double BFloat16RelativeError(const std::function<Network()>& make, int warm_size
   const torch::Tensor reference = fp32->forward(input);
   const torch::Tensor low = bf16->forward(input.to(torch::kBFloat16));
   return (low.to(torch::kFloat) - reference).norm().item<double>() / reference.norm().item<double>();
+}
+
+// A tensor as raw float32 (C order), for the Python references to read.
+inline void WriteRawFloats(const torch::Tensor& t, const std::string& path) {
+  const torch::Tensor c = t.to(torch::kFloat).contiguous();
+  std::ofstream out(path, std::ios::binary);
+  out.write(reinterpret_cast<const char*>(c.data_ptr<float>()), static_cast<std::streamsize>(c.numel() * sizeof(float)));
+  ASSERT_TRUE(out.good()) << path;
 }
 
 }  // namespace agronav::test

@@ -55,7 +55,9 @@ struct LaneTrackerOptions {
   // gate, measured against the first of them) start a new track.
   int reacquire_frames = 3;
   // A lane whose width differs from the track's by more than this share of
-  // it is another lane. 0: the width is not checked.
+  // it is another lane, once the track's width is known (reacquire_frames
+  // lanes went into it: one frame's lane may be a wrong one). 0: the width
+  // is not checked.
   double width_tolerance = 0.3;
 
   // Throws ConfigError naming the field, the value and the rule.
@@ -115,6 +117,10 @@ class LaneTracker {
   TrackedSteering Output(TrackState state, std::string reason) const;
   bool Agrees(const Steering& a, const Steering& b) const;
   bool WidthAgrees(double track_width, double lane_width) const;
+  bool WidthKnown() const { return width_frames_ >= options_.reacquire_frames; }
+  // A lane of the track's width, or any while that is not known yet.
+  bool TrackWidthAgrees(double lane_width) const { return !WidthKnown() || WidthAgrees(width_, lane_width); }
+  void AddWidth(double lane_width);  // an accepted lane's
   // Counts a measurement towards a new track: whether reacquire_frames
   // consecutive ones now agree (offset, heading and width).
   bool Confirms(const Steering& measurement, double lane_width);
@@ -128,7 +134,8 @@ class LaneTracker {
   double last_accepted_ = 0;
   double pixels_per_offset_ = 0;  // offset_px / offset of the last measurement
   Axis offset_, heading_;
-  double width_ = 0;  // the accepted lanes' width, smoothed; 0 while unmeasured
+  double width_ = 0;  // the accepted lanes' width: their mean, then smoothed; 0 while unmeasured
+  int width_frames_ = 0;  // the lanes that went into it (counted up to reacquire_frames)
   std::optional<Steering> candidate_;  // the first of the outliers that agree
   double candidate_width_ = 0;
   int candidate_count_ = 0;

@@ -102,6 +102,17 @@ bool LaneTracker::Confirms(const Steering& measurement, double lane_width) {
   return candidate_count_ >= options_.reacquire_frames;
 }
 
+void LaneTracker::AddWidth(double lane_width) {
+  if (lane_width <= 0) return;
+  if (WidthKnown()) {
+    // The width drifts only with the camera's pose: a slow average.
+    width_ += kWidthSmoothing * (lane_width - width_);
+    return;
+  }
+  ++width_frames_;
+  width_ += (lane_width - width_) / width_frames_;
+}
+
 std::string LaneTracker::AnotherLane(double lane_width) const {
   return fmt::format("another lane: {:.3f} wide, the track's {:.3f} (tolerance {:.0f}%)", lane_width, width_,
                      100 * options_.width_tolerance);
@@ -136,11 +147,17 @@ TrackedSteering LaneTracker::Update(double timestamp_s, const std::optional<Stee
   if (measurement && measurement->offset != 0) pixels_per_offset_ = measurement->offset_px / measurement->offset;
   if (!measurement || !std::isfinite(lane_width)) lane_width = 0;
 
-  const auto start = [&](const Steering& m) {
+  // confirmed: reacquire_frames agreeing lanes (their width is known at
+  // once); else one lane, whose width is known only if it is the track's.
+  const auto start = [&](const Steering& m, bool confirmed) {
     // The rate that a second of the modelled acceleration builds up.
     offset_.Start(m.offset, options_.offset_noise, options_.offset_acceleration);
     heading_.Start(m.heading_deg, options_.heading_noise_deg, options_.heading_acceleration_deg);
-    if (lane_width > 0) width_ = lane_width;
+    if (lane_width > 0) {
+      if (confirmed) width_frames_ = options_.reacquire_frames;
+      else if (!WidthKnown() || !WidthAgrees(width_, lane_width)) width_frames_ = 1;
+      width_ = lane_width;
+    }
     tracking_ = ever_tracked_ = true;
     last_accepted_ = timestamp_s;
     candidate_.reset();
@@ -154,17 +171,18 @@ TrackedSteering LaneTracker::Update(double timestamp_s, const std::optional<Stee
     // the last track's starts again at once, one of another width (another
     // field, or a camera moved) once reacquire_frames agree on it, but never
     // one about twice as wide or more: that spans a missed row, and a
-    // stopped vehicle sees the same miss in every frame.
-    if (WidthAgrees(width_, lane_width)) return start(*measurement);
+    // stopped vehicle sees the same miss in every frame. A width not known
+    // yet (a track of fewer frames) holds nothing back.
+    if (TrackWidthAgrees(lane_width)) return start(*measurement, false);
     const bool missed_rows = lane_width >= (2 - options_.width_tolerance) * width_;
-    if (!missed_rows && Confirms(*measurement, lane_width)) return start(*measurement);
+    if (!missed_rows && Confirms(*measurement, lane_width)) return start(*measurement, true);
     return Output(TrackState::kLost, AnotherLane(lane_width) +
                                          (missed_rows ? ": a row missed, never a new track" : ", not yet confirmed"));
   }
   offset_.Predict(dt, options_.offset_acceleration);
   heading_.Predict(dt, options_.heading_acceleration_deg);
   std::string reason = "no lane in this frame";
-  if (measurement && !WidthAgrees(width_, lane_width)) {
+  if (measurement && !TrackWidthAgrees(lane_width)) {
     // Not this field's lane: neither an update nor the start of a new track.
     reason = AnotherLane(lane_width);
   } else if (measurement) {
@@ -173,15 +191,14 @@ TrackedSteering LaneTracker::Update(double timestamp_s, const std::optional<Stee
     if (nis <= options_.gate) {
       offset_.Correct(measurement->offset, options_.offset_noise);
       heading_.Correct(measurement->heading_deg, options_.heading_noise_deg);
-      // The width drifts only with the camera's pose: a slow average.
-      if (lane_width > 0) width_ = width_ > 0 ? width_ + kWidthSmoothing * (lane_width - width_) : lane_width;
+      AddWidth(lane_width);
       last_accepted_ = timestamp_s;
       candidate_.reset();
       candidate_count_ = 0;
       return Output(TrackState::kTracking, "");
     }
     // An outlier, or the first frames of a new lane: several that agree replace the track.
-    if (Confirms(*measurement, lane_width)) return start(*measurement);
+    if (Confirms(*measurement, lane_width)) return start(*measurement, true);
     reason = fmt::format("outlier: offset {:.3f}, heading {:.1f} deg far from the track (innovation {:.1f} > gate {:.1f})",
                          measurement->offset, measurement->heading_deg, nis, options_.gate);
   }

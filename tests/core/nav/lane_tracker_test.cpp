@@ -190,6 +190,26 @@ TEST(LaneTracker, ANewLaneOfTheTracksWidthIsTakenAndAfterALossOneOfAnotherWidthO
   EXPECT_EQ(unchecked.Update(0.1, Measured(0.0, 0), 0.90).state, TrackState::kTracking);
 }
 
+// The demo's cab view: the first lane found was a wrong, narrow one; the
+// field's lanes after it, three times as wide, were refused as "another
+// lane" and then, the track lost, as "a row missed" for good. One frame's
+// width is not the field's: the lanes that follow go into it, and only then
+// does it hold other widths back.
+TEST(LaneTracker, AWidthSeenInOneFrameIsNotYetTheFields) {
+  LaneTracker tracker;
+  ASSERT_EQ(tracker.Update(0.0, Measured(0.0, 0), 0.05).state, TrackState::kTracking);
+  for (int i = 1; i < 10; ++i) {
+    const TrackedSteering s = tracker.Update(0.1 * i, Measured(0.0, 0), 0.13);
+    ASSERT_EQ(s.state, TrackState::kTracking) << i << ": " << s.reason;
+  }
+  // Now the width is known (about 0.13): twice as wide is a row missed.
+  for (int i = 0; i < 7; ++i) tracker.Update(1.0 + 0.1 * i, std::nullopt);
+  const TrackedSteering wide = tracker.Update(1.7, Measured(0.0, 0), 0.26);
+  EXPECT_EQ(wide.state, TrackState::kLost);
+  EXPECT_THAT(wide.reason, ::testing::HasSubstr("a row missed"));
+  EXPECT_EQ(tracker.Update(1.8, Measured(0.0, 0), 0.125).state, TrackState::kTracking);
+}
+
 TEST(LaneTracker, SearchesUntilTheFirstLaneAndResetForgets) {
   LaneTracker tracker;
   EXPECT_EQ(tracker.Update(0.0, std::nullopt).state, TrackState::kSearching);

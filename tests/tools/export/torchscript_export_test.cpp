@@ -6,7 +6,6 @@
 
 #include <cstdlib>
 #include <filesystem>
-#include <fstream>
 
 #include <fmt/format.h>
 #include <gmock/gmock.h>
@@ -20,17 +19,11 @@
 #include "nn/layers.hpp"
 #include "runtime/fused/fused_model_file.hpp"
 #include "runtime/lines/line_model_file.hpp"
+#include "nn_test_support.hpp"
 #include "test_support.hpp"
 
 namespace agronav {
 namespace {
-
-void WriteRaw(const torch::Tensor& t, const std::string& path) {
-  const torch::Tensor c = t.to(torch::kFloat).contiguous();
-  std::ofstream out(path, std::ios::binary);
-  out.write(reinterpret_cast<const char*>(c.data_ptr<float>()), static_cast<std::streamsize>(c.numel() * sizeof(float)));
-  ASSERT_TRUE(out.good()) << path;
-}
 
 std::string Shape(const torch::Tensor& t) { return fmt::format("{}", fmt::join(t.sizes(), "x")); }
 
@@ -92,9 +85,9 @@ TEST(ExportTorchScript, TheModuleGivesAgronavsOutputsInLibtorchAndPython) {
   const auto other = module.forward({torch::rand({1, 3, 90, 160})}).toTuple()->elements();
   EXPECT_EQ(other[1].toTensor().sizes(), want.hough_logits.sizes());
 
-  WriteRaw(x, dir + "/input.raw");
-  WriteRaw(want.seg_logits, dir + "/seg.raw");
-  WriteRaw(want.hough_logits, dir + "/hough.raw");
+  test::WriteRawFloats(x, dir + "/input.raw");
+  test::WriteRawFloats(want.seg_logits, dir + "/seg.raw");
+  test::WriteRawFloats(want.hough_logits, dir + "/hough.raw");
   const std::string command = fmt::format(
       "/usr/bin/python3 {}/tests/reference/torchscript_check.py {} 64 96 {} {} {} {} {}", AGRONAV_SOURCE_DIR,
       dir + "/m.pt", dir + "/input.raw", dir + "/seg.raw", Shape(want.seg_logits), dir + "/hough.raw",

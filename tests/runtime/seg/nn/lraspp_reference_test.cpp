@@ -5,7 +5,6 @@
 #include <sys/wait.h>
 
 #include <cstdlib>
-#include <fstream>
 
 #include <fmt/format.h>
 #include <gtest/gtest.h>
@@ -14,17 +13,11 @@
 
 #include "nn/layers.hpp"
 #include "runtime/seg/model_file.hpp"
+#include "nn_test_support.hpp"
 #include "test_support.hpp"
 
 namespace agronav {
 namespace {
-
-void WriteRaw(const torch::Tensor& t, const std::string& path) {
-  const torch::Tensor c = t.to(torch::kFloat).contiguous();
-  std::ofstream out(path, std::ios::binary);
-  out.write(reinterpret_cast<const char*>(c.data_ptr<float>()), static_cast<std::streamsize>(c.numel() * sizeof(float)));
-  ASSERT_TRUE(out.good()) << path;
-}
 
 // A real field image, normalized as the segmenter does.
 torch::Tensor FieldInput(int height, int width) {
@@ -45,8 +38,8 @@ void ExpectReferenceAgrees(const std::string& model_path, const std::string& arc
     torch::InferenceMode inference;
     logits = model.network->forward(x.contiguous(at::MemoryFormat::ChannelsLast));
   }
-  WriteRaw(x, dir + "/input.raw");
-  WriteRaw(logits, dir + "/logits.raw");
+  test::WriteRawFloats(x, dir + "/input.raw");
+  test::WriteRawFloats(logits, dir + "/logits.raw");
   const std::string command = fmt::format("/usr/bin/python3 {}/tests/reference/lraspp_reference.py {} {} {} {} {} {} {}",
                                           AGRONAV_SOURCE_DIR, model_path, arch, x.size(2), x.size(3), logits.size(1),
                                           dir + "/input.raw", dir + "/logits.raw");
