@@ -57,7 +57,7 @@ tracking:                  # agronav run: the lane's steering tracked over time 
   gate: 13.8               # outlier gate on the squared normalized innovation (2 dof: 1 good frame in 1000 rejected)
   coast_s: 0.5             # predict through dropouts this long, then the lane is lost
   reacquire_frames: 3      # consecutive agreeing outliers that start a new track
-  width_tolerance: 0.3     # a lane this much wider / narrower than the track's (a share of it) is another lane (a missed row); 0: off
+  width_tolerance: 0.3     # a lane this much wider / narrower than the track's (a share of it) is another lane (a missed row), once reacquire_frames lanes made the track's width; 0: off
   ground:                  # the same filter on the ground (with a camera: section), in metres
     offset_noise: 0.03     # one frame's cross-track error, standard deviation (m)
     offset_acceleration: 0.3  # lateral acceleration std, m / s^2
