@@ -18,18 +18,13 @@ int main(int argc, char** argv) {
   try {
     XmlRpc::XmlRpcValue own;
     ros::param::get(ros::this_node::getName(), own);
-    int threads = 0;
-    ros::param::get("~threads", threads);
+    const agronav::ros_node::Parameters parameters =
+        agronav::ros_node::ReadParameters(own, ros::this_node::getName());
+    // Before the models load (process.hpp).
     agronav::ProcessOptions process;
-    process.threads = threads;
+    process.threads = parameters.node.threads;
     const agronav::ProcessSettings settings = agronav::SetUpProcess(process);
     ROS_INFO("agronav: %s, %d threads", settings.report.c_str(), settings.threads);
-    XmlRpc::XmlRpcValue navigator_parameters;
-    if (own.getType() == XmlRpc::XmlRpcValue::TypeStruct)
-      for (auto& [key, value] : own)
-        if (key != "threads") navigator_parameters[key] = value;
-    const agronav::ros_node::Parameters parameters =
-        agronav::ros_node::ReadParameters(navigator_parameters, ros::this_node::getName());
     agronav::ros_node::NavigatorNode navigator(node, parameters);
     ros::spin();
   } catch (const agronav::Error& e) {

@@ -69,6 +69,10 @@ Parameters ReadParameters(const XmlRpc::XmlRpcValue& private_parameters, const s
   if (any && params.hasMember("speed_mps")) p.node.speed_mps = Number(params["speed_mps"], origin + "/speed_mps");
   if (any && params.hasMember("lookahead_m")) p.node.lookahead_m = Number(params["lookahead_m"], origin + "/lookahead_m");
   if (any && params.hasMember("watchdog_hz")) p.node.watchdog_hz = Number(params["watchdog_hz"], origin + "/watchdog_hz");
+  if (any && params.hasMember("threads")) {
+    if (params["threads"].getType() != XmlRpc::XmlRpcValue::TypeInt) throw ConfigError(origin + "/threads: must be an integer");
+    p.node.threads = static_cast<int>(params["threads"]);
+  }
   if (!(p.node.speed_mps >= 0 && p.node.speed_mps <= 5)) throw ConfigError(origin + "/speed_mps: must be in [0, 5]");
   if (!(p.node.lookahead_m > 0.2)) throw ConfigError(origin + "/lookahead_m: must be > 0.2");
   if (!(p.node.watchdog_hz >= 1 && p.node.watchdog_hz <= 100))
@@ -83,7 +87,8 @@ Parameters ReadParameters(const XmlRpc::XmlRpcValue& private_parameters, const s
     }
     if (!merged.IsMap()) throw ConfigError(p.node.config + " (" + origin + "/config): not a YAML mapping");
   }
-  static const std::set<std::string> own = {"config", "publish_cmd_vel", "speed_mps", "lookahead_m", "watchdog_hz"};
+  static const std::set<std::string> own = {"config",      "publish_cmd_vel", "speed_mps",
+                                            "lookahead_m", "watchdog_hz",     "threads"};
   YAML::Node over(YAML::NodeType::Map);
   if (any)
     for (auto& [key, value] : params)

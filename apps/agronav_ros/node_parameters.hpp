@@ -20,6 +20,7 @@ struct NodeOptions {
   double speed_mps = 0.5;         // ~speed_mps: forward speed while following
   double lookahead_m = 1.5;       // ~lookahead_m: pure pursuit's look-ahead
   double watchdog_hz = 10;        // ~watchdog_hz: how often a stalled camera is checked for
+  int threads = 0;                // ~threads: libtorch's and OpenCV's (0: every core)
 };
 
 // A parameter tree as YAML (booleans, numbers, strings, lists, maps); throws

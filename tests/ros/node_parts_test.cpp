@@ -60,11 +60,13 @@ TEST(NodeParameters, TheFileWithTheParametersOverIt) {
   XmlRpc::XmlRpcValue p;
   p["config"] = dir + "/run.yaml";
   p["speed_mps"] = 0.8;
+  p["threads"] = 2;
   p["tracking"]["mode"] = std::string("off");  // over the file's; its coast_s stays
   p["stops"]["lookahead_m"] = 7;                // an int where the field is a double
   const Parameters r = ReadParameters(p, "/agronav");
   EXPECT_EQ(r.node.config, dir + "/run.yaml");
   EXPECT_DOUBLE_EQ(r.node.speed_mps, 0.8);
+  EXPECT_EQ(r.node.threads, 2);
   EXPECT_FALSE(r.node.publish_cmd_vel);
   EXPECT_EQ(r.navigator.pipeline.method, Method::kClassical);
   EXPECT_EQ(r.navigator.tracking, Tracking::kOff);

@@ -75,7 +75,7 @@ cv::Mat ResizeForLines(const cv::Mat& bgr, ImageSize input) {
 // Written straight into the channels-last layout through a table per
 // channel: the same float operations as NormalizeForLines on every one of
 // the 256 values (bit for bit; tests/runtime/lines/line_batch_test.cpp), at
-// a tenth of the time of converting, permuting and normalizing the frame.
+// a sixth of the time of converting, permuting and normalizing the frame.
 torch::Tensor LineBatch(const std::vector<cv::Mat>& images, bool channels_last) {
   const int64_t n = static_cast<int64_t>(images.size()), h = images.at(0).rows, w = images.at(0).cols;
   static const torch::Tensor table = [] {

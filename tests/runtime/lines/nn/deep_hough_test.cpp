@@ -53,6 +53,15 @@ TEST(DeepHough, ForwardEqualsBruteForceOnRandomInputs) {
   }
 }
 
+// The export's route (what tracing records) against the same brute force;
+// the operator takes it only while tracing.
+TEST(DeepHough, IndexAddVotesEqualBruteForce) {
+  torch::manual_seed(4);
+  const torch::Tensor x = torch::randint(-8, 9, {2, 3, 13, 21}).to(torch::kFloat);
+  const torch::Tensor votes = HoughVoteByIndexAdd(x, VotingTableFor(13, 21, 37, 19));
+  EXPECT_TRUE(torch::equal(votes.contiguous(), BruteForceVote(x, 37, 19)));
+}
+
 TEST(DeepHough, VoteCountsMatchTheIndependentPythonReference) {
   // tests/reference/dht_reference.py: numpy float32, written apart from this
   // code. A last-bit difference between numpy's and libm's cos / sin could
