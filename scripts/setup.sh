@@ -120,6 +120,7 @@ case "$mode" in
     "$build/bin/agronav" demo --output "$root/agronav-demo"
     ;;
   test)
+    packages+=(chromium)  # the reports' check in a real browser
     install_packages
     build_project
     (cd "$build" && ctest -j "$jobs" --output-on-failure --timeout 900)

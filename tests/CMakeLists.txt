@@ -14,6 +14,7 @@ add_executable(agronav_core_tests
   core/memory_test.cpp
   core/overlay_test.cpp
   core/progress_test.cpp
+  core/report/html_report_test.cpp
   core/classical/crop_rows_test.cpp
   core/classical/excess_green_test.cpp
   core/classical/vanishing_point_test.cpp
@@ -59,6 +60,7 @@ add_executable(agronav_tests
   runtime/pipeline/annotate_test.cpp
   runtime/pipeline/pipeline_config_test.cpp
   runtime/pipeline/pipeline_threads_test.cpp
+  runtime/pipeline/run_report_test.cpp
   runtime/pipeline/runner_test.cpp
   runtime/seg/shipped_model_test.cpp
   runtime/seg/nn/lraspp_reference_test.cpp
@@ -136,6 +138,12 @@ target_compile_definitions(agronav_e2e_tests PRIVATE
 target_include_directories(agronav_e2e_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 add_dependencies(agronav_e2e_tests agronav_cli)
 gtest_discover_tests(agronav_e2e_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS e2e TIMEOUT 600)
+
+# The reports of run and eval in a real browser (skipped without chromium).
+add_test(NAME agronav_reports.in_chromium
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/e2e/report_in_chromium_test.sh $<TARGET_FILE:agronav_cli>
+                 ${CMAKE_CURRENT_SOURCE_DIR}/e2e/report_in_chromium.py)
+set_tests_properties(agronav_reports.in_chromium PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300 LABELS e2e)
 
 # The ROS node (where ROS is installed): its parts, then the node itself
 # against a real roscore fed real field frames.

@@ -46,10 +46,17 @@ PipelineOptions OptionsFrom(const EvalFlags& flags) {
   return options;
 }
 
+std::string Source(const EvalFlags& flags) {
+  if (!flags.predictions.empty()) return "predictions " + flags.predictions;
+  const PipelineOptions options = OptionsFrom(flags);
+  return "method " + ToString(options.method) + (options.line_model.empty() ? "" : ", line model " + options.line_model);
+}
+
 EvalOutput OutputFrom(const EvalFlags& flags) {
   EvalOutput output;
   output.output_dir = flags.output;
   output.worst_cases = flags.worst;
+  output.description = Source(flags);
   return output;
 }
 
@@ -59,11 +66,6 @@ std::unique_ptr<LinePredictor> LinePredictorFrom(const EvalFlags& flags, std::un
   return PipelineLinePredictor(*pipeline);
 }
 
-std::string Source(const EvalFlags& flags) {
-  if (!flags.predictions.empty()) return "predictions " + flags.predictions;
-  const PipelineOptions options = OptionsFrom(flags);
-  return "method " + ToString(options.method) + (options.line_model.empty() ? "" : ", line model " + options.line_model);
-}
 
 int EvalLines(const EvalFlags& flags) {
   ConfigureThreads(flags.threads);
@@ -79,7 +81,7 @@ int EvalLines(const EvalFlags& flags) {
   std::printf("  EA-score (%s)   Avg. P %.4f   Avg. R %.4f   Avg. F %.4f   F@0.95 %.4f\n",
               options.frame400 ? "400x400 frame" : "image frame", r.metrics.mean_precision, r.metrics.mean_recall,
               r.metrics.mean_f, r.metrics.f_at_95);
-  std::printf("  written: %s/metrics.json, per_image.csv, worst/\n", flags.output.c_str());
+  std::printf("  written: %s/report.html, metrics.json, per_image.csv, worst/\n", flags.output.c_str());
   return 0;
 }
 
@@ -101,7 +103,7 @@ int EvalSeg(const EvalFlags& flags) {
     std::printf("  IoU %-15s %s\n", r.class_names[c].c_str(),
                 std::isnan(r.iou[c]) ? "  n/a" : fmt::format("{:.4f}", r.iou[c]).c_str());
   std::printf("  mIoU %.4f   pixel accuracy %.4f\n", r.mean_iou, r.pixel_accuracy);
-  std::printf("  written: %s/metrics.json, per_image.csv, worst/\n", flags.output.c_str());
+  std::printf("  written: %s/report.html, metrics.json, per_image.csv, worst/\n", flags.output.c_str());
   return 0;
 }
 
@@ -118,7 +120,7 @@ int EvalCenterline(const EvalFlags& flags) {
               r.offset_px.median, r.offset_px.mean, r.offset_px.p95, r.offset.median, r.offset.mean, r.offset.p95);
   std::printf("  |heading error| deg: median %.2f  mean %.2f  p95 %.2f\n", r.heading_deg.median, r.heading_deg.mean,
               r.heading_deg.p95);
-  std::printf("  written: %s/metrics.json, per_image.csv, worst/\n", flags.output.c_str());
+  std::printf("  written: %s/report.html, metrics.json, per_image.csv, worst/\n", flags.output.c_str());
   return 0;
 }
 
@@ -126,7 +128,7 @@ CLI::App* AddCommon(CLI::App& parent, const std::string& name, const std::string
                     const std::string& dataset_help) {
   CLI::App* c = parent.add_subcommand(name, help);
   c->add_option("-d,--dataset", flags.dataset, dataset_help)->required();
-  c->add_option("-o,--output", flags.output, "Output directory (metrics.json, per_image.csv, worst/)")
+  c->add_option("-o,--output", flags.output, "Output directory (report.html, metrics.json, per_image.csv, worst/)")
       ->capture_default_str();
   AddMethodFlags(*c, flags.method, flags.model, flags.line_kind);
   c->add_option("--config", flags.config, "YAML pipeline options for --method")->check(CLI::ExistingFile);

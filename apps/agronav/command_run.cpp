@@ -43,6 +43,7 @@ void PrintSummary(const RunSummary& s) {
   if (!s.end_note.empty()) std::fprintf(stderr, "  note: %s\n", s.end_note.c_str());
   std::fprintf(stderr, "results: %s\n", s.results_path.c_str());
   if (!s.annotated_path.empty()) std::fprintf(stderr, "annotated: %s\n", s.annotated_path.c_str());
+  std::fprintf(stderr, "report: %s\n", s.report_path.c_str());
 }
 
 int Run(const RunFlags& flags) {
@@ -131,7 +132,7 @@ void AddRunCommand(CLI::App& app, int& exit_code) {
       "run", "Detect the lane, centerline and steering in an image, a directory, a video file or a camera");
   run->add_option("-i,--input", flags->input, "Image file, directory of images, video file, or camera index (e.g. 0)")
       ->required();
-  run->add_option("-o,--output", flags->output, "Output directory (results.jsonl, annotated pictures or video)")
+  run->add_option("-o,--output", flags->output, "Output directory (results.jsonl, summary.json, report.html, annotated pictures or video)")
       ->capture_default_str();
   AddMethodFlags(*run, flags->method, flags->model, flags->line_kind);
   run->add_flag("--overlay-input", flags->overlay_input,
@@ -143,7 +144,7 @@ void AddRunCommand(CLI::App& app, int& exit_code) {
                   "Deep Hough line model (agronav train lines) for --method learned or classical; without one, crop "
                   "rows are voted on the mask");
   run->add_option("--max-frames", flags->max_frames, "Stop after this many frames (-1 = all)")->capture_default_str();
-  run->add_flag("--no-annotated", flags->no_annotated, "Write only results.jsonl and summary.json");
+  run->add_flag("--no-annotated", flags->no_annotated, "Write only results.jsonl, summary.json and report.html");
   run->add_option("--tracking", flags->tracking,
                   "Track the lane over time (a Kalman filter: outliers gated, dropouts coasted, records gain "
                   "\"tracking\", \"state\", \"stop_reason\"): auto (videos and cameras; each image file on its own), on, or off (every frame "

@@ -3,6 +3,8 @@
 //   results.jsonl      one record per frame (see results.hpp)
 //   annotated/<name>.jpg, or annotated.mp4 for a stream
 //   summary.json       counts, skipped items with reasons, median timings
+//   report.html        a page of it all: offset, heading and state over time,
+//                      key frames (html_report.hpp)
 // Every file appears only when complete (written as *.partial, then renamed).
 #pragma once
 
@@ -37,6 +39,7 @@ struct RunSummary {
   std::string end_note;
   std::string results_path;
   std::string annotated_path;  // directory of pictures or the video file
+  std::string report_path;
   StageTiming median;
 
   long long processed() const { return ok + no_lane; }

@@ -12,6 +12,8 @@ agronav_library(agronav_core core
   overlay.cpp
   precision.cpp
   progress.cpp
+  report/html_report.cpp
+  report/svg_charts.cpp
   video_writer.cpp
   classical/crop_rows.cpp
   classical/excess_green.cpp

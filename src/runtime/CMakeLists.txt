@@ -14,6 +14,7 @@ agronav_library(agronav agronav
   pipeline/pipeline.cpp
   pipeline/pipeline_config.cpp
   pipeline/results.cpp
+  pipeline/run_report.cpp
   pipeline/runner.cpp
   seg/learned_segmenter.cpp
   seg/model_file.cpp

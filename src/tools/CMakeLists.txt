@@ -11,6 +11,7 @@ agronav_library(agronav_tools tools
   data/pseudo_label.cpp
   data/segmentation_formats.cpp
   eval/centerline_metrics.cpp
+  eval/eval_report.cpp
   eval/evaluation.cpp
   eval/line_metrics.cpp
   eval/predictors.cpp

@@ -3,6 +3,7 @@
 //   metrics.json      every number below
 //   per_image.csv     one row per image
 //   worst/*.jpg       the worst images: prediction against ground truth
+//   report.html       all of it on one self-contained page (html_report.hpp)
 #pragma once
 
 #include <memory>
@@ -53,6 +54,7 @@ struct EvalOutput {
   std::string output_dir = "agronav-eval";
   int worst_cases = 6;
   bool show_progress = true;
+  std::string description;  // what was evaluated (method, model), for the report
 };
 
 struct LineEvalReport {

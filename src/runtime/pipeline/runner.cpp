@@ -14,6 +14,7 @@
 #include "agronav/progress.hpp"
 #include "agronav/results.hpp"
 #include "agronav/video_writer.hpp"
+#include "run_report.hpp"
 
 namespace agronav {
 namespace fs = std::filesystem;
@@ -46,6 +47,7 @@ void WriteSummary(const RunSummary& s, const std::string& input, const Navigator
                       {"end_note", s.end_note},
                       {"results", s.results_path},
                       {"annotated", s.annotated_path},
+                      {"report", s.report_path},
                       {"median_timing_ms",
                        {{"segmentation", s.median.segmentation_ms},
                         {"lines", s.median.lines_ms},
@@ -85,6 +87,7 @@ RunSummary RunNavigator(std::unique_ptr<FrameSource> source, const std::string& 
   // videos by their frame rate, files by files_fps.
   const double period = 1.0 / (source->Fps() > 0 ? source->Fps() : options.files_fps);
   const auto start = std::chrono::steady_clock::now();
+  RunReport report(!stills && navigator.tracking());
 
   // The navigator's clock must move forward; a live camera's capture times
   // and the wall clock of its silences come from two sources.
@@ -98,7 +101,9 @@ RunSummary RunNavigator(std::unique_ptr<FrameSource> source, const std::string& 
     if (wait == FrameSource::Wait::kTimeout) {
       const double now = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
       ++summary.no_frame_stops;
-      results.WriteLine(ResultRecordJson(input, -1, navigator.Missing(next_time(now))));
+      const NavState missing = navigator.Missing(next_time(now));
+      results.WriteLine(ResultRecordJson(input, -1, missing));
+      report.AddMissing(missing);
       continue;
     }
     ++summary.frames;
@@ -115,11 +120,14 @@ RunSummary RunNavigator(std::unique_ptr<FrameSource> source, const std::string& 
       lines_ms.push_back(result.timing.lines_ms);
       total_ms.push_back(result.timing.total_ms);
       results.WriteLine(ResultRecordJson(item.source, item.index, state));
+      const bool report_picture = report.WantsPicture(state);
+      cv::Mat picture;
+      if (options.write_annotated || report_picture) picture = DrawState(state);
       if (options.write_annotated) {
-        const cv::Mat picture = DrawState(state);
         if (video) video->Write(picture);
         else WriteImageAtomic((pictures / PictureName(item.source, item.index, used_names)).string(), picture);
       }
+      report.AddFrame(item.source, item.index, state, report_picture ? picture : cv::Mat());
     }
     if (bar) bar->Update(summary.frames, std::to_string(summary.ok) + " lanes");
   }
@@ -131,6 +139,8 @@ RunSummary RunNavigator(std::unique_ptr<FrameSource> source, const std::string& 
   if (video && video->Commit()) summary.annotated_path = video->path();
   else if (options.write_annotated && !video) summary.annotated_path = pictures.string();
   summary.median = {Median(seg_ms), Median(lines_ms), Median(total_ms)};
+  summary.report_path = (dir / "report.html").string();
+  report.Write(summary.report_path, summary, input, navigator);
   WriteSummary(summary, input, navigator, options.output_dir);
   return summary;
 }

@@ -13,6 +13,7 @@
 #include "agronav/image_io.hpp"
 #include "agronav/overlay.hpp"
 #include "agronav/progress.hpp"
+#include "eval_report.hpp"
 
 namespace agronav {
 namespace fs = std::filesystem;
@@ -82,6 +83,16 @@ std::string WorstPath(const std::string& dir, int rank, const std::string& id) {
   return (fs::path(dir) / "worst" / fmt::format("{:02}_{}.jpg", rank + 1, id)).string();
 }
 
+// Writes worst/NN_<id>.jpg and keeps the picture for the report.
+void KeepWorst(const std::string& dir, std::vector<WorstCase>& worst, WorstCase picture) {
+  WriteImageAtomic(WorstPath(dir, static_cast<int>(worst.size()), picture.id), picture.picture);
+  worst.push_back(std::move(picture));
+}
+
+EvalPageHeader Header(std::string kind, const std::string& dataset, const EvalOutput& output, size_t images) {
+  return {std::move(kind), dataset, output.description, static_cast<long long>(images)};
+}
+
 }  // namespace
 
 SegSpace ParseSegSpace(const std::string& name) {
@@ -133,16 +144,19 @@ LineEvalReport EvaluateLines(const LineDataset& data, LinePredictor& predictor, 
   WriteFile(dir, "metrics.json", j.dump(2) + "\n");
   WriteFile(dir, "per_image.csv", csv.str());
 
-  const std::vector<size_t> worst = Worst(image_f, output.worst_cases);
-  for (size_t rank = 0; rank < worst.size(); ++rank) {
-    const LineSample sample = data.Get(worst[rank]);
+  std::vector<WorstCase> worst;
+  for (size_t index : Worst(image_f, output.worst_cases)) {
+    const LineSample sample = data.Get(index);
     cv::Mat picture = sample.image.clone();
     const int thickness = std::max(2, std::max(picture.cols, picture.rows) / 150);
     DrawLines(picture, sample.lines, kTruthColour, thickness + 2);
     DrawLines(picture, predictor.Predict(sample).lines, kPredictionColour, thickness);
-    Caption(picture, fmt::format("{}  mean F {:.3f}  truth green, prediction cyan", sample.id, image_f[worst[rank]]));
-    WriteImageAtomic(WorstPath(dir, static_cast<int>(rank), sample.id), picture);
+    const std::string score = fmt::format("mean F {:.3f}", image_f[index]);
+    Caption(picture, sample.id + "  " + score + "  truth green, prediction cyan");
+    KeepWorst(dir, worst, {picture, sample.id, score});
   }
+  LineEvalPage(Header("lines", data.name(), output, data.size()), j["protocol"].get<std::string>(), report, image_f, worst)
+      .Write((fs::path(dir) / "report.html").string());
   return report;
 }
 
@@ -198,11 +212,12 @@ SegEvalReport EvaluateSegmentation(const SegDataset& data, SegPredictor& predict
   WriteFile(dir, "per_image.csv", csv.str());
 
   // NaN (nothing labelled) sorts last: replace by +inf for the ranking.
-  for (double& v : image_miou)
+  std::vector<double> ranking = image_miou;
+  for (double& v : ranking)
     if (std::isnan(v)) v = INFINITY;
-  const std::vector<size_t> worst = Worst(image_miou, output.worst_cases);
-  for (size_t rank = 0; rank < worst.size(); ++rank) {
-    const SegSample sample = data.Get(worst[rank]);
+  std::vector<WorstCase> worst;
+  for (size_t index : Worst(ranking, output.worst_cases)) {
+    const SegSample sample = data.Get(index);
     const cv::Mat predicted = PredictAtLabelSize(predictor, sample);
     // Image | truth | prediction, both in the adaptation colours.
     auto colour = [&](const cv::Mat& labels, ClassSet set) {
@@ -211,13 +226,16 @@ SegEvalReport EvaluateSegmentation(const SegDataset& data, SegPredictor& predict
     };
     cv::Mat truth = colour(sample.labels, data.classes()), guess = colour(predicted, predictor.classes());
     Caption(truth, "truth");
-    Caption(guess, fmt::format("prediction  mIoU {:.3f}", image_miou[worst[rank]]));
+    const std::string score = fmt::format("mIoU {:.3f}", image_miou[index]);
+    Caption(guess, "prediction  " + score);
     cv::Mat picture;
     cv::hconcat(std::vector<cv::Mat>{sample.image, truth, guess}, picture);
     const double shrink = std::min(1.0, 1800.0 / picture.cols);
     if (shrink < 1) cv::resize(picture, picture, cv::Size(), shrink, shrink, cv::INTER_AREA);
-    WriteImageAtomic(WorstPath(dir, static_cast<int>(rank), sample.id), picture);
+    KeepWorst(dir, worst, {picture, sample.id, score});
   }
+  SegEvalPage(Header("segmentation", data.name(), output, data.size()), j["space"].get<std::string>(), report, total, image_miou, worst)
+      .Write((fs::path(dir) / "report.html").string());
   return report;
 }
 
@@ -271,20 +289,22 @@ CenterlineEvalReport EvaluateCenterline(const LineDataset& data, LinePredictor& 
   WriteFile(dir, "metrics.json", j.dump(2) + "\n");
   WriteFile(dir, "per_image.csv", csv.str());
 
-  const std::vector<size_t> worst = Worst(badness, output.worst_cases);
-  for (size_t rank = 0; rank < worst.size(); ++rank) {
-    const LineSample sample = data.Get(worst[rank]);
+  std::vector<WorstCase> worst;
+  for (size_t index : Worst(badness, output.worst_cases)) {
+    const LineSample sample = data.Get(index);
     const LaneEstimate truth = TrueLane(sample, lane);
     const LinePrediction prediction = predictor.Predict(sample);
     cv::Mat picture = sample.image.clone();
     const int thickness = std::max(2, std::max(picture.cols, picture.rows) / 150);
     if (truth.lane) DrawLines(picture, {truth.lane->left, truth.lane->right}, kTruthColour, thickness + 2);
     DrawLines(picture, prediction.lines, kPredictionColour, thickness);
-    const bool missed = badness[worst[rank]] <= -1e9;
-    Caption(picture, missed ? sample.id + "  lane missed" : fmt::format("{}  |offset error| {:.3f} W", sample.id,
-                                                                        -badness[worst[rank]]));
-    WriteImageAtomic(WorstPath(dir, static_cast<int>(rank), sample.id), picture);
+    const bool missed = badness[index] <= -1e9;
+    const std::string score = missed ? "lane missed" : fmt::format("|offset error| {:.3f} W", -badness[index]);
+    Caption(picture, sample.id + "  " + score);
+    KeepWorst(dir, worst, {picture, sample.id, score});
   }
+  CenterlineEvalPage(Header("centerline", data.name(), output, data.size()), report, offset, heading, worst)
+      .Write((fs::path(dir) / "report.html").string());
   return report;
 }
 

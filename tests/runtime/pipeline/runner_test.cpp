@@ -36,6 +36,17 @@ std::vector<nlohmann::json> ReadRecords(const std::string& path) {
   return records;
 }
 
+std::string ReadText(const std::string& path) {
+  std::ifstream in(path);
+  return {std::istreambuf_iterator<char>(in), {}};
+}
+
+int Occurrences(const std::string& text, const std::string& what) {
+  int n = 0;
+  for (size_t at = text.find(what); at != std::string::npos; at = text.find(what, at + 1)) ++n;
+  return n;
+}
+
 bool AnyPartialFile(const std::string& dir) {
   for (const auto& entry : fs::recursive_directory_iterator(dir))
     if (entry.path().string().find(".partial") != std::string::npos) return true;
@@ -129,6 +140,13 @@ TEST(RunNavigator, VideoGivesAnAnnotatedVideoAndStopsAtMaxFrames) {
   cv::VideoCapture annotated(summary.annotated_path);
   ASSERT_TRUE(annotated.isOpened());
   EXPECT_EQ(static_cast<int>(annotated.get(cv::CAP_PROP_FRAME_COUNT)), 4);
+  // The report: offset, heading, state, confidence and time over the run, and the first frame.
+  ASSERT_EQ(summary.report_path, dir + "/out/report.html");
+  const std::string report = ReadText(summary.report_path);
+  EXPECT_EQ(Occurrences(report, "<figure>"), 6);
+  EXPECT_EQ(Occurrences(report, "data:image/jpeg;base64,"), 1);
+  EXPECT_THAT(report, HasSubstr("<figcaption>Drive state</figcaption>"));
+  EXPECT_THAT(report, HasSubstr("<th>lane found</th><td>4 (100.0%)</td>"));
   EXPECT_FALSE(AnyPartialFile(dir + "/out"));
 }
 
@@ -189,6 +207,9 @@ TEST(RunNavigator, ALiveCameraThatFallsSilentStopsWithNoFrames) {
   const auto summary_json = nlohmann::json::parse(std::ifstream(run.output_dir + "/summary.json"));
   EXPECT_EQ(summary_json["no_frame_stops"], summary.no_frame_stops);
   EXPECT_EQ(summary_json["dropped_frames"], summary.dropped);
+  const std::string report = ReadText(run.output_dir + "/report.html");
+  EXPECT_THAT(report, HasSubstr("<title>stop: no frames</title>"));
+  EXPECT_THAT(report, HasSubstr("no frames"));
 }
 
 TEST(RunNavigator, UnwritableOutputFailsBeforeReading) {

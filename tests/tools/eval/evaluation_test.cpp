@@ -27,6 +27,17 @@ std::string MakeNklSet(const std::string& root) {
   return root;
 }
 
+std::string ReadText(const std::string& path) {
+  std::ifstream in(path);
+  return {std::istreambuf_iterator<char>(in), {}};
+}
+
+int Occurrences(const std::string& text, const std::string& what) {
+  int n = 0;
+  for (size_t at = text.find(what); at != std::string::npos; at = text.find(what, at + 1)) ++n;
+  return n;
+}
+
 std::string Record(const std::string& source, const std::vector<std::array<double, 4>>& lines, bool lane) {
   nlohmann::json j = {{"source", source}, {"frame", 0}, {"status", lane ? "ok" : "no_lane"}};
   j["lines"] = nlohmann::json::array();
@@ -55,6 +66,11 @@ TEST(EvaluateLines, PerfectPredictionsScoreOneAndFilesAreWritten) {
   EXPECT_TRUE(fs::exists(dir + "/out/metrics.json"));
   EXPECT_TRUE(fs::exists(dir + "/out/per_image.csv"));
   EXPECT_EQ(std::distance(fs::directory_iterator(dir + "/out/worst"), fs::directory_iterator{}), 2);
+  const std::string report = ReadText(dir + "/out/report.html");
+  EXPECT_THAT(report, HasSubstr("<th>Avg. precision</th><td>1.0000</td>"));
+  EXPECT_THAT(report, HasSubstr("<th>Avg. recall</th><td>0.7500</td>"));
+  EXPECT_THAT(report, HasSubstr("Precision, recall and F by EA-score threshold"));
+  EXPECT_EQ(Occurrences(report, "data:image/jpeg;base64,"), 2);  // the worst images
 }
 
 TEST(EvaluateCenterline, ErrorsAgainstTheLaneOfTheTrueLines) {
@@ -76,6 +92,9 @@ TEST(EvaluateCenterline, ErrorsAgainstTheLaneOfTheTrueLines) {
   EXPECT_NEAR(r.offset_px.median, 0.0, 1e-9);
   // True heading of a: centre x(y) = 100 at the bottom, 100 at the top too: 0.
   EXPECT_NEAR(r.heading_deg.median, 0.0, 1e-9);
+  const std::string report = ReadText(dir + "/out/report.html");
+  EXPECT_THAT(report, HasSubstr("<th>lanes</th><td>2 true, 1 predicted, 1 both</td>"));
+  EXPECT_THAT(report, HasSubstr("lane missed"));  // b, the worst
 }
 
 TEST(EvaluateSegmentation, PredictionsDirectoryAgainstLabels) {
@@ -100,6 +119,12 @@ TEST(EvaluateSegmentation, PredictionsDirectoryAgainstLabels) {
   EXPECT_NEAR(r.iou[1], 40.0 / 50, 1e-12);  // vegetation
   EXPECT_NEAR(r.iou[0], 50.0 / 60, 1e-12);  // the rest
   EXPECT_NEAR(r.pixel_accuracy, 0.9, 1e-12);
+  // The confusion matrix: of 50 vegetation pixels, 40 seen as vegetation and 10 not.
+  const std::string report = ReadText(dir + "/out/report.html");
+  EXPECT_THAT(report, HasSubstr("<title>vegetation as not vegetation: 10</title>"));
+  EXPECT_THAT(report, HasSubstr("<title>vegetation as vegetation: 40</title>"));
+  EXPECT_THAT(report, HasSubstr(">80%<"));
+  EXPECT_THAT(report, HasSubstr("<th>mean IoU</th><td>0.8167</td>"));
   const SegEvalReport a = EvaluateSegmentation(*data, *predictor, SegSpace::kAdaptation, output);
   EXPECT_EQ(a.class_names.size(), 8u);
   EXPECT_TRUE(std::isnan(a.iou[adaptation::kSky]));
