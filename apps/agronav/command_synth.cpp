@@ -55,8 +55,8 @@ void AddSynthCommand(CLI::App& app, int& exit_code) {
   CLI::App* synth = app.add_subcommand("synth", "Render synthetic crop fields with exact ground truth");
   synth->add_option("--count", flags->count, "Images (or frames with --sequence)")->check(CLI::Range(1, 1000000))->capture_default_str();
   synth->add_option("--out", flags->out, "Output directory (resumes a set made with the same options)")->required();
-  synth->add_option("--preset", flags->preset, "Camera: ground (UGV, hand-held), aerial (UAV) or mixed")
-      ->check(CLI::IsMember({"ground", "aerial", "mixed"}))
+  synth->add_option("--preset", flags->preset, "Camera: ground (UGV, hand-held), aerial (UAV), mixed (half each) or cab (tractor cab, tall robot: the horizon in view)")
+      ->check(CLI::IsMember({"ground", "aerial", "mixed", "cab"}))
       ->capture_default_str();
   synth->add_option("--seed", flags->seed, "Seed: the same seed gives the same set")->capture_default_str();
   synth->add_option("--size", flags->size, "Image size WxH")->capture_default_str();

@@ -106,7 +106,11 @@ RenderedField RenderFieldScene(const FieldScene& scene);
 std::optional<Line> ImageOfGroundCurve(const PinholeCamera& camera, const CameraPose& pose, double x0, double c,
                                        ImageSize size);
 
-enum class Preset { kGround, kAerial, kMixed };
+// ground: robots and hand-held cameras (0.4-1.6 m, pitch 12-45 deg); aerial:
+// drones (2-8 m, 60-90 deg); mixed: half each; cab: tractor cabs and tall
+// robots (0.9-3 m, pitched down less than half the field of view: the
+// horizon in view).
+enum class Preset { kGround, kAerial, kMixed, kCab };
 Preset ParsePreset(const std::string& name);  // throws ConfigError
 std::string ToString(Preset preset);
 

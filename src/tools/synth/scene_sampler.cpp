@@ -23,6 +23,22 @@ CameraPose GroundCamera(Random& r) {
   return p;
 }
 
+// From a tractor cab or a tall robot: higher up and looking further ahead,
+// the horizon and sky in view (pitched down by 35-90% of the half vertical
+// field of view), far rows crowded together.
+CameraPose CabCamera(Random& r, ImageSize size) {
+  CameraPose p;
+  p.height_m = r.Uniform(0.9, 3.0);
+  p.hfov_deg = r.Uniform(55, 90);
+  const double half_vertical_deg =
+      std::atan(std::tan(p.hfov_deg / 2 * kPi / 180) * size.height / size.width) * 180 / kPi;
+  p.pitch_deg = r.Uniform(0.35, 0.9) * half_vertical_deg;
+  p.yaw_deg = r.Uniform(-8, 8);
+  p.roll_deg = r.Uniform(-3, 3);
+  p.forward_m = r.Uniform(0, 200);
+  return p;
+}
+
 CameraPose AerialCamera(Random& r) {
   CameraPose p;
   p.height_m = r.Uniform(2.0, 8.0);  // several rows in view; higher is possible by hand
@@ -119,11 +135,18 @@ Preset ParsePreset(const std::string& name) {
   if (name == "ground") return Preset::kGround;
   if (name == "aerial") return Preset::kAerial;
   if (name == "mixed") return Preset::kMixed;
-  throw ConfigError("preset = '" + name + "': must be ground, aerial or mixed");
+  if (name == "cab") return Preset::kCab;
+  throw ConfigError("preset = '" + name + "': must be ground, aerial, mixed or cab");
 }
 
 std::string ToString(Preset preset) {
-  return preset == Preset::kGround ? "ground" : preset == Preset::kAerial ? "aerial" : "mixed";
+  switch (preset) {
+    case Preset::kGround: return "ground";
+    case Preset::kAerial: return "aerial";
+    case Preset::kMixed: return "mixed";
+    case Preset::kCab: return "cab";
+  }
+  return "mixed";
 }
 
 FieldScene SampleScene(Preset preset, ImageSize size, std::uint32_t seed, bool hazards) {
@@ -132,7 +155,7 @@ FieldScene SampleScene(Preset preset, ImageSize size, std::uint32_t seed, bool h
   FieldScene scene;
   scene.size = size;
   scene.seed = static_cast<std::uint32_t>(r.Next());
-  scene.camera = aerial ? AerialCamera(r) : GroundCamera(r);
+  scene.camera = aerial ? AerialCamera(r) : preset == Preset::kCab ? CabCamera(r, size) : GroundCamera(r);
   scene.field = SampleField(r);
   // Most cameras see soil of their lane at the bottom centre of the image (a
   // robot drives between the rows): place the camera so that this point

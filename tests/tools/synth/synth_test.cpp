@@ -77,6 +77,27 @@ TEST(RenderFieldScene, RowLinesRunThroughCrop) {
   }
 }
 
+// The cab preset looks far ahead from higher up: the sky is in view and the
+// lane still runs out of the bottom of the image in most scenes.
+TEST(SampleScene, CabViewsSeeTheHorizonAndTheirLane) {
+  int sky = 0, lanes = 0;
+  constexpr int kScenes = 20;
+  for (int seed = 1; seed <= kScenes; ++seed) {
+    const FieldScene scene = SampleScene(Preset::kCab, {160, 90}, seed);
+    EXPECT_GE(scene.camera.pitch_deg, 5);
+    const double half_vertical_deg = std::atan(std::tan(scene.camera.hfov_deg / 2 * M_PI / 180) * 90 / 160) * 180 / M_PI;
+    EXPECT_LE(scene.camera.pitch_deg, 0.9 * half_vertical_deg + 1e-9);  // below the horizon
+    EXPECT_GE(scene.camera.height_m, 0.9);
+    const RenderedField f = RenderFieldScene(scene);
+    sky += cv::countNonZero(f.labels.rowRange(0, 5) == agroscapes::kSky) > 0;
+    lanes += f.truth.lane_visible;
+  }
+  EXPECT_GE(sky, kScenes * 9 / 10);
+  EXPECT_GE(lanes, kScenes * 7 / 10);
+  EXPECT_EQ(ParsePreset("cab"), Preset::kCab);
+  EXPECT_EQ(ToString(Preset::kCab), "cab");
+}
+
 TEST(RenderFieldScene, SameSeedSameImageAndLabels) {
   for (Preset preset : {Preset::kGround, Preset::kAerial}) {
     const FieldScene scene = SampleScene(preset, {320, 180}, 42);
