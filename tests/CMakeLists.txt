@@ -14,6 +14,7 @@ add_executable(agronav_core_tests
   core/memory_test.cpp
   core/overlay_test.cpp
   core/progress_test.cpp
+  core/video_writer_test.cpp
   core/report/html_report_test.cpp
   core/classical/crop_rows_test.cpp
   core/classical/excess_green_test.cpp

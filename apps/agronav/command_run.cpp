@@ -41,6 +41,9 @@ void PrintSummary(const RunSummary& s) {
                    .c_str());
   for (const std::string& message : s.error_messages) std::fprintf(stderr, "  skipped: %s\n", message.c_str());
   if (!s.end_note.empty()) std::fprintf(stderr, "  note: %s\n", s.end_note.c_str());
+  if (!s.interrupted_run.empty())
+    std::fprintf(stderr, "the leftovers of an interrupted run in the output directory were moved to %s\n",
+                 s.interrupted_run.c_str());
   std::fprintf(stderr, "results: %s\n", s.results_path.c_str());
   if (!s.annotated_path.empty()) std::fprintf(stderr, "annotated: %s\n", s.annotated_path.c_str());
   std::fprintf(stderr, "report: %s\n", s.report_path.c_str());
@@ -72,7 +75,7 @@ int Run(const RunFlags& flags) {
   std::signal(SIGTERM, RequestStop);
   std::fprintf(stderr, "agronav run: %s -> %s (method %s%s, tracking %s, %d threads)\n", flags.input.c_str(),
                flags.output.c_str(), ToString(pipeline.options().method).c_str(),
-               ToString(navigator.options().tracking).c_str(), pipeline.options().overlay_input ? ", overlay input" : "",
+               pipeline.options().overlay_input ? ", overlay input" : "", ToString(navigator.options().tracking).c_str(),
                threads);
   const RunSummary summary = RunNavigator(flags.input, navigator, run);
   PrintSummary(summary);

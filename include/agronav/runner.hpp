@@ -1,11 +1,15 @@
 // Runs the navigator over an input (image, directory, video, camera) and
 // writes, in the output directory:
 //   results.jsonl      one record per frame (see results.hpp)
-//   annotated/<name>.jpg, or annotated.mp4 for a stream
+//   annotated/<name>.jpg, or annotated.avi for a stream (Motion JPEG: it
+//                      plays up to its last frames after a kill)
 //   summary.json       counts, skipped items with reasons, median timings
 //   report.html        a page of it all: offset, heading and state over time,
 //                      key frames (html_report.hpp)
 // Every file appears only when complete (written as *.partial, then renamed).
+// A run killed in the middle leaves results.jsonl.partial (whole lines, one
+// per frame processed) and .annotated.partial.avi; the next run into the
+// directory moves them, under their final names, into interrupted-<UTC time>/.
 #pragma once
 
 #include <atomic>
@@ -40,6 +44,7 @@ struct RunSummary {
   std::string results_path;
   std::string annotated_path;  // directory of pictures or the video file
   std::string report_path;
+  std::string interrupted_run;  // where the leftovers of a killed run were set aside ("" if none)
   StageTiming median;
 
   long long processed() const { return ok + no_lane; }

@@ -151,7 +151,10 @@ PartialTextFile::~PartialTextFile() {
 }
 
 void PartialTextFile::WriteLine(const std::string& line) {
-  out_ << line << '\n';
+  // The line and its newline in one piece, flushed at once: one write() to
+  // the file, so that a kill leaves whole lines only.
+  const std::string whole = line + '\n';
+  out_.write(whole.data(), static_cast<std::streamsize>(whole.size()));
   out_.flush();
   if (!out_) throw OutputError(path_ + ": write failed (disk full?)");
 }

@@ -8,10 +8,20 @@
 namespace agronav {
 namespace fs = std::filesystem;
 
-AtomicVideoWriter::AtomicVideoWriter(std::string path, double fps) : path_(std::move(path)), fps_(fps > 0 ? fps : 10.0) {
-  const fs::path p(path_);
-  partial_ = (p.parent_path() / ("." + p.stem().string() + ".partial" + p.extension().string())).string();
+namespace {
+constexpr int kMotionJpegQuality = 85;  // OpenCV defaults to 95; 85 shows no artefacts on annotated frames
+}  // namespace
+
+std::string AtomicVideoWriter::PartialPath(const std::string& path) {
+  const fs::path p(path);
+  return (p.parent_path() / ("." + p.stem().string() + ".partial" + p.extension().string())).string();
 }
+
+AtomicVideoWriter::AtomicVideoWriter(std::string path, double fps)
+    : path_(std::move(path)),
+      partial_(PartialPath(path_)),
+      fps_(fps > 0 ? fps : 10.0),
+      motion_jpeg_(fs::path(path_).extension() == ".avi") {}
 
 AtomicVideoWriter::~AtomicVideoWriter() {
   if (committed_) return;
@@ -22,8 +32,14 @@ AtomicVideoWriter::~AtomicVideoWriter() {
 
 void AtomicVideoWriter::Write(const cv::Mat& frame) {
   if (!writer_.isOpened()) {
-    writer_.open(partial_, cv::VideoWriter::fourcc('m', 'p', '4', 'v'), fps_, frame.size());
-    if (!writer_.isOpened()) throw OutputError(path_ + ": cannot open video writer (mp4v)");
+    if (motion_jpeg_) {
+      writer_.open(partial_, cv::CAP_OPENCV_MJPEG, cv::VideoWriter::fourcc('M', 'J', 'P', 'G'), fps_, frame.size());
+      writer_.set(cv::VIDEOWRITER_PROP_QUALITY, kMotionJpegQuality);
+    } else {
+      writer_.open(partial_, cv::VideoWriter::fourcc('m', 'p', '4', 'v'), fps_, frame.size());
+    }
+    if (!writer_.isOpened())
+      throw OutputError(path_ + ": cannot open video writer (" + (motion_jpeg_ ? "Motion JPEG" : "mp4v") + ")");
     size_ = frame.size();
   }
   if (frame.size() != size_) throw OutputError(path_ + ": frame size changed inside the stream");

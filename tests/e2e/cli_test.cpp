@@ -1,9 +1,13 @@
 // End to end: the agronav binary on real field images, on a video made here,
 // and on bad input. Each case checks the exit code, the messages and the files.
+#include <signal.h>
 #include <sys/wait.h>
+#include <unistd.h>
 
 #include <array>
+#include <chrono>
 #include <cstdio>
+#include <thread>
 #include <filesystem>
 #include <fstream>
 
@@ -186,10 +190,66 @@ TEST(Cli, RunOnAGeneratedVideo) {
     ASSERT_EQ(records[i]["status"], "ok") << records[i]["reason"];
     EXPECT_NEAR(records[i]["steering"]["offset"].get<double>(), true_offsets[i], 0.02) << "frame " << i;
   }
-  cv::VideoCapture annotated(dir + "/out/annotated.mp4");
+  cv::VideoCapture annotated(dir + "/out/annotated.avi");
   ASSERT_TRUE(annotated.isOpened());
   EXPECT_EQ(static_cast<int>(annotated.get(cv::CAP_PROP_FRAME_COUNT)), 12);
   EXPECT_TRUE(fs::exists(dir + "/out/summary.json"));
+}
+
+size_t LineCount(const std::string& path) {
+  std::ifstream in(path);
+  size_t n = 0;
+  for (std::string line; std::getline(in, line);) ++n;
+  return n;
+}
+
+// Issue 20's goal for a power cut: SIGKILL in the middle of a video leaves
+// every processed frame as a whole JSONL line and an annotated log that plays
+// at least 95% of them; the next run into the directory sets both aside.
+TEST(Cli, AKilledRunLeavesWholeRecordsAndAPlayableLog) {
+  const std::string dir = test::ScratchDir();
+  ASSERT_EQ(Agronav("synth --count 200 --out " + dir + "/seq --preset ground --size 640x360 --sequence --seed 4").exit_code, 0);
+  const std::string out = dir + "/out", records = out + "/results.jsonl.partial";
+  const pid_t child = fork();
+  ASSERT_GE(child, 0);
+  if (child == 0) {
+    const std::string input = dir + "/seq/sequence.mp4";
+    execl(AGRONAV_BINARY, AGRONAV_BINARY, "run", "--input", input.c_str(), "--output", out.c_str(), "--threads", "1",
+          static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(120);
+  while (LineCount(records) < 40 && std::chrono::steady_clock::now() < deadline)
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  kill(child, SIGKILL);
+  int status = 0;
+  waitpid(child, &status, 0);
+  ASSERT_TRUE(WIFSIGNALED(status)) << "the run ended before it was killed";
+
+  std::ifstream in(records);
+  std::string text{std::istreambuf_iterator<char>(in), {}};
+  ASSERT_FALSE(text.empty());
+  EXPECT_EQ(text.back(), '\n');  // no torn last line
+  const std::vector<json> lines = Records(records);  // each one parses
+  ASSERT_GE(lines.size(), 40u);
+  for (size_t i = 0; i < lines.size(); ++i) EXPECT_EQ(lines[i]["frame"], static_cast<int>(i));
+  cv::VideoCapture log(out + "/.annotated.partial.avi", cv::CAP_FFMPEG);
+  ASSERT_TRUE(log.isOpened());
+  size_t playable = 0;
+  for (cv::Mat frame; log.read(frame);) ++playable;
+  EXPECT_GE(static_cast<double>(playable), 0.95 * static_cast<double>(lines.size()));
+
+  const Outcome again = Agronav("run --input " + dir + "/seq/images/000000.jpg --output " + out);
+  ASSERT_EQ(again.exit_code, 0) << again.output;
+  EXPECT_THAT(again.output, HasSubstr("interrupted run"));
+  EXPECT_THAT(again.output, HasSubstr("(method fused, tracking auto,"));
+  std::vector<fs::path> aside;
+  for (const auto& entry : fs::directory_iterator(out))
+    if (entry.path().filename().string().rfind("interrupted-", 0) == 0) aside.push_back(entry.path());
+  ASSERT_EQ(aside.size(), 1u);
+  EXPECT_EQ(Records((aside[0] / "results.jsonl").string()).size(), lines.size());
+  EXPECT_TRUE(fs::exists(aside[0] / "annotated.avi"));
+  EXPECT_EQ(Records(out + "/results.jsonl").size(), 1u);
 }
 
 TEST(Cli, BadInputGetsAClearMessageAndExitCode) {
@@ -587,7 +647,7 @@ TEST(Cli, DemoWritesItsOutputs) {
   ASSERT_EQ(o.exit_code, 0) << o.output;
   EXPECT_THAT(o.output, HasSubstr("agronav run --input"));
   EXPECT_TRUE(fs::exists(dir + "/demo/image/annotated/field.jpg"));
-  EXPECT_TRUE(fs::exists(dir + "/demo/video/annotated.mp4"));
+  EXPECT_TRUE(fs::exists(dir + "/demo/video/annotated.avi"));
   const auto records = Records(dir + "/demo/video/results.jsonl");
   ASSERT_EQ(records.size(), 6u);
   // The tracked navigator drives through the whole clip: a frame without its

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <ctime>
 #include <filesystem>
 #include <map>
 
@@ -48,11 +49,58 @@ void WriteSummary(const RunSummary& s, const std::string& input, const Navigator
                       {"results", s.results_path},
                       {"annotated", s.annotated_path},
                       {"report", s.report_path},
+                      {"interrupted_run", s.interrupted_run},
                       {"median_timing_ms",
                        {{"segmentation", s.median.segmentation_ms},
                         {"lines", s.median.lines_ms},
                         {"total", s.median.total_ms}}}};
   WriteTextAtomic((fs::path(dir) / "summary.json").string(), j.dump(2) + "\n");
+}
+
+// What a run killed in `dir` (SIGKILL, a power cut) leaves: the records and
+// the video as partial files, and the pictures written so far.
+struct Leftovers {
+  fs::path results, video, pictures;
+};
+
+Leftovers LeftoversIn(const fs::path& dir) {
+  Leftovers l;
+  if (fs::exists(dir / "results.jsonl.partial")) l.results = dir / "results.jsonl.partial";
+  for (const char* video : {"annotated.avi", "annotated.mp4"})  // .mp4: the log of earlier versions
+    if (fs::exists(AtomicVideoWriter::PartialPath((dir / video).string())))
+      l.video = AtomicVideoWriter::PartialPath((dir / video).string());
+  if (!l.results.empty() && fs::is_directory(dir / "annotated")) l.pictures = dir / "annotated";
+  return l;
+}
+
+// Moves the leftovers of a killed run into dir/interrupted-<UTC time>/ under
+// their final names (results.jsonl, annotated.avi, annotated/), so that they
+// are kept and the new run never mixes with them; a half-written picture is
+// dropped. Returns that folder, or "" when there was nothing.
+std::string SetAsideInterruptedRun(const fs::path& dir) {
+  const Leftovers l = LeftoversIn(dir);
+  if (l.results.empty() && l.video.empty()) return "";
+  const std::time_t now = std::time(nullptr);
+  std::tm utc{};
+  gmtime_r(&now, &utc);
+  char stamp[32];
+  std::strftime(stamp, sizeof stamp, "%Y%m%d-%H%M%S", &utc);
+  fs::path aside = dir / (std::string("interrupted-") + stamp);
+  for (int n = 2; fs::exists(aside); ++n) aside = dir / (std::string("interrupted-") + stamp + "-" + std::to_string(n));
+  std::error_code ec;
+  fs::create_directories(aside, ec);
+  auto move = [&](const fs::path& from, const std::string& name) {
+    if (from.empty()) return;
+    fs::rename(from, aside / name, ec);
+    if (ec) throw OutputError(from.string() + ": cannot move the leftover of an interrupted run to " + aside.string() +
+                              " (" + ec.message() + ")");
+  };
+  move(l.results, "results.jsonl");
+  if (!l.video.empty()) move(l.video, "annotated" + l.video.extension().string());
+  move(l.pictures, "annotated");
+  for (const auto& entry : fs::directory_iterator(aside / "annotated", ec))
+    if (entry.path().extension() == ".partial") fs::remove(entry.path(), ec);
+  return aside.string();
 }
 
 }  // namespace
@@ -67,13 +115,14 @@ RunSummary RunNavigator(std::unique_ptr<FrameSource> source, const std::string& 
   EnsureWritableDirectory(options.output_dir);
   const fs::path dir(options.output_dir);
   RunSummary summary;
+  summary.interrupted_run = SetAsideInterruptedRun(dir);
   summary.results_path = (dir / "results.jsonl").string();
   PartialTextFile results(summary.results_path);
 
   std::unique_ptr<AtomicVideoWriter> video;
   const fs::path pictures = dir / "annotated";
   if (options.write_annotated) {
-    if (source->IsStream()) video = std::make_unique<AtomicVideoWriter>((dir / "annotated.mp4").string(), source->Fps());
+    if (source->IsStream()) video = std::make_unique<AtomicVideoWriter>((dir / "annotated.avi").string(), source->Fps());
     else EnsureWritableDirectory(pictures.string());
   }
   std::map<std::string, int> used_names;

@@ -13,6 +13,7 @@
 #include <opencv2/videoio.hpp>
 
 #include "agronav/error.hpp"
+#include "agronav/video_writer.hpp"
 #include "agronav/tools/synth.hpp"
 #include "test_support.hpp"
 
@@ -136,7 +137,7 @@ TEST(RunNavigator, VideoGivesAnAnnotatedVideoAndStopsAtMaxFrames) {
   }
   // The first frame starts the track at its own measurement.
   EXPECT_NEAR(records[0]["tracking"]["offset"].get<double>(), records[0]["steering"]["offset"].get<double>(), 1e-6);
-  ASSERT_EQ(summary.annotated_path, dir + "/out/annotated.mp4");
+  ASSERT_EQ(summary.annotated_path, dir + "/out/annotated.avi");
   cv::VideoCapture annotated(summary.annotated_path);
   ASSERT_TRUE(annotated.isOpened());
   EXPECT_EQ(static_cast<int>(annotated.get(cv::CAP_PROP_FRAME_COUNT)), 4);
@@ -210,6 +211,50 @@ TEST(RunNavigator, ALiveCameraThatFallsSilentStopsWithNoFrames) {
   const std::string report = ReadText(run.output_dir + "/report.html");
   EXPECT_THAT(report, HasSubstr("<title>stop: no frames</title>"));
   EXPECT_THAT(report, HasSubstr("no frames"));
+}
+
+// A run killed in this directory left its partial records, its partial log
+// video, its pictures and a half-written one: the next run keeps them apart
+// under their final names and writes its own outputs fresh.
+TEST(RunNavigator, TheLeftoversOfAKilledRunAreSetAsideNotMixed) {
+  const std::string dir = test::ScratchDir();
+  const std::string out = dir + "/out";
+  fs::create_directories(out + "/annotated");
+  std::ofstream(out + "/results.jsonl.partial") << "{\"frame\": 0}\n{\"frame\": 1}\n";
+  {
+    AtomicVideoWriter killed(out + "/annotated.avi", 10);
+    killed.Write(cv::Mat(90, 160, CV_8UC3, cv::Scalar(0, 100, 0)));
+    std::error_code ec;
+    fs::copy_file(AtomicVideoWriter::PartialPath(out + "/annotated.avi"), dir + "/left.avi", ec);
+  }
+  fs::rename(dir + "/left.avi", AtomicVideoWriter::PartialPath(out + "/annotated.avi"));
+  std::ofstream(out + "/annotated/old.jpg") << "a picture";
+  std::ofstream(out + "/annotated/half.jpg.partial") << "half a picture";
+  FieldScene scene;
+  scene.size = {320, 180};
+  cv::imwrite(dir + "/new.png", RenderFieldScene(scene).image);
+
+  RunOptions options;
+  options.output_dir = out;
+  options.show_progress = false;
+  Navigator navigator = ClassicalNavigator();
+  const RunSummary summary = RunNavigator(dir + "/new.png", navigator, options);
+  ASSERT_THAT(summary.interrupted_run, HasSubstr(out + "/interrupted-"));
+  const fs::path aside(summary.interrupted_run);
+  EXPECT_EQ(ReadRecords((aside / "results.jsonl").string()).size(), 2u);
+  EXPECT_TRUE(fs::exists(aside / "annotated.avi"));
+  EXPECT_TRUE(fs::exists(aside / "annotated" / "old.jpg"));
+  EXPECT_FALSE(fs::exists(aside / "annotated" / "half.jpg.partial"));
+  EXPECT_FALSE(AnyPartialFile(out));
+  const auto records = ReadRecords(summary.results_path);
+  ASSERT_EQ(records.size(), 1u);
+  EXPECT_THAT(records[0]["source"].get<std::string>(), HasSubstr("new.png"));
+  EXPECT_TRUE(fs::exists(out + "/annotated/new.jpg"));
+  EXPECT_FALSE(fs::exists(out + "/annotated/old.jpg"));
+  const auto summary_json = nlohmann::json::parse(std::ifstream(out + "/summary.json"));
+  EXPECT_EQ(summary_json["interrupted_run"], summary.interrupted_run);
+  // Nothing left over: nothing set aside.
+  EXPECT_EQ(RunNavigator(dir + "/new.png", navigator, options).interrupted_run, "");
 }
 
 TEST(RunNavigator, UnwritableOutputFailsBeforeReading) {
