@@ -45,10 +45,13 @@ struct StateTimeline {
   std::vector<std::pair<std::string, std::string>> colours;  // state -> CSS colour
 };
 
+// Bars of equal width; with `range` (a histogram's) the x axis has round
+// ticks over it instead of a label under each bar.
 struct BarChart {
   std::string title, x_label, y_label;
   std::vector<std::string> labels;
   std::vector<double> values;
+  std::optional<std::pair<double, double>> range;
 };
 
 // Counts in a grid, each row shaded by its share of the row's total (a

@@ -61,15 +61,27 @@ std::string Legend(const std::vector<std::pair<std::string, std::string>>& entri
   return out;
 }
 
+struct Tick {
+  double value;
+  std::string label;
+};
+
+// About `count` round ticks over r, labelled with the decimals their step needs.
+std::vector<Tick> LabelledTicks(Range r, int count) {
+  const std::vector<double> values = AxisTicks(r.lo, r.hi, count);
+  const double step = values.size() > 1 ? values[1] - values[0] : 1;
+  std::vector<Tick> ticks;
+  for (double v : values) ticks.push_back({v, TickLabel(v, step)});
+  return ticks;
+}
+
 // Grid, ticks and labels of the x axis over [kLeft, kRight] at `bottom`.
 std::string XAxis(Range r, double top, double bottom, const std::string& label) {
   std::string out;
-  const std::vector<double> ticks = AxisTicks(r.lo, r.hi, 8);
-  const double step = ticks.size() > 1 ? ticks[1] - ticks[0] : 1;
-  for (double t : ticks) {
-    const double x = kLeft + (t - r.lo) / (r.hi - r.lo) * (kRight - kLeft);
+  for (const Tick& t : LabelledTicks(r, 8)) {
+    const double x = kLeft + (t.value - r.lo) / (r.hi - r.lo) * (kRight - kLeft);
     out += fmt::format(R"(<line x1="{0:.1f}" y1="{1:.1f}" x2="{0:.1f}" y2="{2:.1f}" stroke="#ddd"/>)", x, top, bottom);
-    out += Text(x, bottom + 14, TickLabel(t, step));
+    out += Text(x, bottom + 14, t.label);
   }
   out += Text((kLeft + kRight) / 2, bottom + 32, label);
   return out;
@@ -77,12 +89,10 @@ std::string XAxis(Range r, double top, double bottom, const std::string& label) 
 
 std::string YAxis(Range r, double top, double bottom, const std::string& label) {
   std::string out;
-  const std::vector<double> ticks = AxisTicks(r.lo, r.hi, 5);
-  const double step = ticks.size() > 1 ? ticks[1] - ticks[0] : 1;
-  for (double t : ticks) {
-    const double y = bottom - (t - r.lo) / (r.hi - r.lo) * (bottom - top);
+  for (const Tick& t : LabelledTicks(r, 5)) {
+    const double y = bottom - (t.value - r.lo) / (r.hi - r.lo) * (bottom - top);
     out += fmt::format(R"(<line x1="{:.1f}" y1="{:.1f}" x2="{:.1f}" y2="{:.1f}" stroke="#ddd"/>)", kLeft, y, kRight, y);
-    out += Text(kLeft - 4, y + 4, TickLabel(t, step), "end");
+    out += Text(kLeft - 4, y + 4, t.label, "end");
   }
   const double middle = (top + bottom) / 2;
   out += Text(14, middle, label, "middle", fmt::format(R"t( transform="rotate(-90 14 {:.1f})")t", middle).c_str());
@@ -180,7 +190,7 @@ std::vector<double> AxisTicks(double lo, double hi, int count) {
 }
 
 BarChart Histogram(const std::vector<double>& values, int bins, std::string title, std::string x_label) {
-  BarChart chart{std::move(title), std::move(x_label), "images", {}, {}};
+  BarChart chart{std::move(title), std::move(x_label), "images", {}, {}, {}};
   std::vector<double> finite;
   for (double v : values)
     if (std::isfinite(v)) finite.push_back(v);
@@ -191,6 +201,7 @@ BarChart Histogram(const std::vector<double>& values, int bins, std::string titl
   chart.values.assign(static_cast<size_t>(bins), 0);
   for (double v : finite) chart.values[static_cast<size_t>(std::clamp(static_cast<int>((v - r.lo) / width), 0, bins - 1))] += 1;
   for (int b = 0; b < bins; ++b) chart.labels.push_back(fmt::format("{:.3g}", r.lo + b * width));
+  chart.range = {r.lo, r.hi};
   return chart;
 }
 
@@ -275,9 +286,10 @@ std::string Chart(const BarChart& chart) {
     out += fmt::format(R"(<rect x="{:.1f}" y="{:.1f}" width="{:.1f}" height="{:.1f}" fill="{}"><title>{}: {:g}</title></rect>)",
                        x + slot * 0.1, kBottom - h, slot * 0.8, h, kPalette[0], EscapeHtml(chart.labels[i]),
                        chart.values[i]);
-    if (i % label_every == 0) out += Text(x + slot / 2, kBottom + 14, chart.labels[i]);
+    if (!chart.range && i % label_every == 0) out += Text(x + slot / 2, kBottom + 14, chart.labels[i]);
   }
-  out += Text((kLeft + kRight) / 2, kBottom + 32, chart.x_label);
+  if (chart.range) out += XAxis(Widened(chart.range->first, chart.range->second), kBottom, kBottom + 3, chart.x_label);
+  else out += Text((kLeft + kRight) / 2, kBottom + 32, chart.x_label);
   return out + Frame(kTop, kBottom) + "</svg>";
 }
 

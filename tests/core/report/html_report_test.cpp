@@ -12,15 +12,10 @@
 
 namespace agronav {
 namespace {
+using test::Occurrences;
 using ::testing::ElementsAre;
 using ::testing::HasSubstr;
 using ::testing::Not;
-
-int Occurrences(const std::string& text, const std::string& what) {
-  int n = 0;
-  for (size_t at = text.find(what); at != std::string::npos; at = text.find(what, at + 1)) ++n;
-  return n;
-}
 
 // An independent decoder for the round trip.
 std::vector<unsigned char> FromBase64(const std::string& text) {
@@ -89,6 +84,9 @@ TEST(Histogram, CountsEachValueOnceAndLeavesOutNaN) {
   const BarChart h = Histogram({1, 2, 2, 3, 3, 3, 5, NAN}, 4, "t", "x");
   EXPECT_THAT(h.values, ElementsAre(1, 2, 3, 1));  // bins of 1 over [1, 5]; 5 falls in the last
   EXPECT_THAT(h.labels, ElementsAre("1", "2", "3", "4"));
+  ASSERT_TRUE(h.range.has_value());
+  EXPECT_EQ(h.range->first, 1);
+  EXPECT_EQ(h.range->second, 5);
   EXPECT_TRUE(Histogram({NAN}, 4, "t", "x").values.empty());
 }
 

@@ -1,7 +1,5 @@
 #include "runtime/pipeline/run_report.hpp"
 
-#include <fstream>
-
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
@@ -9,13 +7,9 @@
 
 namespace agronav {
 namespace {
+using test::Occurrences;
+using test::ReadText;
 using ::testing::HasSubstr;
-
-int Occurrences(const std::string& text, const std::string& what) {
-  int n = 0;
-  for (size_t at = text.find(what); at != std::string::npos; at = text.find(what, at + 1)) ++n;
-  return n;
-}
 
 NavState Frame(double t, bool stop) {
   NavState s;
@@ -50,8 +44,7 @@ TEST(RunReport, ALongRunStaysBoundedAndKeepsEveryStop) {
   summary.results_path = "results.jsonl";
   const std::string path = test::ScratchDir() + "/report.html";
   report.Write(path, summary, "camera 0", navigator);
-  std::ifstream in(path);
-  const std::string html{std::istreambuf_iterator<char>(in), {}};
+  const std::string html = ReadText(path);
   EXPECT_EQ(pictures_asked, 6);  // the first frame, then the first frame of five stops
   EXPECT_EQ(Occurrences(html, "data:image/jpeg;base64,"), 6);
   EXPECT_THAT(html, HasSubstr("The curves show one frame in 4."));
@@ -82,8 +75,7 @@ TEST(RunReport, StillsListTheImagesWithoutALane) {
   summary.ok = summary.no_lane = 2;
   const std::string path = test::ScratchDir() + "/report.html";
   report.Write(path, summary, "frames/", navigator);
-  std::ifstream in(path);
-  const std::string html{std::istreambuf_iterator<char>(in), {}};
+  const std::string html = ReadText(path);
   EXPECT_THAT(html, HasSubstr("Images without a lane (2)"));
   EXPECT_THAT(html, HasSubstr("<td>img1.jpg</td>"));
   EXPECT_THAT(html, HasSubstr("<td>img3.jpg</td>"));

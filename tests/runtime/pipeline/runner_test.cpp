@@ -19,6 +19,8 @@
 
 namespace agronav {
 namespace {
+using test::Occurrences;
+using test::ReadText;
 
 // The runner's mechanics, on the fastest pipeline.
 Navigator ClassicalNavigator(Tracking tracking = Tracking::kAuto) {
@@ -35,17 +37,6 @@ std::vector<nlohmann::json> ReadRecords(const std::string& path) {
   std::vector<nlohmann::json> records;
   for (std::string line; std::getline(in, line);) records.push_back(nlohmann::json::parse(line));
   return records;
-}
-
-std::string ReadText(const std::string& path) {
-  std::ifstream in(path);
-  return {std::istreambuf_iterator<char>(in), {}};
-}
-
-int Occurrences(const std::string& text, const std::string& what) {
-  int n = 0;
-  for (size_t at = text.find(what); at != std::string::npos; at = text.find(what, at + 1)) ++n;
-  return n;
 }
 
 bool AnyPartialFile(const std::string& dir) {

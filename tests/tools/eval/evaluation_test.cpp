@@ -14,6 +14,8 @@
 
 namespace agronav {
 namespace {
+using test::Occurrences;
+using test::ReadText;
 namespace fs = std::filesystem;
 using ::testing::HasSubstr;
 
@@ -25,17 +27,6 @@ std::string MakeNklSet(const std::string& root) {
   std::ofstream(root + "/a.txt") << "2 40 0 20 99 160 0 180 99\n";
   std::ofstream(root + "/b.txt") << "2 90 0 50 99 110 0 150 99\n";
   return root;
-}
-
-std::string ReadText(const std::string& path) {
-  std::ifstream in(path);
-  return {std::istreambuf_iterator<char>(in), {}};
-}
-
-int Occurrences(const std::string& text, const std::string& what) {
-  int n = 0;
-  for (size_t at = text.find(what); at != std::string::npos; at = text.find(what, at + 1)) ++n;
-  return n;
 }
 
 std::string Record(const std::string& source, const std::vector<std::array<double, 4>>& lines, bool lane) {
