@@ -2,7 +2,7 @@
 # defaults. Pass with: agronav run --config configs/run.yaml (a flag given on
 # the command line overrides its key; a flag not given never does).
 method: fused              # fused (one network: segmentation and lines; `model`) | classical (excess green; line_model or crop-row voting) | learned (seg_model, then lines on its overlay)
-model: ""                  # fused: a model from `agronav train fused`; "" = models/nav-fused-mobilenetv3-small.agronav (or $AGRONAV_MODEL)
+model: ""                  # fused: a model from `agronav train fused`; "" = models/nav-fused-mobilenetv3-small-os16.agronav (or $AGRONAV_MODEL)
 line_kind: ""              # fused: row | boundary lines bound the lane; "" = what the model recommends (its card), the other kind where that gives no lane
 overlay_input: false       # frames are ready overlays: only lines (line_model, else crop rows) and the lane
 analysis_width: 640        # wider frames are analysed at this width
@@ -11,6 +11,7 @@ seg_input_width: 640       # learned: the width the network sees
 line_model: ""             # learned, classical: a Deep Hough model from `agronav train lines` (else crop-row voting)
 line_threshold: 0.1        # Hough-map probability threshold of a line model (Agronav: 0.1)
 fused_threshold: 0.2       # fused: the same for its maps (chosen on CRDLD train and synthetic tuning fields: docs/results.md)
+fused_fallback_threshold: 0.1   # fused: where neither kind gives a lane at fused_threshold, the maps are read again at this (0: never)
 max_lines: 0               # keep the best-scoring lines; 0 = all
 precision: fp32            # network arithmetic: fp32; bf16 on CPUs with bfloat16 units (2-5x faster convolutions); int8 with a model calibrated by `agronav quantize`
 

@@ -13,13 +13,14 @@ out=$root/eval
 threads=${AGRONAV_THREADS:-2}
 
 # Held-out synthetic fields, seeds that no training set used.
-for preset in ground aerial; do
-  seed=$([ "$preset" = ground ] && echo 9101 || echo 9102)
+declare -A held_out_seed=([ground]=9101 [aerial]=9102 [cab]=9104)
+for preset in ground aerial cab; do
+  seed=${held_out_seed[$preset]}
   [ -f "$out/synth-$preset/synth.json" ] ||
     "$agronav" synth --count 150 --out "$out/synth-$preset" --preset "$preset" --seed "$seed" --threads "$threads" >/dev/null
 done
 
-fused_model=${FUSED_MODEL:-$root/models/nav-fused-mobilenetv3-small.agronav}
+fused_model=${FUSED_MODEL:-$root/models/nav-fused-mobilenetv3-small-os16.agronav}
 declare -A methods=(
   [fused]="--method fused --model $fused_model ${FUSED_FLAGS:-}"
   [classical]="--method classical"
@@ -39,6 +40,7 @@ for name in ${METHODS:-fused classical classical-line-model}; do
   run centerline crdld-val "crdld:$data/crdld-train:val"
   run centerline synth-ground "synth:$out/synth-ground"
   run centerline synth-aerial "synth:$out/synth-aerial"
+  run centerline synth-cab "synth:$out/synth-cab"
   if [ "$name" != classical-line-model ]; then
     run seg cwfid-test "cwfid:$data/cwfid:test"
     run seg peanut-test "peanut:$data/peanut:test"

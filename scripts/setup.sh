@@ -3,6 +3,7 @@
 #   scripts/setup.sh demo   install dependencies, build, run `agronav demo`
 #   scripts/setup.sh test   install dependencies, build, run the test suite
 #   scripts/setup.sh build  install dependencies and build only
+#   scripts/setup.sh deps   install dependencies only (and AGRONAV_EXTRA_PACKAGES)
 #   scripts/setup.sh test-install   build, install into build/install, and
 #                           build and run examples/ out of tree against it
 #   scripts/setup.sh test-arm64   cross-build for aarch64 against an arm64
@@ -96,7 +97,7 @@ test_install() {
   for i in 0 2 5 7 10; do cp "$root/../shared/data/crdld-train/image/$i.jpg" "$frames/"; done
   cmake -S "$root/examples/minimal" -B "$build/examples/minimal" -G Ninja -DCMAKE_PREFIX_PATH="$prefix"
   cmake --build "$build/examples/minimal"
-  AGRONAV_MODEL="$prefix/share/agronav/models/nav-fused-mobilenetv3-small.agronav" \
+  AGRONAV_MODEL="$prefix/share/agronav/models/nav-fused-mobilenetv3-small-os16.agronav" \
     "$build/examples/minimal/agronav_minimal" "$frames" | tee "$build/examples/minimal.out"
   [ "$(grep -c offset "$build/examples/minimal.out")" -ge 3 ] || { echo "setup: the minimal example steered on fewer than 3 of 5 frames" >&2; return 1; }
   local classical=$build/examples/agronav_classical
@@ -135,11 +136,16 @@ case "$mode" in
     install_packages
     build_project
     ;;
+  deps)
+    # shellcheck disable=SC2206  # a list of package names
+    packages+=(${AGRONAV_EXTRA_PACKAGES:-})
+    install_packages
+    ;;
   test-arm64)
     test_arm64
     ;;
   *)
-    echo "usage: scripts/setup.sh demo|test|build|test-install|test-arm64" >&2
+    echo "usage: scripts/setup.sh demo|test|build|deps|test-install|test-arm64" >&2
     exit 2
     ;;
 esac

@@ -3,7 +3,7 @@
 // kinds, "row" (crop-row centre lines) and "boundary" (crop / traversable-
 // ground boundaries). Trained by `agronav train fused`.
 //
-//   auto model = agronav::FusedModel::Load("models/nav-fused-mobilenetv3-small.agronav");
+//   auto model = agronav::FusedModel::Load("models/nav-fused-mobilenetv3-small-os16.agronav");
 //   agronav::FusedAnalysis a = model->Analyse(frame_bgr);
 //   auto rows = model->Lines(a, "row");   // in the frame's pixels, border to border
 #pragma once
@@ -67,6 +67,9 @@ class FusedModel {
   // The decoded lines of one kind, in the frame's pixels (throws ConfigError
   // for a kind the model does not have).
   std::vector<ScoredLine> Lines(const FusedAnalysis& analysis, const std::string& kind) const;
+  // The same at another probability threshold than the options' (a second,
+  // more permissive look at the maps of one pass).
+  std::vector<ScoredLine> Lines(const FusedAnalysis& analysis, const std::string& kind, double threshold) const;
   const FusedModelInfo& info() const;
 
   struct Impl;

@@ -32,11 +32,12 @@ std::string ToString(Method method);          // "fused" | "learned" | "classica
 Method ParseMethod(const std::string& name);  // throws ConfigError
 
 class FusedModel;
+struct FusedAnalysis;
 class LearnedSegmenter;
 class LearnedLineDetector;
 
 // The fused model when none is named: $AGRONAV_MODEL if set, else
-// models/nav-fused-mobilenetv3-small.agronav beside the program (build/bin/../../models,
+// models/nav-fused-mobilenetv3-small-os16.agronav beside the program (build/bin/../../models,
 // bin/../share/agronav/models) or under the working directory. Throws
 // ConfigError naming the places looked at when none has it.
 std::string DefaultModelPath();
@@ -61,6 +62,10 @@ struct PipelineOptions {
   std::string line_model;
   double line_threshold = 0.1;   // probability threshold of a line model's Hough map (Agronav's)
   double fused_threshold = 0.2;  // of the fused model's maps (chosen on tuning data: docs/results.md)
+  // Where neither kind gives a lane at fused_threshold, the maps are read
+  // again at this one (0: never): views the model is less sure of (a cab's,
+  // the horizon in sight) still give their lane.
+  double fused_fallback_threshold = 0.1;
   int max_lines = 0;            // keep the best-scoring lines; 0 = all
   Precision precision = Precision::kFloat32;  // of the networks (precision.hpp)
   // Frames wider than this are analysed at this width (aspect kept); results
@@ -139,6 +144,7 @@ class Pipeline {
   Segmentation Segment(const cv::Mat& bgr) const;
   std::vector<ScoredLine> LinesOf(const cv::Mat& bgr, const Segmentation& seg, FrameResult& result) const;
   void LocateLane(const std::vector<ScoredLine>& found, ImageSize small, FrameResult& result) const;
+  void ReadTheMapsAgain(const FusedAnalysis& analysis, ImageSize small, FrameResult& result) const;
   void FollowRowCurves(FrameResult& result) const;
 
   PipelineOptions options_;

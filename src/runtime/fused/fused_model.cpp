@@ -60,9 +60,16 @@ FusedAnalysis FusedModel::Analyse(const cv::Mat& frame_bgr) const {
 }
 
 std::vector<ScoredLine> FusedModel::Lines(const FusedAnalysis& analysis, const std::string& kind) const {
+  return Lines(analysis, kind, impl_->options.decode.threshold);
+}
+
+std::vector<ScoredLine> FusedModel::Lines(const FusedAnalysis& analysis, const std::string& kind,
+                                          double threshold) const {
   const int index = FusedLineKindIndex(kind);
-  return LinesFromHoughMap(analysis.hough.at(static_cast<size_t>(index)), impl_->model.info.grid(),
-                           impl_->options.decode, analysis.frame);
+  HoughDecodeOptions decode = impl_->options.decode;
+  decode.threshold = threshold;
+  return LinesFromHoughMap(analysis.hough.at(static_cast<size_t>(index)), impl_->model.info.grid(), decode,
+                           analysis.frame);
 }
 
 }  // namespace agronav

@@ -19,7 +19,7 @@ namespace agronav {
 namespace fs = std::filesystem;
 namespace {
 
-constexpr const char* kDefaultModel = "nav-fused-mobilenetv3-small.agronav";
+constexpr const char* kDefaultModel = "nav-fused-mobilenetv3-small-os16.agronav";
 
 std::string OtherLineKind(const std::string& kind) { return kind == "row" ? "boundary" : "row"; }
 
@@ -93,6 +93,9 @@ void PipelineOptions::Validate() const {
     throw ConfigError("line_threshold = " + std::to_string(line_threshold) + ": must be in (0, 1)");
   if (!(fused_threshold > 0 && fused_threshold < 1))
     throw ConfigError("fused_threshold = " + std::to_string(fused_threshold) + ": must be in (0, 1)");
+  if (!(fused_fallback_threshold >= 0 && fused_fallback_threshold < 1))
+    throw ConfigError("fused_fallback_threshold = " + std::to_string(fused_fallback_threshold) +
+                      ": must be in [0, 1) (0: no second reading)");
   if (max_lines < 0) throw ConfigError("max_lines = " + std::to_string(max_lines) + ": must be >= 0");
   excess_green.Validate();
   rows.Validate();
@@ -226,6 +229,29 @@ void Pipeline::LocateLane(const std::vector<ScoredLine>& found, ImageSize small,
   result.lane = EstimateLane(result.lines, result.size, options_.lane);
 }
 
+// No lane from the recommended kind at fused_threshold: the model's other
+// kind from the same pass (e.g. rows in a view unlike the real row sets),
+// then both at the fallback threshold; the first that gives a lane.
+void Pipeline::ReadTheMapsAgain(const FusedAnalysis& analysis, ImageSize small, FrameResult& result) const {
+  std::vector<std::pair<std::string, double>> readings;
+  const std::string kind = result.line_kind, other = OtherLineKind(kind);
+  if (options_.line_kind.empty()) readings.emplace_back(other, options_.fused_threshold);
+  const double fallback = options_.fused_fallback_threshold;
+  if (fallback > 0 && fallback < options_.fused_threshold) {
+    readings.emplace_back(kind, fallback);
+    if (options_.line_kind.empty()) readings.emplace_back(other, fallback);
+  }
+  for (const auto& [line_kind, threshold] : readings) {
+    FrameResult again = result;
+    again.line_kind = line_kind;
+    LocateLane(fused_->Lines(analysis, line_kind, threshold), small, again);
+    if (again.lane.status == LaneStatus::kOk) {
+      result = std::move(again);
+      return;
+    }
+  }
+}
+
 FrameResult Pipeline::Process(const cv::Mat& bgr) const {
   const auto start = std::chrono::steady_clock::now();
   const Segmentation seg = Segment(bgr);
@@ -238,14 +264,7 @@ FrameResult Pipeline::Process(const cv::Mat& bgr) const {
 
   const auto lines_start = std::chrono::steady_clock::now();
   LocateLane(LinesOf(bgr, seg, result), {seg.analysed.cols, seg.analysed.rows}, result);
-  if (result.lane.status != LaneStatus::kOk && seg.fused && options_.line_kind.empty()) {
-    // The recommended kind gives no lane here (e.g. rows in a view unlike the
-    // real row sets); the model's other kind, from the same pass, may.
-    FrameResult other = result;
-    other.line_kind = OtherLineKind(result.line_kind);
-    LocateLane(fused_->Lines(*seg.fused, other.line_kind), {seg.analysed.cols, seg.analysed.rows}, other);
-    if (other.lane.status == LaneStatus::kOk) result = std::move(other);
-  }
+  if (result.lane.status != LaneStatus::kOk && seg.fused) ReadTheMapsAgain(*seg.fused, {seg.analysed.cols, seg.analysed.rows}, result);
   FollowRowCurves(result);
   result.timing.lines_ms = MillisecondsSince(lines_start);
   result.timing.total_ms = MillisecondsSince(start);

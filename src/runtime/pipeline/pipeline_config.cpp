@@ -25,6 +25,7 @@ PipelineOptions ReadPipelineOptions(Section& top, const std::string& path) {
   top.Read("line_model", line_model);
   top.Read("line_threshold", options.line_threshold);
   top.Read("fused_threshold", options.fused_threshold);
+  top.Read("fused_fallback_threshold", options.fused_fallback_threshold);
   top.Read("max_lines", options.max_lines);
   std::string precision = ToString(options.precision);
   top.Read("precision", precision);

@@ -1,6 +1,8 @@
 // The default model committed under models/ still loads by default and still
 // steers on real CRDLD frames through the whole default pipeline, as its card
 // measures it (`scripts/evaluate_navigation.sh`).
+#include <cmath>
+
 #include <gtest/gtest.h>
 
 #include "agronav/fused_model.hpp"
@@ -29,41 +31,54 @@ TEST(ShippedModel, TheDefaultFusedModelSteersOnRealFrames) {
   const auto predictor = PipelineLinePredictor(pipeline);
   const auto data = OpenLineDataset({"crdld", test::SharedData("crdld-train"), "val"});
   const LineEvalReport lines = EvaluateLines(*data, *predictor, EaOptions{}, Quiet());
-  // The card: mean F 0.804 (classical 0.466, the row-line model 0.776).
+  // The card (models/nav-fused-mobilenetv3-small-os16.md): mean F 0.840 (classical 0.466, the row-line model 0.776).
   EXPECT_GT(lines.metrics.mean_f, 0.78) << "P " << lines.metrics.mean_precision << " R " << lines.metrics.mean_recall;
   const CenterlineEvalReport lane = EvaluateCenterline(*data, *predictor, defaults.lane, Quiet());
-  // The card: median offset 0.0104 W on 90 of the 112 true lanes (classical 0.053 W on 67).
+  // The card: median offset 0.0143 W on 106 of the 112 true lanes (classical 0.053 W on 67).
   EXPECT_LT(lane.offset.median, 0.015);
-  EXPECT_GE(lane.both, 85);
+  EXPECT_GE(lane.both, 100);
 
   // fused_threshold governs the fused model's decoding (not line_threshold).
   PipelineOptions strict = defaults;
   strict.fused_threshold = 0.95;
+  strict.fused_fallback_threshold = 0;  // no second reading
   strict.line_threshold = 0.01;
   const Pipeline strict_pipeline(strict);
   const auto strict_predictor = PipelineLinePredictor(strict_pipeline);
   EXPECT_LT(EvaluateLines(*data, *strict_predictor, EaOptions{}, Quiet()).predicted_lines, lines.predicted_lines / 2);
 }
 
-// A cab view with the horizon in sight, unlike any real row set here: the
-// row map finds only the horizon, so the lane comes from the boundary map of
-// the same pass, unless the user named the kind.
-TEST(ShippedModel, WhereRowsGiveNoLaneTheBoundariesOfTheSamePassDo) {
-  FieldScene scene;
-  scene.size = {640, 360};
-  scene.seed = 7;
-  scene.camera.pitch_deg = 14;  // as `agronav demo` renders it
-  const RenderedField field = RenderFieldScene(scene);
-  const FrameResult chosen = Pipeline(PipelineOptions{}).Process(field.image);
-  ASSERT_EQ(chosen.lane.status, LaneStatus::kOk) << chosen.lane.reason;
-  EXPECT_EQ(chosen.line_kind, "boundary");
-  ASSERT_TRUE(field.truth.image_lane.steering.has_value());
-  EXPECT_LT(std::abs(chosen.lane.steering->offset - field.truth.image_lane.steering->offset), 0.03);
-  PipelineOptions rows;
-  rows.line_kind = "row";
-  const FrameResult named = Pipeline(rows).Process(field.image);
-  EXPECT_EQ(named.line_kind, "row");
-  EXPECT_EQ(named.lane.status, LaneStatus::kNoLane);
+// A cab view with the horizon in sight (as `agronav demo` renders it), where
+// the model is less sure of its lines: at fused_threshold neither map gives
+// a lane in the demo's first frames, the second reading at
+// fused_fallback_threshold gives one in most, near the true lane.
+TEST(ShippedModel, ASecondReadingOfTheMapsFindsTheCabViewsLane) {
+  PipelineOptions once;
+  once.fused_fallback_threshold = 0;
+  const Pipeline single(once), twice{PipelineOptions{}};
+  int lanes_once = 0, lanes_twice = 0;
+  constexpr int kFrames = 8;
+  for (int i = 0; i < kFrames; ++i) {
+    FieldScene scene;  // the demo's first frames (demo_inputs.cpp)
+    scene.size = {640, 360};
+    scene.seed = 7;
+    scene.camera.pitch_deg = 14;
+    const double phase = 6.283185307179586 * i / 40;
+    scene.camera.forward_m = 0.05 * i;
+    scene.camera.lateral_offset_m = 0.08 * std::sin(phase);
+    scene.camera.yaw_deg = 5.0 * std::sin(phase + 1.0);
+    const RenderedField field = RenderFieldScene(scene);
+    lanes_once += single.Process(field.image).lane.status == LaneStatus::kOk;
+    const FrameResult read_twice = twice.Process(field.image);
+    if (read_twice.lane.status != LaneStatus::kOk) continue;
+    ++lanes_twice;
+    if (const auto& truth = field.truth.image_lane.steering)  // the boundaries as `run` would read them
+      EXPECT_LT(std::abs(read_twice.lane.steering->offset - truth->offset), 0.03) << i;
+  }
+  // Measured: 0 of 8 read once, 5 of 8 read twice; the tracker coasts
+  // through the others (the demo clip: no stop).
+  EXPECT_LE(lanes_once, 1);
+  EXPECT_GE(lanes_twice, 4);
 }
 
 }  // namespace

@@ -66,6 +66,7 @@ TEST(LoadPipelineOptions, TheShippedConfigLoadsAndIsTheDefaults) {
   EXPECT_EQ(options.vanishing_point.min_lines, defaults.vanishing_point.min_lines);
   EXPECT_DOUBLE_EQ(options.line_threshold, defaults.line_threshold);
   EXPECT_DOUBLE_EQ(options.fused_threshold, defaults.fused_threshold);
+  EXPECT_DOUBLE_EQ(options.fused_fallback_threshold, defaults.fused_fallback_threshold);
   EXPECT_DOUBLE_EQ(options.lane.min_relative_score, defaults.lane.min_relative_score);
   EXPECT_DOUBLE_EQ(options.lane.min_width_fraction, defaults.lane.min_width_fraction);
 }
@@ -77,6 +78,7 @@ TEST(LoadPipelineOptions, FusedKeys) {
   EXPECT_EQ(o.model, "my.agronav");
   EXPECT_EQ(o.line_kind, "boundary");
   EXPECT_DOUBLE_EQ(LoadPipelineOptions(WriteConfig("fused_threshold: 0.35\n")).fused_threshold, 0.35);
+  EXPECT_DOUBLE_EQ(LoadPipelineOptions(WriteConfig("fused_fallback_threshold: 0\n")).fused_fallback_threshold, 0);
   EXPECT_FALSE(o.vanishing_point.enabled);
   EXPECT_DOUBLE_EQ(o.vanishing_point.tolerance_deg, 5);
   EXPECT_TRUE(LoadPipelineOptions(WriteConfig("overlay_input: true\nmethod: classical\n")).overlay_input);
@@ -124,6 +126,7 @@ TEST(LoadPipelineOptions, BadConfigsNameTheKeyAndProblem) {
   ExpectConfigError("rows: {max_rows: 3\n", "invalid YAML");
   ExpectConfigError("line_threshold: 1.5\n", "line_threshold");
   ExpectConfigError("fused_threshold: 0\n", "fused_threshold");
+  ExpectConfigError("fused_fallback_threshold: 1\n", "fused_fallback_threshold");
   ExpectConfigError("max_lines: -1\n", "max_lines");
   ExpectConfigError("precision: fp16\n", "precision 'fp16': must be fp32, bf16 or int8");
   EXPECT_THROW(LoadPipelineOptions("/no/such/run.yaml"), ConfigError);
