@@ -27,6 +27,9 @@ Isa ActiveIsa();
 // Whether the CPU has bfloat16 units (AVX-512 BF16 or AMX), whatever the
 // route; CpuHasBFloat16() (precision.hpp) says whether the route uses them.
 bool CpuHasBFloat16Units();
+// Whether it has int8 dot-product units (AVX-512 VNNI or AMX-INT8), whatever
+// the route; CpuHasInt8DotProducts() (precision.hpp): whether the route uses them.
+bool CpuHasInt8DotProductUnits();
 // The CPU's model name (/proc/cpuinfo), e.g. "AMD EPYC 9B14"; "unknown" elsewhere.
 std::string CpuModelName();
 // One line for speed reports: the CPU, its ISA and the route taken.

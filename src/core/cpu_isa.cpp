@@ -1,5 +1,9 @@
 #include "agronav/cpu_isa.hpp"
 
+#if defined(__x86_64__)
+#include <cpuid.h>
+#endif
+
 #include <algorithm>
 #include <cstdio>
 #include <cstdlib>
@@ -75,9 +79,34 @@ std::string CpuModelName() {
   return "unknown";
 }
 
+#if defined(__x86_64__) && defined(__GNUC__)
+namespace {
+// An AMX unit by hand (CPUID leaf 7 EDX: bit 22 BF16, 25 INT8; the tile
+// state enabled by the OS in XCR0 bits 17-18): clang 14's
+// __builtin_cpu_supports knows no AMX.
+constexpr int kAmxBf16Bit = 22, kAmxInt8Bit = 25;
+bool CpuHasAmx(int edx_bit) {
+  unsigned a = 0, b = 0, c = 0, d = 0;
+  if (!__get_cpuid(1, &a, &b, &c, &d) || !(c >> 27 & 1)) return false;  // OSXSAVE
+  if (!__get_cpuid_count(7, 0, &a, &b, &c, &d) || !(d >> edx_bit & 1)) return false;
+  unsigned xcr0_low = 0, xcr0_high = 0;
+  __asm__("xgetbv" : "=a"(xcr0_low), "=d"(xcr0_high) : "c"(0));
+  return (xcr0_low & 0x60000u) == 0x60000u;
+}
+}  // namespace
+#endif
+
 bool CpuHasBFloat16Units() {
 #if defined(__x86_64__) && defined(__GNUC__)
-  return __builtin_cpu_supports("avx512bf16") || __builtin_cpu_supports("amx-bf16");
+  return __builtin_cpu_supports("avx512bf16") || CpuHasAmx(kAmxBf16Bit);
+#else
+  return false;
+#endif
+}
+
+bool CpuHasInt8DotProductUnits() {
+#if defined(__x86_64__) && defined(__GNUC__)
+  return __builtin_cpu_supports("avx512vnni") || CpuHasAmx(kAmxInt8Bit);
 #else
   return false;
 #endif

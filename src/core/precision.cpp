@@ -39,12 +39,6 @@ Precision PrecisionThisCpuRuns(Precision requested, std::string* notice) {
 
 bool CpuHasBFloat16() { return ActiveIsa() == Isa::kAvx512 && CpuHasBFloat16Units(); }
 
-bool CpuHasInt8DotProducts() {
-#if defined(__x86_64__) && defined(__GNUC__)
-  return ActiveIsa() == Isa::kAvx512 && (__builtin_cpu_supports("avx512vnni") || __builtin_cpu_supports("amx-int8"));
-#else
-  return false;
-#endif
-}
+bool CpuHasInt8DotProducts() { return ActiveIsa() == Isa::kAvx512 && CpuHasInt8DotProductUnits(); }
 
 }  // namespace agronav

@@ -23,9 +23,11 @@ agronav_library(agronav_nn nn
 )
 # The depthwise loop is auto-vectorized; -O3 lets GCC unroll and vectorize it fully.
 set_source_files_properties(kernels/depthwise_nhwc.cpp PROPERTIES COMPILE_OPTIONS "-O3")
-# -O3's unroll-and-jam pairs the label pass's class loop and leaves the
-# pair scalar: 2x slower than its vectorized select.
-set_source_files_properties(kernels/argmax_of_resized.cpp PROPERTIES COMPILE_OPTIONS "-fno-loop-unroll-and-jam")
+# GCC's -O3 unroll-and-jam pairs the label pass's class loop and leaves the
+# pair scalar: 2x slower than its vectorized select (clang has no such pass).
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+  set_source_files_properties(kernels/argmax_of_resized.cpp PROPERTIES COMPILE_OPTIONS "-fno-loop-unroll-and-jam")
+endif()
 target_include_directories(agronav_nn PRIVATE ${DNNL_INCLUDE_DIR})
 # at::parallel_for is a header template over OpenMP (libtorch's backend): a
 # file built without OpenMP runs its "parallel" loops on one thread.

@@ -52,7 +52,8 @@ std::map<int, double> ClassThresholdsById(const PseudoLabelOptions& options, Cla
   const std::vector<ClassInfo>& classes = Classes(set);
   std::map<int, double> by_id;
   for (const auto& [name, threshold] : options.class_thresholds) {
-    const auto it = std::find_if(classes.begin(), classes.end(), [&](const ClassInfo& c) { return c.name == name; });
+    const std::string& class_name = name;  // C++17 lambdas cannot capture a structured binding
+    const auto it = std::find_if(classes.begin(), classes.end(), [&](const ClassInfo& c) { return c.name == class_name; });
     if (it == classes.end()) {
       std::string known;
       for (const ClassInfo& c : classes) known += (known.empty() ? "" : ", ") + c.name;

@@ -24,7 +24,8 @@ void FusedTrainConfig::Validate() const {
   }
   const auto& classes = Classes(ClassSet::kAdaptation);
   for (const auto& [name, weight] : class_weights) {
-    if (std::none_of(classes.begin(), classes.end(), [&](const ClassInfo& c) { return c.name == name; }))
+    const std::string& class_name = name;  // C++17 lambdas cannot capture a structured binding
+    if (std::none_of(classes.begin(), classes.end(), [&](const ClassInfo& c) { return c.name == class_name; }))
       fail("class_weights." + name, "is not an adaptation class (soil, vegetation, sky, human, vehicle, building, fence, other)");
     if (!(weight > 0)) fail("class_weights." + name, "must be > 0");
   }
