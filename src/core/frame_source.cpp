@@ -149,7 +149,7 @@ std::unique_ptr<FrameSource> OpenFrameSource(const std::string& input) {
   if (HasVideoExtension(input)) {
     cv::VideoCapture video;
     try {
-      video.open(input);
+      video.open(input, cv::CAP_FFMPEG);  // files: FFmpeg only (the other backends only add noise and leaks)
     } catch (const cv::Exception&) {
     }
     if (!video.isOpened()) throw InputError(input + ": cannot open video (corrupt file or unsupported codec)");

@@ -78,7 +78,10 @@ class Section {
   void RejectUnknown() const {
     if (!present_) return;
     for (const auto& entry : node_) {
-      const std::string key = entry.first.as<std::string>();
+      if (!entry.first.IsScalar())
+        throw ConfigError(file_ + ": a key " + (prefix_.empty() ? "at the top level" : "in '" + prefix_ + "'") +
+                          " is not a name (a list, a mapping or empty)");
+      const std::string key = entry.first.Scalar();
       if (!known_.count(key)) throw ConfigError(file_ + ": unknown key '" + Name(key) + "'");
     }
   }

@@ -1,6 +1,9 @@
 #include "tools/data/paired_dataset.hpp"
 
 #include <algorithm>
+#include <cctype>
+#include <cerrno>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 
@@ -129,9 +132,19 @@ std::string SpecName(const DatasetSpec& spec) {
 
 std::vector<FilePair> FilterById(std::vector<FilePair> pairs, const std::function<bool(long)>& in_split) {
   pairs.erase(std::remove_if(pairs.begin(), pairs.end(),
-                             [&](const FilePair& p) { return !in_split(std::stol(p.id)); }),
+                             [&](const FilePair& p) { return !in_split(NumericId(p.id, p.annotation)); }),
               pairs.end());
   return pairs;
+}
+
+long NumericId(const std::string& name, const std::string& path) {
+  const char* begin = name.c_str();
+  char* end = nullptr;
+  errno = 0;
+  const long id = std::strtol(begin, &end, 10);
+  if (end == begin || errno == ERANGE || !std::isdigit(static_cast<unsigned char>(name[0])))
+    throw InputError(path + ": the file name should start with the sample's number (as the data set names its files)");
+  return id;
 }
 
 }  // namespace agronav::data

@@ -87,4 +87,8 @@ std::string SpecName(const DatasetSpec& spec);
 // Keeps the pairs whose numeric id passes `in_split`.
 std::vector<FilePair> FilterById(std::vector<FilePair> pairs, const std::function<bool(long)>& in_split);
 
+// The number a data set's file name starts with (CRDLD's "12", CWFID's
+// "012_annotation"); InputError naming `path` when it has none.
+long NumericId(const std::string& name, const std::string& path);
+
 }  // namespace agronav::data

@@ -131,7 +131,8 @@ std::unique_ptr<SegDataset> Cwfid(const DatasetSpec& spec) {
   RequireDirectory(spec.path + "/images", "CWFID images");
   std::vector<long> ids;
   if (spec.split.empty()) {
-    for (const std::string& name : ListFiles(spec.path + "/annotations", "_annotation.png")) ids.push_back(std::stol(name));
+    for (const std::string& name : ListFiles(spec.path + "/annotations", "_annotation.png"))
+      ids.push_back(NumericId(name, spec.path + "/annotations/" + name));
   } else {
     const std::string split_file = spec.path + "/train_test_split.yaml";
     try {

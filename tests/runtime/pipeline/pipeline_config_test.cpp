@@ -122,6 +122,9 @@ TEST(LoadPipelineOptions, BadConfigsNameTheKeyAndProblem) {
   ExpectConfigError("lane: {top_fraction: high}\n", "'lane.top_fraction' has a value of the wrong type");
   ExpectConfigError("lane: {top_fraction: 2}\n", "lane.top_fraction");
   ExpectConfigError("rows: [1, 2]\n", "'rows' must be a mapping");
+  // Found by fuzz/run_config_fuzz.cpp: a key that is a list threw yaml-cpp's bad conversion.
+  ExpectConfigError("[1, 2]: 3\n", "a key at the top level is not a name");
+  ExpectConfigError("lane: {{a: 1}: 2}\n", "a key in 'lane' is not a name");
   ExpectConfigError("method: magic\n", "method");
   ExpectConfigError("rows: {max_rows: 3\n", "invalid YAML");
   ExpectConfigError("line_threshold: 1.5\n", "line_threshold");

@@ -118,6 +118,18 @@ TEST(CrdldDataset, FixedSplitIsDisjointAndComplete) {
   EXPECT_THROW(OpenLineDataset({"crdld", root, "test"}), InputError);
 }
 
+// Found by fuzz/label_masks_fuzz.cpp: a file not named by its number threw
+// std::invalid_argument out of std::stol, not a message.
+TEST(CrdldDataset, AFileNotNamedByItsNumberIsNamedInTheError) {
+  const std::string root = test::ScratchDir();
+  std::filesystem::create_directories(root + "/image");
+  std::filesystem::create_directories(root + "/label");
+  cv::imwrite(root + "/image/x.jpg", cv::Mat(8, 8, CV_8UC3, cv::Scalar(0, 90, 0)));
+  cv::imwrite(root + "/label/x.jpg", cv::Mat(8, 8, CV_8UC1, cv::Scalar(0)));
+  test::ExpectInputError([](const std::string& r) { OpenLineDataset({"crdld", r, "val"}); }, root,
+                         "label/x.jpg: the file name should start with the sample's number");
+}
+
 TEST(SelDataset, HoldsOutEveryTenthId) {
   const auto val = OpenLineDataset({"sel", test::SharedData("sel-train"), "val"});
   const auto train = OpenLineDataset({"sel", test::SharedData("sel-train"), "train"});
