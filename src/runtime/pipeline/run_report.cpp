@@ -77,14 +77,13 @@ void RunReport::AddPoint(const Point& point) {
 
 void RunReport::AddFrame(const std::string& source, long long index, const NavState& state, const cv::Mat& picture) {
   const double x = over_time_ ? state.timestamp_s : static_cast<double>(seen_);
-  const bool wanted = WantsPicture(state);  // before the state is recorded
   AddPoint({x, OffsetOf(state.frame.lane.steering), OffsetOf(state.tracked.steering),
             HeadingOf(state.frame.lane.steering), HeadingOf(state.tracked.steering), state.tracked.confidence,
             state.ground ? state.ground->offset_m : kNaN, state.frame.timing.total_ms});
   has_ground_ = has_ground_ || state.ground.has_value();
   if (state.frame.lane.status != LaneStatus::kOk && ++no_lane_count_ <= static_cast<long long>(kMaxListed))
     no_lane_.push_back(source);
-  if (wanted && !picture.empty()) {
+  if (!picture.empty()) {  // drawn because WantsPicture said so
     const std::string when = over_time_ ? fmt::format("t = {:.2f} s", state.timestamp_s) : source;
     pictures_.push_back({picture.clone(), fmt::format("frame {}, {}: {}", index, when, StateLabel(state))});
   }

@@ -24,7 +24,8 @@ class RunReport {
   // Whether this frame's picture belongs in the report: the first frame, and
   // the first of each stop, up to a handful.
   bool WantsPicture(const NavState& state) const;
-  // A processed frame; `picture`: its annotated drawing when WantsPicture said so.
+  // A processed frame; `picture`: its annotated drawing when WantsPicture
+  // said so (asked before this call), else empty.
   void AddFrame(const std::string& source, long long index, const NavState& state, const cv::Mat& picture);
   // A camera that gave no frame in time (a "no frames" stop).
   void AddMissing(const NavState& state);
