@@ -32,9 +32,25 @@ TEST(Overlay, LabelsAreColouredWithThePalette) {
   EXPECT_EQ(out.at<cv::Vec3b>(1, 1), cv::Vec3b((100 + 180) / 2, (100 + 130) / 2, (100 + 70) / 2));
 }
 
+// The one pass is the blend of the coloured mask, for every label value
+// (those past the palette black), at a width that is no multiple of 8.
+TEST(Overlay, LabelsInOnePassEqualTheBlendOfTheColouredMask) {
+  cv::Mat frame(19, 37, CV_8UC3), labels(19, 37, CV_8UC1);
+  cv::RNG rng(6);
+  rng.fill(frame, cv::RNG::UNIFORM, 0, 256);
+  rng.fill(labels, cv::RNG::UNIFORM, 0, 256);
+  labels.at<std::uint8_t>(0, 0) = 255;
+  for (const ClassSet set : {ClassSet::kAdaptation, ClassSet::kAgroscapes}) {
+    const cv::Mat expected = Overlay(frame, ColorizeMask(labels, set));
+    EXPECT_EQ(cv::norm(OverlayLabels(frame, labels, set), expected, cv::NORM_INF), 0.0);
+  }
+}
+
 TEST(Overlay, RejectsMismatchedInputs) {
   EXPECT_THROW(Overlay(cv::Mat(2, 2, CV_8UC3), cv::Mat(3, 2, CV_8UC3)), InputError);
   EXPECT_THROW(Overlay(cv::Mat(2, 2, CV_8UC1), cv::Mat(2, 2, CV_8UC3)), InputError);
+  EXPECT_THROW(OverlayLabels(cv::Mat(2, 2, CV_8UC3), cv::Mat(2, 3, CV_8UC1), ClassSet::kAdaptation), InputError);
+  EXPECT_THROW(OverlayLabels(cv::Mat(2, 2, CV_8UC3), cv::Mat(2, 2, CV_8UC3), ClassSet::kAdaptation), InputError);
 }
 
 }  // namespace

@@ -89,40 +89,110 @@ struct RowLoop {
 };
 
 // The plain loop (the portable and AVX2 routes), also for shapes the
-// AVX-512 one does not take. Eight channels, then eight classes, at a time
-// (float_lanes.hpp): summed in memory (a pass over C per skip input, a store
-// and reload per channel of the classifier's sums) the loop ran at the speed
-// of its stores, and in eight scalar locals GCC 12 did not vectorise it.
-// Each sum keeps its order: a channel's blend, then its skip inputs in
-// order; a class's channels in order.
+// AVX-512 one does not take, in GCC's vectors (float_lanes.hpp): pixels in
+// blocks of kPlainPixels, 16 channels at a time, so that each weight load
+// serves the block's pixels and the block's 12 sums stay in registers (one
+// pixel at a time the loop waited on its loads: 14.5 ms for the head's last
+// step at 640x360 on an AVX2 EPYC, slower than the steps one by one in
+// oneDNN); the ReLU's outputs go through a small buffer into the
+// classifier, eight classes of kPlainPixels pixels at a time. In eight
+// scalar locals GCC 12 did not vectorise it. Each sum keeps its order: a
+// channel's blend, then its skip inputs in order; a class's channels in
+// order (the same values whatever the block).
+constexpr int kPlainPixels = 6;
+
 struct RowPlain {
-  static AGRONAV_LOOP_BODY void Run(const float* skip, const float* blended, const BilinearTap* taps, int64_t width,
-                                    const StepWeights& w, float* out) {
+  // hidden[p][c] = relu(blend + skip conv) of pixel p for the channels
+  // [c_begin, c_end), kVectors vectors of channels at a time (c_end -
+  // c_begin a multiple of them).
+  template <int kPixels, int kVectors>
+  static AGRONAV_LOOP_BODY void Hidden(const float* skip, const float* blended, const BilinearTap* taps,
+                                       const StepWeights& w, int64_t c_begin, int64_t c_end, float* hidden) {
     const int64_t s_count = w.inputs, c_count = w.channels;
-    const int64_t k_padded = static_cast<int64_t>(w.bias.size());  // a multiple of kFloatLanes
-    std::vector<float> h(c_count);
-    for (int64_t x = 0; x < width; ++x, skip += s_count, out += w.classes) {
-      const float* a = blended + taps[x].lo * c_count;
-      const float* b = blended + taps[x].hi * c_count;
-      const float hi = taps[x].w_hi, lo = 1.0f - hi;
-      int64_t c = 0;
-      for (; c + kFloatLanes <= c_count; c += kFloatLanes) {
-        FloatLanes v = lo * LoadLanes(a + c) + hi * LoadLanes(b + c);
-        for (int64_t k = 0; k < s_count; ++k) v += LoadLanes(w.skip.data() + k * c_count + c) * skip[k];
-        StoreLanes(h.data() + c, MaxLanes(v, 0.0f));
+    for (int64_t c = c_begin; c + kVectors * kFloatLanes <= c_end; c += kVectors * kFloatLanes) {
+      FloatLanes h[kPixels][kVectors];
+#pragma GCC unroll 6
+      for (int p = 0; p < kPixels; ++p) {
+        const float* a = blended + taps[p].lo * c_count + c;
+        const float* b = blended + taps[p].hi * c_count + c;
+        const float hi = taps[p].w_hi, lo = 1.0f - hi;
+#pragma GCC unroll 2
+        for (int j = 0; j < kVectors; ++j)
+          h[p][j] = lo * LoadLanes(a + j * kFloatLanes) + hi * LoadLanes(b + j * kFloatLanes);
       }
-      for (; c < c_count; ++c) {
+      const float* wk = w.skip.data() + c;
+      for (int64_t k = 0; k < s_count; ++k, wk += c_count) {
+        FloatLanes weight[kVectors];
+#pragma GCC unroll 2
+        for (int j = 0; j < kVectors; ++j) weight[j] = LoadLanes(wk + j * kFloatLanes);
+#pragma GCC unroll 6
+        for (int p = 0; p < kPixels; ++p) {
+          const float v = skip[p * s_count + k];
+#pragma GCC unroll 2
+          for (int j = 0; j < kVectors; ++j) h[p][j] += weight[j] * v;
+        }
+      }
+#pragma GCC unroll 6
+      for (int p = 0; p < kPixels; ++p)
+#pragma GCC unroll 2
+        for (int j = 0; j < kVectors; ++j)
+          StoreLanes(hidden + p * c_count + c + j * kFloatLanes, MaxLanes(h[p][j], 0.0f));
+    }
+  }
+
+  // The channels past the last multiple of 8, one at a time.
+  template <int kPixels>
+  static AGRONAV_LOOP_BODY void HiddenTail(const float* skip, const float* blended, const BilinearTap* taps,
+                                           const StepWeights& w, int64_t c_begin, float* hidden) {
+    const int64_t s_count = w.inputs, c_count = w.channels;
+    for (int p = 0; p < kPixels; ++p) {
+      const float* a = blended + taps[p].lo * c_count;
+      const float* b = blended + taps[p].hi * c_count;
+      const float hi = taps[p].w_hi, lo = 1.0f - hi;
+      for (int64_t c = c_begin; c < c_count; ++c) {
         float v = lo * a[c] + hi * b[c];
-        for (int64_t k = 0; k < s_count; ++k) v += w.skip[k * c_count + c] * skip[k];
-        h[c] = std::max(v, 0.0f);
-      }
-      for (int64_t k0 = 0; k0 < k_padded; k0 += kFloatLanes) {
-        FloatLanes sums{};
-        for (int64_t ch = 0; ch < c_count; ++ch)
-          sums += LoadLanes(w.classifier_by_channel.data() + ch * k_padded + k0) * h[ch];
-        for (int64_t j = 0; j < kFloatLanes && k0 + j < w.classes; ++j) out[k0 + j] = w.bias[k0 + j] + sums[j];
+        for (int64_t k = 0; k < s_count; ++k) v += w.skip[k * c_count + c] * skip[p * s_count + k];
+        hidden[p * c_count + c] = std::max(v, 0.0f);
       }
     }
+  }
+
+  template <int kPixels>
+  static AGRONAV_LOOP_BODY void Classes(const float* hidden, const StepWeights& w, float* out) {
+    const int64_t c_count = w.channels;
+    const int64_t k_padded = static_cast<int64_t>(w.bias.size());  // a multiple of kFloatLanes
+    for (int64_t k0 = 0; k0 < k_padded; k0 += kFloatLanes) {
+      FloatLanes sums[kPixels] = {};
+      const float* wc = w.classifier_by_channel.data() + k0;
+      for (int64_t ch = 0; ch < c_count; ++ch, wc += k_padded) {
+        const FloatLanes weight = LoadLanes(wc);
+#pragma GCC unroll 6
+        for (int p = 0; p < kPixels; ++p) sums[p] += weight * hidden[p * c_count + ch];
+      }
+      for (int p = 0; p < kPixels; ++p)
+        for (int64_t j = 0; j < kFloatLanes && k0 + j < w.classes; ++j)
+          out[p * w.classes + k0 + j] = w.bias[k0 + j] + sums[p][j];
+    }
+  }
+
+  template <int kPixels>
+  static AGRONAV_LOOP_BODY void Pixels(const float* skip, const float* blended, const BilinearTap* taps,
+                                       const StepWeights& w, float* hidden, float* out) {
+    const int64_t c_count = w.channels;
+    const int64_t c16 = c_count / (2 * kFloatLanes) * (2 * kFloatLanes), c8 = c_count / kFloatLanes * kFloatLanes;
+    Hidden<kPixels, 2>(skip, blended, taps, w, 0, c16, hidden);
+    Hidden<kPixels, 1>(skip, blended, taps, w, c16, c8, hidden);
+    HiddenTail<kPixels>(skip, blended, taps, w, c8, hidden);
+    Classes<kPixels>(hidden, w, out);
+  }
+
+  static AGRONAV_LOOP_BODY void Run(const float* skip, const float* blended, const BilinearTap* taps, int64_t width,
+                                    const StepWeights& w, float* out) {
+    std::vector<float> hidden(kPlainPixels * w.channels);
+    int64_t x = 0;
+    for (; x + kPlainPixels <= width; x += kPlainPixels)
+      Pixels<kPlainPixels>(skip + x * w.inputs, blended, taps + x, w, hidden.data(), out + x * w.classes);
+    for (; x < width; ++x) Pixels<1>(skip + x * w.inputs, blended, taps + x, w, hidden.data(), out + x * w.classes);
   }
 };
 

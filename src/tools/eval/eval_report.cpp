@@ -78,7 +78,7 @@ HtmlReport SegEvalPage(const EvalPageHeader& header, const std::string& space, c
   Files(page);
   page.AddSection("Metrics");
   std::vector<std::vector<std::string>> rows;
-  BarChart bars{"IoU of each class", "class", "IoU", {}, {}};
+  BarChart bars{"IoU of each class", "class", "IoU", {}, {}, {}};
   for (size_t c = 0; c < report.class_names.size(); ++c) {
     long long labelled = 0;
     for (int p = 0; p < confusion.num_classes(); ++p) labelled += confusion.count(static_cast<int>(c), p);

@@ -48,13 +48,16 @@ AGRONAV_LOOP_BODY void VoteRuns(const float* __restrict image, const std::uint16
   for (int c = 0; c < kChannels; ++c) votes[c] += run[c];
 }
 
-// Built for each route (routed_loop.hpp). 32 channels (the MobileNetV2
-// network's DHT layers) keep a run in two AVX-512 registers; other counts
-// scatter pixel by pixel.
+// Built for each route (routed_loop.hpp). The channel counts of the
+// shipped networks' DHT layers keep a run in registers: 32 (the MobileNetV2
+// line network; two AVX-512 registers) and 24 (the fused networks' head;
+// three AVX2 ones: pixel by pixel it took 1.8 ms a frame on an AVX2 EPYC);
+// other counts scatter pixel by pixel.
 struct VoteAngle {
   static AGRONAV_LOOP_BODY void Run(const float* image, const std::uint16_t* bins, int64_t pixels, int64_t channels,
                                     float* row) {
     if (channels == 32) return VoteRuns<32>(image, bins, pixels, row);
+    if (channels == 24) return VoteRuns<24>(image, bins, pixels, row);
     for (int64_t p = 0; p < pixels; ++p) AddInto(row + bins[p] * channels, image + p * channels, channels);
   }
 };

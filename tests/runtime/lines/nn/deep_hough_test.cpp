@@ -42,10 +42,13 @@ torch::Tensor BruteForceVote(const torch::Tensor& x, int numangle, int numrho) {
 
 TEST(DeepHough, ForwardEqualsBruteForceOnRandomInputs) {
   torch::manual_seed(3);
-  struct Case { int h, w, angles, rhos; };
-  for (const Case& c : {Case{100, 100, 100, 100}, Case{25, 25, 100, 25}, Case{13, 21, 37, 19}, Case{50, 50, 100, 50}}) {
+  struct Case { int h, w, angles, rhos, channels; };
+  // 3 channels scatter pixel by pixel; 24 and 32 sum runs of one bin.
+  for (const Case& c : {Case{100, 100, 100, 100, 3}, Case{25, 25, 100, 25, 3}, Case{13, 21, 37, 19, 3},
+                        Case{50, 50, 100, 50, 3}, Case{40, 40, 100, 100, 24}, Case{13, 21, 37, 19, 24},
+                        Case{20, 20, 100, 50, 32}}) {
     // Integer-valued inputs make every sum exact, so the comparison is exact.
-    const torch::Tensor x = torch::randint(-8, 9, {2, 3, c.h, c.w}).to(torch::kFloat);
+    const torch::Tensor x = torch::randint(-8, 9, {2, c.channels, c.h, c.w}).to(torch::kFloat);
     const torch::Tensor fast = HoughVote(x, VotingTableFor(c.h, c.w, c.angles, c.rhos));
     const torch::Tensor brute = BruteForceVote(x, c.angles, c.rhos);
     ASSERT_EQ(fast.sizes(), brute.sizes());
