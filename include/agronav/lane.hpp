@@ -79,6 +79,14 @@ Steering SteeringFrom(const LaneBoundaries& lane, ImageSize size, const LaneOpti
 // a horizontal boundary, which has no width there).
 double LaneWidth(const LaneBoundaries& lane, ImageSize size);
 
+// The lane cut into `parts` (>= 1) lanes side by side, left to right: on
+// every image row its two boundaries' span in equal shares. The lanes
+// between rows equally spaced on flat ground, seen by a camera without
+// roll (each image row a line of one depth): a lane of several rows'
+// spacing whose inner rows the detector missed. Nothing where a boundary
+// is horizontal.
+std::vector<LaneBoundaries> SplitLane(const LaneBoundaries& lane, ImageSize size, int parts);
+
 // The same from centerline points (a least-squares line x = a + b y through
 // them); nothing for fewer than two distinct rows.
 std::optional<Steering> SteeringFromCenterline(const std::vector<Point>& points, ImageSize size);

@@ -15,7 +15,8 @@
 // cannot start a new track while the old one coasts; after a loss, a lane
 // as wide as the last track's starts again at once, a narrower or somewhat
 // wider one only once several frames agree on it, and one about twice as
-// wide or more (a row missed) never, until Reset.
+// wide or more (a row missed) never, until Reset. (The navigator cuts such
+// a lane at the track's width first: KnownWidth, InnovationSquared.)
 //
 //   LaneTracker tracker;
 //   for (each frame) {
@@ -29,6 +30,7 @@
 // No torch here.
 #pragma once
 
+#include <map>
 #include <optional>
 #include <string>
 
@@ -96,10 +98,21 @@ class LaneTracker {
   // lane_width: its lane's width in any fixed unit (LaneWidth), 0 when not
   // measured (the width check is then skipped for this frame).
   // offset_px of the result is the measurement's offset_px scaled as its offset.
-  TrackedSteering Update(double timestamp_s, const std::optional<Steering>& measurement, double lane_width = 0);
+  // width_kind: lanes of one kind share a width (e.g. the line kind: a lane
+  // between row centres is wider than one between the rows' edges); the
+  // width of each kind is learned and checked apart.
+  TrackedSteering Update(double timestamp_s, const std::optional<Steering>& measurement, double lane_width = 0,
+                         const std::string& width_kind = "");
 
   // Forgets the track (e.g. at the end of a row, before turning into the next).
   void Reset();
+
+  // The width of the track's lanes of this kind, once known (see Update); else nothing.
+  std::optional<double> KnownWidth(const std::string& width_kind = "") const;
+  // How far `measurement` at timestamp_s lies from the track's prediction:
+  // its squared normalized innovation (Update's gate); nothing without a
+  // track (searching or lost). Changes nothing.
+  std::optional<double> InnovationSquared(double timestamp_s, const Steering& measurement) const;
 
   const LaneTrackerOptions& options() const { return options_; }
 
@@ -116,15 +129,22 @@ class LaneTracker {
 
   TrackedSteering Output(TrackState state, std::string reason) const;
   bool Agrees(const Steering& a, const Steering& b) const;
+  // The accepted lanes' width of one kind: their mean, then smoothed.
+  struct Width {
+    double width = 0;  // 0 while unmeasured
+    int frames = 0;    // the lanes that went into it (counted up to reacquire_frames)
+  };
   bool WidthAgrees(double track_width, double lane_width) const;
-  bool WidthKnown() const { return width_frames_ >= options_.reacquire_frames; }
+  bool WidthKnown(const Width& w) const { return w.frames >= options_.reacquire_frames; }
   // A lane of the track's width, or any while that is not known yet.
-  bool TrackWidthAgrees(double lane_width) const { return !WidthKnown() || WidthAgrees(width_, lane_width); }
-  void AddWidth(double lane_width);  // an accepted lane's
+  bool TrackWidthAgrees(const Width& w, double lane_width) const {
+    return !WidthKnown(w) || WidthAgrees(w.width, lane_width);
+  }
+  void AddWidth(Width& w, double lane_width);  // an accepted lane's
   // Counts a measurement towards a new track: whether reacquire_frames
   // consecutive ones now agree (offset, heading and width).
   bool Confirms(const Steering& measurement, double lane_width);
-  std::string AnotherLane(double lane_width) const;  // the reason for refusing it
+  std::string AnotherLane(const Width& w, double lane_width) const;  // the reason for refusing it
 
   LaneTrackerOptions options_;
   bool tracking_ = false;
@@ -134,8 +154,7 @@ class LaneTracker {
   double last_accepted_ = 0;
   double pixels_per_offset_ = 0;  // offset_px / offset of the last measurement
   Axis offset_, heading_;
-  double width_ = 0;  // the accepted lanes' width: their mean, then smoothed; 0 while unmeasured
-  int width_frames_ = 0;  // the lanes that went into it (counted up to reacquire_frames)
+  std::map<std::string, Width> widths_;  // by width_kind
   std::optional<Steering> candidate_;  // the first of the outliers that agree
   double candidate_width_ = 0;
   int candidate_count_ = 0;

@@ -75,6 +75,10 @@ struct NavState {
   std::optional<StopReason> stop_reason;  // set exactly when state is kStop
   std::optional<PathCorridor> corridor;   // the path the stops read (the last lane's while coasting)
   std::optional<PathObservation> path;    // what the segmentation showed in it
+  // Rows the frame's lane spanned that its lines missed: a lane about k
+  // times the track's width was cut into k (lane.hpp SplitLane) and
+  // frame.lane is the cut nearest the track (k - 1 here; 0: not cut).
+  int missed_rows = 0;
 };
 
 // Thread-safe as its pipeline for Process, but Update changes the track:
@@ -101,6 +105,9 @@ class Navigator {
   const Pipeline& pipeline() const { return pipeline_; }
 
  private:
+  // A lane that spans rows missed by its lines (the tracker knows the
+  // field's lane width): frame.lane becomes the cut the track follows.
+  void CutAtTheTracksWidth(double timestamp_s, NavState& s) const;
   std::optional<GroundSteering> FrameGround(const FrameResult& frame) const;
   // The ground track, fed the frames the image track took (state `image`).
   std::optional<GroundSteering> TrackGround(double timestamp_s, const FrameResult& frame, TrackState image);

@@ -1,6 +1,7 @@
 #include "agronav/lane.hpp"
 
 #include <algorithm>
+#include <cassert>
 #include <cmath>
 #include <limits>
 
@@ -72,6 +73,23 @@ double LaneWidth(const LaneBoundaries& lane, ImageSize size) {
   const double bottom = size.height - 1.0;
   const auto left = XAtRow(lane.left, bottom), right = XAtRow(lane.right, bottom);
   return left && right ? (*right - *left) / size.width : 0.0;
+}
+
+std::vector<LaneBoundaries> SplitLane(const LaneBoundaries& lane, ImageSize size, int parts) {
+  assert(parts >= 1);
+  // Two rows fix each cut's line (a share of the span is linear in y): the
+  // top and the bottom of the image.
+  const double top = 0, bottom = size.height - 1.0;
+  const auto lt = XAtRow(lane.left, top), rt = XAtRow(lane.right, top);
+  const auto lb = XAtRow(lane.left, bottom), rb = XAtRow(lane.right, bottom);
+  if (!lt || !rt || !lb || !rb) return {};
+  const auto cut = [&](int i) {
+    const double share = static_cast<double>(i) / parts;
+    return Line{{*lt + share * (*rt - *lt), top}, {*lb + share * (*rb - *lb), bottom}};
+  };
+  std::vector<LaneBoundaries> lanes;
+  for (int i = 0; i < parts; ++i) lanes.push_back({cut(i), cut(i + 1)});
+  return lanes;
 }
 
 std::optional<Steering> SteeringFromCenterline(const std::vector<Point>& points, ImageSize size) {

@@ -102,19 +102,35 @@ bool LaneTracker::Confirms(const Steering& measurement, double lane_width) {
   return candidate_count_ >= options_.reacquire_frames;
 }
 
-void LaneTracker::AddWidth(double lane_width) {
+void LaneTracker::AddWidth(Width& w, double lane_width) {
   if (lane_width <= 0) return;
-  if (WidthKnown()) {
+  if (WidthKnown(w)) {
     // The width drifts only with the camera's pose: a slow average.
-    width_ += kWidthSmoothing * (lane_width - width_);
+    w.width += kWidthSmoothing * (lane_width - w.width);
     return;
   }
-  ++width_frames_;
-  width_ += (lane_width - width_) / width_frames_;
+  ++w.frames;
+  w.width += (lane_width - w.width) / w.frames;
 }
 
-std::string LaneTracker::AnotherLane(double lane_width) const {
-  return fmt::format("another lane: {:.3f} wide, the track's {:.3f} (tolerance {:.0f}%)", lane_width, width_,
+std::optional<double> LaneTracker::KnownWidth(const std::string& width_kind) const {
+  const auto w = widths_.find(width_kind);
+  if (w == widths_.end() || !WidthKnown(w->second) || w->second.width <= 0) return std::nullopt;
+  return w->second.width;
+}
+
+std::optional<double> LaneTracker::InnovationSquared(double timestamp_s, const Steering& measurement) const {
+  if (!tracking_) return std::nullopt;
+  Axis offset = offset_, heading = heading_;
+  const double dt = std::max(0.0, timestamp_s - last_time_);
+  offset.Predict(dt, options_.offset_acceleration);
+  heading.Predict(dt, options_.heading_acceleration_deg);
+  return offset.InnovationSquared(measurement.offset, options_.offset_noise) +
+         heading.InnovationSquared(measurement.heading_deg, options_.heading_noise_deg);
+}
+
+std::string LaneTracker::AnotherLane(const Width& w, double lane_width) const {
+  return fmt::format("another lane: {:.3f} wide, the track's {:.3f} (tolerance {:.0f}%)", lane_width, w.width,
                      100 * options_.width_tolerance);
 }
 
@@ -137,7 +153,7 @@ TrackedSteering LaneTracker::Output(TrackState state, std::string reason) const 
 }
 
 TrackedSteering LaneTracker::Update(double timestamp_s, const std::optional<Steering>& measurement,
-                                    double lane_width) {
+                                    double lane_width, const std::string& width_kind) {
   if (!std::isfinite(timestamp_s) || (started_ && timestamp_s <= last_time_))
     throw InputError(fmt::format("lane tracker: timestamp {} s is not after the previous frame's {} s", timestamp_s,
                                  last_time_));
@@ -146,6 +162,7 @@ TrackedSteering LaneTracker::Update(double timestamp_s, const std::optional<Stee
   last_time_ = timestamp_s;
   if (measurement && measurement->offset != 0) pixels_per_offset_ = measurement->offset_px / measurement->offset;
   if (!measurement || !std::isfinite(lane_width)) lane_width = 0;
+  Width& width = widths_[width_kind];
 
   // confirmed: reacquire_frames agreeing lanes (their width is known at
   // once); else one lane, whose width is known only if it is the track's.
@@ -154,9 +171,9 @@ TrackedSteering LaneTracker::Update(double timestamp_s, const std::optional<Stee
     offset_.Start(m.offset, options_.offset_noise, options_.offset_acceleration);
     heading_.Start(m.heading_deg, options_.heading_noise_deg, options_.heading_acceleration_deg);
     if (lane_width > 0) {
-      if (confirmed) width_frames_ = options_.reacquire_frames;
-      else if (!WidthKnown() || !WidthAgrees(width_, lane_width)) width_frames_ = 1;
-      width_ = lane_width;
+      if (confirmed) width.frames = options_.reacquire_frames;
+      else if (!WidthKnown(width) || !WidthAgrees(width.width, lane_width)) width.frames = 1;
+      width.width = lane_width;
     }
     tracking_ = ever_tracked_ = true;
     last_accepted_ = timestamp_s;
@@ -173,25 +190,25 @@ TrackedSteering LaneTracker::Update(double timestamp_s, const std::optional<Stee
     // one about twice as wide or more: that spans a missed row, and a
     // stopped vehicle sees the same miss in every frame. A width not known
     // yet (a track of fewer frames) holds nothing back.
-    if (TrackWidthAgrees(lane_width)) return start(*measurement, false);
-    const bool missed_rows = lane_width >= (2 - options_.width_tolerance) * width_;
+    if (TrackWidthAgrees(width, lane_width)) return start(*measurement, false);
+    const bool missed_rows = lane_width >= (2 - options_.width_tolerance) * width.width;
     if (!missed_rows && Confirms(*measurement, lane_width)) return start(*measurement, true);
-    return Output(TrackState::kLost, AnotherLane(lane_width) +
+    return Output(TrackState::kLost, AnotherLane(width, lane_width) +
                                          (missed_rows ? ": a row missed, never a new track" : ", not yet confirmed"));
   }
   offset_.Predict(dt, options_.offset_acceleration);
   heading_.Predict(dt, options_.heading_acceleration_deg);
   std::string reason = "no lane in this frame";
-  if (measurement && !TrackWidthAgrees(lane_width)) {
+  if (measurement && !TrackWidthAgrees(width, lane_width)) {
     // Not this field's lane: neither an update nor the start of a new track.
-    reason = AnotherLane(lane_width);
+    reason = AnotherLane(width, lane_width);
   } else if (measurement) {
     const double nis = offset_.InnovationSquared(measurement->offset, options_.offset_noise) +
                        heading_.InnovationSquared(measurement->heading_deg, options_.heading_noise_deg);
     if (nis <= options_.gate) {
       offset_.Correct(measurement->offset, options_.offset_noise);
       heading_.Correct(measurement->heading_deg, options_.heading_noise_deg);
-      AddWidth(lane_width);
+      AddWidth(width, lane_width);
       last_accepted_ = timestamp_s;
       candidate_.reset();
       candidate_count_ = 0;

@@ -1,5 +1,7 @@
 #include "agronav/navigator.hpp"
 
+#include <cmath>
+
 #include "agronav/error.hpp"
 
 namespace agronav {
@@ -79,8 +81,9 @@ NavState Navigator::Update(const cv::Mat& frame_bgr, double timestamp_s) {
     s.ground = FrameGround(s.frame);
     ObservePath(s.frame.lane.lane, s);
   } else {
+    CutAtTheTracksWidth(timestamp_s, s);
     const double width = s.frame.lane.lane ? LaneWidth(*s.frame.lane.lane, s.frame.size) : 0;
-    s.tracked = tracker_.Update(timestamp_s, s.frame.lane.steering, width);
+    s.tracked = tracker_.Update(timestamp_s, s.frame.lane.steering, width, s.frame.line_kind);
     // The track took this frame's lane: the path follows it; coasting, the
     // last lane it took stands in.
     const bool accepted = s.tracked.state == TrackState::kTracking;
@@ -119,6 +122,40 @@ NavState Navigator::Missing(double timestamp_s) {
   }
   Decide(s, StopReason::kNoFrames);
   return s;
+}
+
+// A lane about k (>= 2) times the track's width (of lanes between lines of
+// its kind: rows' centres or their edges) spans k - 1 rows that the
+// lines missed; a vehicle that stops for it sees the same miss in every
+// frame (the tracker refuses such a lane). Cut into k lanes, the one nearest
+// the track's prediction (without a track: nearest the image's centre, where
+// the vehicle is) is the frame's lane.
+void Navigator::CutAtTheTracksWidth(double timestamp_s, NavState& s) const {
+  LaneEstimate& estimate = s.frame.lane;
+  const std::optional<double> track_width = tracker_.KnownWidth(s.frame.line_kind);
+  if (!track_width || !estimate.lane) return;
+  const double width = LaneWidth(*estimate.lane, s.frame.size);
+  const long parts = std::lround(width / *track_width);
+  if (parts < 2 || std::abs(width - parts * *track_width) > tracker_.options().width_tolerance * *track_width) return;
+  const LaneOptions& options = options_.pipeline.lane;
+  std::optional<LaneBoundaries> nearest;
+  Steering steering;
+  double distance = 0;
+  for (const LaneBoundaries& cut : SplitLane(*estimate.lane, s.frame.size, static_cast<int>(parts))) {
+    const Steering candidate = SteeringFrom(cut, s.frame.size, options);
+    const std::optional<double> innovation = tracker_.InnovationSquared(timestamp_s, candidate);
+    const double d = innovation ? *innovation : std::abs(candidate.offset);
+    if (!nearest || d < distance) {
+      nearest = cut;
+      steering = candidate;
+      distance = d;
+    }
+  }
+  if (!nearest) return;
+  estimate.lane = nearest;
+  estimate.centerline = CenterlineFrom(*nearest, s.frame.size, options);
+  estimate.steering = steering;
+  s.missed_rows = static_cast<int>(parts) - 1;
 }
 
 std::optional<GroundSteering> Navigator::FrameGround(const FrameResult& frame) const {

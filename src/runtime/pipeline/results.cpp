@@ -86,7 +86,8 @@ std::string ResultRecordJson(const std::string& source, long long frame, const N
   const TrackedSteering& t = state.tracked;
   json tracking = {{"state", ToString(t.state)},
                    {"reason", t.reason.empty() ? json(nullptr) : json(t.reason)},
-                   {"confidence", Round(t.confidence, 1e-4)}};
+                   {"confidence", Round(t.confidence, 1e-4)},
+                   {"missed_rows", state.missed_rows}};
   if (t.steering) {
     tracking["offset_px"] = Round(t.steering->offset_px, kPixel);
     tracking["offset"] = Round(t.steering->offset, 1e-6);

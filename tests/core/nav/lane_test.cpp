@@ -87,6 +87,27 @@ TEST(EstimateLane, ParallelBoundariesFromAnAerialCameraAreALane) {
   EXPECT_NEAR(lane.steering->heading_deg, 0, 1e-9);
 }
 
+// Three lanes of rows through one vanishing point (320, -100): the cuts
+// pass through it too, and split every image row's span equally.
+TEST(SplitLane, CutsALaneOfSeveralRowsIntoEqualSharesOfEachRow) {
+  const auto through_vp = [](double x_bottom) { return Line{{320, -100}, {x_bottom, 479}}; };
+  const LaneBoundaries wide{through_vp(80), through_vp(530)};
+  const std::vector<LaneBoundaries> cuts = SplitLane(wide, kSize, 3);
+  ASSERT_EQ(cuts.size(), 3u);
+  for (int i = 0; i < 3; ++i) {
+    EXPECT_NEAR(*XAtRow(cuts[i].left, 479), 80 + 150 * i, 1e-9) << i;
+    EXPECT_NEAR(*XAtRow(cuts[i].right, 479), 230 + 150 * i, 1e-9) << i;
+    EXPECT_NEAR(*XAtRow(cuts[i].left, -100), 320, 1e-9) << i;  // the vanishing point
+    EXPECT_NEAR(LaneWidth(cuts[i], kSize), LaneWidth(wide, kSize) / 3, 1e-12) << i;
+    if (i > 0) EXPECT_DOUBLE_EQ(*XAtRow(cuts[i].left, 200), *XAtRow(cuts[i - 1].right, 200)) << i;
+  }
+  // The middle cut of a lane centred on the image is centred too.
+  const LaneBoundaries centred{through_vp(95), through_vp(545)};
+  EXPECT_NEAR(SteeringFrom(SplitLane(centred, kSize, 3)[1], kSize, {}).offset_px, 0, 1e-9);
+  EXPECT_EQ(SplitLane(wide, kSize, 1).size(), 1u);
+  EXPECT_TRUE(SplitLane({Line{{0, 100}, {639, 100}}, wide.right}, kSize, 2).empty());  // a horizontal boundary
+}
+
 TEST(EstimateLane, NoLaneCasesGiveReasonsNotCrashes) {
   EXPECT_THAT(EstimateLane({}, kSize, {}).reason, HasSubstr("no lines"));
 

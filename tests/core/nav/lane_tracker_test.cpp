@@ -210,6 +210,47 @@ TEST(LaneTracker, AWidthSeenInOneFrameIsNotYetTheFields) {
   EXPECT_EQ(tracker.Update(1.8, Measured(0.0, 0), 0.125).state, TrackState::kTracking);
 }
 
+// What the navigator asks before it cuts a wide lane: the track's width
+// once reacquire_frames lanes agree on it, and the innovation Update gates.
+TEST(LaneTracker, TellsItsWidthAndTheInnovationOfAMeasurementWithoutChangingIt) {
+  LaneTracker tracker;
+  EXPECT_FALSE(tracker.InnovationSquared(0, Measured(0, 0)));  // no track yet
+  for (int i = 0; i < 2; ++i) tracker.Update(i * 0.1, Measured(0.05, 1), 0.2);
+  EXPECT_FALSE(tracker.KnownWidth());  // two lanes of three
+  for (int i = 2; i < 20; ++i) tracker.Update(i * 0.1, Measured(0.05, 1), 0.2);
+  ASSERT_TRUE(tracker.KnownWidth());
+  EXPECT_NEAR(*tracker.KnownWidth(), 0.2, 1e-12);
+  const double near = *tracker.InnovationSquared(2.0, Measured(0.06, 1));
+  const double far = *tracker.InnovationSquared(2.0, Measured(0.25, 1));
+  EXPECT_LT(near, 1.0);
+  EXPECT_GT(far, tracker.options().gate);
+  EXPECT_DOUBLE_EQ(*tracker.InnovationSquared(2.0, Measured(0.06, 1)), near);  // asking changed nothing
+  // Update's gate is the same number: the far one is an outlier, the near one taken.
+  EXPECT_EQ(tracker.Update(2.0, Measured(0.25, 1), 0.2).state, TrackState::kCoasting);
+  EXPECT_EQ(tracker.Update(2.1, Measured(0.06, 1), 0.2).state, TrackState::kTracking);
+  tracker.Reset();
+  EXPECT_FALSE(tracker.KnownWidth());
+}
+
+// A lane between row centres is wider than one between the rows' edges:
+// each kind's width is learned and checked apart, so that a detector that
+// gives one kind in one frame and the other in the next keeps the track.
+TEST(LaneTracker, EachKindOfLaneHasAWidthOfItsOwn) {
+  LaneTracker tracker;
+  for (int i = 0; i < 20; ++i) {
+    const bool rows = i % 2 == 0;
+    const TrackedSteering s = tracker.Update(i * 0.1, Measured(0.05, 1), rows ? 0.29 : 0.22, rows ? "row" : "boundary");
+    EXPECT_EQ(s.state, TrackState::kTracking) << i << " " << s.reason;
+  }
+  EXPECT_NEAR(*tracker.KnownWidth("row"), 0.29, 1e-9);
+  EXPECT_NEAR(*tracker.KnownWidth("boundary"), 0.22, 1e-9);
+  EXPECT_FALSE(tracker.KnownWidth());  // no lane of the unnamed kind
+  // Within a kind the width still tells another lane.
+  const TrackedSteering wide = tracker.Update(2.0, Measured(0.05, 1), 0.29, "boundary");
+  EXPECT_EQ(wide.state, TrackState::kCoasting);
+  EXPECT_THAT(wide.reason, ::testing::HasSubstr("another lane"));
+}
+
 TEST(LaneTracker, SearchesUntilTheFirstLaneAndResetForgets) {
   LaneTracker tracker;
   EXPECT_EQ(tracker.Update(0.0, std::nullopt).state, TrackState::kSearching);

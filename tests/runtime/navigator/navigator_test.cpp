@@ -5,6 +5,9 @@
 #include <cmath>
 #include <fstream>
 
+#include <opencv2/imgproc.hpp>
+
+#include "agronav/geometry.hpp"
 #include "agronav/tools/synth.hpp"
 #include "test_support.hpp"
 
@@ -46,6 +49,59 @@ TEST(Navigator, TracksTheLaneOfAMovingCamera) {
     EXPECT_NEAR(s.tracked.steering->offset, s.frame.lane.steering->offset, 0.03) << i;
   }
   EXPECT_THROW(navigator.Update(frames[0], 0.5), InputError);  // time went back
+}
+
+// The frame with the rows either side of `lane` painted over in its soil:
+// a wedge from the lane's vanishing point, 0.7 of the lane wide at the bottom.
+cv::Mat WithoutTheLanesRows(const cv::Mat& frame, const LaneBoundaries& lane) {
+  const double bottom = frame.rows - 1.0;
+  const double left = *XAtRow(lane.left, bottom), right = *XAtRow(lane.right, bottom);
+  const Point vanishing = *Intersection(lane.left, lane.right);
+  const cv::Vec3b soil = frame.at<cv::Vec3b>(frame.rows - 1, static_cast<int>((left + right) / 2));
+  cv::Mat out = frame.clone();
+  for (const double x : {left, right}) {
+    const std::vector<cv::Point> wedge = {{cvRound(vanishing.x), cvRound(vanishing.y)},
+                                          {cvRound(x - 0.35 * (right - left)), frame.rows - 1},
+                                          {cvRound(x + 0.35 * (right - left)), frame.rows - 1}};
+    cv::fillConvexPoly(out, wedge, cv::Scalar(soil[0], soil[1], soil[2]));
+  }
+  return out;
+}
+
+// Frames whose lane's two rows are missing give a lane three rows wide: the
+// navigator cuts it at the track's width and follows the middle cut (it
+// used to refuse it as another lane, then stop for "lane lost", and a
+// stopped vehicle sees the same frame for ever); after a loss, too.
+TEST(Navigator, ALaneSpanningMissedRowsIsCutAtTheTracksWidth) {
+  const std::vector<cv::Mat> frames = Drive(16);
+  Navigator navigator(Classical(Tracking::kOn));
+  const Pipeline pipeline(Classical(Tracking::kOff).pipeline);
+  double t = 0;
+  for (int i = 0; i < 6; ++i, t += 0.1) ASSERT_EQ(navigator.Update(frames[i], t).tracked.state, TrackState::kTracking) << i;
+  const cv::Mat soil(frames[0].size(), CV_8UC3, cv::Scalar(60, 90, 120));
+  for (int i = 6; i < 16; ++i, t += 0.1) {
+    const FrameResult clean = pipeline.Process(frames[i]);
+    ASSERT_TRUE(clean.lane.lane) << i;
+    const cv::Mat painted = WithoutTheLanesRows(frames[i], *clean.lane.lane);
+    const FrameResult alone = pipeline.Process(painted);
+    ASSERT_TRUE(alone.lane.lane) << i;
+    const double width = LaneWidth(*clean.lane.lane, clean.size);
+    ASSERT_NEAR(LaneWidth(*alone.lane.lane, alone.size), 3 * width, 0.3 * width) << i;  // the rows beyond
+    if (i == 11) {  // 1 s without a lane: the track is lost, the field's width kept
+      for (int k = 0; k < 10; ++k, t += 0.1) navigator.Update(soil, t);
+      ASSERT_EQ(navigator.Update(soil, t).tracked.state, TrackState::kLost);
+      t += 0.1;
+    }
+    const NavState s = navigator.Update(painted, t);
+    EXPECT_EQ(s.missed_rows, 2) << i;
+    EXPECT_EQ(s.tracked.state, TrackState::kTracking) << i << " " << s.tracked.reason;
+    EXPECT_EQ(s.state, DriveState::kFollow) << i;
+    ASSERT_TRUE(s.frame.lane.steering) << i;
+    // Within a measurement's noise of the clean frame's lane (the outer
+    // rows' lines are a few pixels off); a neighbour's cut is a lane width away.
+    EXPECT_NEAR(s.frame.lane.steering->offset, clean.lane.steering->offset, 0.03) << i;
+    EXPECT_NEAR(LaneWidth(*s.frame.lane.lane, s.frame.size), width, 0.3 * width) << i;
+  }
 }
 
 TEST(Navigator, WithTrackingOffEveryFrameStandsAlone) {
