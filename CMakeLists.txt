@@ -15,6 +15,7 @@ endif()
 option(AGRONAV_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(AGRONAV_BUILD_BENCHMARKS "Build the Google Benchmark targets" ON)
 option(AGRONAV_SANITIZE "Build with address and undefined-behaviour sanitizers" OFF)
+option(AGRONAV_SANITIZE_THREADS "Build with ThreadSanitizer (scripts/setup.sh test-sanitize)" OFF)
 option(AGRONAV_FUZZ "Build the libFuzzer harnesses in fuzz/ (clang only: scripts/fuzz.sh)" OFF)
 # Shared libraries: a program that links agronav::core loads no libtorch.
 option(BUILD_SHARED_LIBS "Build the agronav libraries as shared libraries" ON)
@@ -52,6 +53,13 @@ if(AGRONAV_SANITIZE)
     add_compile_options(-fno-sanitize=vptr)
   endif()
 endif()
+if(AGRONAV_SANITIZE_THREADS)
+  if(AGRONAV_SANITIZE)
+    message(FATAL_ERROR "AGRONAV_SANITIZE_THREADS and AGRONAV_SANITIZE exclude each other (one build each)")
+  endif()
+  add_compile_options(-fsanitize=thread -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=thread)
+endif()
 if(AGRONAV_FUZZ)
   if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
     message(FATAL_ERROR "AGRONAV_FUZZ needs clang (libFuzzer): CXX=clang++-14, as scripts/fuzz.sh sets it")
@@ -81,5 +89,5 @@ endif()
 
 message(STATUS "agronav ${PROJECT_VERSION}: build type ${CMAKE_BUILD_TYPE}, "
                "tests ${AGRONAV_BUILD_TESTS}, benchmarks ${AGRONAV_BUILD_BENCHMARKS}, "
-               "sanitizers ${AGRONAV_SANITIZE}, torch ${Torch_VERSION}, opencv ${OpenCV_VERSION}, "
+               "sanitizers ${AGRONAV_SANITIZE}, thread sanitizer ${AGRONAV_SANITIZE_THREADS}, torch ${Torch_VERSION}, opencv ${OpenCV_VERSION}, "
                "ccache ${CCACHE_PROGRAM}")

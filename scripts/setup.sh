@@ -6,6 +6,8 @@
 #   scripts/setup.sh deps   install dependencies only (and AGRONAV_EXTRA_PACKAGES)
 #   scripts/setup.sh test-install   build, install into build/install, and
 #                           build and run examples/ out of tree against it
+#   scripts/setup.sh test-sanitize   the suite built with ASan + UBSan, then
+#                           the concurrency tests with ThreadSanitizer
 #   scripts/setup.sh test-arm64   cross-build for aarch64 against an arm64
 #                           sysroot made apart (never :arm64 packages in the
 #                           host) and run the unit tests under qemu
@@ -109,6 +111,29 @@ test_install() {
   "$classical" "$frames"
 }
 
+# The whole suite under AddressSanitizer and UndefinedBehaviorSanitizer
+# (any report fails the test that made it), then the tests of what may run
+# at once (pipeline.hpp) under ThreadSanitizer. Debian's libtorch, OpenCV and
+# OpenMP are not instrumented: what they allocate and free is checked, not
+# their own accesses; under TSan their thread pools run one thread each
+# (TSan cannot see the pools' synchronisation and would report it), so that
+# the threads the tests start are the only ones. Suppressions: scripts/sanitizers/.
+test_sanitize() {
+  local asan=${AGRONAV_SANITIZE_BUILD_DIR:-$root/build-sanitize} tsan=${AGRONAV_TSAN_BUILD_DIR:-$root/build-tsan}
+  local supp=$root/scripts/sanitizers
+  cmake -S "$root" -B "$asan" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O2 -g1" \
+    -DAGRONAV_SANITIZE=ON -DAGRONAV_BUILD_BENCHMARKS=OFF
+  cmake --build "$asan" -j "$jobs"
+  (cd "$asan" && ASAN_OPTIONS=detect_leaks=1:detect_stack_use_after_return=1:strict_string_checks=1 \
+    LSAN_OPTIONS=suppressions=$supp/lsan.supp:print_suppressions=0 UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1 \
+    ctest -j "$jobs" --output-on-failure --timeout 2400)
+  cmake -S "$root" -B "$tsan" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O2 -g1" \
+    -DAGRONAV_SANITIZE_THREADS=ON -DAGRONAV_BUILD_BENCHMARKS=OFF
+  cmake --build "$tsan" -j "$jobs" --target agronav_tests
+  TSAN_OPTIONS="halt_on_error=1:second_deadlock_stack=1:suppressions=$supp/tsan.supp" OMP_NUM_THREADS=1 \
+    OPENCV_FOR_THREADS_NUM=1 "$tsan/tests/agronav_tests" --gtest_filter='PipelineThreads.*'
+}
+
 build_project() {
   cmake -S "$root" -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=Release
   cmake --build "$build" -j "$jobs"
@@ -144,8 +169,12 @@ case "$mode" in
   test-arm64)
     test_arm64
     ;;
+  test-sanitize)
+    install_packages
+    test_sanitize
+    ;;
   *)
-    echo "usage: scripts/setup.sh demo|test|build|deps|test-install|test-arm64" >&2
+    echo "usage: scripts/setup.sh demo|test|build|deps|test-install|test-sanitize|test-arm64" >&2
     exit 2
     ;;
 esac

@@ -61,6 +61,7 @@ add_executable(agronav_tests
   runtime/pipeline/annotate_test.cpp
   runtime/pipeline/pipeline_config_test.cpp
   runtime/pipeline/pipeline_threads_test.cpp
+  runtime/pipeline/recent_timings_test.cpp
   runtime/pipeline/run_report_test.cpp
   runtime/pipeline/runner_test.cpp
   runtime/seg/shipped_model_test.cpp

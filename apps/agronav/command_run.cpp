@@ -28,6 +28,7 @@ struct RunFlags {
   std::string precision;
   int threads = 0;
   long long max_frames = -1;
+  int repeat = 1;
   bool no_annotated = false;
   std::string tracking;  // empty: the config's, else auto
 };
@@ -69,6 +70,7 @@ int Run(const RunFlags& flags) {
   RunOptions run;
   run.output_dir = flags.output;
   run.max_frames = flags.max_frames;
+  run.repeat = flags.repeat;
   run.write_annotated = !flags.no_annotated;
   run.stop = &g_stop;
   std::signal(SIGINT, RequestStop);
@@ -147,6 +149,11 @@ void AddRunCommand(CLI::App& app, int& exit_code) {
                   "Deep Hough line model (agronav train lines) for --method learned or classical; without one, crop "
                   "rows are voted on the mask");
   run->add_option("--max-frames", flags->max_frames, "Stop after this many frames (-1 = all)")->capture_default_str();
+  run->add_option("--repeat", flags->repeat,
+                  "Read a file or video input this many times over, frames numbered and timed on (a long run from a "
+                  "short input: scripts/soak.sh)")
+      ->check(CLI::Range(1, 1000000))
+      ->capture_default_str();
   run->add_flag("--no-annotated", flags->no_annotated, "Write only results.jsonl, summary.json and report.html");
   run->add_option("--tracking", flags->tracking,
                   "Track the lane over time (a Kalman filter: outliers gated, dropouts coasted, records gain "

@@ -13,6 +13,8 @@
 #pragma once
 
 #include <atomic>
+#include <functional>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -30,6 +32,10 @@ struct RunOptions {
   // The frame rate that times a sequence of image files when tracking is on
   // (videos carry their own; camera frames are timed as they arrive).
   double files_fps = 10;
+  // Reads a file or video input this many times over, the frames numbered
+  // (and timed) on: a long run from a short input (scripts/soak.sh). Not
+  // for cameras.
+  int repeat = 1;
 };
 
 struct RunSummary {
@@ -39,23 +45,30 @@ struct RunSummary {
   long long errors = 0;   // could not be read or processed
   long long dropped = 0;  // live camera frames replaced by newer ones before they could be processed
   long long no_frame_stops = 0;  // times a live camera gave no frame for stops.no_frames_s (a "no frames" record each)
-  std::vector<std::string> error_messages;
+  std::vector<std::string> error_messages;  // the first kMaxErrorMessages (errors counts them all)
   std::string end_note;
   std::string results_path;
   std::string annotated_path;  // directory of pictures or the video file
   std::string report_path;
   std::string interrupted_run;  // where the leftovers of a killed run were set aside ("" if none)
+  // Over the last kTimedFrames frames (all of a shorter run): an endless
+  // camera run keeps no more.
   StageTiming median;
 
   long long processed() const { return ok + no_lane; }
 };
+
+// What a run keeps of an endless input: memory stays flat.
+inline constexpr size_t kMaxErrorMessages = 100;
+inline constexpr size_t kTimedFrames = 100000;
 
 // Each frame goes through navigator.Update with its timestamp; with tracking
 // auto, the images of a file or directory go through Still, each on its own.
 // Throws InputError when the input cannot be opened and OutputError when the
 // output cannot be written; bad items inside the input are counted instead.
 RunSummary RunNavigator(const std::string& input, Navigator& navigator, const RunOptions& options);
-// The same over a source already open (`input` names it in the summary).
+// The same over a source already open (`input` names it in the summary);
+// options.repeat must be 1 (ConfigError otherwise).
 RunSummary RunNavigator(std::unique_ptr<FrameSource> source, const std::string& input, Navigator& navigator,
                         const RunOptions& options);
 

@@ -4,6 +4,7 @@
 #include <chrono>
 #include <ctime>
 #include <filesystem>
+#include <functional>
 #include <map>
 
 #include <nlohmann/json.hpp>
@@ -15,18 +16,12 @@
 #include "agronav/progress.hpp"
 #include "agronav/results.hpp"
 #include "agronav/video_writer.hpp"
+#include "recent_timings.hpp"
 #include "run_report.hpp"
 
 namespace agronav {
 namespace fs = std::filesystem;
 namespace {
-
-double Median(std::vector<double> v) {
-  if (v.empty()) return 0;
-  std::sort(v.begin(), v.end());
-  const size_t n = v.size();
-  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
-}
 
 // annotated/<stem>.jpg, with the frame index added when two inputs share a stem.
 std::string PictureName(const std::string& source, long long index, std::map<std::string, int>& used) {
@@ -103,16 +98,14 @@ std::string SetAsideInterruptedRun(const fs::path& dir) {
   return aside.string();
 }
 
-}  // namespace
-
-RunSummary RunNavigator(const std::string& input, Navigator& navigator, const RunOptions& options) {
+// The run over the sources that `open` gives: one, or options.repeat in turn.
+RunSummary RunOver(const std::function<std::unique_ptr<FrameSource>()>& open, const std::string& input,
+                   Navigator& navigator, const RunOptions& options) {
+  if (options.repeat < 1) throw ConfigError("repeat = " + std::to_string(options.repeat) + ": must be >= 1");
   EnsureWritableDirectory(options.output_dir);
-  return RunNavigator(OpenFrameSource(input), input, navigator, options);
-}
-
-RunSummary RunNavigator(std::unique_ptr<FrameSource> source, const std::string& input, Navigator& navigator,
-                        const RunOptions& options) {
-  EnsureWritableDirectory(options.output_dir);
+  std::unique_ptr<FrameSource> source = open();
+  if (options.repeat > 1 && source->IsLive())
+    throw ConfigError(input + ": a camera cannot be read again (repeat is for files and videos)");
   const fs::path dir(options.output_dir);
   RunSummary summary;
   summary.interrupted_run = SetAsideInterruptedRun(dir);
@@ -126,9 +119,9 @@ RunSummary RunNavigator(std::unique_ptr<FrameSource> source, const std::string& 
     else EnsureWritableDirectory(pictures.string());
   }
   std::map<std::string, int> used_names;
-  std::vector<double> seg_ms, lines_ms, total_ms;
+  RecentTimings timings(kTimedFrames);
 
-  long long total = source->Total();
+  long long total = source->Total() < 0 ? -1 : source->Total() * options.repeat;
   if (options.max_frames >= 0 && (total < 0 || total > options.max_frames)) total = options.max_frames;
   const auto bar = MakeProgressBar(options.show_progress, "frames", total);
   const bool stills = !source->IsStream() && navigator.options().tracking == Tracking::kAuto;
@@ -143,10 +136,21 @@ RunSummary RunNavigator(std::unique_ptr<FrameSource> source, const std::string& 
   double last_time = -1;
   auto next_time = [&](double t) { return last_time = std::max(t, last_time + 1e-6); };
   FrameItem item;
+  // A repeated input's frames are numbered on: index_offset counts those of
+  // the passes before.
+  long long index_offset = 0, pass_items = 0;
+  int passes = 1;
   while ((options.max_frames < 0 || summary.frames < options.max_frames) && !(options.stop && *options.stop)) {
     // A live camera: the newest frame, or a stop when none comes in time.
     const FrameSource::Wait wait = source->NextWithin(item, navigator.options().stops.no_frames_s);
-    if (wait == FrameSource::Wait::kEnd) break;
+    if (wait == FrameSource::Wait::kEnd) {
+      if (passes == options.repeat || pass_items == 0) break;
+      source = open();
+      ++passes;
+      index_offset += pass_items;
+      pass_items = 0;
+      continue;
+    }
     if (wait == FrameSource::Wait::kTimeout) {
       const double now = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
       ++summary.no_frame_stops;
@@ -156,18 +160,18 @@ RunSummary RunNavigator(std::unique_ptr<FrameSource> source, const std::string& 
       continue;
     }
     ++summary.frames;
+    ++pass_items;
+    item.index += index_offset;
     if (!item.error.empty()) {
       ++summary.errors;
-      summary.error_messages.push_back(item.error);
+      if (summary.error_messages.size() < kMaxErrorMessages) summary.error_messages.push_back(item.error);
       results.WriteLine(ErrorRecordJson(item.source, item.index, item.error));
     } else {
       const double timestamp = item.capture_s >= 0 ? item.capture_s : item.index * period;
       const NavState state = stills ? navigator.Still(item.bgr) : navigator.Update(item.bgr, next_time(timestamp));
       const FrameResult& result = state.frame;
       (result.lane.status == LaneStatus::kOk ? summary.ok : summary.no_lane) += 1;
-      seg_ms.push_back(result.timing.segmentation_ms);
-      lines_ms.push_back(result.timing.lines_ms);
-      total_ms.push_back(result.timing.total_ms);
+      timings.Add(result.timing);
       results.WriteLine(ResultRecordJson(item.source, item.index, state));
       const bool report_picture = report.WantsPicture(state);
       cv::Mat picture;
@@ -187,11 +191,24 @@ RunSummary RunNavigator(std::unique_ptr<FrameSource> source, const std::string& 
   results.Commit();
   if (video && video->Commit()) summary.annotated_path = video->path();
   else if (options.write_annotated && !video) summary.annotated_path = pictures.string();
-  summary.median = {Median(seg_ms), Median(lines_ms), Median(total_ms)};
+  summary.median = timings.Medians();
   summary.report_path = (dir / "report.html").string();
   report.Write(summary.report_path, summary, input, navigator);
   WriteSummary(summary, input, navigator, options.output_dir);
   return summary;
+}
+
+}  // namespace
+
+RunSummary RunNavigator(const std::string& input, Navigator& navigator, const RunOptions& options) {
+  return RunOver([&] { return OpenFrameSource(input); }, input, navigator, options);
+}
+
+RunSummary RunNavigator(std::unique_ptr<FrameSource> source, const std::string& input, Navigator& navigator,
+                        const RunOptions& options) {
+  if (options.repeat != 1)
+    throw ConfigError("repeat = " + std::to_string(options.repeat) + ": an open source is read once (give its path)");
+  return RunOver([&] { return std::move(source); }, input, navigator, options);
 }
 
 }  // namespace agronav

@@ -96,6 +96,56 @@ TEST(RunNavigator, DirectoryWithABadImageWritesEveryRecord) {
   EXPECT_FALSE(AnyPartialFile(dir + "/out"));
 }
 
+// A repeated input is read again from its start, its frames numbered and
+// timed on (the track sees one clock); an open source cannot be read again.
+TEST(RunNavigator, ARepeatedInputNumbersAndTimesItsFramesOn) {
+  const std::string dir = test::ScratchDir();
+  fs::create_directories(dir + "/in");
+  FieldScene scene;
+  scene.size = {320, 180};
+  for (int i = 0; i < 3; ++i) {
+    scene.camera.forward_m = 0.1 * i;
+    cv::imwrite(dir + "/in/" + std::to_string(i) + ".png", RenderFieldScene(scene).image);
+  }
+  RunOptions options;
+  options.output_dir = dir + "/out";
+  options.show_progress = false;
+  options.write_annotated = false;
+  options.repeat = 4;
+  Navigator navigator = ClassicalNavigator(Tracking::kOn);
+  const RunSummary summary = RunNavigator(dir + "/in", navigator, options);
+  EXPECT_EQ(summary.frames, 12);
+  EXPECT_EQ(summary.ok, 12);
+  const auto records = ReadRecords(summary.results_path);
+  ASSERT_EQ(records.size(), 12u);
+  for (size_t i = 0; i < records.size(); ++i) {
+    EXPECT_EQ(records[i]["frame"], i);
+    EXPECT_NEAR(records[i]["t"].get<double>(), 0.1 * i, 1e-9);  // files_fps 10
+    EXPECT_THAT(records[i]["source"].get<std::string>(), HasSubstr(std::to_string(i % 3) + ".png"));
+  }
+  options.repeat = 0;
+  EXPECT_THROW(RunNavigator(dir + "/in", navigator, options), ConfigError);
+  options.repeat = 2;
+  EXPECT_THROW(RunNavigator(OpenFrameSource(dir + "/in"), "in", navigator, options), ConfigError);
+}
+
+// What a run keeps does not grow with its length: the first 100 error
+// messages (all the errors counted).
+TEST(RunNavigator, KeepsTheFirstErrorMessagesAndCountsThemAll) {
+  const std::string dir = test::ScratchDir();
+  fs::create_directories(dir + "/in");
+  for (size_t i = 0; i < kMaxErrorMessages + 5; ++i) std::ofstream(dir + "/in/" + std::to_string(i) + ".jpg") << "x";
+  RunOptions options;
+  options.output_dir = dir + "/out";
+  options.show_progress = false;
+  Navigator navigator = ClassicalNavigator();
+  const RunSummary summary = RunNavigator(dir + "/in", navigator, options);
+  EXPECT_EQ(summary.errors, static_cast<long long>(kMaxErrorMessages + 5));
+  ASSERT_EQ(summary.error_messages.size(), kMaxErrorMessages);
+  EXPECT_THAT(summary.error_messages.front(), HasSubstr("0.jpg"));
+  EXPECT_EQ(ReadRecords(summary.results_path).size(), kMaxErrorMessages + 5);  // every record written
+}
+
 TEST(RunNavigator, VideoGivesAnAnnotatedVideoAndStopsAtMaxFrames) {
   const std::string dir = test::ScratchDir();
   const std::string video = dir + "/clip.avi";
