@@ -11,8 +11,8 @@
 # build-fuzz/findings/, and the script exits non-zero. Corpora grow between
 # runs. AGRONAV_FUZZ_BUILD_DIR moves the build; AGRONAV_FUZZ_SEED fixes
 # libFuzzer's seed and AGRONAV_FUZZ_RUNS caps the executions, so that a run
-# from the seeds alone repeats input for input (CI: seed 1, 1,500 runs, the
-# inputs checked here before they went into CI).
+# from the seeds alone repeats input for input (CI: seed 1, 20 s each, run
+# clean here from the seeds alone before it went into CI).
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 build=${AGRONAV_FUZZ_BUILD_DIR:-$root/build-fuzz}
