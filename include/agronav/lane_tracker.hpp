@@ -128,6 +128,9 @@ class LaneTracker {
   };
 
   TrackedSteering Output(TrackState state, std::string reason) const;
+  // The squared normalized innovation of `measurement` against predicted
+  // axes: what the gate compares.
+  double Innovation(const Axis& offset, const Axis& heading, const Steering& measurement) const;
   bool Agrees(const Steering& a, const Steering& b) const;
   // The accepted lanes' width of one kind: their mean, then smoothed.
   struct Width {

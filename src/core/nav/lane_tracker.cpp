@@ -125,6 +125,10 @@ std::optional<double> LaneTracker::InnovationSquared(double timestamp_s, const S
   const double dt = std::max(0.0, timestamp_s - last_time_);
   offset.Predict(dt, options_.offset_acceleration);
   heading.Predict(dt, options_.heading_acceleration_deg);
+  return Innovation(offset, heading, measurement);
+}
+
+double LaneTracker::Innovation(const Axis& offset, const Axis& heading, const Steering& measurement) const {
   return offset.InnovationSquared(measurement.offset, options_.offset_noise) +
          heading.InnovationSquared(measurement.heading_deg, options_.heading_noise_deg);
 }
@@ -203,8 +207,7 @@ TrackedSteering LaneTracker::Update(double timestamp_s, const std::optional<Stee
     // Not this field's lane: neither an update nor the start of a new track.
     reason = AnotherLane(width, lane_width);
   } else if (measurement) {
-    const double nis = offset_.InnovationSquared(measurement->offset, options_.offset_noise) +
-                       heading_.InnovationSquared(measurement->heading_deg, options_.heading_noise_deg);
+    const double nis = Innovation(offset_, heading_, *measurement);
     if (nis <= options_.gate) {
       offset_.Correct(measurement->offset, options_.offset_noise);
       heading_.Correct(measurement->heading_deg, options_.heading_noise_deg);
