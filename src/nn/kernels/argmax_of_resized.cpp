@@ -11,7 +11,8 @@
 #include <utility>
 
 #include "nn/kernels/bilinear_taps.hpp"
-#include "nn/kernels/x86/avx512_lanes.hpp"
+#include "nn/kernels/padded_taps.hpp"
+#include "nn/kernels/x86/argmax_of_resized_avx512.hpp"
 #include "nn/routed_loop.hpp"
 
 namespace agronav::nn {
@@ -55,18 +56,7 @@ AxisTaps ComposedTaps(int64_t in, const std::vector<int64_t>& chain) {
   return axis;
 }
 
-// The same taps, `taps` per output (the most any output has), tap-major:
-// source[t * size + o], weight[t * size + o]; the missing ones weigh 0.
-// For the AVX-512 loop, per block of 16 outputs: where all their sources
-// (of weight > 0) lie within 16 samples from window[block], their offsets
-// from it in local[t * size + o] (0 for the missing taps); else window -1.
-struct PaddedTaps {
-  int64_t size = 0, taps = 0;
-  std::vector<int32_t> source;
-  std::vector<float> weight;
-  std::vector<int32_t> window, local;
-};
-
+// The padded form of the taps (padded_taps.hpp) and its windows.
 void FindWindows(PaddedTaps& p) {
   p.local.assign(p.source.size(), 0);
   for (int64_t begin = 0; begin < p.size; begin += 16) {
@@ -105,6 +95,7 @@ PaddedTaps Padded(const AxisTaps& axis) {
 // A source row resized along the width, planar: out[k * width + x]. The row
 // is made planar first (`plane`, K x w), so that every class is one loop
 // over x with the taps as gathers; taps beyond an output's own are weight 0.
+// (The AVX-512 loop: x86/argmax_of_resized_avx512.cpp.)
 struct ResizeRow {
   static AGRONAV_LOOP_BODY void Run(const float* __restrict row, int64_t classes, int64_t source_width,
                                     const PaddedTaps& cols, float* __restrict plane, float* __restrict out) {
@@ -123,47 +114,6 @@ struct ResizeRow {
     }
   }
 };
-
-#if AGRONAV_X86_KERNELS
-#pragma GCC diagnostic push
-#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"  // GCC 12 inside its intrinsics, see avx512_lanes.hpp
-
-// The same with AVX-512: the planar copy by gathers of 16, and the taps of
-// a block of 16 outputs within 16 source samples as one load and a permute
-// each (GCC made the loop above's gathers scalar loads: 40% of the pass).
-AGRONAV_AVX512 void ResizeRowAvx512(const float* row, int64_t classes, int64_t source_width, const PaddedTaps& cols,
-                                    float* plane, float* out) {
-  const __m512i lanes = _mm512_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15);
-  const __m512i across = _mm512_mullo_epi32(lanes, _mm512_set1_epi32(static_cast<int>(classes)));
-  for (int64_t k = 0; k < classes; ++k)
-    for (int64_t i = 0; i < source_width; i += 16) {
-      const __mmask16 m = FirstLanes(source_width - i);
-      const __m512 v = _mm512_mask_i32gather_ps(_mm512_setzero_ps(), m, across, row + i * classes + k, 4);
-      _mm512_mask_storeu_ps(plane + k * source_width + i, m, v);
-    }
-  const int64_t width = cols.size;
-  for (int64_t k = 0; k < classes; ++k) {
-    const float* p = plane + k * source_width;
-    for (int64_t x = 0, block = 0; x < width; x += 16, ++block) {
-      const __mmask16 m = FirstLanes(width - x);
-      const int32_t start = cols.window[block];
-      const __m512 window = start >= 0 ? _mm512_maskz_loadu_ps(FirstLanes(source_width - start), p + start)
-                                       : _mm512_setzero_ps();
-      __m512 sum = _mm512_setzero_ps();
-      for (int64_t t = 0; t < cols.taps; ++t) {
-        const int64_t at = t * width + x;
-        const __m512 sample =
-            start >= 0 ? _mm512_permutexvar_ps(_mm512_maskz_loadu_epi32(m, cols.local.data() + at), window)
-                       : _mm512_mask_i32gather_ps(_mm512_setzero_ps(), m, _mm512_maskz_loadu_epi32(m, cols.source.data() + at), p, 4);
-        sum = _mm512_fmadd_ps(_mm512_maskz_loadu_ps(m, cols.weight.data() + at), sample, sum);
-      }
-      _mm512_mask_storeu_ps(out + k * width + x, m, sum);
-    }
-  }
-}
-
-#pragma GCC diagnostic pop
-#endif  // AGRONAV_X86_KERNELS
 
 // sum = sum of weight[i] * rows[i], then each pixel's first largest class.
 struct BlendAndArgmax {
@@ -268,7 +218,7 @@ torch::Tensor ArgmaxOfResized(const torch::Tensor& logits, const std::vector<std
   std::uint8_t* dst = labels.data_ptr<std::uint8_t>();
   auto resize_row = RoutedLoop<ResizeRow>(route);
 #if AGRONAV_X86_KERNELS
-  if (UsesAvx512(route)) resize_row = ResizeRowAvx512;
+  if (UsesAvx512(route)) resize_row = avx512::ResizeRow;
 #endif
   const auto blend_and_argmax = RoutedLoop<BlendAndArgmax>(route);
   int64_t most_taps = 1;

@@ -15,7 +15,8 @@
 #include "nn/kernels/bilinear_taps.hpp"
 #include "nn/kernels/float_lanes.hpp"
 #include "nn/kernels/quantized_map.hpp"
-#include "nn/kernels/x86/avx512_lanes.hpp"
+#include "nn/kernels/classified_up_step_rows.hpp"
+#include "nn/kernels/x86/classified_up_step_avx512.hpp"
 #include "nn/routed_loop.hpp"
 
 // RowPlain's vectors (float_lanes.hpp) never cross a call: GCC's ABI note
@@ -24,20 +25,6 @@
 
 namespace agronav::nn {
 namespace {
-
-// The weights as the loops read them.
-struct StepWeights {
-  int64_t inputs = 0, channels = 0, classes = 0;
-  std::vector<float> skip;        // [S][C]: input k's weight for each channel, times an int8 skip's scale
-  std::vector<float> classifier;  // [K rounded up to 8 or 16][C], the rows past K zero
-  std::vector<float> bias;        // as many, the same padding
-  std::vector<float> classifier_by_channel;  // the classifier transposed, [C][K rounded up]: the plain loop's
-  // For bfloat16 products only: S rounded up to even; the skip weights of
-  // inputs 2i and 2i + 1 side by side, [S / 2][C][2]; the classifier's.
-  int64_t paired_inputs = 0;
-  std::vector<std::uint16_t> skip_pairs, classifier_bfloat16;
-  float output_inverse_scale = 0;  // RefinedUpStep's int8 output: 1 / its scale
-};
 
 StepWeights WeightsOf(const torch::Tensor& skip_weight, const torch::Tensor& classifier_weight,
                       const torch::Tensor& classifier_bias, float skip_scale, bool bfloat16) {
@@ -69,24 +56,6 @@ StepWeights WeightsOf(const torch::Tensor& skip_weight, const torch::Tensor& cla
   std::transform(w.classifier.begin(), w.classifier.end(), w.classifier_bfloat16.begin(), FloatToBFloat16);
   return w;
 }
-
-// One output row: `width` pixels of `skip`, `blended` (the coarse map's two
-// source rows blended for this row, C float32 values per coarse pixel), `taps`
-// along the width; writes K logits per pixel. Float32 products take S float32
-// values per pixel, bfloat16 ones S rounded up to even bfloat16 values.
-template <class T, class O = float>
-using RowFunction = void (*)(const T* skip, const float* blended, const BilinearTap* taps, int64_t width,
-                             const StepWeights& w, O* out);
-
-// Which loop a call runs: one of them is set (the refines both, the output's
-// type picks). `refine`: no classifier, the ReLU's output stored as bfloat16;
-// `refine_int8`: as the integers of an int8 map (RefinedUpStep).
-struct RowLoop {
-  RowFunction<float> float32 = nullptr;
-  RowFunction<std::uint16_t> bfloat16 = nullptr;
-  RowFunction<std::uint16_t, std::uint16_t> refine = nullptr;
-  RowFunction<std::uint16_t, std::uint8_t> refine_int8 = nullptr;
-};
 
 // The plain loop (the portable and AVX2 routes), also for shapes the
 // AVX-512 one does not take, in GCC's vectors (float_lanes.hpp): pixels in
@@ -196,253 +165,6 @@ struct RowPlain {
   }
 };
 
-#if AGRONAV_X86_KERNELS
-#pragma GCC diagnostic push
-// GCC 12 inside its intrinsics (their _mm512_undefined_ps), see avx512_lanes.hpp.
-#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
-#pragma GCC diagnostic ignored "-Wuninitialized"
-
-// Lane c of the result: the sum of v[c]'s 16 lanes, for c < kVectors (8 or
-// 16; the lanes past 8 are garbage for 8). A reduction tree that halves the
-// partial sums of two vectors into one at each level.
-template <int kVectors>
-AGRONAV_AVX512 inline __m512 LaneSums(const __m512 (&v)[kVectors]) {
-  static_assert(kVectors == 8 || kVectors == 16);
-  // Level 1: lanes 0-7 of s[i] are eight partial sums of v[2i], lanes 8-15 of v[2i+1].
-  __m512 s[kVectors / 2];
-#pragma GCC unroll 8
-  for (int i = 0; i < kVectors / 2; ++i)
-    s[i] = _mm512_add_ps(_mm512_shuffle_f32x4(v[2 * i], v[2 * i + 1], 0x44),
-                         _mm512_shuffle_f32x4(v[2 * i], v[2 * i + 1], 0xEE));
-  // Level 2: 128-bit block b of t[i] holds four partial sums of v[4i + b].
-  __m512 t[kVectors / 4];
-#pragma GCC unroll 4
-  for (int i = 0; i < kVectors / 4; ++i)
-    t[i] = _mm512_add_ps(_mm512_shuffle_f32x4(s[2 * i], s[2 * i + 1], 0x88),
-                         _mm512_shuffle_f32x4(s[2 * i], s[2 * i + 1], 0xDD));
-  // Level 3: block b of u[i] holds two partial sums of v[8i + b], then two of v[8i + 4 + b].
-  __m512 u[2];
-#pragma GCC unroll 2
-  for (int i = 0; i < kVectors / 8; ++i)
-    u[i] = _mm512_add_ps(_mm512_shuffle_ps(t[2 * i], t[2 * i + 1], _MM_SHUFFLE(1, 0, 1, 0)),
-                         _mm512_shuffle_ps(t[2 * i], t[2 * i + 1], _MM_SHUFFLE(3, 2, 3, 2)));
-  if constexpr (kVectors == 8) u[1] = u[0];
-  // Level 4: lane 4b + m holds the sum of v[b + 4m].
-  const __m512 sums = _mm512_add_ps(_mm512_shuffle_ps(u[0], u[1], _MM_SHUFFLE(2, 0, 2, 0)),
-                                    _mm512_shuffle_ps(u[0], u[1], _MM_SHUFFLE(3, 1, 3, 1)));
-  const __m512i order = _mm512_setr_epi32(0, 4, 8, 12, 1, 5, 9, 13, 2, 6, 10, 14, 3, 7, 11, 15);
-  return _mm512_permutexvar_ps(order, sums);
-}
-
-// Each of kPixels pixels' C = 16 kBlocks channels: the blended coarse rows
-// resized along the width.
-template <int kBlocks, int kPixels>
-AGRONAV_AVX512 inline void Interpolate(const float* blended, const BilinearTap* taps, __m512 (&h)[kPixels][kBlocks]) {
-  constexpr int64_t kChannels = 16 * kBlocks;
-#pragma GCC unroll 2
-  for (int p = 0; p < kPixels; ++p) {
-    const float* a = blended + taps[p].lo * kChannels;
-    const float* b = blended + taps[p].hi * kChannels;
-    const __m512 hi = _mm512_set1_ps(taps[p].w_hi), lo = _mm512_set1_ps(1.0f - taps[p].w_hi);
-#pragma GCC unroll 8
-    for (int j = 0; j < kBlocks; ++j)
-      h[p][j] = _mm512_fmadd_ps(hi, _mm512_loadu_ps(b + 16 * j), _mm512_mul_ps(lo, _mm512_loadu_ps(a + 16 * j)));
-  }
-}
-
-template <int kBlocks>
-AGRONAV_AVX512 inline void Relu(__m512 (&h)[kBlocks]) {
-  const __m512 zero = _mm512_setzero_ps();
-#pragma GCC unroll 8
-  for (int j = 0; j < kBlocks; ++j) h[j] = _mm512_max_ps(zero, h[j]);  // max(0, NaN) keeps the NaN
-}
-
-// A pixel's K logits from its kClasses (8 or 16 >= K) per-class partial sums.
-template <int kClasses>
-AGRONAV_AVX512 inline void StoreLogits(const __m512 (&sums)[kClasses], const StepWeights& w, float* out) {
-  const __m512 bias = _mm512_maskz_loadu_ps(FirstLanes(kClasses), w.bias.data());
-  _mm512_mask_storeu_ps(out, FirstLanes(w.classes), _mm512_add_ps(LaneSums(sums), bias));
-}
-
-// kPixels pixels (1 or 2: two share each weight load) of a row, float32
-// products, their C = 16 kBlocks channels in registers; kClasses (8 or 16) >= K.
-template <int kBlocks, int kClasses, int kPixels>
-AGRONAV_AVX512 inline void PixelsFloat32(const float* skip, const float* blended, const BilinearTap* taps,
-                                         const StepWeights& w, float* out) {
-  constexpr int64_t kChannels = 16 * kBlocks;
-  __m512 h[kPixels][kBlocks];
-  Interpolate(blended, taps, h);
-  const float* wk = w.skip.data();
-  for (int64_t k = 0; k < w.inputs; ++k, wk += kChannels) {
-    __m512 v[kPixels];
-#pragma GCC unroll 2
-    for (int p = 0; p < kPixels; ++p) v[p] = _mm512_set1_ps(skip[p * w.inputs + k]);
-#pragma GCC unroll 8
-    for (int j = 0; j < kBlocks; ++j) {
-      const __m512 weight = _mm512_loadu_ps(wk + 16 * j);
-#pragma GCC unroll 2
-      for (int p = 0; p < kPixels; ++p) h[p][j] = _mm512_fmadd_ps(weight, v[p], h[p][j]);
-    }
-  }
-#pragma GCC unroll 2
-  for (int p = 0; p < kPixels; ++p) {
-    Relu(h[p]);
-    __m512 sums[kClasses];
-#pragma GCC unroll 16
-    for (int c = 0; c < kClasses; ++c) {
-      const float* wc = w.classifier.data() + c * kChannels;
-      sums[c] = _mm512_mul_ps(_mm512_loadu_ps(wc), h[p][0]);
-#pragma GCC unroll 8
-      for (int j = 1; j < kBlocks; ++j) sums[c] = _mm512_fmadd_ps(_mm512_loadu_ps(wc + 16 * j), h[p][j], sums[c]);
-    }
-    StoreLogits(sums, w, out + p * w.classes);
-  }
-}
-
-// The classifier on kPixels pixels' rounded ReLU outputs.
-template <int kBlocks, int kClasses, int kPixels>
-AGRONAV_AVX512_BF16 inline void ClassifyPairs(const __m512bh (&pairs)[kPixels][kBlocks / 2], const StepWeights& w,
-                                              float* out) {
-  constexpr int64_t kChannels = 16 * kBlocks;
-  // The pixels share each classifier weight load.
-  __m512 sums[kPixels][kClasses];
-#pragma GCC unroll 16
-  for (int c = 0; c < kClasses; ++c) {
-    const std::uint16_t* wc = w.classifier_bfloat16.data() + c * kChannels;
-#pragma GCC unroll 2
-    for (int p = 0; p < kPixels; ++p) sums[p][c] = _mm512_setzero_ps();
-#pragma GCC unroll 4
-    for (int m = 0; m < kBlocks / 2; ++m) {
-      const __m512bh weight = (__m512bh)_mm512_loadu_si512(wc + 32 * m);
-#pragma GCC unroll 2
-      for (int p = 0; p < kPixels; ++p) sums[p][c] = _mm512_dpbf16_ps(sums[p][c], pairs[p][m], weight);
-    }
-  }
-#pragma GCC unroll 2
-  for (int p = 0; p < kPixels; ++p) StoreLogits(sums[p], w, out + p * w.classes);
-}
-
-// The same with bfloat16 products (the CPU's dot products of pairs, float32
-// sums): pairs of skip inputs, and pairs of channels into the classifier
-// (the ReLU's output rounded to bfloat16). kBlocks even. kClasses 0: no
-// classifier, the ReLU output is stored: rounded to bfloat16 (O uint16_t), or
-// to the nearest even integer of the int8 map's scale, saturating (O
-// uint8_t); C values a pixel.
-template <int kBlocks, int kClasses, int kPixels, class O>
-AGRONAV_AVX512_BF16 inline void PixelsBFloat16(const std::uint16_t* skip, const float* blended,
-                                               const BilinearTap* taps, const StepWeights& w, O* out) {
-  static_assert(kBlocks % 2 == 0);
-  constexpr int64_t kChannels = 16 * kBlocks;
-  __m512 h[kPixels][kBlocks];
-  Interpolate(blended, taps, h);
-  const std::uint16_t* wk = w.skip_pairs.data();
-  for (int64_t k = 0; k < w.paired_inputs; k += 2, wk += 2 * kChannels) {
-    __m512bh v[kPixels];
-#pragma GCC unroll 2
-    for (int p = 0; p < kPixels; ++p) {
-      std::uint32_t pair;  // inputs k and k + 1, k in the low half as in the weights' pairs
-      std::memcpy(&pair, skip + p * w.paired_inputs + k, sizeof pair);
-      v[p] = (__m512bh)_mm512_set1_epi32(static_cast<int>(pair));
-    }
-#pragma GCC unroll 8
-    for (int j = 0; j < kBlocks; ++j) {
-      const __m512bh weight = (__m512bh)_mm512_loadu_si512(wk + 32 * j);
-#pragma GCC unroll 2
-      for (int p = 0; p < kPixels; ++p) h[p][j] = _mm512_dpbf16_ps(h[p][j], weight, v[p]);
-    }
-  }
-  __m512bh pairs[kPixels][kBlocks / 2];  // element e of pairs[p][m]: channel 32 m + e
-#pragma GCC unroll 2
-  for (int p = 0; p < kPixels; ++p) Relu(h[p]);
-  if constexpr (std::is_same_v<O, std::uint8_t>) {
-    static_assert(kClasses == 0);
-    const __m512 inverse = _mm512_set1_ps(w.output_inverse_scale);
-#pragma GCC unroll 2
-    for (int p = 0; p < kPixels; ++p)
-#pragma GCC unroll 8
-      for (int j = 0; j < kBlocks; ++j) {
-        const __m512i q = _mm512_cvt_roundps_epi32(_mm512_mul_ps(h[p][j], inverse),
-                                                   _MM_FROUND_TO_NEAREST_INT | _MM_FROUND_NO_EXC);
-        _mm_storeu_si128(reinterpret_cast<__m128i*>(out + p * kChannels + 16 * j), _mm512_cvtusepi32_epi8(q));
-      }
-    return;
-  }
-#pragma GCC unroll 2
-  for (int p = 0; p < kPixels; ++p)
-#pragma GCC unroll 4
-    for (int m = 0; m < kBlocks / 2; ++m) pairs[p][m] = _mm512_cvtne2ps_pbh(h[p][2 * m + 1], h[p][2 * m]);
-  if constexpr (kClasses == 0) {
-#pragma GCC unroll 2
-    for (int p = 0; p < kPixels; ++p)
-#pragma GCC unroll 4
-      for (int m = 0; m < kBlocks / 2; ++m) _mm512_storeu_si512(out + p * kChannels + 32 * m, (__m512i)pairs[p][m]);
-  } else {
-    ClassifyPairs<kBlocks, kClasses, kPixels>(pairs, w, out);
-  }
-}
-
-template <int kBlocks, int kClasses>
-AGRONAV_AVX512 void RowFloat32(const float* skip, const float* blended, const BilinearTap* taps, int64_t width,
-                               const StepWeights& w, float* out) {
-  int64_t x = 0;
-  for (; x + 2 <= width; x += 2)
-    PixelsFloat32<kBlocks, kClasses, 2>(skip + x * w.inputs, blended, taps + x, w, out + x * w.classes);
-  if (x < width) PixelsFloat32<kBlocks, kClasses, 1>(skip + x * w.inputs, blended, taps + x, w, out + x * w.classes);
-}
-
-template <int kBlocks, int kClasses, class O = float>
-AGRONAV_AVX512_BF16 void RowBFloat16(const std::uint16_t* skip, const float* blended, const BilinearTap* taps,
-                                     int64_t width, const StepWeights& w, O* out) {
-  const int64_t stride = w.paired_inputs, per_pixel = kClasses == 0 ? w.channels : w.classes;
-  int64_t x = 0;
-  for (; x + 2 <= width; x += 2)
-    PixelsBFloat16<kBlocks, kClasses, 2>(skip + x * stride, blended, taps + x, w, out + x * per_pixel);
-  if (x < width) PixelsBFloat16<kBlocks, kClasses, 1>(skip + x * stride, blended, taps + x, w, out + x * per_pixel);
-}
-
-// out = (1 - wy) top + wy bottom, and a row of any input type as float32.
-template <class T>
-AGRONAV_AVX512 void BlendRowsAvx512(const T* top, const T* bottom, float wy, int64_t count, float* out) {
-  const __m512 hi = _mm512_set1_ps(wy), lo = _mm512_set1_ps(1.0f - wy);
-  for (int64_t i = 0; i < count; i += 16) {
-    const __mmask16 m = FirstLanes(count - i);
-    Store16(out + i, m, _mm512_fmadd_ps(hi, Load16(bottom + i, m), _mm512_mul_ps(lo, Load16(top + i, m))));
-  }
-}
-
-template <class T>
-AGRONAV_AVX512 void ToFloatAvx512(const T* in, int64_t count, float* out) {
-  for (int64_t i = 0; i < count; i += 16) {
-    const __mmask16 m = FirstLanes(count - i);
-    Store16(out + i, m, Load16(in + i, m));
-  }
-}
-
-// int8 or bfloat16 values as bfloat16 (exact), with the CPU's conversion.
-template <class T>
-AGRONAV_AVX512_BF16 void ToBFloat16Avx512(const T* in, int64_t count, std::uint16_t* out) {
-  for (int64_t i = 0; i < count; i += 16) {
-    const __mmask16 m = FirstLanes(count - i);
-    _mm256_mask_storeu_epi16(out + i, m, (__m256i)_mm512_cvtneps_pbh(Load16(in + i, m)));
-  }
-}
-
-#pragma GCC diagnostic pop
-
-template <int kBlocks>
-RowLoop Float32For(int64_t classes) {
-  return {classes <= 8 ? RowFloat32<kBlocks, 8> : RowFloat32<kBlocks, 16>, nullptr};
-}
-
-template <int kBlocks>
-RowLoop BFloat16For(int64_t classes) {
-  if (classes == 0)
-    return {nullptr, nullptr, RowBFloat16<kBlocks, 0, std::uint16_t>, RowBFloat16<kBlocks, 0, std::uint8_t>};
-  return {nullptr, classes <= 8 ? RowBFloat16<kBlocks, 8> : RowBFloat16<kBlocks, 16>, nullptr};
-}
-
-#endif  // AGRONAV_X86_KERNELS
-
 bool AVX512Takes(int64_t channels, int64_t classes) { return channels % 16 == 0 && channels <= 128 && classes <= 16; }
 
 bool TakesBFloat16(bool no_float32_map, int64_t channels, int64_t classes, KernelRoute route) {
@@ -452,35 +174,17 @@ bool TakesBFloat16(bool no_float32_map, int64_t channels, int64_t classes, Kerne
 
 RowLoop ChooseLoop(int64_t channels, int64_t classes, KernelRoute route, bool bfloat16) {
 #if AGRONAV_X86_KERNELS
-  if (bfloat16) {
-    switch (channels / 32) {
-      case 1: return BFloat16For<2>(classes);
-      case 2: return BFloat16For<4>(classes);
-      case 3: return BFloat16For<6>(classes);
-      default: return BFloat16For<8>(classes);
-    }
-  }
-  if (UsesAvx512(route) && AVX512Takes(channels, classes)) {
-    switch (channels / 16) {
-      case 1: return Float32For<1>(classes);
-      case 2: return Float32For<2>(classes);
-      case 3: return Float32For<3>(classes);
-      case 4: return Float32For<4>(classes);
-      case 5: return Float32For<5>(classes);
-      case 6: return Float32For<6>(classes);
-      case 7: return Float32For<7>(classes);
-      default: return Float32For<8>(classes);
-    }
-  }
+  if (bfloat16 || (UsesAvx512(route) && AVX512Takes(channels, classes)))
+    return avx512::UpStepRowLoop(channels, classes, bfloat16);
 #endif
   assert(!bfloat16);
   return {RoutedLoop<RowPlain>(route), nullptr};
 }
 
 template <class T>
-void BlendRows(const T* top, const T* bottom, float wy, int64_t count, float* out, bool avx512) {
+void BlendRows(const T* top, const T* bottom, float wy, int64_t count, float* out, bool on_avx512) {
 #if AGRONAV_X86_KERNELS
-  if (avx512) return BlendRowsAvx512(top, bottom, wy, count, out);
+  if (on_avx512) return avx512::BlendRows(top, bottom, wy, count, out);
 #endif
   for (int64_t i = 0; i < count; ++i) out[i] = (1.0f - wy) * AsFloat(top[i]) + wy * AsFloat(bottom[i]);
 }
@@ -488,14 +192,14 @@ void BlendRows(const T* top, const T* bottom, float wy, int64_t count, float* ou
 // A row of skip values as float32 (for float32 products): float32 maps as
 // they are, others converted into `buffer`.
 template <class S>
-const float* Float32Row(const S* in, int64_t count, std::vector<float>& buffer, bool avx512) {
+const float* Float32Row(const S* in, int64_t count, std::vector<float>& buffer, bool on_avx512) {
   if constexpr (std::is_same_v<S, float>) {
     return in;
   } else {
     buffer.resize(count);
 #if AGRONAV_X86_KERNELS
-    if (avx512) {
-      ToFloatAvx512(in, count, buffer.data());
+    if (on_avx512) {
+      avx512::ToFloat(in, count, buffer.data());
       return buffer.data();
     }
 #endif
@@ -514,7 +218,7 @@ const std::uint16_t* BFloat16Row(const S* in, int64_t width, const StepWeights& 
   buffer.resize(width * w.paired_inputs);
   if (w.paired_inputs == w.inputs) {
 #if AGRONAV_X86_KERNELS
-    ToBFloat16Avx512(in, width * w.inputs, buffer.data());
+    avx512::ToBFloat16(in, width * w.inputs, buffer.data());
 #else
     for (int64_t i = 0; i < width * w.inputs; ++i) buffer[i] = FloatToBFloat16(AsFloat(in[i]));
 #endif
@@ -543,7 +247,7 @@ RowFunction<std::uint16_t, O> RefineFor(const RowLoop& loop) {
 
 template <class S, class T, class O>
 void Rows(const S* skip, const T* coarse, const Geometry& g, const StepWeights& w, const RowLoop& loop, O* out,
-          bool avx512) {
+          bool on_avx512) {
   const std::vector<BilinearTap> rows = BilinearTaps(g.coarse_height, g.height);
   const std::vector<BilinearTap> cols = BilinearTaps(g.coarse_width, g.width);
   const int64_t coarse_row = g.coarse_width * w.channels, skip_row = g.width * w.inputs;
@@ -553,7 +257,7 @@ void Rows(const S* skip, const T* coarse, const Geometry& g, const StepWeights& 
     for (int64_t row = begin; row < end; ++row) {
       const BilinearTap& r = rows[row % g.height];
       const T* image = coarse + row / g.height * g.coarse_height * coarse_row;
-      BlendRows(image + r.lo * coarse_row, image + r.hi * coarse_row, r.w_hi, coarse_row, blended.data(), avx512);
+      BlendRows(image + r.lo * coarse_row, image + r.hi * coarse_row, r.w_hi, coarse_row, blended.data(), on_avx512);
       const S* in = skip + row * skip_row;
       if constexpr (!std::is_same_v<O, float>) {
         RefineFor<O>(loop)(BFloat16Row(in, g.width, w, bfloat16_row), blended.data(), cols.data(), g.width, w,
@@ -563,7 +267,8 @@ void Rows(const S* skip, const T* coarse, const Geometry& g, const StepWeights& 
         if (loop.bfloat16)
           loop.bfloat16(BFloat16Row(in, g.width, w, bfloat16_row), blended.data(), cols.data(), g.width, w, logits);
         else
-          loop.float32(Float32Row(in, skip_row, float32_row, avx512), blended.data(), cols.data(), g.width, w, logits);
+          loop.float32(Float32Row(in, skip_row, float32_row, on_avx512), blended.data(), cols.data(), g.width, w,
+                       logits);
       }
     }
   });
@@ -571,11 +276,11 @@ void Rows(const S* skip, const T* coarse, const Geometry& g, const StepWeights& 
 
 template <class S, class O>
 void RowsOf(const S* skip, const torch::Tensor& coarse, const Geometry& g, const StepWeights& w, const RowLoop& loop,
-            O* out, bool avx512) {
+            O* out, bool on_avx512) {
   if (coarse.scalar_type() == torch::kBFloat16)
-    Rows(skip, reinterpret_cast<const std::uint16_t*>(coarse.data_ptr<at::BFloat16>()), g, w, loop, out, avx512);
+    Rows(skip, reinterpret_cast<const std::uint16_t*>(coarse.data_ptr<at::BFloat16>()), g, w, loop, out, on_avx512);
   else
-    Rows(skip, coarse.data_ptr<float>(), g, w, loop, out, avx512);
+    Rows(skip, coarse.data_ptr<float>(), g, w, loop, out, on_avx512);
 }
 
 }  // namespace
@@ -613,20 +318,22 @@ std::pair<torch::Tensor, torch::Tensor> LoopMaps(const torch::Tensor& skip_in, c
 // skip's type.
 template <class O>
 void RunRows(const torch::Tensor& skip, const torch::Tensor& coarse, const StepWeights& w, const RowLoop& loop, O* out,
-             bool avx512) {
+             bool on_avx512) {
   const Geometry g{skip.size(0), skip.size(2), skip.size(3), coarse.size(2), coarse.size(3)};
   switch (skip.scalar_type()) {
     case torch::kQInt8:
-      RowsOf(reinterpret_cast<const std::int8_t*>(skip.data_ptr<c10::qint8>()), coarse, g, w, loop, out, avx512);
+      RowsOf(reinterpret_cast<const std::int8_t*>(skip.data_ptr<c10::qint8>()), coarse, g, w, loop, out, on_avx512);
       break;
     case torch::kQUInt8:
-      RowsOf(reinterpret_cast<const std::uint8_t*>(skip.data_ptr<c10::quint8>()), coarse, g, w, loop, out, avx512);
+      RowsOf(reinterpret_cast<const std::uint8_t*>(skip.data_ptr<c10::quint8>()), coarse, g, w, loop, out,
+             on_avx512);
       break;
     case torch::kBFloat16:
-      RowsOf(reinterpret_cast<const std::uint16_t*>(skip.data_ptr<at::BFloat16>()), coarse, g, w, loop, out, avx512);
+      RowsOf(reinterpret_cast<const std::uint16_t*>(skip.data_ptr<at::BFloat16>()), coarse, g, w, loop, out,
+             on_avx512);
       break;
     default:
-      RowsOf(skip.data_ptr<float>(), coarse, g, w, loop, out, avx512);
+      RowsOf(skip.data_ptr<float>(), coarse, g, w, loop, out, on_avx512);
   }
 }
 

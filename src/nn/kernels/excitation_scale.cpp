@@ -8,13 +8,13 @@
 #include <vector>
 
 #include "nn/bfloat16_bits.hpp"
-#include "nn/kernels/x86/avx512_lanes.hpp"
+#include "nn/kernels/x86/excitation_scale_avx512.hpp"
 
 namespace agronav::nn {
 namespace {
 
 // The portable loop: 16 partial sums, so that a compiler may vectorize it
-// without reassociating.
+// without reassociating (the AVX-512 one: x86/excitation_scale_avx512.cpp).
 template <class A, class B>
 inline float Dot(const A* a, const B* b, int64_t n) {
   float lanes[16] = {};
@@ -30,49 +30,30 @@ inline float Dot(const A* a, const B* b, int64_t n) {
 inline float Stored(float v, float) { return v; }
 inline std::uint16_t Stored(float v, std::uint16_t) { return FloatToBFloat16(v); }
 
-#if AGRONAV_X86_KERNELS
-#pragma GCC diagnostic push
-#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"  // GCC 12 inside its intrinsics, see avx512_lanes.hpp
-
-// The same, 16 products a step (the loop above took 20 us for 576 -> 144 ->
-// 576 here).
-template <class A, class B>
-AGRONAV_AVX512 inline float DotAvx512(const A* a, const B* b, int64_t n) {
-  __m512 sum = _mm512_setzero_ps();
-  for (int64_t i = 0; i < n; i += 16) {
-    const __mmask16 m = FirstLanes(n - i);
-    sum = _mm512_fmadd_ps(Load16(a + i, m), Load16(b + i, m), sum);
-  }
-  return _mm512_reduce_add_ps(sum);
-}
-
-#pragma GCC diagnostic pop
-#endif  // AGRONAV_X86_KERNELS
-
 inline float HardSigmoid(float v) { return std::clamp(v + 3.0f, 0.0f, 6.0f) / 6.0f; }  // libtorch's
 
+// The dot products of each route.
+struct PortableDot {
+  template <class A, class B>
+  float operator()(const A* a, const B* b, int64_t n) const { return Dot(a, b, n); }
+};
+#if AGRONAV_X86_KERNELS
+struct Avx512Dot {
+  template <class A, class B>
+  float operator()(const A* a, const B* b, int64_t n) const { return avx512::Dot(a, b, n); }
+};
+#endif
+
 // One image: `hidden` holds the S reduced values.
-template <class M, class W>
+template <class Dots, class M, class W>
 void Excite(const M* means, const W* reduce_weight, const W* reduce_bias, const W* expand_weight, const W* expand_bias,
             int64_t channels, int64_t squeezed, float* hidden, W* out) {
+  const Dots dot;
   for (int64_t s = 0; s < squeezed; ++s)
-    hidden[s] = std::max(0.0f, AsFloat(reduce_bias[s]) + Dot(reduce_weight + s * channels, means, channels));
+    hidden[s] = std::max(0.0f, AsFloat(reduce_bias[s]) + dot(reduce_weight + s * channels, means, channels));
   for (int64_t c = 0; c < channels; ++c)
-    out[c] = Stored(HardSigmoid(AsFloat(expand_bias[c]) + Dot(expand_weight + c * squeezed, hidden, squeezed)), W{});
+    out[c] = Stored(HardSigmoid(AsFloat(expand_bias[c]) + dot(expand_weight + c * squeezed, hidden, squeezed)), W{});
 }
-
-#if AGRONAV_X86_KERNELS
-template <class M, class W>
-AGRONAV_AVX512 void ExciteAvx512(const M* means, const W* reduce_weight, const W* reduce_bias, const W* expand_weight,
-                                 const W* expand_bias, int64_t channels, int64_t squeezed, float* hidden, W* out) {
-  for (int64_t s = 0; s < squeezed; ++s)
-    hidden[s] = std::max(0.0f, AsFloat(reduce_bias[s]) + DotAvx512(reduce_weight + s * channels, means, channels));
-  for (int64_t c = 0; c < channels; ++c) {
-    const float v = AsFloat(expand_bias[c]) + DotAvx512(expand_weight + c * squeezed, hidden, squeezed);
-    out[c] = Stored(HardSigmoid(v), W{});
-  }
-}
-#endif
 
 // [O, I, 1, 1] weights laid out as [O][I].
 bool RowsOfInputs(const torch::Tensor& w) {
@@ -89,14 +70,14 @@ W* Data(const torch::Tensor& t) {
 
 template <class M, class W>
 void ExciteAll(const torch::Tensor& means, const torch::Tensor& w1, const torch::Tensor& b1, const torch::Tensor& w2,
-               const torch::Tensor& b2, torch::Tensor& out, bool avx512) {
+               const torch::Tensor& b2, torch::Tensor& out, bool on_avx512) {
   const int64_t n = means.size(0), channels = w1.size(1), squeezed = w1.size(0);
   std::vector<float> hidden(squeezed);
   const M* m = Data<M>(means);
   W* o = Data<W>(out);
-  auto excite = Excite<M, W>;
+  auto excite = Excite<PortableDot, M, W>;
 #if AGRONAV_X86_KERNELS
-  if (avx512) excite = ExciteAvx512<M, W>;
+  if (on_avx512) excite = Excite<Avx512Dot, M, W>;
 #endif
   for (int64_t i = 0; i < n; ++i)
     excite(m + i * channels, Data<W>(w1), Data<W>(b1), Data<W>(w2), Data<W>(b2), channels, squeezed, hidden.data(),
@@ -127,17 +108,17 @@ torch::Tensor ExcitationScale(const torch::Tensor& means_in, const torch::Tensor
       means_in.scalar_type() == torch::kBFloat16 ? means_in.contiguous() : means_in.to(torch::kFloat).contiguous();
   torch::Tensor out = torch::empty({means.size(0), channels, 1, 1}, torch::dtype(type));
   const bool bfloat16_means = means.scalar_type() == torch::kBFloat16;
-  const bool avx512 = UsesAvx512(route);
+  const bool on_avx512 = UsesAvx512(route);
   if (type == torch::kFloat) {
     if (bfloat16_means)
-      ExciteAll<std::uint16_t, float>(means, w1, b1, w2, b2, out, avx512);
+      ExciteAll<std::uint16_t, float>(means, w1, b1, w2, b2, out, on_avx512);
     else
-      ExciteAll<float, float>(means, w1, b1, w2, b2, out, avx512);
+      ExciteAll<float, float>(means, w1, b1, w2, b2, out, on_avx512);
   } else {
     if (bfloat16_means)
-      ExciteAll<std::uint16_t, std::uint16_t>(means, w1, b1, w2, b2, out, avx512);
+      ExciteAll<std::uint16_t, std::uint16_t>(means, w1, b1, w2, b2, out, on_avx512);
     else
-      ExciteAll<float, std::uint16_t>(means, w1, b1, w2, b2, out, avx512);
+      ExciteAll<float, std::uint16_t>(means, w1, b1, w2, b2, out, on_avx512);
   }
   return out;
 }

@@ -4,7 +4,7 @@
 #include <cstdint>
 
 #include "nn/bfloat16_bits.hpp"
-#include "nn/kernels/x86/avx512_lanes.hpp"
+#include "nn/kernels/x86/int8_weights_avx512.hpp"
 
 namespace agronav::nn {
 namespace {
@@ -12,7 +12,7 @@ namespace {
 // Divided, not multiplied by the inverse: the tensor formula's roundings.
 // Adding 1.5 * 2^23 rounds to the nearest even integer in float32's default
 // rounding (|v| <= 127 here), and vectorizes where nearbyint does not on
-// plain x86-64.
+// plain x86-64. (The AVX-512 route: x86/int8_weights_avx512.cpp.)
 template <class T>
 void RoundScaledPortable(const T* w, const float* s, float scale, int64_t in, std::int8_t* q) {
   for (int64_t i = 0; i < in; ++i) {
@@ -21,34 +21,13 @@ void RoundScaledPortable(const T* w, const float* s, float scale, int64_t in, st
   }
 }
 
-#if AGRONAV_X86_KERNELS
-#pragma GCC diagnostic push
-#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"  // GCC 12 inside its intrinsics, see avx512_lanes.hpp
-
-// The same, 16 weights a step (the scalar loop took about 0.5 ms a frame for
-// MobileNetV3-Small's nine squeeze-and-excitation projections).
-template <class T>
-AGRONAV_AVX512 void RoundScaledAvx512(const T* w, const float* s, float scale, int64_t in, std::int8_t* q) {
-  const __m512 divisor = _mm512_set1_ps(scale), lowest = _mm512_set1_ps(-127.0f), highest = _mm512_set1_ps(127.0f);
-  for (int64_t i = 0; i < in; i += 16) {
-    const __mmask16 m = FirstLanes(in - i);
-    const __m512 v = _mm512_div_ps(_mm512_mul_ps(Load16(w + i, m), _mm512_maskz_loadu_ps(m, s + i)), divisor);
-    const __m512 clamped = _mm512_min_ps(_mm512_max_ps(v, lowest), highest);
-    const __m512i rounded = _mm512_cvt_roundps_epi32(clamped, _MM_FROUND_TO_NEAREST_INT | _MM_FROUND_NO_EXC);
-    _mm_mask_storeu_epi8(q + i, m, _mm512_cvtsepi32_epi8(rounded));
-  }
-}
-
-#pragma GCC diagnostic pop
-#endif  // AGRONAV_X86_KERNELS
-
 // A 1x1 convolution's weights [O, I] times a scale per input channel.
 template <class T>
 void RoundScaled1x1(const T* w, const float* s, const float* scales, int64_t out, int64_t in, std::int8_t* q,
                     KernelRoute route) {
   auto round = RoundScaledPortable<T>;
 #if AGRONAV_X86_KERNELS
-  if (UsesAvx512(route)) round = RoundScaledAvx512<T>;
+  if (UsesAvx512(route)) round = avx512::RoundScaled;
 #endif
   for (int64_t o = 0; o < out; ++o) round(w + o * in, s, scales[o], in, q + o * in);
 }

@@ -7,7 +7,7 @@
 #include <cstdint>
 
 #include "nn/bfloat16_bits.hpp"
-#include "nn/kernels/x86/avx512_lanes.hpp"
+#include "nn/kernels/x86/quantized_map_avx512.hpp"
 
 namespace agronav::nn {
 namespace {
@@ -18,36 +18,16 @@ void RoundPortable(const T* x, std::int8_t* q, int64_t begin, int64_t end, float
     const float v = std::clamp(AsFloat(x[i]) * inverse_scale, -128.0f, 127.0f);
     // Adding 1.5 * 2^23 rounds to the nearest even integer in float32's
     // default rounding (|v| <= 128 here), and vectorizes where nearbyint
-    // does not on plain x86-64.
+    // does not on plain x86-64. (The AVX-512 route: x86/quantized_map_avx512.cpp.)
     q[i] = static_cast<std::int8_t>((v + 12582912.0f) - 12582912.0f);
   }
 }
-
-#if AGRONAV_X86_KERNELS
-#pragma GCC diagnostic push
-#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"  // GCC 12 inside its intrinsics, see avx512_lanes.hpp
-
-// The same, 16 values a step (the portable loop, in SSE2 on plain x86-64,
-// took 0.66 ms for a 640x360 input on 2 threads).
-template <class T>
-AGRONAV_AVX512 void RoundAvx512(const T* x, std::int8_t* q, int64_t begin, int64_t end, float inverse_scale) {
-  const __m512 inverse = _mm512_set1_ps(inverse_scale), lowest = _mm512_set1_ps(-128.0f), highest = _mm512_set1_ps(127.0f);
-  for (int64_t i = begin; i < end; i += 16) {
-    const __mmask16 m = FirstLanes(end - i);
-    const __m512 v = _mm512_min_ps(_mm512_max_ps(_mm512_mul_ps(Load16(x + i, m), inverse), lowest), highest);
-    const __m512i rounded = _mm512_cvt_roundps_epi32(v, _MM_FROUND_TO_NEAREST_INT | _MM_FROUND_NO_EXC);
-    _mm_mask_storeu_epi8(q + i, m, _mm512_cvtsepi32_epi8(rounded));
-  }
-}
-
-#pragma GCC diagnostic pop
-#endif  // AGRONAV_X86_KERNELS
 
 template <class T>
 void Round(const T* x, std::int8_t* q, int64_t count, float inverse_scale, KernelRoute route) {
   auto round = RoundPortable<T>;
 #if AGRONAV_X86_KERNELS
-  if (UsesAvx512(route)) round = RoundAvx512<T>;
+  if (UsesAvx512(route)) round = avx512::Round;
 #endif
   at::parallel_for(0, count, 1 << 14, [&](int64_t begin, int64_t end) { round(x, q, begin, end, inverse_scale); });
 }

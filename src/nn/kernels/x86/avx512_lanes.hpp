@@ -1,8 +1,8 @@
-// Internal: 16 float32 lanes of AVX-512 for the hand-written inference loops
-// (depthwise_nhwc.cpp, add_resized.cpp): loads and stores of float32 and of
-// bfloat16 (raw bits, widened to float32 on load, rounded on store), loads of
-// int8 integers. Include only from a .cpp file, use only inside `#if AGRONAV_X86_KERNELS`,
-// and call only on a route that UsesAvx512 (kernel_route.hpp).
+// Internal: 16 float32 lanes of AVX-512 for the kernels' AVX-512 loops (the
+// x86/*_avx512.cpp files): loads and stores of float32 and of bfloat16 (raw
+// bits, widened to float32 on load, rounded on store), loads of int8
+// integers. Include only from those files, and call only on a route that
+// UsesAvx512 (kernel_route.hpp).
 #pragma once
 
 #include "nn/kernel_route.hpp"
