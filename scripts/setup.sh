@@ -20,7 +20,7 @@ build=${AGRONAV_BUILD_DIR:-$root/build}
 jobs=${AGRONAV_JOBS:-$(nproc)}
 
 packages=(build-essential cmake ninja-build ccache pkg-config
-  libtorch-dev libdnnl-dev libopenblas0-openmp libopencv-dev
+  libtorch-dev libdnnl-dev libopenblas0-openmp libopencv-dev libgloo-dev
   libgtest-dev libgmock-dev libbenchmark-dev libcli11-dev nlohmann-json3-dev
   libyaml-cpp-dev libspdlog-dev libfmt-dev libeigen3-dev
   python3 python3-numpy python3-torch
@@ -42,7 +42,7 @@ install_packages() {
 
 # aarch64: host tools, and the target's libraries in a sysroot of their own.
 arm64_tools=(build-essential cmake ninja-build ccache pkg-config g++-aarch64-linux-gnu qemu-user-static mmdebstrap)
-arm64_libraries=libtorch-dev,libdnnl-dev,libopenblas0-openmp,libopencv-dev,libgtest-dev,libgmock-dev,libcli11-dev
+arm64_libraries=libtorch-dev,libdnnl-dev,libopenblas0-openmp,libopencv-dev,libgloo-dev,libgtest-dev,libgmock-dev,libcli11-dev
 arm64_libraries+=,nlohmann-json3-dev,libyaml-cpp-dev,libspdlog-dev,libfmt-dev,libeigen3-dev,libstdc++-12-dev
 # Under qemu (about 10x slower than native; each binary once, since loading
 # libtorch alone takes seconds), as a Cortex-A76 (Raspberry Pi 5; NEON, no

@@ -33,6 +33,8 @@ add_executable(agronav_nn_tests
   nn/layers_test.cpp
   nn/packed_int8_weights_test.cpp
   nn/process_test.cpp
+  nn/sharded_dropout_test.cpp
+  nn/synchronized_batch_norm_test.cpp
   nn/threading_test.cpp
   nn/kernels/add_resized_test.cpp
   nn/kernels/argmax_of_resized_test.cpp
@@ -78,12 +80,16 @@ add_executable(agronav_tests
   tools/synth/rendered_rows_test.cpp
   tools/synth/synth_test.cpp
   tools/sim/field_simulation_test.cpp
+  tools/train/data_parallel_test.cpp
   tools/train/fused_training_test.cpp
   tools/train/line_training_test.cpp
   tools/train/seg_training_test.cpp
   tools/train/weight_average_test.cpp
 )
-# The network and training tests reach into src/ for the internals.
+# The network and training tests reach into src/ for the internals; the
+# data-parallel test starts the CLI as the processes of a group.
+target_compile_definitions(agronav_tests PRIVATE AGRONAV_BINARY="$<TARGET_FILE:agronav_cli>")
+add_dependencies(agronav_tests agronav_cli)
 target_link_libraries(agronav_tests PRIVATE agronav_tools GTest::gtest GTest::gtest_main GTest::gmock fmt::fmt
                       nlohmann_json::nlohmann_json ${TORCH_LIBRARIES} ${DNNL_LIBRARY})
 foreach(tests agronav_core_tests agronav_nn_tests agronav_tests)

@@ -1,4 +1,5 @@
 #include <cstdio>
+#include <optional>
 
 #include "agronav/line_detector.hpp"
 #include "agronav/segmenter.hpp"
@@ -17,16 +18,37 @@ struct TrainFlags {
   bool resume = false;
   int stop_after = -1;
   int threads = 0;
+  // Data-parallel: each given flag overrides torchrun's variable.
+  std::optional<int> world_size, rank, master_port;
+  std::optional<std::string> master_addr;
+  double group_timeout_s = DataParallel{}.timeout_s;
+  bool synchronized_batch_norm = false;
 
   TrainRun Run() const {
     TrainRun run;
     run.resume = resume;
     run.stop_after = stop_after;
+    run.parallel = DataParallelFromEnvironment();
+    if (world_size) run.parallel.world_size = *world_size;
+    if (rank) run.parallel.rank = *rank;
+    if (master_addr) run.parallel.master_addr = *master_addr;
+    if (master_port) run.parallel.master_port = *master_port;
+    run.parallel.timeout_s = group_timeout_s;
+    run.parallel.synchronized_batch_norm = synchronized_batch_norm;
     return run;
+  }
+  // " (rank R of W)" in a data-parallel run.
+  std::string RankNote() const {
+    const DataParallel p = Run().parallel;
+    return p.world_size > 1 ? " (rank " + std::to_string(p.rank) + " of " + std::to_string(p.world_size) + ")" : "";
   }
 };
 
-void PrintSummary(const TrainSummary& s, const char* metric) {
+void PrintSummary(const TrainSummary& s, const char* metric, const TrainFlags& flags) {
+  if (flags.Run().parallel.rank != 0) {
+    std::printf("trained %d iterations%s; rank 0 wrote the models and logs\n", s.iterations, flags.RankNote().c_str());
+    return;
+  }
   std::printf("trained %d iterations at %.1f images/s\n", s.iterations, s.images_per_second);
   if (!s.best_model.empty())
     std::printf("  best validation %s %.4f at iteration %d: %s\n", metric, s.best_metric, s.best_iteration,
@@ -38,10 +60,10 @@ int TrainSeg(const TrainFlags& flags) {
   const int threads = ConfigureThreads(flags.threads);
   SegTrainConfig config = LoadSegTrainConfig(flags.config);
   if (!flags.output.empty()) config.output_dir = flags.output;
-  std::fprintf(stderr, "agronav train seg: %s, %s classes, %zu stage(s), batch %d of %dx%d, %d threads -> %s%s\n",
+  std::fprintf(stderr, "agronav train seg: %s, %s classes, %zu stage(s), batch %d of %dx%d, %d threads -> %s%s%s\n",
                config.architecture.c_str(), ToString(config.classes).c_str(), config.stages.size(), config.batch_size,
-               config.crop_height, config.crop_width, threads, config.output_dir.c_str(), flags.resume ? " (resuming)" : "");
-  PrintSummary(TrainSegmentation(config, flags.Run()), "mIoU");
+               config.crop_height, config.crop_width, threads, config.output_dir.c_str(), flags.resume ? " (resuming)" : "", flags.RankNote().c_str());
+  PrintSummary(TrainSegmentation(config, flags.Run()), "mIoU", flags);
   return 0;
 }
 
@@ -49,11 +71,11 @@ int TrainLineModel(const TrainFlags& flags) {
   const int threads = ConfigureThreads(flags.threads);
   LineTrainConfig config = LoadLineTrainConfig(flags.config);
   if (!flags.output.empty()) config.output_dir = flags.output;
-  std::fprintf(stderr, "agronav train lines: %s, %dx%d bins, %s input at %dx%d, batch %d, %d threads -> %s%s\n",
+  std::fprintf(stderr, "agronav train lines: %s, %dx%d bins, %s input at %dx%d, batch %d, %d threads -> %s%s%s\n",
                config.backbone.c_str(), config.numangle, config.numrho, config.input_kind.c_str(), config.input.width,
                config.input.height, config.batch_size, threads, config.output_dir.c_str(),
-               flags.resume ? " (resuming)" : "");
-  PrintSummary(TrainLines(config, flags.Run()), "mean F");
+               flags.resume ? " (resuming)" : "", flags.RankNote().c_str());
+  PrintSummary(TrainLines(config, flags.Run()), "mean F", flags);
   return 0;
 }
 
@@ -61,11 +83,11 @@ int TrainFusedModel(const TrainFlags& flags) {
   const int threads = ConfigureThreads(flags.threads);
   FusedTrainConfig config = LoadFusedTrainConfig(flags.config);
   if (!flags.output.empty()) config.output_dir = flags.output;
-  std::fprintf(stderr, "agronav train fused: %s, %zu source(s), %dx%d bins, input %dx%d, batch %d, %d threads -> %s%s\n",
+  std::fprintf(stderr, "agronav train fused: %s, %zu source(s), %dx%d bins, input %dx%d, batch %d, %d threads -> %s%s%s\n",
                config.architecture.c_str(), config.sources.size(), config.numangle, config.numrho, config.input.width,
                config.input.height, config.batch_size, threads, config.output_dir.c_str(),
-               flags.resume ? " (resuming)" : "");
-  PrintSummary(TrainFused(config, flags.Run()), "score (mean of row / boundary F and vegetation IoU)");
+               flags.resume ? " (resuming)" : "", flags.RankNote().c_str());
+  PrintSummary(TrainFused(config, flags.Run()), "score (mean of row / boundary F and vegetation IoU)", flags);
   return 0;
 }
 
@@ -75,6 +97,21 @@ void AddRunFlags(CLI::App& command, TrainFlags& flags) {
   command.add_flag("--resume", flags.resume, "Continue from <output>/checkpoint.pt exactly where it stopped");
   command.add_option("--stop-after", flags.stop_after, "End this run after N iterations (resume later with --resume)");
   AddThreadsFlag(command, flags.threads);
+  // Data-parallel training (defaults: torchrun's WORLD_SIZE, RANK, MASTER_ADDR, MASTER_PORT).
+  command.add_option("--world-size", flags.world_size, "Data-parallel: processes in the group (default: $WORLD_SIZE, else 1)")
+      ->check(CLI::Range(1, 4096));
+  command.add_option("--rank", flags.rank, "Data-parallel: this process's rank, 0 = the one that writes (default: $RANK, else 0)")
+      ->check(CLI::NonNegativeNumber);
+  command.add_option("--master-addr", flags.master_addr, "Data-parallel: rank 0's address (default: $MASTER_ADDR, else 127.0.0.1)");
+  command.add_option("--master-port", flags.master_port, "Data-parallel: rank 0's port (default: $MASTER_PORT, else 29500)")
+      ->check(CLI::Range(1, 65535));
+  command.add_option("--group-timeout", flags.group_timeout_s,
+                     "Data-parallel: seconds to wait for the other ranks (joining, each exchange) before failing")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  command.add_flag("--synchronized-batch-norm", flags.synchronized_batch_norm,
+                   "The group's BatchNorm arithmetic (float64 statistics) also in one process: reproduces a "
+                   "data-parallel run to float rounding");
 }
 
 }  // namespace

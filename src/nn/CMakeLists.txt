@@ -10,6 +10,8 @@ agronav_library(agronav_nn nn
   model_archive.cpp
   packed_int8_weights.cpp
   process.cpp
+  sharded_dropout.cpp
+  synchronized_batch_norm.cpp
   threading.cpp
   kernels/add_resized.cpp
   kernels/argmax_of_resized.cpp

@@ -4,6 +4,7 @@
 #include "nn/kernels/depthwise_nhwc.hpp"
 #include "nn/kernels/excitation_scale.hpp"
 #include "nn/kernels/quantized_map.hpp"
+#include "nn/synchronized_batch_norm.hpp"
 
 #include <cassert>
 #include <cmath>
@@ -79,7 +80,8 @@ torch::Tensor ConvNormActImpl::Apply(const torch::Tensor& x, const torch::Tensor
     const torch::Tensor w = channel_scale.defined() ? weight * channel_scale.view({1, o.in, 1, 1}) : weight;
     y = fast_depthwise ? DepthwiseConvNhwc(x, w, applied_bias, o.stride, geometry.padding, o.dilation)
                        : torch::conv2d(Values(x, w.scalar_type()), w, applied_bias, o.stride, geometry.padding, o.dilation, o.groups);
-    if (norm_ && !folded_) y = norm_->forward(y);
+    if (norm_ && !folded_)
+      y = is_training() && BatchNormSynchronized() ? SynchronizedBatchNorm(y, *norm_) : norm_->forward(y);
     if (residual.defined()) y = y + Values(residual, y.scalar_type());
     y = Activate(y, o.act);
   }

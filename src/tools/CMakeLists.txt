@@ -25,6 +25,7 @@ agronav_library(agronav_tools tools
   sim/cross_track_plot.cpp
   sim/field_simulation.cpp
   sim/sim_config.cpp
+  train/data_parallel.cpp
   train/fused_augment.cpp
   train/fused_train_config.cpp
   train/fused_trainer.cpp
@@ -42,3 +43,8 @@ agronav_exact_arithmetic(eval/centerline_metrics.cpp eval/evaluation.cpp eval/li
 target_link_libraries(agronav_tools
   PUBLIC agronav
   PRIVATE ${TORCH_LIBRARIES} nlohmann_json::nlohmann_json yaml-cpp fmt::fmt Threads::Threads OpenMP::OpenMP_CXX)
+# Data-parallel training: libtorch's c10d process group over Gloo (Debian's
+# libtorch is built with it; its headers need USE_C10D_GLOO and libgloo).
+find_library(GLOO_LIBRARY gloo REQUIRED)
+set_source_files_properties(train/data_parallel.cpp PROPERTIES COMPILE_DEFINITIONS USE_C10D_GLOO)
+target_link_libraries(agronav_tools PRIVATE ${GLOO_LIBRARY})

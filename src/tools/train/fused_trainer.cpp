@@ -21,6 +21,7 @@
 #include "nn/layers.hpp"
 #include "runtime/fused/fused_model_file.hpp"
 #include "runtime/lines/line_model_file.hpp"
+#include "tools/train/data_parallel.hpp"
 #include "tools/train/fused_augment.hpp"
 #include "tools/train/training_loop.hpp"
 #include "tools/train/weight_average.hpp"
@@ -133,7 +134,6 @@ struct Batch {
   torch::Tensor labels;     // int64 [N, H, W], 255 ignore
   torch::Tensor targets;    // [N, kinds, numangle, numrho]
   torch::Tensor line_mask;  // [N, kinds]: 1 where the sample supervises that kind
-  bool has_labels = false;
 };
 
 const SourceSet& PickSource(const std::vector<SourceSet>& sets, Random& random) {
@@ -147,9 +147,10 @@ const SourceSet& PickSource(const std::vector<SourceSet>& sets, Random& random) 
   return sets.back();
 }
 
-// Every batch is a pure function of (seed, iteration).
-Batch MakeBatch(const FusedTrainConfig& c, const std::vector<SourceSet>& sets, int iteration) {
-  const int n = c.batch_size, h = c.input.height, w = c.input.width;
+// Every batch is a pure function of (seed, iteration); `shard`: the samples
+// of it to make (a data-parallel rank's).
+Batch MakeBatch(const FusedTrainConfig& c, const std::vector<SourceSet>& sets, int iteration, BatchShard shard) {
+  const int n = shard.count, h = c.input.height, w = c.input.width;
   const HoughGrid grid{c.input, c.numangle, c.numrho};
   torch::Tensor images = torch::empty({n, h, w, 3}, torch::kUInt8);
   torch::Tensor labels = torch::empty({n, h, w}, torch::kUInt8);
@@ -157,13 +158,13 @@ Batch MakeBatch(const FusedTrainConfig& c, const std::vector<SourceSet>& sets, i
   batch.targets = torch::zeros({n, kKinds, c.numangle, c.numrho});
   batch.line_mask = torch::zeros({n, kKinds});
   for (int b = 0; b < n; ++b) {
-    Random random(BatchItemSeed(c.seed, static_cast<std::uint64_t>(iteration), static_cast<std::uint64_t>(b)));
+    Random random(
+        BatchItemSeed(c.seed, static_cast<std::uint64_t>(iteration), static_cast<std::uint64_t>(shard.first + b)));
     const SourceSet& set = PickSource(sets, random);
     const FusedSample& sample = set.samples[random.Next() % set.samples.size()];
     const AugmentedSample a = Augment(sample, c, random);
     std::memcpy(images[b].data_ptr(), a.rgb.data, static_cast<size_t>(h) * w * 3);
     std::memcpy(labels[b].data_ptr(), a.labels.data, static_cast<size_t>(h) * w);
-    batch.has_labels = batch.has_labels || !sample.labels.empty();
     for (int k = 0; k < kKinds; ++k) {
       if (!sample.has_lines[k]) continue;
       batch.line_mask[b][k] = 1.0f;
@@ -189,26 +190,18 @@ std::optional<torch::Tensor> ClassWeightTensor(const FusedTrainConfig& c) {
 }
 
 // The loss of a batch: class cross-entropy over labelled pixels plus the
-// weighted Hough BCE of the supervised kinds.
-torch::Tensor FusedLoss(nn::FusedNetworkImpl& network, const Batch& batch, double line_loss_weight,
-                        const std::optional<torch::Tensor>& class_weights) {
+// weighted Hough BCE (the mean over the bins of each supervised map), each
+// over the group's batch.
+std::vector<LossTerm> FusedLossTerms(nn::FusedNetworkImpl& network, const Batch& batch, double line_loss_weight,
+                                     const std::optional<torch::Tensor>& class_weights) {
   const nn::FusedOutputs out = network.forward(batch.images);
-  torch::Tensor loss = torch::zeros({}, torch::kFloat);
-  if (batch.has_labels) {
-    const torch::Tensor logits = nn::Resize(out.seg_logits, {batch.images.size(2), batch.images.size(3)});
-    auto options = F::CrossEntropyFuncOptions().ignore_index(kIgnoreLabel);
-    if (class_weights) options.weight(*class_weights);
-    loss = loss + F::cross_entropy(logits, batch.labels, options);
-  }
-  const torch::Tensor supervised = batch.line_mask.sum();
-  if (supervised.item<float>() > 0) {
-    const torch::Tensor bce = F::binary_cross_entropy_with_logits(
-                                  out.hough_logits, batch.targets,
-                                  F::BinaryCrossEntropyWithLogitsFuncOptions().reduction(torch::kNone))
-                                  .mean({2, 3});
-    loss = loss + line_loss_weight * (bce * batch.line_mask).sum() / supervised;
-  }
-  return loss;
+  const torch::Tensor logits = nn::Resize(out.seg_logits, {batch.images.size(2), batch.images.size(3)});
+  const torch::Tensor bce = F::binary_cross_entropy_with_logits(
+                                out.hough_logits, batch.targets,
+                                F::BinaryCrossEntropyWithLogitsFuncOptions().reduction(torch::kNone))
+                                .mean({2, 3});
+  return {CrossEntropyTerm(logits, batch.labels, class_weights.value_or(torch::Tensor()), kIgnoreLabel),
+          {(bce * batch.line_mask).sum(), batch.line_mask.sum().item<double>(), line_loss_weight}};
 }
 
 // Held-out sets, prepared once at the network's input size.
@@ -371,6 +364,9 @@ void StartFrom(const std::string& path, FusedModelFile& model) {
 
 TrainSummary TrainFused(const FusedTrainConfig& config, const TrainRun& run) {
   config.Validate();
+  const DataParallelGroup group(run.parallel);
+  const BatchShard shard = group.ShardOf(config.batch_size);
+  const bool leader = group.leader();
   torch::manual_seed(static_cast<uint64_t>(config.seed));
   FusedModelInfo info;
   info.architecture = config.architecture;
@@ -381,14 +377,18 @@ TrainSummary TrainFused(const FusedTrainConfig& config, const TrainRun& run) {
   FusedModelFile model = MakeFusedModel(info);  // a wrong architecture fails here, before the data is read
   if (!config.init_from.empty()) StartFrom(config.init_from, model);  // and so does a wrong start
 
-  // Everything is read first, so that bad data fails before training.
+  // Everything is read first, so that bad data fails before training (the
+  // held-out sets by rank 0, which alone validates).
   std::vector<SourceSet> sources;
-  for (const FusedTrainSource& s : config.sources) sources.push_back(PrepareSource(s, config.max_side, run.show_progress));
+  for (const FusedTrainSource& s : config.sources)
+    sources.push_back(PrepareSource(s, config.max_side, run.show_progress && leader));
   std::vector<LineValidation> line_validation;
-  for (const std::string& s : config.validation_lines) line_validation.push_back(PrepareLineValidation(s, config));
   std::vector<SegValidation> seg_validation, hazard_validation;
-  for (const std::string& s : config.validation_seg) seg_validation.push_back(PrepareSegValidation(s, config));
-  for (const std::string& s : config.validation_hazards) hazard_validation.push_back(PrepareSegValidation(s, config));
+  if (leader) {
+    for (const std::string& s : config.validation_lines) line_validation.push_back(PrepareLineValidation(s, config));
+    for (const std::string& s : config.validation_seg) seg_validation.push_back(PrepareSegValidation(s, config));
+    for (const std::string& s : config.validation_hazards) hazard_validation.push_back(PrepareSegValidation(s, config));
+  }
 
   nn::FusedNetworkImpl& network = *model.network;
   const std::optional<torch::Tensor> class_weights = ClassWeightTensor(config);
@@ -405,7 +405,7 @@ TrainSummary TrainFused(const FusedTrainConfig& config, const TrainRun& run) {
     average.emplace(network, *averaged.network, config.weight_average);
   }
 
-  std::filesystem::create_directories(config.output_dir);
+  if (leader) std::filesystem::create_directories(config.output_dir);
   const std::string validation_csv = config.output_dir + "/validation.csv";
   int last_iteration = 0;
 
@@ -419,18 +419,22 @@ TrainSummary TrainFused(const FusedTrainConfig& config, const TrainRun& run) {
   task.checkpoint_every = config.checkpoint_every;
   task.seed = config.seed;
   task.has_validation = true;
-  task.make_batch = [&](int, int iteration) -> std::any { return MakeBatch(config, sources, iteration); };
+  task.group = &group;
+  task.make_batch = [&](int, int iteration) -> std::any { return MakeBatch(config, sources, iteration, shard); };
   task.step = [&](std::any& any_batch, int, int iteration) {
     const Batch& batch = std::any_cast<Batch&>(any_batch);
     const double lr = LearningRate(config, iteration);
-    for (auto& group : optimizer.param_groups()) static_cast<torch::optim::AdamWOptions&>(group.options()).lr(lr);
+    for (auto& param_group : optimizer.param_groups())
+      static_cast<torch::optim::AdamWOptions&>(param_group.options()).lr(lr);
     optimizer.zero_grad();
-    const torch::Tensor loss = FusedLoss(network, batch, config.line_loss_weight, class_weights);
+    const torch::Tensor loss = group.Loss(FusedLossTerms(network, batch, config.line_loss_weight, class_weights));
+    if (!loss.defined()) return StepResult{false, 0, lr};  // nothing supervised in the group's batch
     loss.backward();
+    group.SumGradients(network.parameters());
     optimizer.step();
     if (average) average->Update(iteration);
     last_iteration = iteration + 1;
-    return StepResult{true, loss.item<double>(), lr};
+    return StepResult{true, group.Sum(loss.item<double>()), lr};
   };
   task.validate = [&] {
     nn::FusedNetworkImpl& validated = *averaged.network;

@@ -15,6 +15,7 @@
 #include "core/random.hpp"
 #include "nn/layers.hpp"
 #include "runtime/lines/line_model_file.hpp"
+#include "tools/train/data_parallel.hpp"
 #include "tools/train/training_loop.hpp"
 
 namespace agronav {
@@ -87,12 +88,14 @@ struct Batch {
   torch::Tensor targets;  // [N, 1, numangle, numrho]
 };
 
-// Every batch is a pure function of (seed, iteration).
-Batch MakeBatch(const LineTrainConfig& config, const PreparedSet& set, int iteration) {
+// Every batch is a pure function of (seed, iteration); `shard`: the samples
+// of it to make (a data-parallel rank's).
+Batch MakeBatch(const LineTrainConfig& config, const PreparedSet& set, int iteration, BatchShard shard) {
   std::vector<cv::Mat> images;
-  torch::Tensor targets = torch::empty({config.batch_size, 1, config.numangle, config.numrho});
-  for (int b = 0; b < config.batch_size; ++b) {
-    Random random(BatchItemSeed(config.seed, static_cast<std::uint64_t>(iteration), static_cast<std::uint64_t>(b)));
+  torch::Tensor targets = torch::empty({shard.count, 1, config.numangle, config.numrho});
+  for (int b = 0; b < shard.count; ++b) {
+    Random random(BatchItemSeed(config.seed, static_cast<std::uint64_t>(iteration),
+                                static_cast<std::uint64_t>(shard.first + b)));
     const PreparedSample& s = set.samples[random.Next() % set.samples.size()];
     const bool flip = config.flip && (random.Next() & 1);
     cv::Mat image;  // flipped into a new buffer: the prepared input must stay as it is
@@ -155,6 +158,9 @@ std::string Fingerprint(const LineTrainConfig& c) {
 
 TrainSummary TrainLines(const LineTrainConfig& config, const TrainRun& run) {
   config.Validate();
+  const DataParallelGroup group(run.parallel);
+  const BatchShard shard = group.ShardOf(config.batch_size);
+  const bool show_progress = run.show_progress && group.leader();
   torch::manual_seed(config.seed);
   LineModelInfo info;
   info.backbone = config.backbone;
@@ -168,9 +174,9 @@ TrainSummary TrainLines(const LineTrainConfig& config, const TrainRun& run) {
   std::unique_ptr<Pipeline> segmenter;
   const InputMaker make_input = MakeInputMaker(config, segmenter);
   // Everything is read first, so that bad data fails before training.
-  const PreparedSet train = Prepare(config.train, config, make_input, run.show_progress);
+  const PreparedSet train = Prepare(config.train, config, make_input, show_progress);
   const PreparedSet validation =
-      config.validation.empty() ? PreparedSet{} : Prepare(config.validation, config, make_input, run.show_progress);
+      config.validation.empty() ? PreparedSet{} : Prepare(config.validation, config, make_input, show_progress);
   if (config.line_kind.empty()) model.info.line_kind = train.line_kind;
 
   nn::LineNetworkImpl& network = *model.network;
@@ -190,15 +196,20 @@ TrainSummary TrainLines(const LineTrainConfig& config, const TrainRun& run) {
   task.checkpoint_every = config.checkpoint_every;
   task.seed = config.seed;
   task.has_validation = !validation.samples.empty();
-  task.make_batch = [&](int, int iteration) -> std::any { return MakeBatch(config, train, iteration); };
+  task.group = &group;
+  task.make_batch = [&](int, int iteration) -> std::any { return MakeBatch(config, train, iteration, shard); };
   task.step = [&](std::any& any_batch, int, int) {
     const Batch& batch = std::any_cast<Batch&>(any_batch);
     optimizer.zero_grad();
-    const torch::Tensor loss =
-        torch::nn::functional::binary_cross_entropy_with_logits(network.forward(batch.images), batch.targets);
+    // The binary cross-entropy's mean over every bin of the group's batch.
+    const torch::Tensor sum = torch::nn::functional::binary_cross_entropy_with_logits(
+        network.forward(batch.images), batch.targets,
+        torch::nn::functional::BinaryCrossEntropyWithLogitsFuncOptions().reduction(torch::kSum));
+    const torch::Tensor loss = group.Loss({{sum, static_cast<double>(batch.targets.numel())}});
     loss.backward();
+    group.SumGradients(network.parameters());
     optimizer.step();
-    return StepResult{true, loss.item<double>(), config.lr};
+    return StepResult{true, group.Sum(loss.item<double>()), config.lr};
   };
   task.validate = [&] { return Evaluate(network, config, validation).mean_f; };
   task.save_model = [&](const std::string& path) { SaveLineModel(model, path); };

@@ -13,6 +13,7 @@
 #include "core/random.hpp"
 #include "nn/layers.hpp"
 #include "runtime/seg/model_file.hpp"
+#include "tools/train/data_parallel.hpp"
 #include "tools/train/seg_augment.hpp"
 #include "tools/train/training_loop.hpp"
 
@@ -75,8 +76,10 @@ std::uint64_t Mix(std::uint64_t a, std::uint64_t b, std::uint64_t c, std::uint64
 
 // Every batch is a pure function of (seed, stage, iteration): which data set,
 // which image, and every augmentation draw.
-Batch MakeBatch(const SegTrainConfig& config, const std::vector<Source>& sources, int stage, int iteration) {
-  const int n = config.batch_size, h = config.crop_height, w = config.crop_width;
+// `shard`: the samples of the batch to make (a data-parallel rank's).
+Batch MakeBatch(const SegTrainConfig& config, const std::vector<Source>& sources, int stage, int iteration,
+                BatchShard shard) {
+  const int n = shard.count, h = config.crop_height, w = config.crop_width;
   torch::Tensor images = torch::empty({n, h, w, 3}, torch::kUInt8);
   torch::Tensor labels = torch::empty({n, h, w}, torch::kUInt8);
   double total_weight = 0;
@@ -91,7 +94,7 @@ Batch MakeBatch(const SegTrainConfig& config, const std::vector<Source>& sources
   augment.flip = config.flip;
   augment.photometric = config.photometric;
   for (int b = 0; b < n; ++b) {
-    Random random(Mix(config.seed, stage, iteration, b));
+    Random random(Mix(config.seed, stage, iteration, shard.first + b));
     double pick = random.Uniform(0, total_weight);
     const Source* source = &sources.back();
     for (const Source& s : sources) {
@@ -157,6 +160,8 @@ double PolyLr(double base, double min_lr, double power, int iteration, int total
 
 TrainSummary TrainSegmentation(const SegTrainConfig& config, const TrainRun& run) {
   config.Validate();
+  const DataParallelGroup group(run.parallel);
+  const BatchShard shard = group.ShardOf(config.batch_size);
   // Everything is opened first, so that a bad data set fails before training.
   std::vector<std::vector<Source>> stage_sources;
   for (const SegTrainStage& stage : config.stages) stage_sources.push_back(OpenSources(stage));
@@ -185,24 +190,30 @@ TrainSummary TrainSegmentation(const SegTrainConfig& config, const TrainRun& run
   task.checkpoint_every = config.checkpoint_every;
   task.seed = config.seed;
   task.has_validation = !validation.empty();
+  task.group = &group;
   task.make_batch = [&](int stage, int iteration) -> std::any {
-    return MakeBatch(config, stage_sources[stage], stage, iteration);
+    return MakeBatch(config, stage_sources[stage], stage, iteration, shard);
   };
   task.step = [&](std::any& any_batch, int stage, int iteration) {
     const Batch& batch = std::any_cast<Batch&>(any_batch);
     const SegTrainStage& st = config.stages[stage];
     StepResult result;
     result.lr = PolyLr(st.lr, config.min_lr, config.poly_power, iteration, st.iterations);
-    for (auto& group : optimizer.param_groups()) static_cast<torch::optim::SGDOptions&>(group.options()).lr(result.lr);
-    if (!(batch.labels != 255).any().item<bool>()) return result;
+    for (auto& param_group : optimizer.param_groups()) static_cast<torch::optim::SGDOptions&>(param_group.options()).lr(result.lr);
+    if (group.Sum((batch.labels != 255).sum().item<double>()) == 0) return result;  // nothing labelled
     optimizer.zero_grad();
-    auto options = torch::nn::functional::CrossEntropyFuncOptions().ignore_index(255);
-    if (class_weights.defined()) options.weight(class_weights);
-    const torch::Tensor loss = nn::SegTrainingLoss(network, batch.images, batch.labels, options);
+    // The cross-entropy of the logits, plus the auxiliary head's times its
+    // weight where the network has one, over the group's batch.
+    const nn::SegNetwork::TrainingOutputs out = network.ForwardForTraining(batch.images);
+    std::vector<LossTerm> terms{CrossEntropyTerm(out.logits, batch.labels, class_weights, 255)};
+    if (out.auxiliary.defined())
+      terms.push_back(CrossEntropyTerm(out.auxiliary, batch.labels, class_weights, 255, network.AuxiliaryLossWeight()));
+    const torch::Tensor loss = group.Loss(terms);
     loss.backward();
+    group.SumGradients(network.parameters());
     optimizer.step();
     result.trained = true;
-    result.loss = loss.item<double>();
+    result.loss = group.Sum(loss.item<double>());
     return result;
   };
   task.validate = [&] { return Validate(network, config, validation); };

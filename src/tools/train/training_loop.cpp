@@ -1,9 +1,13 @@
 #include "tools/train/training_loop.hpp"
 
 #include <algorithm>
+#include <cassert>
 #include <chrono>
 #include <filesystem>
+#include <fstream>
 #include <future>
+#include <optional>
+#include <sstream>
 
 #include <fmt/format.h>
 
@@ -11,6 +15,8 @@
 #include "agronav/image_io.hpp"
 #include "agronav/progress.hpp"
 #include "nn/layers.hpp"
+#include "nn/sharded_dropout.hpp"
+#include "nn/synchronized_batch_norm.hpp"
 #include "tools/train/training_log.hpp"
 
 namespace agronav {
@@ -26,7 +32,8 @@ struct State {
   int best_iteration = 0;
 };
 
-void SaveCheckpoint(const std::string& path, const TrainingTask& task, const State& state) {
+// The checkpoint's archive: the fingerprint, where the run stands, the state.
+torch::serialize::OutputArchive CheckpointArchive(const TrainingTask& task, const State& state) {
   torch::serialize::OutputArchive archive, model;
   task.save_state(model);
   archive.write("fingerprint", c10::IValue(task.fingerprint));
@@ -35,18 +42,23 @@ void SaveCheckpoint(const std::string& path, const TrainingTask& task, const Sta
   archive.write("best_metric", c10::IValue(state.best));
   archive.write("best_iteration", c10::IValue(static_cast<int64_t>(state.best_iteration)));
   archive.write("state", model);
+  return archive;
+}
+
+void SaveCheckpoint(const std::string& path, const TrainingTask& task, const State& state) {
   const std::string partial = path + ".partial";
-  archive.save_to(partial);
+  CheckpointArchive(task, state).save_to(partial);
   CommitPartial(partial, path);
 }
 
-State LoadCheckpoint(const std::string& path, const TrainingTask& task) {
-  if (!fs::exists(path)) throw InputError(path + ": no checkpoint to resume from");
+// Where the run stands and the task's state from a checkpoint's bytes
+// (`path` names it in the messages).
+State LoadCheckpoint(const std::string& bytes, const std::string& path, const TrainingTask& task) {
   torch::serialize::InputArchive archive, model;
   c10::IValue value;
   State state;
   try {
-    archive.load_from(path);
+    archive.load_from(bytes.data(), bytes.size());
     archive.read("fingerprint", value);
     if (value.toStringRef() != task.fingerprint)
       throw ConfigError(path + ": the checkpoint was made with another config; resume with the same config or start afresh");
@@ -66,6 +78,28 @@ State LoadCheckpoint(const std::string& path, const TrainingTask& task) {
   return state;
 }
 
+std::string ReadBytes(const std::string& path) {
+  if (!fs::exists(path)) throw InputError(path + ": no checkpoint to resume from");
+  std::ifstream in(path, std::ios::binary);
+  std::ostringstream bytes;
+  bytes << in.rdbuf();
+  if (!in) throw InputError(path + ": cannot be read");
+  return bytes.str();
+}
+
+// The state every rank starts from: the checkpoint (read by rank 0 and sent
+// to the others, so that they need no shared disk), or for a new
+// data-parallel run rank 0's initial state.
+State StartingState(const TrainingTask& task, const std::string& checkpoint, const TrainRun& run) {
+  const DataParallelGroup& group = *task.group;
+  if (run.resume) return LoadCheckpoint(group.Broadcast(group.leader() ? ReadBytes(checkpoint) : ""), checkpoint, task);
+  State state;
+  if (!group.distributed()) return state;
+  std::ostringstream bytes;
+  if (group.leader()) CheckpointArchive(task, state).save_to(bytes);
+  LoadCheckpoint(group.Broadcast(bytes.str()), "rank 0's initial state", task);
+  return state;
+}
 }  // namespace
 
 void BindTrainingState(TrainingTask& task, torch::nn::Module& network, torch::optim::Optimizer& optimizer) {
@@ -88,7 +122,10 @@ void BindTrainingState(TrainingTask& task, torch::nn::Module& network, torch::op
 }
 
 TrainSummary RunTrainingLoop(const TrainingTask& task, const std::string& output_dir, const TrainRun& run) {
-  EnsureWritableDirectory(output_dir);
+  assert(task.group);
+  const DataParallelGroup& group = *task.group;
+  const bool leader = group.leader();
+  if (leader) EnsureWritableDirectory(output_dir);
   const fs::path dir(output_dir);
   TrainSummary summary;
   summary.best_model = (dir / "best.agronav").string();
@@ -97,11 +134,17 @@ TrainSummary RunTrainingLoop(const TrainingTask& task, const std::string& output
   summary.curve = (dir / "training_curve.png").string();
   const std::string checkpoint = (dir / "checkpoint.pt").string();
 
-  State state;
+  State state = StartingState(task, checkpoint, run);
   std::vector<TrainingLogRow> rows;
-  if (run.resume) {
-    state = LoadCheckpoint(checkpoint, task);
-    rows = ReadTrainingLog(summary.log);
+  if (run.resume && leader) rows = ReadTrainingLog(summary.log);
+  // BatchNorm and dropout as one process would run them on the whole batch.
+  std::optional<nn::BatchNormSynchronization> synchronized_norm;
+  std::optional<nn::BatchShardScope> shard_rows;
+  if (group.distributed() || run.parallel.synchronized_batch_norm)
+    synchronized_norm.emplace([&group](torch::Tensor& t) { group.Sum(t); });
+  if (group.distributed()) {
+    const BatchShard shard = group.ShardOf(task.batch_size);
+    shard_rows.emplace(nn::BatchShardRows{shard.first, shard.count, task.batch_size});
   }
   int done_before = 0;  // iterations of earlier stages
   for (int s = 0; s < state.stage; ++s) done_before += task.stages[s].iterations;
@@ -111,7 +154,7 @@ TrainSummary RunTrainingLoop(const TrainingTask& task, const std::string& output
   int total_iterations = 0;
   for (const LoopStage& st : task.stages) total_iterations += st.iterations;
 
-  const auto bar = MakeProgressBar(run.show_progress, task.title, total_iterations, global_start);
+  const auto bar = MakeProgressBar(run.show_progress && leader, task.title, total_iterations, global_start);
   int run_iterations = 0;
   bool stopped = false;
   const auto started = std::chrono::steady_clock::now();
@@ -145,7 +188,8 @@ TrainSummary RunTrainingLoop(const TrainingTask& task, const std::string& output
 
       const bool stage_end = state.iteration == stage.iterations;
       double metric = -1;
-      if (task.has_validation && ((task.validate_every > 0 && now % task.validate_every == 0) || stage_end)) {
+      if (leader && task.has_validation &&
+          ((task.validate_every > 0 && now % task.validate_every == 0) || stage_end)) {
         metric = task.validate();
         if (metric > state.best) {
           state.best = metric;
@@ -159,7 +203,7 @@ TrainSummary RunTrainingLoop(const TrainingTask& task, const std::string& output
         loss_sum = 0;
         loss_count = 0;
       }
-      if (now % task.checkpoint_every == 0 || stage_end || stopped) {
+      if (leader && (now % task.checkpoint_every == 0 || stage_end || stopped)) {
         SaveCheckpoint(checkpoint, task, state);
         WriteTrainingLog(rows, task.metric, summary.log, summary.curve);
       }
@@ -176,8 +220,10 @@ TrainSummary RunTrainingLoop(const TrainingTask& task, const std::string& output
     done_before += stage.iterations;
   }
   if (bar) bar->Finish();
-  task.save_model(summary.last_model);
-  WriteTrainingLog(rows, task.metric, summary.log, summary.curve);
+  if (leader) {
+    task.save_model(summary.last_model);
+    WriteTrainingLog(rows, task.metric, summary.log, summary.curve);
+  }
   summary.iterations = done_before + (stopped ? state.iteration : 0);
   summary.best_metric = state.best;
   summary.best_iteration = state.best_iteration;

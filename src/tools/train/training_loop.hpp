@@ -3,6 +3,11 @@
 // a worker thread), its step, its validation and its model file; the loop
 // does the rest: checkpoints with a config fingerprint and exact resume, the
 // best and the last model, the CSV log and curve, and the progress bar.
+// In a data-parallel run (`group`) every rank runs the loop: the trainer's
+// batches are its rank's shard and its step sums the gradients over the
+// group (data_parallel.hpp); the loop starts every rank from rank 0's state
+// (resumed or new), synchronises BatchNorm and dropout over the group, and
+// validates and writes only on rank 0.
 #pragma once
 
 #include <any>
@@ -14,6 +19,7 @@
 #include <torch/torch.h>
 
 #include "agronav/tools/training.hpp"
+#include "tools/train/data_parallel.hpp"
 
 namespace agronav {
 
@@ -38,8 +44,9 @@ struct TrainingTask {
   int checkpoint_every = 100;
   std::uint64_t seed = 0;
   bool has_validation = false;
+  const DataParallelGroup* group = nullptr;  // the trainer's; required
 
-  std::function<std::any(int stage, int iteration)> make_batch;  // may run on a worker thread
+  std::function<std::any(int stage, int iteration)> make_batch;  // the rank's shard; may run on a worker thread
   std::function<StepResult(std::any& batch, int stage, int iteration)> step;
   std::function<double()> validate;                           // larger is better
   std::function<void(const std::string& path)> save_model;

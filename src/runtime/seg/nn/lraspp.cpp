@@ -24,7 +24,7 @@ LRASPPHeadImpl::LRASPPHeadImpl(std::vector<int> in, std::vector<int> branch, int
         ConvNormAct(ConvNormActOptions{channels + branch[i], channels, 1, 1, 1, 1, true, false, Activation::kReLU,
                                        i > 0})));
   }
-  dropout_ = register_module("dropout", torch::nn::Dropout2d(0.1));
+  dropout_ = register_module("dropout", ShardedDropout2d(0.1));
   classifier_ = register_module("conv_seg", torch::nn::Conv2d(torch::nn::Conv2dOptions(channels, num_classes, 1)));
   InitializeWeights(*this);
 }

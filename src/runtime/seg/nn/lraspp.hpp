@@ -4,6 +4,7 @@
 #include <vector>
 
 #include "nn/layers.hpp"
+#include "nn/sharded_dropout.hpp"
 
 namespace agronav::nn {
 
@@ -34,7 +35,7 @@ class LRASPPHeadImpl : public torch::nn::Module, public FusesForInference {
   torch::nn::Conv2d conv_up_input_{nullptr};
   std::vector<torch::nn::Conv2d> skip_convs_;
   std::vector<ConvNormAct> conv_ups_;
-  torch::nn::Dropout2d dropout_{nullptr};  // per channel, as mmsegmentation's decode heads
+  ShardedDropout2d dropout_{nullptr};  // per channel, as mmsegmentation's decode heads
   torch::nn::Conv2d classifier_{nullptr};
 
   struct FusedStep {

@@ -72,7 +72,7 @@ ResNeSt50FCN::ResNeSt50FCN(int num_classes) {
   head1_ = register_module("head_conv1", Conv(2048, 512, 3, 1, 1, Activation::kReLU));
   head2_ = register_module("head_conv2", Conv(512, 512, 3, 1, 1, Activation::kReLU));
   head_cat_ = register_module("head_conv_cat", Conv(2048 + 512, 512, 3, 1, 1, Activation::kReLU));
-  dropout_ = register_module("dropout", torch::nn::Dropout2d(0.1));
+  dropout_ = register_module("dropout", ShardedDropout2d(0.1));
   classifier_ = register_module("conv_seg", torch::nn::Conv2d(torch::nn::Conv2dOptions(512, num_classes, 1)));
   aux_conv_ = register_module("auxiliary_conv", Conv(1024, 256, 3, 1, 1, Activation::kReLU));
   aux_classifier_ =

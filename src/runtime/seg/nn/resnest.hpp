@@ -9,6 +9,7 @@
 #pragma once
 
 #include "nn/layers.hpp"
+#include "nn/sharded_dropout.hpp"
 #include "runtime/seg/nn/networks.hpp"
 
 namespace agronav::nn {
@@ -51,7 +52,7 @@ class ResNeSt50FCN : public SegNetwork {
 
   torch::nn::Sequential stem_{nullptr}, layers_{nullptr};
   ConvNormAct head1_{nullptr}, head2_{nullptr}, head_cat_{nullptr}, aux_conv_{nullptr};
-  torch::nn::Dropout2d dropout_{nullptr};  // per channel, as mmsegmentation's decode heads
+  ShardedDropout2d dropout_{nullptr};  // per channel, as mmsegmentation's decode heads
   torch::nn::Conv2d classifier_{nullptr}, aux_classifier_{nullptr};
 };
 

@@ -72,7 +72,7 @@ SegFormer::SegFormer(const MixTransformerSize& size, int num_classes) {
   }
   const int e = size.decoder_channels;
   fuse_ = register_module("linear_fuse", ConvNormAct(ConvNormActOptions{4 * e, e, 1, 1, 1, 1, true, false, Activation::kReLU}));
-  dropout_ = register_module("dropout", torch::nn::Dropout2d(0.1));
+  dropout_ = register_module("dropout", ShardedDropout2d(0.1));
   classifier_ = register_module("linear_pred", torch::nn::Conv2d(torch::nn::Conv2dOptions(e, num_classes, 1)));
   InitializeWeights(*this);
   // Transformer layers: truncated-normal-like N(0, 0.02) weights, zero biases.

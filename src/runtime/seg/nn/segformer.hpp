@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "nn/layers.hpp"
+#include "nn/sharded_dropout.hpp"
 #include "runtime/seg/nn/networks.hpp"
 
 namespace agronav::nn {
@@ -44,7 +45,7 @@ class SegFormer : public SegNetwork {
   std::vector<std::vector<TransformerBlock>> blocks_;
   std::vector<torch::nn::Conv2d> decoder_linear_;  // 1x1: the decoder's per-stage linear layers
   ConvNormAct fuse_{nullptr};
-  torch::nn::Dropout2d dropout_{nullptr};  // per channel, as mmsegmentation's decode heads
+  ShardedDropout2d dropout_{nullptr};  // per channel, as mmsegmentation's decode heads
   torch::nn::Conv2d classifier_{nullptr};
 };
 
