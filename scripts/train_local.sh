@@ -23,8 +23,10 @@ agronav=${AGRONAV_BINARY:-$root/build/bin/agronav}
 case "$world" in '' | *[!0-9]* | 0) echo "train_local: N must be a positive integer, not '$world'" >&2; exit 2 ;; esac
 case "$kind" in seg | lines | fused) ;; *) echo "train_local: KIND must be seg, lines or fused, not '$kind'" >&2; exit 2 ;; esac
 [ -f "$config" ] || { echo "train_local: $config: no such config" >&2; exit 2; }
-threads=$(($(nproc) / world))
-[ "$threads" -ge 1 ] || threads=1
+threads=(--threads $(($(nproc) / world > 0 ? $(nproc) / world : 1)))
+for flag in "$@"; do
+  case "$flag" in --threads | --threads=*) threads=() ;; esac
+done
 logs=$(awk -F': *' '$1 == "output_dir" {print $2}' "$config")
 logs=${logs:-.}
 mkdir -p "$logs"
@@ -34,10 +36,10 @@ pids=()
 stop() { kill "${pids[@]}" 2>/dev/null || true; }
 trap stop INT TERM
 for ((r = 1; r < world; r++)); do
-  RANK=$r "$agronav" train "$kind" --config "$config" --threads "$threads" "$@" >"$logs/rank-$r.log" 2>&1 &
+  RANK=$r "$agronav" train "$kind" --config "$config" "${threads[@]}" "$@" >"$logs/rank-$r.log" 2>&1 &
   pids+=($!)
 done
-RANK=0 "$agronav" train "$kind" --config "$config" --threads "$threads" "$@" &
+RANK=0 "$agronav" train "$kind" --config "$config" "${threads[@]}" "$@" &
 pids=($! "${pids[@]}")
 status=0
 for pid in "${pids[@]}"; do

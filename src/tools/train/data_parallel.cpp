@@ -89,6 +89,7 @@ DataParallelGroup::DataParallelGroup(const DataParallel& options) : options_(opt
     connection_->store = c10::make_intrusive<c10d::TCPStore>(options.master_addr, store);
     auto gloo = c10d::ProcessGroupGloo::Options::create(Milliseconds(options.timeout_s));
     gloo->devices.push_back(GlooDevice(options.master_addr));
+    gloo->threads = 1;  // the collectives run one at a time, in the trainer's order
     connection_->group =
         c10::make_intrusive<c10d::ProcessGroupGloo>(connection_->store, options.rank, options.world_size, gloo);
   } catch (const std::exception& e) {
