@@ -53,7 +53,8 @@ arm64_tests='DeepHough*:FusedNetwork*:FusedModelFile*:Pipeline.*:LoadPipelineOpt
 
 make_arm64_sysroot() {
   local sysroot=$1
-  [ -f "$sysroot/.agronav-complete" ] && return 0
+  # A sysroot made for another package list is made again.
+  [ "$(cat "$sysroot/.agronav-complete" 2>/dev/null)" = "$arm64_libraries" ] && return 0
   rm -rf "$sysroot"
   mkdir -p "$(dirname "$sysroot")"  # mmdebstrap needs the target's parent (a clean clone has no build-arm64/)
   if ! mmdebstrap --variant=extract --arch=arm64 --include="$arm64_libraries" bookworm "$sysroot"; then
@@ -64,7 +65,7 @@ make_arm64_sysroot() {
   # alternatives that libtorch links against are set by hand.
   local lib=$sysroot/usr/lib/aarch64-linux-gnu
   for so in libblas.so.3 liblapack.so.3 libopenblas.so.0; do ln -sf "openblas-openmp/$so" "$lib/$so"; done
-  touch "$sysroot/.agronav-complete"
+  echo "$arm64_libraries" >"$sysroot/.agronav-complete"
 }
 
 # AGRONAV_ARM64_SCOPE=nn: only agronav_core and agronav_nn and their tests

@@ -1,6 +1,11 @@
-// Helpers shared by the unit tests: fixture paths and a scratch directory.
+// Helpers shared by the unit tests: fixture paths and a scratch directory;
+// where a test binary knows the CLI's (AGRONAV_BINARY), running it.
 #pragma once
 
+#include <sys/wait.h>
+
+#include <array>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
@@ -28,6 +33,27 @@ inline std::string ScratchDir() {
   std::filesystem::create_directories(dir);
   return dir.string();
 }
+
+#ifdef AGRONAV_BINARY
+struct CliOutcome {
+  int exit_code = -1;
+  std::string output;  // stdout and stderr
+};
+
+// The agronav binary with `args` (`environment`: VAR=value words before it),
+// under a time limit, so that a hang fails the test instead of CI.
+inline CliOutcome RunAgronav(const std::string& args, const std::string& environment = "") {
+  const std::string command = environment + " timeout 300 " + std::string(AGRONAV_BINARY) + " " + args + " 2>&1";
+  FILE* pipe = popen(command.c_str(), "r");
+  EXPECT_NE(pipe, nullptr);
+  if (!pipe) return {};
+  std::string output;
+  std::array<char, 4096> buffer;
+  while (size_t n = fread(buffer.data(), 1, buffer.size(), pipe)) output.append(buffer.data(), n);
+  const int status = pclose(pipe);
+  return {WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status), output};
+}
+#endif
 
 inline std::string ReadText(const std::string& path) {
   std::ifstream in(path);

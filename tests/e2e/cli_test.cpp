@@ -28,22 +28,8 @@ namespace fs = std::filesystem;
 using ::testing::HasSubstr;
 using nlohmann::json;
 
-struct Outcome {
-  int exit_code;
-  std::string output;  // stdout and stderr
-};
-
-// Runs the CLI with a time limit, so that a hang fails the test instead of CI.
-Outcome Agronav(const std::string& args) {
-  const std::string command = "timeout 300 " + std::string(AGRONAV_BINARY) + " " + args + " 2>&1";
-  FILE* pipe = popen(command.c_str(), "r");
-  EXPECT_NE(pipe, nullptr);
-  std::string output;
-  std::array<char, 4096> buffer;
-  while (size_t n = fread(buffer.data(), 1, buffer.size(), pipe)) output.append(buffer.data(), n);
-  const int status = pclose(pipe);
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status), output};
-}
+using Outcome = test::CliOutcome;
+Outcome Agronav(const std::string& args) { return test::RunAgronav(args); }
 
 std::vector<json> Records(const std::string& path) {
   std::ifstream in(path);

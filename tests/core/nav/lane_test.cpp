@@ -99,7 +99,9 @@ TEST(SplitLane, CutsALaneOfSeveralRowsIntoEqualSharesOfEachRow) {
     EXPECT_NEAR(*XAtRow(cuts[i].right, 479), 230 + 150 * i, 1e-9) << i;
     EXPECT_NEAR(*XAtRow(cuts[i].left, -100), 320, 1e-9) << i;  // the vanishing point
     EXPECT_NEAR(LaneWidth(cuts[i], kSize), LaneWidth(wide, kSize) / 3, 1e-12) << i;
-    if (i > 0) EXPECT_DOUBLE_EQ(*XAtRow(cuts[i].left, 200), *XAtRow(cuts[i - 1].right, 200)) << i;
+    if (i > 0) {
+      EXPECT_DOUBLE_EQ(*XAtRow(cuts[i].left, 200), *XAtRow(cuts[i - 1].right, 200)) << i;
+    }
   }
   // The middle cut of a lane centred on the image is centred too.
   const LaneBoundaries centred{through_vp(95), through_vp(545)};

@@ -72,8 +72,9 @@ TEST(ShippedModel, ASecondReadingOfTheMapsFindsTheCabViewsLane) {
     const FrameResult read_twice = twice.Process(field.image);
     if (read_twice.lane.status != LaneStatus::kOk) continue;
     ++lanes_twice;
-    if (const auto& truth = field.truth.image_lane.steering)  // the boundaries as `run` would read them
+    if (const auto& truth = field.truth.image_lane.steering) {  // the boundaries as `run` would read them
       EXPECT_LT(std::abs(read_twice.lane.steering->offset - truth->offset), 0.03) << i;
+    }
   }
   // Measured: 0 of 8 read once, 5 of 8 read twice; the tracker coasts
   // through the others (the demo clip: no stop).

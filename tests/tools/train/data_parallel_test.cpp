@@ -4,12 +4,9 @@
 
 #include <netinet/in.h>
 #include <sys/socket.h>
-#include <sys/wait.h>
 #include <unistd.h>
 
-#include <array>
 #include <chrono>
-#include <cstdio>
 #include <cstdlib>
 #include <fstream>
 #include <future>
@@ -105,22 +102,9 @@ TEST(CrossEntropyTerm, SumsTheLossAndCountsTheLabelledWeight) {
   EXPECT_EQ(CrossEntropyTerm(logits, labels, {}, 255).count, 38.0);  // 40 pixels, 2 ignored
 }
 
-struct Outcome {
-  int exit_code = -1;
-  std::string output;
-};
-
-// The CLI with a time limit, so that a hang fails the test instead of CI.
+using Outcome = test::CliOutcome;
 Outcome Agronav(const std::string& args, const std::string& environment = "") {
-  const std::string command =
-      environment + " timeout 300 " + std::string(AGRONAV_BINARY) + " " + args + " 2>&1";
-  FILE* pipe = popen(command.c_str(), "r");
-  EXPECT_NE(pipe, nullptr);
-  std::string output;
-  std::array<char, 4096> buffer;
-  while (size_t n = fread(buffer.data(), 1, buffer.size(), pipe)) output.append(buffer.data(), n);
-  const int status = pclose(pipe);
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status), output};
+  return test::RunAgronav(args, environment);
 }
 
 // A TCP port nobody listens on now.
