@@ -10,6 +10,7 @@
 #include <cstdlib>
 #include <fstream>
 #include <future>
+#include <map>
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
@@ -199,6 +200,44 @@ TEST_F(TrainAsTwoProcesses, TheWeightsEqualOneProcessWithTheSameBatch) {
   ASSERT_EQ(rest.exit_code, 0) << rest.output;
   EXPECT_THAT(rest.output, HasSubstr("trained 2 iterations"));
   EXPECT_LT(Distance(one, LoadSegModel(dir_ + "/resumed/last.agronav")), 0.02 * moved);
+}
+
+// The first row of a training log: the iteration and the loss.
+std::pair<int, double> FirstLogRow(const std::string& path) {
+  std::ifstream log(path);
+  std::string header, row;
+  std::getline(log, header);
+  std::getline(log, row);
+  const size_t first = row.find(','), second = row.find(',', first + 1), third = row.find(',', second + 1);
+  if (first == std::string::npos || third == std::string::npos) return {-1, 0};
+  return {std::stoi(row.substr(0, first)), std::stod(row.substr(second + 1, third - second - 1))};
+}
+
+// The fused and the line trainers as a group: the first step's loss (the
+// whole batch's) is one process's.
+TEST_F(TrainAsTwoProcesses, TheFusedAndLineTrainersGiveOneProcesssLoss) {
+  const std::string set = dir_ + "/set";
+  const std::map<std::string, std::string> configs{
+      {"fused", "numangle: 16\nnumrho: 20\ninput_size: [64, 64]\nsources: [{dataset: 'synth:" + set +
+                    "'}]\nvalidation: {lines: ['synth:" + set + ":val']}\noptimizer: {warmup: 1}\n"},
+      {"lines", "backbone: mobilenetv2\nnumangle: 16\nnumrho: 20\ninput_size: [64, 64]\ninput: overlay\n"
+                "train: ['synth:" + set + ":train']\n"}};
+  for (const auto& [kind, body] : configs) {
+    for (const char* run : {"single", "group"}) {
+      const std::string out = dir_ + "/" + kind + "-" + run;
+      std::ofstream(out + ".yaml") << body << "iterations: 1\nbatch_size: 4\noutput_dir: " << out << "\n";
+    }
+    const std::string single = dir_ + "/" + kind + "-single", group = dir_ + "/" + kind + "-group";
+    const Outcome one = Agronav("train " + kind + " --threads 1 --synchronized-batch-norm --config " + single + ".yaml");
+    ASSERT_EQ(one.exit_code, 0) << one.output;
+    for (const Outcome& o : TrainAsGroup(kind + " --config " + group + ".yaml", 2)) ASSERT_EQ(o.exit_code, 0) << o.output;
+    const auto [iteration, loss] = FirstLogRow(single + "/train_log.csv");
+    const auto [group_iteration, group_loss] = FirstLogRow(group + "/train_log.csv");
+    EXPECT_EQ(iteration, 1) << kind;
+    EXPECT_EQ(group_iteration, 1) << kind;
+    EXPECT_GT(loss, 0) << kind;
+    EXPECT_NEAR(group_loss, loss, 1e-5 * loss) << kind;
+  }
 }
 
 // A rank that fails makes the others stop with a message naming the group,
