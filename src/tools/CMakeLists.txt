@@ -48,7 +48,9 @@ target_link_libraries(agronav_tools
 find_library(GLOO_LIBRARY gloo REQUIRED)
 set_source_files_properties(train/data_parallel.cpp PROPERTIES COMPILE_DEFINITIONS USE_C10D_GLOO)
 if(AGRONAV_SANITIZE)
-  # The vptr check needs the typeinfo of c10d's c10::DynamicType, which libtorch does not export.
-  set_property(SOURCE train/data_parallel.cpp APPEND PROPERTY COMPILE_OPTIONS -fno-sanitize=vptr)
+  # The vptr check needs the typeinfo of c10::DynamicType (c10d's and the
+  # TorchScript exporter's headers), which libtorch does not export.
+  set_property(SOURCE train/data_parallel.cpp export/torchscript_export.cpp APPEND PROPERTY COMPILE_OPTIONS
+               -fno-sanitize=vptr)
 endif()
 target_link_libraries(agronav_tools PRIVATE ${GLOO_LIBRARY})
