@@ -125,7 +125,11 @@ test_sanitize() {
   cmake -S "$root" -B "$asan" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O2 -g1" \
     -DAGRONAV_SANITIZE=ON -DAGRONAV_BUILD_BENCHMARKS=OFF
   cmake --build "$asan" -j "$jobs"
-  (cd "$asan" && ASAN_OPTIONS=detect_leaks=1:detect_stack_use_after_return=1:strict_string_checks=1 \
+  # OPENCV_VIDEOIO_PRIORITY_GPHOTO2=0: OpenCV's gPhoto2 backend, probed for a
+  # camera index, runs libgphoto2's camera autodetection, which leaks its USB
+  # device list (2,500 blocks a probe); the camera tests need V4L2 only.
+  (cd "$asan" && OPENCV_VIDEOIO_PRIORITY_GPHOTO2=0 \
+    ASAN_OPTIONS=detect_leaks=1:detect_stack_use_after_return=1:strict_string_checks=1 \
     LSAN_OPTIONS=suppressions=$supp/lsan.supp:print_suppressions=0 UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1 \
     ctest -j "$jobs" --output-on-failure --timeout 2400)
   cmake -S "$root" -B "$tsan" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O2 -g1" \

@@ -13,6 +13,9 @@ namespace {
 // A block far above glibc's default mapping threshold (128 KB, at most
 // 32 MB) comes from the heap, and the heap keeps it once freed.
 TEST(KeepFreedMemory, LargeBlocksStayInTheHeap) {
+#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
+  GTEST_SKIP() << "the sanitizer's allocator replaces glibc's, whose policy this is";
+#endif
   KeepFreedMemory();
   constexpr size_t kBytes = 64u << 20;
   const size_t mapped_before = mallinfo2().hblkhd;
