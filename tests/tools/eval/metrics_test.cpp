@@ -50,7 +50,8 @@ TEST(MaximumMatching, FindsTheMaximumNotTheGreedyOne) {
 // Random and hand-made data sets scored by tests/reference/metrics_reference.py
 // (numpy + scipy's linear_sum_assignment).
 TEST(LineMetrics, AgreeWithTheScipyReference) {
-  for (const json& c : Cases()["lines"]) {
+  const json cases = Cases();  // named: a range over Cases()[...] would refer into a destroyed temporary
+  for (const json& c : cases["lines"]) {
     EaOptions options;
     options.frame400 = c["frame400"];
     LineCounts total;
@@ -85,7 +86,8 @@ TEST(LineMetrics, NoPredictionsIsZeroNotNan) {
 }
 
 TEST(ConfusionMatrix, AgreesWithTheNumpyReference) {
-  for (const json& c : Cases()["segmentation"]) {
+  const json cases = Cases();  // named: a range over Cases()[...] would refer into a destroyed temporary
+  for (const json& c : cases["segmentation"]) {
     ConfusionMatrix matrix(c["classes"]);
     for (const json& image : c["images"]) {
       const int h = image["h"], w = image["w"];
@@ -124,7 +126,8 @@ TEST(ConfusionMatrix, HandComputedAndBadLabels) {
 }
 
 TEST(SummarizeAbsolute, AgreesWithNumpy) {
-  for (const json& c : Cases()["summary"]) {
+  const json cases = Cases();  // named: a range over Cases()[...] would refer into a destroyed temporary
+  for (const json& c : cases["summary"]) {
     const Summary s = SummarizeAbsolute(c["values"].get<std::vector<double>>());
     EXPECT_NEAR(s.median, c["median"].get<double>(), 1e-9);
     EXPECT_NEAR(s.mean, c["mean"].get<double>(), 1e-9);
