@@ -62,7 +62,8 @@ int TrainSeg(const TrainFlags& flags) {
   if (!flags.output.empty()) config.output_dir = flags.output;
   std::fprintf(stderr, "agronav train seg: %s, %s classes, %zu stage(s), batch %d of %dx%d, %d threads -> %s%s%s\n",
                config.architecture.c_str(), ToString(config.classes).c_str(), config.stages.size(), config.batch_size,
-               config.crop_height, config.crop_width, threads, config.output_dir.c_str(), flags.resume ? " (resuming)" : "", flags.RankNote().c_str());
+               config.crop_height, config.crop_width, threads, config.output_dir.c_str(), flags.resume ? " (resuming)" : "",
+               flags.RankNote().c_str());
   PrintSummary(TrainSegmentation(config, flags.Run()), "mIoU", flags);
   return 0;
 }
