@@ -18,6 +18,7 @@
 #include "agronav/error.hpp"
 #include "runtime/seg/model_file.hpp"
 #include "test_support.hpp"
+#include "tools/train/training_log.hpp"
 
 namespace agronav {
 namespace {
@@ -202,17 +203,6 @@ TEST_F(TrainAsTwoProcesses, TheWeightsEqualOneProcessWithTheSameBatch) {
   EXPECT_LT(Distance(one, LoadSegModel(dir_ + "/resumed/last.agronav")), 0.02 * moved);
 }
 
-// The first row of a training log: the iteration and the loss.
-std::pair<int, double> FirstLogRow(const std::string& path) {
-  std::ifstream log(path);
-  std::string header, row;
-  std::getline(log, header);
-  std::getline(log, row);
-  const size_t first = row.find(','), second = row.find(',', first + 1), third = row.find(',', second + 1);
-  if (first == std::string::npos || third == std::string::npos) return {-1, 0};
-  return {std::stoi(row.substr(0, first)), std::stod(row.substr(second + 1, third - second - 1))};
-}
-
 // The fused and the line trainers as a group: the first step's loss (the
 // whole batch's) is one process's.
 TEST_F(TrainAsTwoProcesses, TheFusedAndLineTrainersGiveOneProcesssLoss) {
@@ -231,12 +221,14 @@ TEST_F(TrainAsTwoProcesses, TheFusedAndLineTrainersGiveOneProcesssLoss) {
     const Outcome one = Agronav("train " + kind + " --threads 1 --synchronized-batch-norm --config " + single + ".yaml");
     ASSERT_EQ(one.exit_code, 0) << one.output;
     for (const Outcome& o : TrainAsGroup(kind + " --config " + group + ".yaml", 2)) ASSERT_EQ(o.exit_code, 0) << o.output;
-    const auto [iteration, loss] = FirstLogRow(single + "/train_log.csv");
-    const auto [group_iteration, group_loss] = FirstLogRow(group + "/train_log.csv");
-    EXPECT_EQ(iteration, 1) << kind;
-    EXPECT_EQ(group_iteration, 1) << kind;
-    EXPECT_GT(loss, 0) << kind;
-    EXPECT_NEAR(group_loss, loss, 1e-5 * loss) << kind;
+    const std::vector<TrainingLogRow> one_log = ReadTrainingLog(single + "/train_log.csv");
+    const std::vector<TrainingLogRow> group_log = ReadTrainingLog(group + "/train_log.csv");
+    ASSERT_EQ(one_log.size(), 1u) << kind;
+    ASSERT_EQ(group_log.size(), 1u) << kind;
+    EXPECT_EQ(one_log[0].iteration, 1) << kind;
+    EXPECT_EQ(group_log[0].iteration, 1) << kind;
+    EXPECT_GT(one_log[0].loss, 0) << kind;
+    EXPECT_NEAR(group_log[0].loss, one_log[0].loss, 1e-5 * one_log[0].loss) << kind;
   }
 }
 
