@@ -37,16 +37,17 @@ struct TrainFlags {
     run.parallel.synchronized_batch_norm = synchronized_batch_norm;
     return run;
   }
-  // " (rank R of W)" in a data-parallel run.
-  std::string RankNote() const {
-    const DataParallel p = Run().parallel;
-    return p.world_size > 1 ? " (rank " + std::to_string(p.rank) + " of " + std::to_string(p.world_size) + ")" : "";
-  }
 };
 
-void PrintSummary(const TrainSummary& s, const char* metric, const TrainFlags& flags) {
-  if (flags.Run().parallel.rank != 0) {
-    std::printf("trained %d iterations%s; rank 0 wrote the models and logs\n", s.iterations, flags.RankNote().c_str());
+// " (rank R of W)" in a data-parallel run.
+std::string RankNote(const TrainRun& run) {
+  const DataParallel& p = run.parallel;
+  return p.world_size > 1 ? " (rank " + std::to_string(p.rank) + " of " + std::to_string(p.world_size) + ")" : "";
+}
+
+void PrintSummary(const TrainSummary& s, const char* metric, const TrainRun& run) {
+  if (run.parallel.rank != 0) {
+    std::printf("trained %d iterations%s; rank 0 wrote the models and logs\n", s.iterations, RankNote(run).c_str());
     return;
   }
   std::printf("trained %d iterations at %.1f images/s\n", s.iterations, s.images_per_second);
@@ -58,37 +59,40 @@ void PrintSummary(const TrainSummary& s, const char* metric, const TrainFlags& f
 
 int TrainSeg(const TrainFlags& flags) {
   const int threads = ConfigureThreads(flags.threads);
+  const TrainRun run = flags.Run();
   SegTrainConfig config = LoadSegTrainConfig(flags.config);
   if (!flags.output.empty()) config.output_dir = flags.output;
   std::fprintf(stderr, "agronav train seg: %s, %s classes, %zu stage(s), batch %d of %dx%d, %d threads -> %s%s%s\n",
                config.architecture.c_str(), ToString(config.classes).c_str(), config.stages.size(), config.batch_size,
                config.crop_height, config.crop_width, threads, config.output_dir.c_str(), flags.resume ? " (resuming)" : "",
-               flags.RankNote().c_str());
-  PrintSummary(TrainSegmentation(config, flags.Run()), "mIoU", flags);
+               RankNote(run).c_str());
+  PrintSummary(TrainSegmentation(config, run), "mIoU", run);
   return 0;
 }
 
 int TrainLineModel(const TrainFlags& flags) {
   const int threads = ConfigureThreads(flags.threads);
+  const TrainRun run = flags.Run();
   LineTrainConfig config = LoadLineTrainConfig(flags.config);
   if (!flags.output.empty()) config.output_dir = flags.output;
   std::fprintf(stderr, "agronav train lines: %s, %dx%d bins, %s input at %dx%d, batch %d, %d threads -> %s%s%s\n",
                config.backbone.c_str(), config.numangle, config.numrho, config.input_kind.c_str(), config.input.width,
                config.input.height, config.batch_size, threads, config.output_dir.c_str(),
-               flags.resume ? " (resuming)" : "", flags.RankNote().c_str());
-  PrintSummary(TrainLines(config, flags.Run()), "mean F", flags);
+               flags.resume ? " (resuming)" : "", RankNote(run).c_str());
+  PrintSummary(TrainLines(config, run), "mean F", run);
   return 0;
 }
 
 int TrainFusedModel(const TrainFlags& flags) {
   const int threads = ConfigureThreads(flags.threads);
+  const TrainRun run = flags.Run();
   FusedTrainConfig config = LoadFusedTrainConfig(flags.config);
   if (!flags.output.empty()) config.output_dir = flags.output;
   std::fprintf(stderr, "agronav train fused: %s, %zu source(s), %dx%d bins, input %dx%d, batch %d, %d threads -> %s%s%s\n",
                config.architecture.c_str(), config.sources.size(), config.numangle, config.numrho, config.input.width,
                config.input.height, config.batch_size, threads, config.output_dir.c_str(),
-               flags.resume ? " (resuming)" : "", flags.RankNote().c_str());
-  PrintSummary(TrainFused(config, flags.Run()), "score (mean of row / boundary F and vegetation IoU)", flags);
+               flags.resume ? " (resuming)" : "", RankNote(run).c_str());
+  PrintSummary(TrainFused(config, run), "score (mean of row / boundary F and vegetation IoU)", run);
   return 0;
 }
 
