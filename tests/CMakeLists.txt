@@ -167,7 +167,5 @@ if(AGRONAV_ROS_FOUND)
   add_test(NAME agronav_ros.against_roscore
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/ros/ros_node_test.sh $<TARGET_FILE:agronav_ros>
                    $<TARGET_FILE:agronav_ros_check> ${PROJECT_SOURCE_DIR}/../shared/data/crdld-train/image)
-  # Alone: the node keeps only the newest frame, so beside other tests it
-  # drops frames (11 of 30 came back once in a parallel run; it wants 25).
-  set_tests_properties(agronav_ros.against_roscore PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300 LABELS e2e RUN_SERIAL TRUE)
+  set_tests_properties(agronav_ros.against_roscore PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 600 LABELS e2e)
 endif()

@@ -1,12 +1,17 @@
 // The other end of the ROS node's test (ros_node_test.sh): publishes two
 // malformed image messages and then real field frames on `image`, and counts
 // the node's records on `agronav/nav`.
-//   frame_publisher_check FRAMES_DIR COUNT MIN_RECORDS
-// Exit 0 when at least MIN_RECORDS well-formed records came back, one for a
-// frame after the malformed messages (the node lived through them).
+//   frame_publisher_check FRAMES_DIR COUNT
+// Each frame is published once the record of the one before came back, so
+// that no frame waits in the node's queue of one, however slow the node is
+// (a sanitized build's frame takes seconds). Exit 0 when every frame gave one
+// well-formed record: the node lived through the malformed messages. While a
+// slow node works on a frame, the camera is silent for it: the stop records
+// of its watchdog (reason "no frame") are counted apart.
 #include <algorithm>
 #include <cstdio>
 #include <filesystem>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -45,12 +50,12 @@ bool WaitFor(const std::function<bool()>& ready, double seconds) {
 
 int main(int argc, char** argv) {
   ros::init(argc, argv, "agronav_test_camera");
-  if (argc != 4) {
-    std::fprintf(stderr, "usage: frame_publisher_check FRAMES_DIR COUNT MIN_RECORDS\n");
+  if (argc != 3) {
+    std::fprintf(stderr, "usage: frame_publisher_check FRAMES_DIR COUNT\n");
     return 2;
   }
   const std::string dir = argv[1];
-  const int count = std::stoi(argv[2]), min_records = std::stoi(argv[3]);
+  const int count = std::stoi(argv[2]);
   std::vector<std::string> paths;
   for (const auto& e : std::filesystem::directory_iterator(dir))
     if (e.path().extension() == ".png" || e.path().extension() == ".jpg") paths.push_back(e.path().string());
@@ -61,11 +66,15 @@ int main(int argc, char** argv) {
   }
 
   ros::NodeHandle node;
-  int records = 0, bad_records = 0, states = 0;
+  int records = 0, bad_records = 0, states = 0, watchdog_stops = 0;
   long long last_frame = -1;
   ros::Subscriber sub = node.subscribe<std_msgs::String>("agronav/nav", 100, [&](const std_msgs::String::ConstPtr& m) {
     try {
       const nlohmann::json r = nlohmann::json::parse(m->data);
+      if (r.value("reason", nlohmann::json()) == "no frame") {
+        ++watchdog_stops;
+        return;
+      }
       ++records;
       if (r.contains("state") && r.contains("status")) ++states;
       last_frame = r.value("frame", -1LL);
@@ -88,15 +97,16 @@ int main(int argc, char** argv) {
   pub.publish(short_data);
   ros::WallDuration(0.3).sleep();
 
-  ros::Rate rate(5);  // slower than the node's frame: few frames replaced in its queue of one
   for (int i = 0; i < count && ros::ok(); ++i) {
     const cv::Mat frame = cv::imread(paths[static_cast<size_t>(i) % paths.size()]);
     pub.publish(ToMessage(frame, i + 2));
-    ros::spinOnce();
-    rate.sleep();
+    if (!WaitFor([&] { return records + bad_records > i; }, 60)) {
+      std::fprintf(stderr, "no record for frame %d within 60 s\n", i);
+      break;
+    }
   }
-  WaitFor([&] { return records >= count; }, 20);
-  std::printf("%d records (%d with a state), %d malformed records, for %d frames; last frame %lld\n", records, states,
-              bad_records, count, last_frame);
-  return records >= min_records && states == records && bad_records == 0 ? 0 : 1;
+  WaitFor([&] { return records + bad_records > count; }, 1);  // a record too many would show here
+  std::printf("%d records (%d with a state), %d malformed records, for %d frames; last frame %lld; %d watchdog stops\n",
+              records, states, bad_records, count, last_frame, watchdog_stops);
+  return records == count && states == records && bad_records == 0 ? 0 : 1;
 }

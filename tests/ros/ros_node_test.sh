@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
 # The ROS node against a real roscore (issue 19): a master on a free port,
 # agronav_ros on the default model, and frame_publisher_check publishing 30
-# real field frames (and two malformed messages); at least 25 records must
-# come back and the node must still run at the end.
+# real field frames, each once the record of the one before came back (and
+# two malformed messages first); every frame must give a record and the node
+# must still run at the end.
 #   ros_node_test.sh AGRONAV_ROS FRAME_PUBLISHER_CHECK FRAMES_DIR
 set -euo pipefail
 node_bin=$1 check_bin=$2 frames=$3
@@ -28,7 +29,7 @@ rostopic list >/dev/null 2>&1 || { echo "roscore did not start"; cat "$work/rosc
 node_pid=$!
 pids+=($node_pid)
 status=0
-"$check_bin" "$frames" 30 25 || status=$?
+"$check_bin" "$frames" 30 || status=$?
 if ! kill -0 "$node_pid" 2>/dev/null; then
   echo "agronav_ros is gone:"; cat "$work/node.log"; exit 1
 fi
