@@ -1,5 +1,7 @@
 #include <cstdio>
 #include <optional>
+#include <string>
+#include <vector>
 
 #include "agronav/line_detector.hpp"
 #include "agronav/segmenter.hpp"
@@ -23,6 +25,7 @@ struct TrainFlags {
   std::optional<std::string> master_addr;
   double group_timeout_s = DataParallel{}.timeout_s;
   bool synchronized_batch_norm = false;
+  std::vector<std::string> leave_out;  // train fused: data-set kinds not trained on
 
   TrainRun Run() const {
     TrainRun run;
@@ -88,9 +91,12 @@ int TrainFusedModel(const TrainFlags& flags) {
   const TrainRun run = flags.Run();
   FusedTrainConfig config = LoadFusedTrainConfig(flags.config);
   if (!flags.output.empty()) config.output_dir = flags.output;
-  std::fprintf(stderr, "agronav train fused: %s, %zu source(s), %dx%d bins, input %dx%d, batch %d, %d threads -> %s%s%s\n",
-               config.architecture.c_str(), config.sources.size(), config.numangle, config.numrho, config.input.width,
-               config.input.height, config.batch_size, threads, config.output_dir.c_str(),
+  config.LeaveOut(flags.leave_out);
+  std::string left_out;
+  for (const std::string& kind : flags.leave_out) left_out += (left_out.empty() ? ", leaving out " : " and ") + kind;
+  std::fprintf(stderr, "agronav train fused: %s, %zu source(s)%s, %dx%d bins, input %dx%d, batch %d, %d threads -> %s%s%s\n",
+               config.architecture.c_str(), config.sources.size(), left_out.c_str(), config.numangle, config.numrho,
+               config.input.width, config.input.height, config.batch_size, threads, config.output_dir.c_str(),
                flags.resume ? " (resuming)" : "", RankNote(run).c_str());
   PrintSummary(TrainFused(config, run), "score (mean of row / boundary F and vegetation IoU)", run);
   return 0;
@@ -138,6 +144,9 @@ void AddTrainCommand(CLI::App& app, int& exit_code) {
       "fused", "Train the fused navigation network (segmentation + row and boundary lines in one pass); see "
                "configs/train_fused_*.yaml");
   AddRunFlags(*fused, *flags);
+  fused->add_option("--leave-out", flags->leave_out,
+                    "Data-set kind not to train on (crdld, synth, cwfid, peanut, ...; repeatable): a leave-one-set-out "
+                    "run, scored on that set's validation entries");
   fused->callback([flags, &exit_code] { exit_code = TrainFusedModel(*flags); });
 }
 

@@ -85,6 +85,11 @@ struct FusedTrainConfig {
 
   // Throws ConfigError naming the field and the rule.
   void Validate() const;
+  // Drops the training sources of these data-set kinds (crdld, synth, cwfid,
+  // ...) for a leave-one-set-out run; the validation sets stay, so their
+  // scores are those of sets never trained on. Throws ConfigError for a kind
+  // no source has, or where no source would remain.
+  void LeaveOut(const std::vector<std::string>& kinds);
 };
 
 // Reads a training config; unknown keys and wrong types are errors.

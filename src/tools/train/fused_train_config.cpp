@@ -2,6 +2,7 @@
 
 #include "agronav/classes.hpp"
 #include "agronav/error.hpp"
+#include "agronav/tools/datasets.hpp"
 #include "agronav/tools/fused_training.hpp"
 #include "core/yaml_section.hpp"
 
@@ -49,6 +50,16 @@ void FusedTrainConfig::Validate() const {
   if (!(threshold > 0 && threshold < 1)) fail("threshold", "must be in (0, 1)");
   if (validate_every < 1 || checkpoint_every < 1) fail("validate_every / checkpoint_every", "must be >= 1");
   if (output_dir.empty()) fail("output_dir", "must be set");
+}
+
+void FusedTrainConfig::LeaveOut(const std::vector<std::string>& kinds) {
+  for (const std::string& kind : kinds) {
+    const auto of_kind = [&](const FusedTrainSource& s) { return ParseDatasetSpec(s.dataset).kind == kind; };
+    const auto removed = std::remove_if(sources.begin(), sources.end(), of_kind);
+    if (removed == sources.end()) throw ConfigError("leave out " + kind + ": no training source is a " + kind + " set");
+    sources.erase(removed, sources.end());
+  }
+  if (sources.empty()) throw ConfigError("leave out: no training source would remain");
 }
 
 FusedTrainConfig LoadFusedTrainConfig(const std::string& path) {

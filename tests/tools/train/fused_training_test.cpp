@@ -253,6 +253,40 @@ TEST(TrainFused, InitFromStartsWhereTheEarlierModelEnded) {
   }
 }
 
+TEST(FusedTrainConfig, LeavingOutASetDropsItsSourcesAndKeepsItsValidation) {
+  FusedTrainConfig c;
+  c.sources = {{"crdld:a:train", 2.0, "excess-green"}, {"cwfid:b:train", 0.5, ""}, {"synth:c:train", 1.0, ""},
+               {"cwfid:d", 0.25, ""}};
+  c.validation_seg = {"cwfid:b:test"};
+  c.LeaveOut({"cwfid"});
+  ASSERT_EQ(c.sources.size(), 2u);
+  EXPECT_EQ(c.sources[0].dataset, "crdld:a:train");
+  EXPECT_EQ(c.sources[1].dataset, "synth:c:train");
+  EXPECT_EQ(c.validation_seg, std::vector<std::string>{"cwfid:b:test"});
+  c.LeaveOut({});
+  EXPECT_EQ(c.sources.size(), 2u);
+  EXPECT_THROW(
+      {
+        try {
+          c.LeaveOut({"peanut"});
+        } catch (const ConfigError& e) {
+          EXPECT_THAT(e.what(), HasSubstr("no training source is a peanut set"));
+          throw;
+        }
+      },
+      ConfigError);
+  EXPECT_THROW(
+      {
+        try {
+          c.LeaveOut({"crdld", "synth"});
+        } catch (const ConfigError& e) {
+          EXPECT_THAT(e.what(), HasSubstr("no training source would remain"));
+          throw;
+        }
+      },
+      ConfigError);
+}
+
 TEST(FusedTrainConfig, TheShippedRecipeLoads) {
   const FusedTrainConfig c =
       LoadFusedTrainConfig(std::string(AGRONAV_SOURCE_DIR) + "/configs/train_fused_mobilenetv3_small.yaml");
