@@ -12,6 +12,7 @@
 #include "nn/kernels/channel_mean.hpp"
 #include "nn/kernels/classified_up_step.hpp"
 #include "nn/kernels/depthwise_nhwc.hpp"
+#include "nn/kernels/guided_filter.hpp"
 #include "nn/kernels/quantized_map.hpp"
 
 namespace agronav {
@@ -196,6 +197,28 @@ void BM_LogitsToLabels(benchmark::State& state) {
   }
 }
 BENCHMARK(BM_LogitsToLabels)->Arg(0)->Arg(1)->ArgName("libtorch")->Unit(benchmark::kMillisecond);
+
+// The fused model's mask refinement at its 320x320 input: the guide's
+// statistics and range(0) class maps (a field frame has 2 or 3), 2 threads.
+void BM_GuidedFilter(benchmark::State& state) {
+  at::set_num_threads(2);
+  cv::Mat guide(320, 320, CV_8UC3);
+  cv::RNG rng(3);
+  rng.fill(guide, cv::RNG::UNIFORM, 0, 256);
+  std::vector<cv::Mat> maps(static_cast<size_t>(state.range(0)));
+  for (cv::Mat& m : maps) {
+    m.create(guide.size(), CV_32F);
+    rng.fill(m, cv::RNG::UNIFORM, 0.0, 1.0);
+  }
+  for (auto _ : state) {
+    const nn::GuidedFilter filter(guide, 4, 1e-4);
+    at::parallel_for(0, static_cast<int64_t>(maps.size()), 1, [&](int64_t begin, int64_t end) {
+      for (int64_t k = begin; k < end; ++k) filter.Apply(maps[static_cast<size_t>(k)]);
+    });
+    benchmark::DoNotOptimize(maps[0].data);
+  }
+}
+BENCHMARK(BM_GuidedFilter)->Arg(2)->Arg(8)->ArgName("maps")->Unit(benchmark::kMillisecond);
 
 }  // namespace
 }  // namespace agronav

@@ -38,6 +38,7 @@ add_executable(agronav_nn_tests
   nn/threading_test.cpp
   nn/kernels/add_resized_test.cpp
   nn/kernels/argmax_of_resized_test.cpp
+  nn/kernels/guided_filter_test.cpp
   nn/kernels/channel_mean_test.cpp
   nn/kernels/clamp_in_place_test.cpp
   nn/kernels/classified_up_step_test.cpp

@@ -9,6 +9,7 @@
 #pragma once
 
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -36,9 +37,21 @@ struct FusedModelInfo {
   HoughGrid grid() const { return {input, numangle, numrho}; }
 };
 
+// The class probabilities filtered with the frame as guide (a guided filter,
+// He, Sun and Tang 2013, colour guide) at the network's input size before the
+// labels are taken: each becomes a local linear function of the pixel's
+// colour, fitted over each window, so that the mask's edges follow the
+// image's rather than the head's stride-2 map.
+struct MaskRefinement {
+  int radius = 4;     // window (2 radius + 1)^2 pixels of the network's input (at most 64)
+  double eps = 1e-4;  // added to the window's colour covariance (colours in [0, 1]): larger, smoother
+};
+
 struct FusedModelOptions {
   HoughDecodeOptions decode;
   Precision precision = Precision::kFloat32;  // bf16: see precision.hpp
+  // nullopt: the labels of the resized class scores as they are.
+  std::optional<MaskRefinement> mask_refinement = MaskRefinement{};
 };
 
 // One frame's network outputs.

@@ -7,6 +7,7 @@
 #pragma once
 
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -14,6 +15,7 @@
 
 #include "agronav/classical.hpp"
 #include "agronav/geometry.hpp"
+#include "agronav/fused_model.hpp"
 #include "agronav/lane.hpp"
 #include "agronav/precision.hpp"
 #include "agronav/row_curve.hpp"
@@ -66,6 +68,10 @@ struct PipelineOptions {
   // again at this one (0: never): views the model is less sure of (a cab's,
   // the horizon in sight) still give their lane.
   double fused_fallback_threshold = 0.1;
+  // The fused model's class probabilities filtered with its input frame as
+  // guide before the labels are taken (FusedModelOptions::mask_refinement);
+  // nullopt: the labels of the resized scores.
+  std::optional<MaskRefinement> mask_refinement = MaskRefinement{};
   int max_lines = 0;            // keep the best-scoring lines; 0 = all
   Precision precision = Precision::kFloat32;  // of the networks (precision.hpp)
   // Frames wider than this are analysed at this width (aspect kept); results

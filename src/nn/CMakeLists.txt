@@ -21,6 +21,7 @@ agronav_library(agronav_nn nn
   kernels/classified_up_step.cpp
   kernels/depthwise_nhwc.cpp
   kernels/excitation_scale.cpp
+  kernels/guided_filter.cpp
   kernels/int8_weights.cpp
   kernels/quantized_map.cpp
 )

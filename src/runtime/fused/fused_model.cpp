@@ -1,15 +1,57 @@
 #include "agronav/fused_model.hpp"
 
+#include <array>
+#include <cstdint>
 #include <mutex>
+
+#include <ATen/Parallel.h>
 
 #include "agronav/error.hpp"
 
 #include "nn/kernels/argmax_of_resized.hpp"
+#include "nn/kernels/guided_filter.hpp"
 #include "nn/layers.hpp"
 #include "runtime/fused/fused_model_file.hpp"
 #include "runtime/lines/line_model_file.hpp"
 
 namespace agronav {
+namespace {
+
+// uint8 [H, W] of the frame: the class of the largest score, resized from
+// the network's input size (where the probabilities are refined). Only the
+// classes whose probability reaches half of 1 / K somewhere are refined and
+// chosen among: the largest of K probabilities is at least 1 / K, so the
+// others are never chosen without the filter either. A field frame has two
+// or three classes of eight; the refinement's time goes with their number.
+torch::Tensor Labels(const torch::Tensor& seg_logits, const cv::Mat& input_bgr, const std::array<int64_t, 2>& frame,
+                     const std::optional<MaskRefinement>& refinement) {
+  const std::array<int64_t, 2> input{input_bgr.rows, input_bgr.cols};
+  if (!refinement) return nn::ArgmaxOfResized(seg_logits, {input, frame})[0].contiguous();
+  // The head's probabilities at its own stride (a quarter of the input's
+  // pixels), those of the classes present, resized to the input.
+  const torch::Tensor coarse = torch::softmax(seg_logits.to(torch::kFloat).contiguous(), 1);
+  const int64_t classes = coarse.size(1);
+  const torch::Tensor present =
+      torch::nonzero(coarse[0].amax({1, 2}) >= 0.5 / static_cast<double>(classes)).flatten().contiguous();
+  const torch::Tensor probability =
+      nn::Resize(coarse.index_select(1, present), {input[0], input[1]}).contiguous();
+  const nn::GuidedFilter filter(input_bgr, refinement->radius, refinement->eps);
+  at::parallel_for(0, probability.size(1), 1, [&](int64_t begin, int64_t end) {
+    for (int64_t k = begin; k < end; ++k) {
+      cv::Mat map(input_bgr.rows, input_bgr.cols, CV_32F, probability[0][k].data_ptr<float>());
+      filter.Apply(map);
+    }
+  });
+  // Indices among the present classes, then the classes' own.
+  torch::Tensor labels = nn::ArgmaxOfResized(probability, {frame})[0].contiguous();
+  std::array<std::uint8_t, 256> class_of{};
+  for (int64_t k = 0; k < present.size(0); ++k) class_of[static_cast<size_t>(k)] = static_cast<std::uint8_t>(present[k].item<int64_t>());
+  std::uint8_t* label = labels.data_ptr<std::uint8_t>();
+  for (int64_t i = 0; i < labels.numel(); ++i) label[i] = class_of[label[i]];
+  return labels;
+}
+
+}  // namespace
 
 struct FusedModel::Impl {
   FusedModelFile model;
@@ -39,8 +81,8 @@ FusedAnalysis FusedModel::Analyse(const cv::Mat& frame_bgr) const {
   torch::InferenceMode inference;
   const FusedModelInfo& info = impl_->model.info;
   nn::FusedNetworkImpl& network = *impl_->model.network;
-  const torch::Tensor x = LineBatch({ResizeForLines(frame_bgr, info.input)}, /*channels_last=*/true)
-                              .to(nn::WeightType(network));
+  const cv::Mat input_bgr = ResizeForLines(frame_bgr, info.input);
+  const torch::Tensor x = LineBatch({input_bgr}, /*channels_last=*/true).to(nn::WeightType(network));
   nn::FusedOutputs out;
   {
     const std::lock_guard<std::mutex> lock(impl_->forward);
@@ -49,8 +91,7 @@ FusedAnalysis FusedModel::Analyse(const cv::Mat& frame_bgr) const {
   FusedAnalysis analysis;
   analysis.frame = {frame_bgr.cols, frame_bgr.rows};
   const torch::Tensor labels =
-      nn::ArgmaxOfResized(out.seg_logits, {{info.input.height, info.input.width}, {frame_bgr.rows, frame_bgr.cols}})[0]
-          .contiguous();
+      Labels(out.seg_logits, input_bgr, {frame_bgr.rows, frame_bgr.cols}, impl_->options.mask_refinement);
   analysis.labels = cv::Mat(frame_bgr.rows, frame_bgr.cols, CV_8UC1, labels.data_ptr<std::uint8_t>()).clone();
   const torch::Tensor probability = torch::sigmoid(out.hough_logits[0]).contiguous();
   for (int64_t k = 0; k < probability.size(0); ++k)

@@ -93,6 +93,9 @@ void PipelineOptions::Validate() const {
     throw ConfigError("line_threshold = " + std::to_string(line_threshold) + ": must be in (0, 1)");
   if (!(fused_threshold > 0 && fused_threshold < 1))
     throw ConfigError("fused_threshold = " + std::to_string(fused_threshold) + ": must be in (0, 1)");
+  if (mask_refinement && (mask_refinement->radius < 1 || mask_refinement->radius > 64 || !(mask_refinement->eps > 0)))
+    throw ConfigError("mask_refinement: radius must be in [1, 64] and eps > 0 (radius " +
+                      std::to_string(mask_refinement->radius) + ", eps " + std::to_string(mask_refinement->eps) + ")");
   if (!(fused_fallback_threshold >= 0 && fused_fallback_threshold < 1))
     throw ConfigError("fused_fallback_threshold = " + std::to_string(fused_fallback_threshold) +
                       ": must be in [0, 1) (0: no second reading)");
@@ -117,6 +120,7 @@ Pipeline::Pipeline(PipelineOptions options) : options_(std::move(options)) {
     fused.decode = decode;
     fused.decode.threshold = options_.fused_threshold;
     fused.precision = options_.precision;
+    fused.mask_refinement = options_.mask_refinement;
     fused_ = FusedModel::Load(options_.model.empty() ? DefaultModelPath() : options_.model, fused);
     fused_line_kind_ = options_.line_kind.empty() ? fused_->info().default_line_kind : options_.line_kind;
   } else if (options_.method == Method::kLearned) {

@@ -26,6 +26,14 @@ PipelineOptions ReadPipelineOptions(Section& top, const std::string& path) {
   top.Read("line_threshold", options.line_threshold);
   top.Read("fused_threshold", options.fused_threshold);
   top.Read("fused_fallback_threshold", options.fused_fallback_threshold);
+  Section refinement = top.Child("mask_refinement");
+  bool refine = options.mask_refinement.has_value();
+  MaskRefinement filter = options.mask_refinement.value_or(MaskRefinement{});
+  refinement.Read("enabled", refine);
+  refinement.Read("radius", filter.radius);
+  refinement.Read("eps", filter.eps);
+  refinement.RejectUnknown();
+  options.mask_refinement = refine ? std::optional<MaskRefinement>(filter) : std::nullopt;
   top.Read("max_lines", options.max_lines);
   std::string precision = ToString(options.precision);
   top.Read("precision", precision);

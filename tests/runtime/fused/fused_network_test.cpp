@@ -11,7 +11,11 @@
 #include "agronav/error.hpp"
 #include "agronav/fused_model.hpp"
 #include "agronav/precision.hpp"
+#include "nn/kernels/argmax_of_resized.hpp"
+#include "nn/kernels/guided_filter.hpp"
+#include "nn/layers.hpp"
 #include "runtime/fused/fused_model_file.hpp"
+#include "runtime/lines/line_model_file.hpp"
 #include "test_support.hpp"
 
 namespace agronav {
@@ -128,12 +132,25 @@ TEST(FusedNetwork, UnknownArchitectureNamesTheKnownOnes) {
   }
 }
 
-TEST(FusedModelFile, RoundTripGivesTheSameAnalysis) {
-  const std::string dir = test::ScratchDir();
+// A model small enough to run in a test: 20 x 24 bins, 96x64 input.
+FusedModelInfo SmallModelInfo() {
   FusedModelInfo info;
   info.numangle = 20;
   info.numrho = 24;
   info.input = {96, 64};
+  return info;
+}
+
+// A 160x90 frame of uniform noise.
+cv::Mat NoiseFrame() {
+  cv::Mat frame(90, 160, CV_8UC3);
+  cv::randu(frame, 0, 255);
+  return frame;
+}
+
+TEST(FusedModelFile, RoundTripGivesTheSameAnalysis) {
+  const std::string dir = test::ScratchDir();
+  FusedModelInfo info = SmallModelInfo();
   info.default_line_kind = "boundary";
   torch::manual_seed(4);
   FusedModelFile model = MakeFusedModel(info);
@@ -144,8 +161,7 @@ TEST(FusedModelFile, RoundTripGivesTheSameAnalysis) {
   EXPECT_EQ(loaded->info().default_line_kind, "boundary");
   EXPECT_EQ(loaded->info().parameters, model.info.parameters);
 
-  cv::Mat frame(90, 160, CV_8UC3);
-  cv::randu(frame, 0, 255);
+  const cv::Mat frame = NoiseFrame();
   const FusedAnalysis a = loaded->Analyse(frame);
   ASSERT_EQ(a.labels.size(), frame.size());
   ASSERT_EQ(a.hough.size(), 2u);
@@ -175,23 +191,86 @@ TEST(FusedModelFile, RoundTripGivesTheSameAnalysis) {
   }
 }
 
+// The labels: with mask_refinement off, the class of the largest resized
+// logit; on, the same steps written out here (the guided filter itself is
+// held to the algorithm by tests/nn/kernels/guided_filter_test.cpp): the
+// probabilities of the classes present, resized to the input, filtered with
+// the input frame as guide, then their argmax at the frame's size.
+TEST(FusedModelFile, RefinedLabelsAreTheArgmaxOfTheGuidedFilteredProbabilities) {
+  const std::string dir = test::ScratchDir();
+  FusedModelInfo info = SmallModelInfo();
+  torch::manual_seed(6);
+  FusedModelFile model = MakeFusedModel(info);
+  cv::Mat frame = NoiseFrame();
+  cv::GaussianBlur(frame, frame, cv::Size(9, 9), 3);  // regions, not noise: the filter has edges to follow
+  const cv::Mat input = ResizeForLines(frame, info.input);
+  {
+    // Classes 1 and 2 alone present, about as likely as each other: the
+    // labels must map the present classes' indices back to theirs.
+    torch::NoGradGuard no_grad;
+    model.network->eval();
+    const torch::Tensor logits = model.network->forward(LineBatch({input}, false)).seg_logits;
+    const float tie = (logits[0][1] - logits[0][2]).median().item<float>();
+    torch::Tensor bias = model.network->named_parameters()["decode_head.conv_seg.bias"];
+    bias[2] += tie;
+    for (int64_t k : {0, 3, 4, 5, 6, 7}) bias[k] -= 30;
+  }
+  SaveFusedModel(model, dir + "/m.agronav");
+
+  FusedModelFile reference = LoadFusedModel(dir + "/m.agronav");
+  reference.network->eval();
+  torch::NoGradGuard no_grad;
+  const torch::Tensor logits = reference.network->forward(LineBatch({input}, false)).seg_logits.contiguous();
+  const torch::Tensor coarse = torch::softmax(logits, 1);
+  const torch::Tensor peak = coarse[0].amax({1, 2});
+  std::vector<int64_t> present;
+  for (int64_t k = 0; k < coarse.size(1); ++k)
+    if (peak[k].item<float>() >= 0.5f / static_cast<float>(coarse.size(1))) present.push_back(k);
+  ASSERT_EQ(present, (std::vector<int64_t>{1, 2}));
+  const torch::Tensor probability =
+      nn::Resize(coarse.index_select(1, torch::tensor(present)), {info.input.height, info.input.width}).contiguous();
+  {
+    const nn::GuidedFilter filter(input, 4, 1e-4);  // gone before the model's own (one at a time on a thread)
+    for (int64_t k = 0; k < probability.size(1); ++k) {
+      cv::Mat map(input.rows, input.cols, CV_32F, probability[0][k].data_ptr<float>());
+      filter.Apply(map);
+    }
+  }
+  const torch::Tensor expected_index = nn::ArgmaxOfResized(probability, {{frame.rows, frame.cols}})[0].contiguous();
+  const torch::Tensor plain = nn::ArgmaxOfResized(logits, {{info.input.height, info.input.width}, {frame.rows, frame.cols}})[0];
+
+  const FusedAnalysis refined = FusedModel::Load(dir + "/m.agronav")->Analyse(frame);
+  FusedModelOptions off;
+  off.mask_refinement = std::nullopt;
+  const FusedAnalysis unrefined = FusedModel::Load(dir + "/m.agronav", off)->Analyse(frame);
+  int differ = 0, refined_differ = 0;
+  for (int y = 0; y < frame.rows; ++y)
+    for (int x = 0; x < frame.cols; ++x) {
+      const auto index = expected_index[y][x].item<std::uint8_t>();
+      refined_differ += refined.labels.at<std::uint8_t>(y, x) != present[index];
+      differ += unrefined.labels.at<std::uint8_t>(y, x) != plain[y][x].item<std::uint8_t>();
+    }
+  // The inference form (folded batch norm, channels-last) rounds otherwise:
+  // a few labels at near-ties may differ.
+  EXPECT_LT(refined_differ, frame.total() / 200);
+  EXPECT_LT(differ, frame.total() / 200);
+  // And the refinement changes labels (else this test would not see it).
+  EXPECT_GT(cv::countNonZero(refined.labels != unrefined.labels), 0);
+}
+
 // bf16 (where the route has bfloat16 units) keeps the fused outputs close
 // to fp32: labels agree almost everywhere, Hough maps within a few percent.
 TEST(FusedModelFile, BFloat16FollowsFloat32) {
   if (!CpuHasBFloat16()) GTEST_SKIP() << "bf16 is emulated on this route (no bfloat16 units): nothing to compare";
   const std::string dir = test::ScratchDir();
-  FusedModelInfo info;
-  info.numangle = 20;
-  info.numrho = 24;
-  info.input = {96, 64};
+  FusedModelInfo info = SmallModelInfo();
   torch::manual_seed(5);
   FusedModelFile model = MakeFusedModel(info);
   SaveFusedModel(model, dir + "/m.agronav");
   FusedModelOptions bf16;
   bf16.precision = Precision::kBFloat16;
   const auto a = FusedModel::Load(dir + "/m.agronav"), b = FusedModel::Load(dir + "/m.agronav", bf16);
-  cv::Mat frame(90, 160, CV_8UC3);
-  cv::randu(frame, 0, 255);
+  const cv::Mat frame = NoiseFrame();
   const FusedAnalysis fa = a->Analyse(frame), fb = b->Analyse(frame);
   EXPECT_GT(cv::countNonZero(fa.labels == fb.labels), 0.9 * frame.total());
   for (size_t k = 0; k < fa.hough.size(); ++k)
