@@ -1,12 +1,13 @@
 #include "nn/kernels/guided_filter.hpp"
 
 #include <algorithm>
+#include <cstdint>
 #include <memory>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 #include <ATen/Parallel.h>
-
 
 #include "agronav/error.hpp"
 
@@ -196,7 +197,8 @@ GuidedFilter::Guide::Guide(const cv::Mat& bgr, int window_radius, double eps)
 }
 
 GuidedFilter::GuidedFilter(const cv::Mat& guide, int radius, double eps) {
-  if (guide.type() != CV_8UC3 || guide.empty()) throw InputError("guided filter: the guide must be a non-empty 8-bit 3-channel image");
+  if (guide.type() != CV_8UC3 || guide.empty())
+    throw InputError("guided filter: the guide must be a non-empty 8-bit 3-channel image");
   if (radius < 1 || !(eps > 0))
     throw ConfigError("guided filter: radius must be >= 1 and eps > 0 (radius " + std::to_string(radius) + ", eps " +
                       std::to_string(eps) + ")");
@@ -232,7 +234,8 @@ void GuidedFilter::Apply(cv::Mat& map) const {
   for (int y = 0; y < h; ++y) {
     float* q = map.ptr<float>(y);
     const int row = y * w;
-    for (int x = 0; x < w; ++x) q[x] = a0[row + x] * c0[row + x] + a1[row + x] * c1[row + x] + a2[row + x] * c2[row + x] + b[row + x];
+    for (int x = 0; x < w; ++x)
+      q[x] = a0[row + x] * c0[row + x] + a1[row + x] * c1[row + x] + a2[row + x] * c2[row + x] + b[row + x];
   }
 }
 

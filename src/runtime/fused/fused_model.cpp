@@ -45,7 +45,8 @@ torch::Tensor Labels(const torch::Tensor& seg_logits, const cv::Mat& input_bgr, 
   // Indices among the present classes, then the classes' own.
   torch::Tensor labels = nn::ArgmaxOfResized(probability, {frame})[0].contiguous();
   std::array<std::uint8_t, 256> class_of{};
-  for (int64_t k = 0; k < present.size(0); ++k) class_of[static_cast<size_t>(k)] = static_cast<std::uint8_t>(present[k].item<int64_t>());
+  for (int64_t k = 0; k < present.size(0); ++k)
+    class_of[static_cast<size_t>(k)] = static_cast<std::uint8_t>(present[k].item<int64_t>());
   std::uint8_t* label = labels.data_ptr<std::uint8_t>();
   for (int64_t i = 0; i < labels.numel(); ++i) label[i] = class_of[label[i]];
   return labels;
