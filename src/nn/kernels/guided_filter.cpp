@@ -10,6 +10,7 @@
 #include <ATen/Parallel.h>
 
 #include "agronav/error.hpp"
+#include "nn/routed_loop.hpp"
 
 namespace agronav::nn {
 namespace {
@@ -55,95 +56,109 @@ class Planes {
 // Window means of a plane, border pixels repeated: running sums down the
 // columns, then the sums along each row by doubling (sums of 1, 2, 4, ...
 // neighbours, of which the window's length takes its binary digits: 4
-// passes for 9 taps). Every loop runs over contiguous floats (vectorised).
+// passes for 9 taps). Every loop runs over contiguous floats (vectorised,
+// built per route). padded, doubled: w + 2 r floats; total: w.
+struct WindowMeanLoop {
+  static AGRONAV_LOOP_BODY void Run(const float* in, float* out, int h, int w, int r, float* padded, float* doubled,
+                                    float* total) {
+    const int length = 2 * r + 1, padded_size = w + 2 * r;
+    auto row = [&](int y) { return in + static_cast<size_t>(std::clamp(y, 0, h - 1)) * w; };
+    float* column_sum = padded + r;
+    std::fill(column_sum, column_sum + w, 0.0f);
+    for (int d = -r; d <= r; ++d) {
+      const float* source = row(d);
+      for (int x = 0; x < w; ++x) column_sum[x] += source[x];
+    }
+    const float scale = 1.0f / static_cast<float>(length * length);
+    for (int y = 0; y < h; ++y) {
+      std::fill(padded, padded + r, column_sum[0]);
+      std::fill(padded + r + w, padded + padded_size, column_sum[w - 1]);
+      // out[x] = scale * (padded[x] + ... + padded[x + length - 1]).
+      std::fill(total, total + w, 0.0f);
+      std::copy(padded, padded + padded_size, doubled);  // sums of 1
+      int offset = 0;
+      for (int span = 1; span <= length; span *= 2) {
+        if (length & span) {  // this digit: the next `span` taps
+          const float* d = doubled + offset;
+          for (int x = 0; x < w; ++x) total[x] += d[x];
+          offset += span;
+        }
+        if (span * 2 > length) break;
+        const int n = padded_size - 2 * span + 1;  // sums of 2 span that stay inside
+        for (int x = 0; x < n; ++x) doubled[x] += doubled[x + span];
+      }
+      float* o = out + static_cast<size_t>(y) * w;
+      for (int x = 0; x < w; ++x) o[x] = total[x] * scale;
+      const float* enter = row(y + r + 1);
+      const float* leave = row(y - r);
+      for (int x = 0; x < w; ++x) column_sum[x] += enter[x] - leave[x];
+    }
+  }
+};
+
 class WindowMean {
  public:
-  WindowMean(int h, int w, int radius)
-      : h_(h), w_(w), r_(radius), length_(2 * radius + 1), padded_(w + 2 * radius), doubled_(padded_.size()),
-        total_(w) {}
+  WindowMean(int h, int w, int radius, KernelRoute route)
+      : h_(h), w_(w), r_(radius), padded_(w + 2 * radius), doubled_(padded_.size()), total_(w),
+        loop_(RoutedLoop<WindowMeanLoop>(route)) {}
 
   void operator()(const float* in, float* out) {
-    auto row = [&](int y) { return in + static_cast<size_t>(std::clamp(y, 0, h_ - 1)) * w_; };
-    float* column_sum = padded_.data() + r_;
-    std::fill(column_sum, column_sum + w_, 0.0f);
-    for (int d = -r_; d <= r_; ++d) {
-      const float* r = row(d);
-      for (int x = 0; x < w_; ++x) column_sum[x] += r[x];
-    }
-    const float scale = 1.0f / static_cast<float>(length_ * length_);
-    for (int y = 0; y < h_; ++y) {
-      std::fill(padded_.begin(), padded_.begin() + r_, column_sum[0]);
-      std::fill(padded_.begin() + r_ + w_, padded_.end(), column_sum[w_ - 1]);
-      RowSums(out + static_cast<size_t>(y) * w_, scale);
-      const float* enter = row(y + r_ + 1);
-      const float* leave = row(y - r_);
-      for (int x = 0; x < w_; ++x) column_sum[x] += enter[x] - leave[x];
-    }
+    loop_(in, out, h_, w_, r_, padded_.data(), doubled_.data(), total_.data());
   }
 
  private:
-  // out[x] = scale * (padded[x] + ... + padded[x + length - 1]).
-  void RowSums(float* out, float scale) {
-    std::fill(total_.begin(), total_.end(), 0.0f);
-    std::copy(padded_.begin(), padded_.end(), doubled_.begin());  // sums of 1
-    int offset = 0;
-    for (int span = 1; span <= length_; span *= 2) {
-      if (length_ & span) {  // this digit: the next `span` taps
-        const float* d = doubled_.data() + offset;
-        for (int x = 0; x < w_; ++x) total_[x] += d[x];
-        offset += span;
-      }
-      if (span * 2 > length_) break;
-      const int n = static_cast<int>(padded_.size()) - 2 * span + 1;  // sums of 2 span that stay inside
-      float* d = doubled_.data();
-      for (int x = 0; x < n; ++x) d[x] += d[x + span];
-    }
-    for (int x = 0; x < w_; ++x) out[x] = total_[x] * scale;
-  }
-
-  int h_, w_, r_, length_;
+  int h_, w_, r_;
   std::vector<float> padded_, doubled_, total_;
+  decltype(RoutedLoop<WindowMeanLoop>(KernelRoute::kPortable)) loop_;
 };
 
 // The inverse of each window's regularised colour covariance, from the
 // window means of the colour (m) and of its products (r): the adjugate over
 // the determinant (positive definite: eps > 0). Plain arrays, so that the
 // loop vectorises.
-void InvertCovariances(const float* __restrict m0, const float* __restrict m1, const float* __restrict m2,
-                       const float* __restrict r00, const float* __restrict r01, const float* __restrict r02,
-                       const float* __restrict r11, const float* __restrict r12, const float* __restrict r22, float e,
-                       int n, float* __restrict i00, float* __restrict i01, float* __restrict i02,
-                       float* __restrict i11, float* __restrict i12, float* __restrict i22) {
-  for (int i = 0; i < n; ++i) {
-    const float s00 = r00[i] - m0[i] * m0[i] + e, s01 = r01[i] - m0[i] * m1[i], s02 = r02[i] - m0[i] * m2[i];
-    const float s11 = r11[i] - m1[i] * m1[i] + e, s12 = r12[i] - m1[i] * m2[i], s22 = r22[i] - m2[i] * m2[i] + e;
-    const float c00 = s11 * s22 - s12 * s12, c01 = s02 * s12 - s01 * s22, c02 = s01 * s12 - s02 * s11;
-    const float c11 = s00 * s22 - s02 * s02, c12 = s01 * s02 - s00 * s12, c22 = s00 * s11 - s01 * s01;
-    const float scale = 1.0f / (s00 * c00 + s01 * c01 + s02 * c02);
-    i00[i] = c00 * scale, i01[i] = c01 * scale, i02[i] = c02 * scale;
-    i11[i] = c11 * scale, i12[i] = c12 * scale, i22[i] = c22 * scale;
+struct InvertCovariances {
+  static AGRONAV_LOOP_BODY void Run(const float* __restrict m0, const float* __restrict m1,
+                                    const float* __restrict m2, const float* __restrict r00,
+                                    const float* __restrict r01, const float* __restrict r02,
+                                    const float* __restrict r11, const float* __restrict r12,
+                                    const float* __restrict r22, float e, int n, float* __restrict i00,
+                                    float* __restrict i01, float* __restrict i02, float* __restrict i11,
+                                    float* __restrict i12, float* __restrict i22) {
+    for (int i = 0; i < n; ++i) {
+      const float s00 = r00[i] - m0[i] * m0[i] + e, s01 = r01[i] - m0[i] * m1[i], s02 = r02[i] - m0[i] * m2[i];
+      const float s11 = r11[i] - m1[i] * m1[i] + e, s12 = r12[i] - m1[i] * m2[i], s22 = r22[i] - m2[i] * m2[i] + e;
+      const float c00 = s11 * s22 - s12 * s12, c01 = s02 * s12 - s01 * s22, c02 = s01 * s12 - s02 * s11;
+      const float c11 = s00 * s22 - s02 * s02, c12 = s01 * s02 - s00 * s12, c22 = s00 * s11 - s01 * s01;
+      const float scale = 1.0f / (s00 * c00 + s01 * c01 + s02 * c02);
+      i00[i] = c00 * scale, i01[i] = c01 * scale, i02[i] = c02 * scale;
+      i11[i] = c11 * scale, i12[i] = c12 * scale, i22[i] = c22 * scale;
+    }
   }
-}
+};
 
 // Each window's least-squares fit of the map on the colour: a = inverse
 // covariance x (mean(colour x map) - mean(colour) mean(map)), b = mean(map) -
 // a . mean(colour).
-void FitWindows(const float* __restrict m0, const float* __restrict m1, const float* __restrict m2,
-                const float* __restrict i00, const float* __restrict i01, const float* __restrict i02,
-                const float* __restrict i11, const float* __restrict i12, const float* __restrict i22,
-                const float* __restrict mean_cp0, const float* __restrict mean_cp1, const float* __restrict mean_cp2,
-                const float* __restrict mean_p, int n, float* __restrict a0, float* __restrict a1,
-                float* __restrict a2, float* __restrict b) {
-  for (int i = 0; i < n; ++i) {
-    const float v0 = mean_cp0[i] - m0[i] * mean_p[i], v1 = mean_cp1[i] - m1[i] * mean_p[i];
-    const float v2 = mean_cp2[i] - m2[i] * mean_p[i];
-    const float x0 = i00[i] * v0 + i01[i] * v1 + i02[i] * v2;
-    const float x1 = i01[i] * v0 + i11[i] * v1 + i12[i] * v2;
-    const float x2 = i02[i] * v0 + i12[i] * v1 + i22[i] * v2;
-    a0[i] = x0, a1[i] = x1, a2[i] = x2;
-    b[i] = mean_p[i] - (x0 * m0[i] + x1 * m1[i] + x2 * m2[i]);
+struct FitWindows {
+  static AGRONAV_LOOP_BODY void Run(const float* __restrict m0, const float* __restrict m1,
+                                    const float* __restrict m2, const float* __restrict i00,
+                                    const float* __restrict i01, const float* __restrict i02,
+                                    const float* __restrict i11, const float* __restrict i12,
+                                    const float* __restrict i22, const float* __restrict mean_cp0,
+                                    const float* __restrict mean_cp1, const float* __restrict mean_cp2,
+                                    const float* __restrict mean_p, int n, float* __restrict a0,
+                                    float* __restrict a1, float* __restrict a2, float* __restrict b) {
+    for (int i = 0; i < n; ++i) {
+      const float v0 = mean_cp0[i] - m0[i] * mean_p[i], v1 = mean_cp1[i] - m1[i] * mean_p[i];
+      const float v2 = mean_cp2[i] - m2[i] * mean_p[i];
+      const float x0 = i00[i] * v0 + i01[i] * v1 + i02[i] * v2;
+      const float x1 = i01[i] * v0 + i11[i] * v1 + i12[i] * v2;
+      const float x2 = i02[i] * v0 + i12[i] * v1 + i22[i] * v2;
+      a0[i] = x0, a1[i] = x1, a2[i] = x2;
+      b[i] = mean_p[i] - (x0 * m0[i] + x1 * m1[i] + x2 * m2[i]);
+    }
   }
-}
+};
 
 }  // namespace
 
@@ -152,12 +167,14 @@ void FitWindows(const float* __restrict m0, const float* __restrict m1, const fl
 // triangle, row by row).
 struct GuidedFilter::Guide {
   int radius;
+  KernelRoute route;
   Planes colour, mean, inverse_covariance;
-  Guide(const cv::Mat& bgr, int radius, double eps);
+  Guide(const cv::Mat& bgr, int radius, double eps, KernelRoute route);
 };
 
-GuidedFilter::Guide::Guide(const cv::Mat& bgr, int window_radius, double eps)
+GuidedFilter::Guide::Guide(const cv::Mat& bgr, int window_radius, double eps, KernelRoute kernel_route)
     : radius(window_radius),
+      route(kernel_route),
       colour(Use::kColour, 3, bgr.rows, bgr.cols),
       mean(Use::kMean, 3, bgr.rows, bgr.cols),
       inverse_covariance(Use::kInverseCovariance, 6, bgr.rows, bgr.cols) {
@@ -173,7 +190,7 @@ GuidedFilter::Guide::Guide(const cv::Mat& bgr, int window_radius, double eps)
   // The window means of the 3 colours and their 6 products, a plane a task.
   at::parallel_for(0, 9, 1, [&](int64_t begin, int64_t end) {
     static const int pairs[6][2] = {{0, 0}, {0, 1}, {0, 2}, {1, 1}, {1, 2}, {2, 2}};
-    WindowMean window(h, w, radius);
+    WindowMean window(h, w, radius, route);
     for (int64_t task = begin; task < end; ++task) {
       if (task < 3) {
         window(colour[static_cast<int>(task)], mean[static_cast<int>(task)]);
@@ -188,21 +205,22 @@ GuidedFilter::Guide::Guide(const cv::Mat& bgr, int window_radius, double eps)
   });
   at::parallel_for(0, h, 16, [&](int64_t begin, int64_t end) {
     const size_t i = static_cast<size_t>(begin) * w;
-    InvertCovariances(mean[0] + i, mean[1] + i, mean[2] + i, correlation[0] + i, correlation[1] + i,
+    RoutedLoop<InvertCovariances>(route)(mean[0] + i, mean[1] + i, mean[2] + i, correlation[0] + i, correlation[1] + i,
                       correlation[2] + i, correlation[3] + i, correlation[4] + i, correlation[5] + i,
-                      static_cast<float>(eps), static_cast<int>((end - begin) * w), inverse_covariance[0] + i,
-                      inverse_covariance[1] + i, inverse_covariance[2] + i, inverse_covariance[3] + i,
-                      inverse_covariance[4] + i, inverse_covariance[5] + i);
+                                         static_cast<float>(eps), static_cast<int>((end - begin) * w),
+                                         inverse_covariance[0] + i, inverse_covariance[1] + i,
+                                         inverse_covariance[2] + i, inverse_covariance[3] + i,
+                                         inverse_covariance[4] + i, inverse_covariance[5] + i);
   });
 }
 
-GuidedFilter::GuidedFilter(const cv::Mat& guide, int radius, double eps) {
+GuidedFilter::GuidedFilter(const cv::Mat& guide, int radius, double eps, KernelRoute route) {
   if (guide.type() != CV_8UC3 || guide.empty())
     throw InputError("guided filter: the guide must be a non-empty 8-bit 3-channel image");
   if (radius < 1 || !(eps > 0))
     throw ConfigError("guided filter: radius must be >= 1 and eps > 0 (radius " + std::to_string(radius) + ", eps " +
                       std::to_string(eps) + ")");
-  guide_ = std::make_unique<Guide>(guide, radius, eps);
+  guide_ = std::make_unique<Guide>(guide, radius, eps, route);
 }
 
 GuidedFilter::~GuidedFilter() = default;
@@ -212,7 +230,7 @@ void GuidedFilter::Apply(cv::Mat& map) const {
   const int h = g.colour.h, w = g.colour.w, n = h * w;
   if (map.type() != CV_32FC1 || map.rows != h || map.cols != w)
     throw InputError("guided filter: the map must be CV_32FC1 of the guide's size");
-  WindowMean window(h, w, g.radius);
+  WindowMean window(h, w, g.radius, g.route);
   Planes joint(Use::kJoint, 4, h, w), model(Use::kModel, 4, h, w);
   // The window means of colour x map and of the map, then each window's fit.
   for (int y = 0; y < h; ++y) std::copy_n(map.ptr<float>(y), w, joint[3] + y * w);
@@ -225,8 +243,8 @@ void GuidedFilter::Apply(cv::Mat& map) const {
   for (int k = 0; k < 4; ++k) window(joint[k], model[k]);
   const Planes& m = g.mean;
   const Planes& inv = g.inverse_covariance;
-  FitWindows(m[0], m[1], m[2], inv[0], inv[1], inv[2], inv[3], inv[4], inv[5], model[0], model[1], model[2], model[3],
-             n, joint[0], joint[1], joint[2], joint[3]);
+  RoutedLoop<FitWindows>(g.route)(m[0], m[1], m[2], inv[0], inv[1], inv[2], inv[3], inv[4], inv[5], model[0],
+                                  model[1], model[2], model[3], n, joint[0], joint[1], joint[2], joint[3]);
   // q = mean(a) . colour + mean(b).
   for (int k = 0; k < 4; ++k) window(joint[k], model[k]);
   const float *c0 = g.colour[0], *c1 = g.colour[1], *c2 = g.colour[2];

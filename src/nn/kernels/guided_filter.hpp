@@ -11,6 +11,8 @@
 
 #include <opencv2/core.hpp>
 
+#include "nn/kernel_route.hpp"
+
 namespace agronav::nn {
 
 // guide: CV_8UC3 (any channel order); its window statistics are computed
@@ -22,7 +24,7 @@ namespace agronav::nn {
 // (a second throws std::logic_error).
 class GuidedFilter {
  public:
-  GuidedFilter(const cv::Mat& guide, int radius, double eps);
+  GuidedFilter(const cv::Mat& guide, int radius, double eps, KernelRoute route = FastestRoute());
   ~GuidedFilter();
   GuidedFilter(const GuidedFilter&) = delete;
   GuidedFilter& operator=(const GuidedFilter&) = delete;

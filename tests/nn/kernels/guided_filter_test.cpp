@@ -8,6 +8,7 @@
 #include <opencv2/core.hpp>
 
 #include "agronav/error.hpp"
+#include "nn_test_support.hpp"
 
 namespace agronav::nn {
 namespace {
@@ -57,7 +58,10 @@ cv::Mat BruteForceGuidedFilter(const cv::Mat& guide, const cv::Mat& map, int r, 
   return q;
 }
 
-TEST(GuidedFilter, EqualsTheAlgorithmWrittenOut) {
+// On every route the CPU runs (the loops are built per route).
+class GuidedFilterRoute : public test::KernelRouteTest {};
+
+TEST_P(GuidedFilterRoute, EqualsTheAlgorithmWrittenOut) {
   cv::RNG rng(11);
   cv::Mat guide(23, 31, CV_8UC3);
   rng.fill(guide, cv::RNG::UNIFORM, 0, 256);
@@ -67,7 +71,7 @@ TEST(GuidedFilter, EqualsTheAlgorithmWrittenOut) {
     rng.fill(m, cv::RNG::UNIFORM, 0.0, 1.0);
   }
   for (const auto& [radius, eps] : std::vector<std::pair<int, double>>{{1, 1e-2}, {2, 1e-4}, {4, 1e-3}}) {
-    const GuidedFilter filter(guide, radius, eps);
+    const GuidedFilter filter(guide, radius, eps, GetParam());
     for (size_t k = 0; k < maps.size(); ++k) {
       cv::Mat filtered = maps[k].clone();
       filter.Apply(filtered);
@@ -76,6 +80,8 @@ TEST(GuidedFilter, EqualsTheAlgorithmWrittenOut) {
     }
   }
 }
+
+INSTANTIATE_TEST_SUITE_P(Routes, GuidedFilterRoute, test::EveryKernelRoute(), test::KernelRouteName);
 
 // A blurred step of the scores over a sharp step of colour comes back sharp:
 // what the filter is for (a network's smooth edge on the image's edge).
