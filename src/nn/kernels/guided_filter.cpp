@@ -178,7 +178,6 @@ GuidedFilter::Guide::Guide(const cv::Mat& bgr, int window_radius, double eps, Ke
       colour(Use::kColour, 3, bgr.rows, bgr.cols),
       mean(Use::kMean, 3, bgr.rows, bgr.cols),
       inverse_covariance(Use::kInverseCovariance, 6, bgr.rows, bgr.cols) {
-  const int radius = window_radius;
   const int h = bgr.rows, w = bgr.cols;
   for (int y = 0; y < h; ++y) {
     const std::uint8_t* p = bgr.ptr<std::uint8_t>(y);
@@ -205,8 +204,9 @@ GuidedFilter::Guide::Guide(const cv::Mat& bgr, int window_radius, double eps, Ke
   });
   at::parallel_for(0, h, 16, [&](int64_t begin, int64_t end) {
     const size_t i = static_cast<size_t>(begin) * w;
-    RoutedLoop<InvertCovariances>(route)(mean[0] + i, mean[1] + i, mean[2] + i, correlation[0] + i, correlation[1] + i,
-                      correlation[2] + i, correlation[3] + i, correlation[4] + i, correlation[5] + i,
+    RoutedLoop<InvertCovariances>(route)(mean[0] + i, mean[1] + i, mean[2] + i, correlation[0] + i,
+                                         correlation[1] + i, correlation[2] + i, correlation[3] + i,
+                                         correlation[4] + i, correlation[5] + i,
                                          static_cast<float>(eps), static_cast<int>((end - begin) * w),
                                          inverse_covariance[0] + i, inverse_covariance[1] + i,
                                          inverse_covariance[2] + i, inverse_covariance[3] + i,
