@@ -17,8 +17,10 @@ option(AGRONAV_BUILD_BENCHMARKS "Build the Google Benchmark targets" ON)
 option(AGRONAV_SANITIZE "Build with address and undefined-behaviour sanitizers" OFF)
 option(AGRONAV_SANITIZE_THREADS "Build with ThreadSanitizer (scripts/setup.sh test-sanitize)" OFF)
 option(AGRONAV_FUZZ "Build the libFuzzer harnesses in fuzz/ (clang only: scripts/fuzz.sh)" OFF)
-# Shared libraries: a program that links agronav::core loads no libtorch.
-option(BUILD_SHARED_LIBS "Build the agronav libraries as shared libraries" ON)
+# Shared libraries, always: a program that links agronav::core (or agronav,
+# on the classical method) loads no libtorch, and agronav opens
+# agronav_models only when a learned model is loaded (src/runtime/learned_models.hpp).
+set(BUILD_SHARED_LIBS ON)
 # The programs find the libraries beside them: build/lib from build/bin, and
 # lib from bin once installed.
 set(CMAKE_LIBRARY_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/lib)

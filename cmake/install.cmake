@@ -1,14 +1,16 @@
 # cmake --install: the libraries, the public headers, the agronav program,
 # the shipped models and configs, an exported CMake package
 # (find_package(agronav): agronav::agronav, agronav::core, agronav::nn,
-# agronav::tools) and pkg-config files (agronav, agronav-core).
+# agronav::models, agronav::tools) and pkg-config files (agronav, agronav-core).
 include(CMakePackageConfigHelpers)
 
-install(TARGETS agronav_core agronav_nn agronav agronav_tools EXPORT agronavTargets
+install(TARGETS agronav_core agronav_nn agronav agronav_models agronav_tools EXPORT agronavTargets
         LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
         ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
         RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 install(TARGETS agronav_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+# The program's commands other than run; it finds them by its run path.
+install(TARGETS agronav_cli_tools LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
 install(DIRECTORY include/agronav DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 # DefaultModelPath() looks in bin/../share/agronav/models.
 install(DIRECTORY models/ DESTINATION ${CMAKE_INSTALL_DATADIR}/agronav/models FILES_MATCHING PATTERN "*.agronav" PATTERN "*.md")

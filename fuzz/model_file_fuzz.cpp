@@ -1,9 +1,9 @@
 // Model files: the fused model, the segmentation model and the line model
 // (.agronav archives read through libtorch).
 #include "fuzz_support.hpp"
-#include "runtime/fused/fused_model_file.hpp"
-#include "runtime/lines/line_model_file.hpp"
-#include "runtime/seg/model_file.hpp"
+#include "models/fused/fused_model_file.hpp"
+#include "models/lines/line_model_file.hpp"
+#include "models/seg/model_file.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   using namespace agronav;

@@ -110,6 +110,13 @@ test_install() {
     -Wl,-rpath,"$prefix/lib" -o "$classical"
   if ldd "$classical" | grep -E 'lib(torch|c10|dnnl)'; then echo "setup: the classical example loads torch" >&2; return 1; fi
   "$classical" "$frames"
+  # The installed program: run on agronav alone, the fused default loading
+  # agronav_models beside it, and a tools command from its module.
+  local out=$build/examples/installed-run
+  "$prefix/bin/agronav" run --method classical --input "$frames" --output "$out/classical" --no-annotated
+  "$prefix/bin/agronav" run --input "$frames" --output "$out/fused" --no-annotated
+  [ "$(grep -c '"method":"fused"' "$out/fused/results.jsonl")" -eq 5 ] || { echo "setup: the installed fused run gave fewer than 5 records" >&2; return 1; }
+  "$prefix/bin/agronav" synth --count 1 --out "$out/synth" --seed 1 >/dev/null
 }
 
 # The whole suite under AddressSanitizer and UndefinedBehaviorSanitizer

@@ -1,10 +1,14 @@
-# Four libraries, one folder each, their dependencies pointing down:
+# Five libraries, one folder each, their dependencies pointing down:
 #
-#   agronav_tools  tools/    data sets, evaluation, synthetic fields, training, benchmarks
-#     agronav      runtime/  segmentation and line models, the fused model, the pipeline
-#       agronav_nn nn/       layers, their inference form, model archives, kernels per route
-#         agronav_core core/ geometry, classes, camera, image I/O, classical segmentation
-#                            and rows, lane and steering: no torch
+#   agronav_tools     tools/    data sets, evaluation, synthetic fields, training, benchmarks
+#     agronav_models  models/   segmentation and line networks, the fused network (torch)
+#       agronav_nn    nn/       layers, their inference form, model archives, kernels per route
+#       agronav       runtime/  the pipeline, the navigator, the models' interfaces: no torch
+#         agronav_core core/    geometry, classes, camera, image I/O, threads, classical
+#                               segmentation and rows, lane and steering: no torch
+#
+# agronav opens agronav_models when a learned model is first loaded, so a
+# program on the classical method loads no torch.
 #
 # Public headers: include/agronav (the runtime API: core and agronav) and
 # include/agronav/tools (the tools API). Headers under src/ are internal; each
@@ -33,4 +37,5 @@ endfunction()
 add_subdirectory(core)
 add_subdirectory(nn)
 add_subdirectory(runtime)
+add_subdirectory(models)
 add_subdirectory(tools)

@@ -13,7 +13,9 @@ add_executable(agronav_core_tests
   core/image_io_test.cpp
   core/memory_test.cpp
   core/overlay_test.cpp
+  core/process_test.cpp
   core/progress_test.cpp
+  core/threading_test.cpp
   core/video_writer_test.cpp
   core/report/html_report_test.cpp
   core/classical/crop_rows_test.cpp
@@ -32,10 +34,9 @@ add_executable(agronav_nn_tests
   nn/inference_convolution_test.cpp
   nn/layers_test.cpp
   nn/packed_int8_weights_test.cpp
-  nn/process_test.cpp
   nn/sharded_dropout_test.cpp
   nn/synchronized_batch_norm_test.cpp
-  nn/threading_test.cpp
+  nn/torch_threads_test.cpp
   nn/kernels/add_resized_test.cpp
   nn/kernels/argmax_of_resized_test.cpp
   nn/kernels/guided_filter_test.cpp
@@ -51,26 +52,32 @@ add_executable(agronav_nn_tests
 target_link_libraries(agronav_nn_tests PRIVATE agronav_nn GTest::gtest GTest::gtest_main GTest::gmock
                       ${TORCH_LIBRARIES} ${DNNL_LIBRARY})
 
+# agronav alone (no agronav_models linked): the classical pipeline without
+# torch in the process, and the learned models brought in by their Load.
+add_executable(agronav_runtime_tests runtime/learned_models_test.cpp)
+target_link_libraries(agronav_runtime_tests PRIVATE agronav GTest::gtest GTest::gtest_main GTest::gmock)
+add_dependencies(agronav_runtime_tests agronav_models)
+
 # The models and the pipeline, and the tools (the shipped models are
 # measured with the evaluation, the runner fed with synthetic videos).
 add_executable(agronav_tests
-  runtime/fused/fused_network_test.cpp
-  runtime/fused/shipped_fused_model_test.cpp
-  runtime/lines/shipped_line_model_test.cpp
+  models/fused/fused_network_test.cpp
+  models/fused/shipped_fused_model_test.cpp
+  models/lines/shipped_line_model_test.cpp
   runtime/navigator/navigator_test.cpp
-  runtime/lines/line_batch_test.cpp
-  runtime/lines/nn/deep_hough_test.cpp
-  runtime/lines/nn/line_network_test.cpp
+  models/lines/line_batch_test.cpp
+  models/lines/nn/deep_hough_test.cpp
+  models/lines/nn/line_network_test.cpp
   runtime/pipeline/annotate_test.cpp
   runtime/pipeline/pipeline_config_test.cpp
   runtime/pipeline/pipeline_threads_test.cpp
   runtime/pipeline/recent_timings_test.cpp
   runtime/pipeline/run_report_test.cpp
   runtime/pipeline/runner_test.cpp
-  runtime/seg/shipped_model_test.cpp
-  runtime/seg/nn/lraspp_reference_test.cpp
-  runtime/seg/nn/mobilenetv3_test.cpp
-  runtime/seg/nn/networks_test.cpp
+  models/seg/shipped_model_test.cpp
+  models/seg/nn/lraspp_reference_test.cpp
+  models/seg/nn/mobilenetv3_test.cpp
+  models/seg/nn/networks_test.cpp
   tools/bench/operator_profile_test.cpp
   tools/data/contact_sheet_test.cpp
   tools/export/torchscript_export_test.cpp
@@ -93,7 +100,7 @@ target_compile_definitions(agronav_tests PRIVATE AGRONAV_BINARY="$<TARGET_FILE:a
 add_dependencies(agronav_tests agronav_cli)
 target_link_libraries(agronav_tests PRIVATE agronav_tools GTest::gtest GTest::gtest_main GTest::gmock fmt::fmt
                       nlohmann_json::nlohmann_json ${TORCH_LIBRARIES} ${DNNL_LIBRARY})
-foreach(tests agronav_core_tests agronav_nn_tests agronav_tests)
+foreach(tests agronav_core_tests agronav_nn_tests agronav_runtime_tests agronav_tests)
   target_include_directories(${tests} PRIVATE ${PROJECT_SOURCE_DIR}/src ${CMAKE_CURRENT_SOURCE_DIR})
   target_compile_definitions(${tests} PRIVATE
     AGRONAV_SHARED_DATA="${PROJECT_SOURCE_DIR}/../shared/data"
@@ -106,19 +113,25 @@ foreach(tests agronav_core_tests agronav_nn_tests agronav_tests)
     gtest_discover_tests(${tests} DISCOVERY_TIMEOUT 60)
   endif()
 endforeach()
-# The layering holds: agronav_core and its tests need no torch, oneDNN or OpenMP.
+# The layering holds: agronav_core, agronav and the program need no torch,
+# oneDNN or OpenMP (nor the libraries that do); the classical run loads none.
 if(NOT CMAKE_CROSSCOMPILING)
   add_test(NAME agronav_core.links_without_torch
-           COMMAND ${CMAKE_COMMAND} -DFILES=$<TARGET_FILE:agronav_core>;$<TARGET_FILE:agronav_core_tests>
+           COMMAND ${CMAKE_COMMAND}
+                   -DFILES=$<TARGET_FILE:agronav_core>;$<TARGET_FILE:agronav_core_tests>;$<TARGET_FILE:agronav>;$<TARGET_FILE:agronav_cli>;$<TARGET_FILE:agronav_runtime_tests>
                    -P ${CMAKE_CURRENT_SOURCE_DIR}/check_no_torch.cmake)
+  add_test(NAME agronav_cli.classical_run_loads_no_torch
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/e2e/classical_run_without_torch_test.sh $<TARGET_FILE:agronav_cli>
+                   ${PROJECT_SOURCE_DIR}/../shared/data/crdld-train/image ${PROJECT_BINARY_DIR}/test-tmp/classical-run)
+  set_tests_properties(agronav_cli.classical_run_loads_no_torch PROPERTIES TIMEOUT 300 LABELS e2e)
 endif()
 # x86: the same binary on the lower routes (AGRONAV_ISA, and the same limit for
 # libtorch and oneDNN, as ConfigureCpuIsa sets it), so that an AVX-512 machine
 # also runs what an AVX2-only or a plain x86-64 CPU runs: the route switch,
 # the precisions, the oneDNN convolutions, the networks and the shipped
 # models. The kernels run every route in every process (KernelRouteTest).
-set(AGRONAV_CORE_ROUTE_TESTS "CpuIsa.*:Precision.*:VanishingPoint.*:RowCurve.*")
-set(AGRONAV_NN_ROUTE_TESTS "InferenceConvolution.*:SetUpProcess.*")
+set(AGRONAV_CORE_ROUTE_TESTS "CpuIsa.*:Precision.*:VanishingPoint.*:RowCurve.*:SetUpProcess.*")
+set(AGRONAV_NN_ROUTE_TESTS "InferenceConvolution.*")
 set(AGRONAV_ROUTE_TESTS "Seg/EveryArchitecture.*:FusedNetwork.*:FusedModelFile.*:ShippedModel.*:Pipeline.*")
 foreach(route avx2 portable)
   if(NOT CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64")

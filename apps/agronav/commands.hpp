@@ -1,5 +1,7 @@
 // The agronav subcommands. Each Add*Command registers its flags on `app` and
-// sets `exit_code` when it runs; all logic lives in the library.
+// sets `exit_code` when it runs; all logic lives in the library. run is in
+// the program itself; the others in the module libagronav_cli_tools.so
+// (tool_commands.cpp), which the program opens for them.
 #pragma once
 
 #include <CLI/CLI.hpp>
@@ -19,6 +21,11 @@ void AddBenchCommand(CLI::App& app, int& exit_code);
 void AddPseudoLabelCommand(CLI::App& app, int& exit_code);
 void AddQuantizeCommand(CLI::App& app, int& exit_code);
 void AddExportCommand(CLI::App& app, int& exit_code);
+
+// The module's one entry point: adds every command but run.
+using AddToolCommandsFunction = void(CLI::App& app, int& exit_code);
+constexpr const char* kToolCommandsModule = "libagronav_cli_tools.so";
+constexpr const char* kAddToolCommandsSymbol = "agronav_add_tool_commands";
 
 // --threads, shared by every command that computes.
 void AddThreadsFlag(CLI::App& command, int& threads);

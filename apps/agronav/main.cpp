@@ -1,5 +1,8 @@
 // agronav: crop-row navigation from one RGB camera.
+#include <dlfcn.h>
+
 #include <cstdio>
+#include <cstring>
 #include <string>
 
 #include <CLI/CLI.hpp>
@@ -7,6 +10,23 @@
 #include "agronav/error.hpp"
 #include "agronav/process.hpp"
 #include "commands.hpp"
+
+namespace {
+
+// Every command but run, from the tools module (commands.hpp). Found by the
+// program's run path: build/lib from build/bin, lib from bin once installed.
+void AddToolCommands(CLI::App& app, int& exit_code) {
+  void* module = dlopen(agronav::cli::kToolCommandsModule, RTLD_NOW | RTLD_GLOBAL);
+  const char* error = module ? nullptr : dlerror();
+  void* entry = module ? dlsym(module, agronav::cli::kAddToolCommandsSymbol) : nullptr;
+  if (!entry)
+    throw agronav::ConfigError(std::string("the commands other than run are in ") + agronav::cli::kToolCommandsModule +
+                               ", which could not be loaded (" + (error ? error : "no entry point") +
+                               "): install agronav whole");
+  reinterpret_cast<agronav::cli::AddToolCommandsFunction*>(entry)(app, exit_code);
+}
+
+}  // namespace
 
 int main(int argc, char** argv) {
   try {
@@ -20,17 +40,10 @@ int main(int argc, char** argv) {
   app.set_version_flag("--version", "agronav 0.1.0");
   int exit_code = 0;
   agronav::cli::AddRunCommand(app, exit_code);
-  agronav::cli::AddDemoCommand(app, exit_code);
-  agronav::cli::AddEvalCommand(app, exit_code);
-  agronav::cli::AddDataCommand(app, exit_code);
-  agronav::cli::AddSynthCommand(app, exit_code);
-  agronav::cli::AddSimCommand(app, exit_code);
-  agronav::cli::AddTrainCommand(app, exit_code);
-  agronav::cli::AddBenchCommand(app, exit_code);
-  agronav::cli::AddPseudoLabelCommand(app, exit_code);
-  agronav::cli::AddQuantizeCommand(app, exit_code);
-  agronav::cli::AddExportCommand(app, exit_code);
   try {
+    // `run` loads no torch where it runs the classical method (its learned
+    // models load on demand); every other command needs the tools.
+    if (argc < 2 || std::strcmp(argv[1], "run") != 0) AddToolCommands(app, exit_code);
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
     // app.exit prints the message (or the help); any bad command line is exit code 2.

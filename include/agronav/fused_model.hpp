@@ -63,33 +63,35 @@ struct FusedAnalysis {
   std::vector<cv::Mat> hough;
 };
 
-// "row", "boundary": the fused network's line kinds, in its channel order.
+// "row", "boundary": the fused network's line kinds, in its channel order
+// (agronav_models).
 const std::vector<std::string>& FusedLineKindNames();
 
 // Thread-safe: calls from several threads are allowed; their network passes
 // run one at a time (the convolutions keep per-call state), the rest in
 // parallel. For frames in parallel, load one model per thread.
+//
+// Load lives in agronav (no torch); the networks in agronav_models, which
+// Load brings into the process on first use (learned_models.hpp).
 class FusedModel {
  public:
   // Throws InputError for a missing, corrupt, truncated or foreign file.
   static std::unique_ptr<FusedModel> Load(const std::string& path, const FusedModelOptions& options = {});
-  ~FusedModel();
+  virtual ~FusedModel();
 
   // frame: 8-bit BGR of any size.
-  FusedAnalysis Analyse(const cv::Mat& frame_bgr) const;
+  virtual FusedAnalysis Analyse(const cv::Mat& frame_bgr) const = 0;
   // The decoded lines of one kind, in the frame's pixels (throws ConfigError
   // for a kind the model does not have).
-  std::vector<ScoredLine> Lines(const FusedAnalysis& analysis, const std::string& kind) const;
+  virtual std::vector<ScoredLine> Lines(const FusedAnalysis& analysis, const std::string& kind) const = 0;
   // The same at another probability threshold than the options' (a second,
   // more permissive look at the maps of one pass).
-  std::vector<ScoredLine> Lines(const FusedAnalysis& analysis, const std::string& kind, double threshold) const;
-  const FusedModelInfo& info() const;
+  virtual std::vector<ScoredLine> Lines(const FusedAnalysis& analysis, const std::string& kind,
+                                        double threshold) const = 0;
+  virtual const FusedModelInfo& info() const = 0;
 
-  struct Impl;
-
- private:
-  explicit FusedModel(std::unique_ptr<Impl> impl);
-  std::unique_ptr<Impl> impl_;
+ protected:
+  FusedModel() = default;
 };
 
 }  // namespace agronav

@@ -39,27 +39,27 @@ struct LineDetectorOptions {
 
 // Thread-safe: calls from several threads are allowed; their network passes
 // run one at a time. For frames in parallel, load one detector per thread.
+//
+// Load lives in agronav (no torch); the networks in agronav_models, which
+// Load brings into the process on first use (learned_models.hpp).
 class LearnedLineDetector {
  public:
   // Throws InputError for a missing, corrupt, truncated or foreign file.
   static std::unique_ptr<LearnedLineDetector> Load(const std::string& path, const LineDetectorOptions& options = {});
-  ~LearnedLineDetector();
+  virtual ~LearnedLineDetector();
 
   // Lines of an 8-bit BGR input of any size (the kind info().input_kind
   // names), in its pixels, border to border. Empty when none is found.
-  std::vector<ScoredLine> Detect(const cv::Mat& input_bgr) const;
+  virtual std::vector<ScoredLine> Detect(const cv::Mat& input_bgr) const = 0;
   // The sigmoid map over (theta, rho) bins, CV_32F numangle x numrho.
-  cv::Mat Probability(const cv::Mat& input_bgr) const;
-  const LineModelInfo& info() const;
+  virtual cv::Mat Probability(const cv::Mat& input_bgr) const = 0;
+  virtual const LineModelInfo& info() const = 0;
 
-  struct Impl;
-
- private:
-  explicit LearnedLineDetector(std::unique_ptr<Impl> impl);
-  std::unique_ptr<Impl> impl_;
+ protected:
+  LearnedLineDetector() = default;
 };
 
-// Every backbone that `agronav train lines` can build.
+// Every backbone that `agronav train lines` can build (agronav_models).
 std::string KnownLineBackbones();
 
 }  // namespace agronav

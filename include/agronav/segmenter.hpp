@@ -37,23 +37,22 @@ struct SegmenterOptions {
 
 // Thread-safe: calls from several threads are allowed; their network passes
 // run one at a time. For frames in parallel, load one segmenter per thread.
+// Load lives in agronav (no torch); the networks in agronav_models, which
+// Load brings into the process on first use (learned_models.hpp).
 class LearnedSegmenter {
  public:
   // Throws InputError for a missing, corrupt, truncated or foreign file.
   static std::unique_ptr<LearnedSegmenter> Load(const std::string& path, const SegmenterOptions& options = {});
-  ~LearnedSegmenter();
+  virtual ~LearnedSegmenter();
 
   // Class indices (of info().classes) at the frame's size; frame: 8-bit BGR.
-  cv::Mat Segment(const cv::Mat& frame_bgr) const;
+  virtual cv::Mat Segment(const cv::Mat& frame_bgr) const = 0;
   // The same, and the softmax maximum of each pixel (CV_32F, 0..1).
-  cv::Mat Segment(const cv::Mat& frame_bgr, cv::Mat& confidence) const;
-  const SegModelInfo& info() const;
+  virtual cv::Mat Segment(const cv::Mat& frame_bgr, cv::Mat& confidence) const = 0;
+  virtual const SegModelInfo& info() const = 0;
 
-  struct Impl;
-
- private:
-  explicit LearnedSegmenter(std::unique_ptr<Impl> impl);
-  std::unique_ptr<Impl> impl_;
+ protected:
+  LearnedSegmenter() = default;
 };
 
 // Calibrates a model for int8 inference (Precision::kInt8): runs it in float32
@@ -62,11 +61,12 @@ class LearnedSegmenter {
 // the frames of each frame's largest magnitude); writes the model with them
 // to `out_path` (atomically). Only
 // MobileNetV3 networks have int8 layers: others are an InputError.
-// Returns the number of layers calibrated.
+// Returns the number of layers calibrated. In agronav_models (link
+// agronav::models), as the tools are.
 int QuantizeSegModel(const std::string& model_path, const std::vector<cv::Mat>& frames, int input_width,
                      const std::string& out_path);
 
-// Every architecture that `agronav train seg` can build.
+// Every architecture that `agronav train seg` can build (agronav_models).
 std::string KnownSegArchitectures();
 
 }  // namespace agronav

@@ -1,5 +1,6 @@
-// One place that sets the worker threads of libtorch and OpenCV. libtorch
-// starts with a single thread on our targets, so every command calls this.
+// One place that sets the worker threads of OpenCV and, once the learned
+// models are in the process, of libtorch. libtorch starts with a single
+// thread on our targets, so every command calls this.
 #pragma once
 
 namespace agronav {
@@ -12,9 +13,13 @@ int AvailableCores();
 // hang while they start).
 int MaxThreads();
 
-// Sets libtorch's intra-op threads and OpenCV's threads to `threads`
+// Sets OpenCV's threads and libtorch's intra-op threads to `threads`
 // (0 = AvailableCores()); returns the number set. Throws ConfigError outside
-// [0, MaxThreads()].
+// [0, MaxThreads()]. libtorch, loaded later (a learned model's first Load),
+// starts with the number set last.
 int ConfigureThreads(int threads);
+
+// The number ConfigureThreads set last; 0 before its first call.
+int ConfiguredThreads();
 
 }  // namespace agronav

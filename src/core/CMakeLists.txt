@@ -11,7 +11,9 @@ agronav_library(agronav_core core
   memory.cpp
   overlay.cpp
   precision.cpp
+  process.cpp
   progress.cpp
+  threading.cpp
   report/html_report.cpp
   report/svg_charts.cpp
   video_writer.cpp

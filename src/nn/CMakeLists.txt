@@ -9,10 +9,9 @@ agronav_library(agronav_nn nn
   layers.cpp
   model_archive.cpp
   packed_int8_weights.cpp
-  process.cpp
   sharded_dropout.cpp
   synchronized_batch_norm.cpp
-  threading.cpp
+  torch_threads.cpp
   kernels/add_resized.cpp
   kernels/argmax_of_resized.cpp
   kernels/bilinear_taps.cpp

@@ -41,7 +41,7 @@ agronav_library(agronav_tools tools
 agronav_exact_arithmetic(eval/centerline_metrics.cpp eval/evaluation.cpp eval/line_metrics.cpp eval/predictors.cpp
                          eval/segmentation_metrics.cpp)
 target_link_libraries(agronav_tools
-  PUBLIC agronav
+  PUBLIC agronav agronav_models
   PRIVATE ${TORCH_LIBRARIES} nlohmann_json::nlohmann_json yaml-cpp fmt::fmt Threads::Threads OpenMP::OpenMP_CXX)
 # Data-parallel training: libtorch's c10d process group over Gloo (Debian's
 # libtorch is built with it; its headers need USE_C10D_GLOO and libgloo).

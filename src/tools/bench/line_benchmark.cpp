@@ -5,8 +5,8 @@
 #include "agronav/hough_space.hpp"
 #include "core/median_time.hpp"
 #include "nn/layers.hpp"
-#include "runtime/lines/line_model_file.hpp"
-#include "runtime/lines/nn/deep_hough.hpp"
+#include "models/lines/line_model_file.hpp"
+#include "models/lines/nn/deep_hough.hpp"
 
 namespace agronav {
 namespace {

@@ -4,7 +4,7 @@
 
 #include "core/median_time.hpp"
 #include "nn/layers.hpp"
-#include "runtime/seg/nn/networks.hpp"
+#include "models/seg/nn/networks.hpp"
 
 namespace agronav {
 

@@ -6,8 +6,8 @@
 #include <torch/csrc/jit/frontend/tracer.h>
 
 #include "agronav/error.hpp"
-#include "runtime/fused/fused_model_file.hpp"
-#include "runtime/lines/nn/line_network.hpp"
+#include "models/fused/fused_model_file.hpp"
+#include "models/lines/nn/line_network.hpp"
 
 namespace agronav {
 

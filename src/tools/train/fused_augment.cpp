@@ -8,7 +8,7 @@
 
 #include "agronav/classes.hpp"
 #include "agronav/hough_space.hpp"
-#include "runtime/lines/line_model_file.hpp"
+#include "models/lines/line_model_file.hpp"
 #include "tools/train/seg_augment.hpp"
 
 namespace agronav {

@@ -14,7 +14,7 @@
 #include "agronav/tools/metrics.hpp"
 #include "core/random.hpp"
 #include "nn/layers.hpp"
-#include "runtime/lines/line_model_file.hpp"
+#include "models/lines/line_model_file.hpp"
 #include "tools/train/data_parallel.hpp"
 #include "tools/train/training_loop.hpp"
 

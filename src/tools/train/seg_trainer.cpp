@@ -12,7 +12,7 @@
 #include "agronav/tools/seg_training.hpp"
 #include "core/random.hpp"
 #include "nn/layers.hpp"
-#include "runtime/seg/model_file.hpp"
+#include "models/seg/model_file.hpp"
 #include "tools/train/data_parallel.hpp"
 #include "tools/train/seg_augment.hpp"
 #include "tools/train/training_loop.hpp"

@@ -9,7 +9,7 @@
 #include "agronav/error.hpp"
 #include "agronav/image_io.hpp"
 #include "agronav/tools/datasets.hpp"
-#include "runtime/seg/model_file.hpp"
+#include "models/seg/model_file.hpp"
 #include "test_support.hpp"
 
 namespace agronav {

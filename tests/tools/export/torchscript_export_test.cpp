@@ -17,8 +17,8 @@
 #include "agronav/error.hpp"
 #include "agronav/precision.hpp"
 #include "nn/layers.hpp"
-#include "runtime/fused/fused_model_file.hpp"
-#include "runtime/lines/line_model_file.hpp"
+#include "models/fused/fused_model_file.hpp"
+#include "models/lines/line_model_file.hpp"
 #include "nn_test_support.hpp"
 #include "test_support.hpp"
 

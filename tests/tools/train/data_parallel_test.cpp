@@ -16,7 +16,7 @@
 #include <gtest/gtest.h>
 
 #include "agronav/error.hpp"
-#include "runtime/seg/model_file.hpp"
+#include "models/seg/model_file.hpp"
 #include "test_support.hpp"
 #include "tools/train/training_log.hpp"
 

@@ -12,7 +12,7 @@
 #include "agronav/fused_model.hpp"
 #include "agronav/tools/synth.hpp"
 #include "core/random.hpp"
-#include "runtime/fused/fused_model_file.hpp"
+#include "models/fused/fused_model_file.hpp"
 #include "test_support.hpp"
 #include "tools/train/fused_augment.hpp"
 

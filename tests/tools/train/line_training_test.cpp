@@ -16,7 +16,7 @@
 #include "agronav/tools/metrics.hpp"
 #include "agronav/tools/synth.hpp"
 #include "core/random.hpp"
-#include "runtime/lines/line_model_file.hpp"
+#include "models/lines/line_model_file.hpp"
 #include "test_support.hpp"
 
 namespace agronav {

@@ -12,7 +12,7 @@
 #include "agronav/image_io.hpp"
 #include "agronav/segmenter.hpp"
 #include "agronav/tools/datasets.hpp"
-#include "runtime/seg/model_file.hpp"
+#include "models/seg/model_file.hpp"
 #include "test_support.hpp"
 #include "tools/train/seg_augment.hpp"
 

@@ -1,0 +1,119 @@
+#include "agronav/fused_model.hpp"
+
+#include <array>
+#include <cstdint>
+#include <mutex>
+
+#include <ATen/Parallel.h>
+
+#include "agronav/error.hpp"
+
+#include "nn/kernels/argmax_of_resized.hpp"
+#include "nn/kernels/guided_filter.hpp"
+#include "nn/layers.hpp"
+#include "models/fused/fused_model_file.hpp"
+#include "models/learned_model_loaders.hpp"
+#include "models/lines/line_model_file.hpp"
+
+namespace agronav {
+namespace {
+
+// uint8 [H, W] of the frame: the class of the largest score, resized from
+// the network's input size (where the probabilities are refined). Only the
+// classes whose probability reaches half of 1 / K somewhere are refined and
+// chosen among: the largest of K probabilities is at least 1 / K, so the
+// others are never chosen without the filter either. A field frame has two
+// or three classes of eight; the refinement's time goes with their number.
+torch::Tensor Labels(const torch::Tensor& seg_logits, const cv::Mat& input_bgr, const std::array<int64_t, 2>& frame,
+                     const std::optional<MaskRefinement>& refinement) {
+  const std::array<int64_t, 2> input{input_bgr.rows, input_bgr.cols};
+  if (!refinement) return nn::ArgmaxOfResized(seg_logits, {input, frame})[0].contiguous();
+  // The head's probabilities at its own stride (a quarter of the input's
+  // pixels), those of the classes present, resized to the input.
+  const torch::Tensor coarse = torch::softmax(seg_logits.to(torch::kFloat).contiguous(), 1);
+  const int64_t classes = coarse.size(1);
+  const torch::Tensor present =
+      torch::nonzero(coarse[0].amax({1, 2}) >= 0.5 / static_cast<double>(classes)).flatten().contiguous();
+  const torch::Tensor probability =
+      nn::Resize(coarse.index_select(1, present), {input[0], input[1]}).contiguous();
+  const nn::GuidedFilter filter(input_bgr, refinement->radius, refinement->eps);
+  at::parallel_for(0, probability.size(1), 1, [&](int64_t begin, int64_t end) {
+    for (int64_t k = begin; k < end; ++k) {
+      cv::Mat map(input_bgr.rows, input_bgr.cols, CV_32F, probability[0][k].data_ptr<float>());
+      filter.Apply(map);
+    }
+  });
+  // Indices among the present classes, then the classes' own.
+  torch::Tensor labels = nn::ArgmaxOfResized(probability, {frame})[0].contiguous();
+  std::array<std::uint8_t, 256> class_of{};
+  for (int64_t k = 0; k < present.size(0); ++k)
+    class_of[static_cast<size_t>(k)] = static_cast<std::uint8_t>(present[k].item<int64_t>());
+  std::uint8_t* label = labels.data_ptr<std::uint8_t>();
+  for (int64_t i = 0; i < labels.numel(); ++i) label[i] = class_of[label[i]];
+  return labels;
+}
+
+// The fused network behind the FusedModel interface.
+class FusedNetworkModel final : public FusedModel {
+ public:
+  FusedNetworkModel(FusedModelFile model, const FusedModelOptions& options)
+      : model_(std::move(model)), options_(options) {}
+
+  FusedAnalysis Analyse(const cv::Mat& frame_bgr) const override {
+    torch::InferenceMode inference;
+    const FusedModelInfo& info = model_.info;
+    nn::FusedNetworkImpl& network = *model_.network;
+    const cv::Mat input_bgr = ResizeForLines(frame_bgr, info.input);
+    const torch::Tensor x = LineBatch({input_bgr}, /*channels_last=*/true).to(nn::WeightType(network));
+    nn::FusedOutputs out;
+    {
+      const std::lock_guard<std::mutex> lock(forward_);
+      out = network.forward(x);
+    }
+    FusedAnalysis analysis;
+    analysis.frame = {frame_bgr.cols, frame_bgr.rows};
+    const torch::Tensor labels =
+        Labels(out.seg_logits, input_bgr, {frame_bgr.rows, frame_bgr.cols}, options_.mask_refinement);
+    analysis.labels = cv::Mat(frame_bgr.rows, frame_bgr.cols, CV_8UC1, labels.data_ptr<std::uint8_t>()).clone();
+    const torch::Tensor probability = torch::sigmoid(out.hough_logits[0]).contiguous();
+    for (int64_t k = 0; k < probability.size(0); ++k)
+      analysis.hough.push_back(cv::Mat(info.numangle, info.numrho, CV_32F, probability[k].data_ptr<float>()).clone());
+    return analysis;
+  }
+
+  std::vector<ScoredLine> Lines(const FusedAnalysis& analysis, const std::string& kind) const override {
+    return Lines(analysis, kind, options_.decode.threshold);
+  }
+
+  std::vector<ScoredLine> Lines(const FusedAnalysis& analysis, const std::string& kind,
+                                double threshold) const override {
+    const int index = FusedLineKindIndex(kind);
+    HoughDecodeOptions decode = options_.decode;
+    decode.threshold = threshold;
+    return LinesFromHoughMap(analysis.hough.at(static_cast<size_t>(index)), model_.info.grid(), decode,
+                             analysis.frame);
+  }
+
+  const FusedModelInfo& info() const override { return model_.info; }
+
+ private:
+  // The network keeps its convolutions' plans between passes (under forward_).
+  mutable FusedModelFile model_;
+  FusedModelOptions options_;
+  // The network's convolutions keep their oneDNN plans between calls: one
+  // forward at a time (fused_model.hpp: concurrent calls wait).
+  mutable std::mutex forward_;
+};
+
+}  // namespace
+
+std::unique_ptr<FusedModel> LoadFusedNetworkModel(const std::string& path, const FusedModelOptions& options) {
+  if (options.precision == Precision::kInt8)
+    throw ConfigError("precision int8: the fused model has no int8 calibration (agronav quantize calibrates "
+                      "segmentation models); use fp32 or bf16");
+  FusedModelFile model = LoadFusedModel(path);
+  nn::PrepareForInference(*model.network, /*fold_batchnorm=*/true, /*channels_last=*/true, options.precision);
+  return std::make_unique<FusedNetworkModel>(std::move(model), options);
+}
+
+}  // namespace agronav
