@@ -16,7 +16,7 @@ namespace {
 // Every command but run, from the tools module (commands.hpp). Found by the
 // program's run path: build/lib from build/bin, lib from bin once installed.
 void AddToolCommands(CLI::App& app, int& exit_code) {
-  void* module = dlopen(agronav::cli::kToolCommandsModule, RTLD_NOW | RTLD_GLOBAL);
+  void* module = dlopen(agronav::cli::kToolCommandsModule, RTLD_LAZY | RTLD_GLOBAL);
   const char* error = module ? nullptr : dlerror();
   void* entry = module ? dlsym(module, agronav::cli::kAddToolCommandsSymbol) : nullptr;
   if (!entry)

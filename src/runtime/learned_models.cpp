@@ -29,7 +29,7 @@ void OpenModelsLibrary() {
   const std::filesystem::path beside = ThisLibraryDirectory() / kModelsLibrary;
   std::string error;
   for (const std::string& name : {beside.string(), std::string(kModelsLibrary)}) {
-    if (dlopen(name.c_str(), RTLD_NOW | RTLD_GLOBAL)) return;
+    if (dlopen(name.c_str(), RTLD_LAZY | RTLD_GLOBAL)) return;
     const char* why = dlerror();
     error += std::string(error.empty() ? "" : "; ") + (why ? why : name + ": not loaded");
   }
