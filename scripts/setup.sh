@@ -69,8 +69,8 @@ make_arm64_sysroot() {
 }
 
 # AGRONAV_ARM64_SCOPE=nn: only agronav_core and agronav_nn and their tests
-# (what CI runs: about 10 minutes); all (the default): the models, the
-# pipeline and the CLI as well.
+# (what CI runs: about 10 minutes); all (the default): the pipeline, the
+# models (opened on demand, as on x86) and the CLI as well.
 test_arm64() {
   packages=("${arm64_tools[@]}")
   install_packages
@@ -80,12 +80,13 @@ test_arm64() {
   cmake -S "$root" -B "$build_arm64" -G Ninja -DCMAKE_BUILD_TYPE=Release \
     -DCMAKE_TOOLCHAIN_FILE="$root/cmake/aarch64-linux-gnu.cmake" -DAGRONAV_BUILD_BENCHMARKS=OFF
   local targets=(agronav_core_tests agronav_nn_tests)
-  [ "$scope" = all ] && targets+=(agronav_tests agronav_cli)
+  [ "$scope" = all ] && targets+=(agronav_runtime_tests agronav_tests agronav_cli)
   cmake --build "$build_arm64" -j "$jobs" --target "${targets[@]}"
   local qemu=(qemu-aarch64-static -cpu "${AGRONAV_QEMU_CPU:-cortex-a76}" -L "$AGRONAV_ARM64_SYSROOT")
   "${qemu[@]}" "$build_arm64/tests/agronav_core_tests"
   "${qemu[@]}" "$build_arm64/tests/agronav_nn_tests"
   [ "$scope" = all ] || return 0
+  "${qemu[@]}" "$build_arm64/tests/agronav_runtime_tests"  # the learned models opened on demand
   "${qemu[@]}" "$build_arm64/tests/agronav_tests" --gtest_filter="${AGRONAV_ARM64_TESTS:-$arm64_tests}"
 }
 
