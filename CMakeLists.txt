@@ -24,6 +24,7 @@ set(BUILD_SHARED_LIBS ON)
 # The programs find the libraries beside them: build/lib from build/bin, and
 # lib from bin once installed.
 set(CMAKE_LIBRARY_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/lib)
+include(GNUInstallDirs)  # before CMAKE_INSTALL_RPATH, which reads CMAKE_INSTALL_LIBDIR
 set(CMAKE_INSTALL_RPATH "$ORIGIN/../${CMAKE_INSTALL_LIBDIR};$ORIGIN")
 
 find_program(CCACHE_PROGRAM ccache)
@@ -69,7 +70,6 @@ if(AGRONAV_FUZZ)
   add_compile_options(-fsanitize=fuzzer-no-link)
 endif()
 
-include(GNUInstallDirs)
 add_subdirectory(src)
 add_subdirectory(apps/agronav)
 add_subdirectory(apps/agronav_ros)
