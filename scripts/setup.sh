@@ -47,9 +47,12 @@ arm64_libraries+=,nlohmann-json3-dev,libyaml-cpp-dev,libspdlog-dev,libfmt-dev,li
 # Under qemu (about 10x slower than native; each binary once, since loading
 # libtorch alone takes seconds), as a Cortex-A76 (Raspberry Pi 5; NEON, no
 # SVE; AGRONAV_QEMU_CPU sets another): the core and network-runtime suites
-# whole (geometry, classical rows, lanes; layers, convolutions, every kernel),
-# then these of the models and the pipeline.
-arm64_tests='DeepHough*:FusedNetwork*:FusedModelFile*:Pipeline.*:LoadPipelineOptions*:ShippedModel.TheDefault*'
+# (scope nn: geometry, classical rows, lanes; layers, convolutions, every
+# kernel), then (scope all) the runtime suite and the whole of agronav_tests
+# (models, pipeline, training, evaluation, synthesis), in $jobs gtest shards
+# at once; AGRONAV_ARM64_TESTS narrows it to a gtest filter. Tests that
+# start the program start it under the toolchain's qemu. The CLI's
+# end-to-end suite (five minutes natively, hours under qemu) is not part of it.
 
 make_arm64_sysroot() {
   local sysroot=$1
@@ -87,7 +90,26 @@ test_arm64() {
   "${qemu[@]}" "$build_arm64/tests/agronav_nn_tests"
   [ "$scope" = all ] || return 0
   "${qemu[@]}" "$build_arm64/tests/agronav_runtime_tests"  # the learned models opened on demand
-  "${qemu[@]}" "$build_arm64/tests/agronav_tests" --gtest_filter="${AGRONAV_ARM64_TESTS:-$arm64_tests}"
+  run_gtest_shards "$build_arm64/agronav_tests-shard" "${qemu[@]}" "$build_arm64/tests/agronav_tests" \
+    --gtest_filter="${AGRONAV_ARM64_TESTS:-*}"
+}
+
+# run_gtest_shards LOG COMMAND...: $jobs processes of COMMAND, each one
+# gtest shard, logs in LOG.N; the summary of each, and a failure if any fails.
+run_gtest_shards() {
+  local log=$1 shard status=0
+  shift
+  local pids=()
+  for ((shard = 0; shard < jobs; shard++)); do
+    GTEST_TOTAL_SHARDS=$jobs GTEST_SHARD_INDEX=$shard "$@" >"$log.$shard" 2>&1 &
+    pids+=($!)
+  done
+  for ((shard = 0; shard < jobs; shard++)); do
+    wait "${pids[$shard]}" || status=1
+    echo "shard $shard of $jobs ($log.$shard):"
+    grep -E '^\[  (PASSED|SKIPPED|FAILED) ' "$log.$shard" || tail -20 "$log.$shard"
+  done
+  return "$status"
 }
 
 # The installed package as a user meets it: cmake --install, then the

@@ -95,8 +95,11 @@ add_executable(agronav_tests
   tools/train/weight_average_test.cpp
 )
 # The network and training tests reach into src/ for the internals; the
-# data-parallel test starts the CLI as the processes of a group.
-target_compile_definitions(agronav_tests PRIVATE AGRONAV_BINARY="$<TARGET_FILE:agronav_cli>")
+# data-parallel test starts the CLI as the processes of a group (cross-built,
+# under the toolchain's emulator: qemu-aarch64-static).
+list(JOIN CMAKE_CROSSCOMPILING_EMULATOR " " agronav_emulator)
+string(STRIP "${agronav_emulator} $<TARGET_FILE:agronav_cli>" agronav_cli_command)
+target_compile_definitions(agronav_tests PRIVATE AGRONAV_BINARY="${agronav_cli_command}")
 add_dependencies(agronav_tests agronav_cli)
 target_link_libraries(agronav_tests PRIVATE agronav_tools GTest::gtest GTest::gtest_main GTest::gmock fmt::fmt
                       nlohmann_json::nlohmann_json ${TORCH_LIBRARIES} ${DNNL_LIBRARY})
@@ -155,7 +158,7 @@ target_link_libraries(agronav_e2e_tests PRIVATE agronav_tools GTest::gtest GTest
 target_compile_definitions(agronav_e2e_tests PRIVATE
   AGRONAV_SHARED_DATA="${PROJECT_SOURCE_DIR}/../shared/data"
   AGRONAV_TEST_TMP="${PROJECT_BINARY_DIR}/test-tmp"
-  AGRONAV_BINARY="$<TARGET_FILE:agronav_cli>"
+  AGRONAV_BINARY="${agronav_cli_command}"
   AGRONAV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_include_directories(agronav_e2e_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 add_dependencies(agronav_e2e_tests agronav_cli)

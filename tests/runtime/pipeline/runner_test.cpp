@@ -216,7 +216,9 @@ TEST(RunNavigator, ALiveCameraThatFallsSilentStopsWithNoFrames) {
           silent = true;
         }
         const auto now = std::chrono::steady_clock::now();
-        if (now - silence_start > std::chrono::milliseconds(450) || now > silent_until) return Grab::kEnd;
+        // 1.5 s: the navigator may still be on the last frames when the
+        // silence starts (under qemu, a frame takes 0.1-0.3 s).
+        if (now - silence_start > std::chrono::milliseconds(1500) || now > silent_until) return Grab::kEnd;
         return Grab::kNone;
       },
       "camera:fake");
