@@ -12,10 +12,11 @@ line_model: ""             # learned, classical: a Deep Hough model from `agrona
 line_threshold: 0.1        # Hough-map probability threshold of a line model (Agronav: 0.1)
 fused_threshold: 0.2       # fused: the same for its maps (chosen on CRDLD train and synthetic tuning fields: docs/results.md)
 fused_fallback_threshold: 0.1   # fused: where neither kind gives a lane at fused_threshold, the maps are read again at this (0: never)
-mask_refinement:           # fused: the class probabilities filtered with the network's input frame as guide (a guided filter), so that mask edges follow the image's
+mask_refinement:           # fused: the class probabilities fitted to the colours over windows of the network's input (a guided filter), evaluated at the frame's pixels, so that mask edges follow the frame's
   enabled: true
   radius: 4                # window half-side, in the network's input pixels (320x320)
   eps: 0.0001              # added to the window's colour covariance (colours in [0, 1]): larger, smoother edges
+  vegetation_weight: 1.1   # the filtered vegetation score's weight in each pixel's choice of class (1: none; chosen on training and synthetic tuning sets: the model card)
 max_lines: 0               # keep the best-scoring lines; 0 = all
 precision: fp32            # network arithmetic: fp32; bf16 on CPUs with bfloat16 units (2-5x faster convolutions); int8 with a model calibrated by `agronav quantize`
 

@@ -38,13 +38,19 @@ struct FusedModelInfo {
 };
 
 // The class probabilities filtered with the frame as guide (a guided filter,
-// He, Sun and Tang 2013, colour guide) at the network's input size before the
-// labels are taken: each becomes a local linear function of the pixel's
-// colour, fitted over each window, so that the mask's edges follow the
-// image's rather than the head's stride-2 map.
+// He, Sun and Tang 2013, colour guide) before the labels are taken: each
+// becomes a local linear function of the pixel's colour, fitted over each
+// window of the network's input and evaluated with the frame's own colours
+// (the fast guided filter), so that the mask's edges follow the frame's
+// rather than the head's stride-2 map or the input's pixels.
 struct MaskRefinement {
   int radius = 4;     // window (2 radius + 1)^2 pixels of the network's input (at most 64)
   double eps = 1e-4;  // added to the window's colour covariance (colours in [0, 1]): larger, smoother
+  // The filtered vegetation score's weight against the other classes' in
+  // each pixel's choice (> 0; 1: none). The window fits pull thin leaves
+  // towards the soil around them; the shipped model's value and how it was
+  // chosen are in its card.
+  double vegetation_weight = 1.1;
 };
 
 struct FusedModelOptions {

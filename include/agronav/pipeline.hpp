@@ -68,8 +68,8 @@ struct PipelineOptions {
   // again at this one (0: never): views the model is less sure of (a cab's,
   // the horizon in sight) still give their lane.
   double fused_fallback_threshold = 0.1;
-  // The fused model's class probabilities filtered with its input frame as
-  // guide before the labels are taken (FusedModelOptions::mask_refinement);
+  // The fused model's class probabilities filtered with the frame as guide
+  // before the labels are taken (FusedModelOptions::mask_refinement);
   // nullopt: the labels of the resized scores.
   std::optional<MaskRefinement> mask_refinement = MaskRefinement{};
   int max_lines = 0;            // keep the best-scoring lines; 0 = all

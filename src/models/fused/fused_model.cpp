@@ -3,9 +3,11 @@
 #include <array>
 #include <cstdint>
 #include <mutex>
+#include <vector>
 
 #include <ATen/Parallel.h>
 
+#include "agronav/classes.hpp"
 #include "agronav/error.hpp"
 
 #include "nn/kernels/argmax_of_resized.hpp"
@@ -18,36 +20,50 @@
 namespace agronav {
 namespace {
 
-// uint8 [H, W] of the frame: the class of the largest score, resized from
-// the network's input size (where the probabilities are refined). Only the
-// classes whose probability reaches half of 1 / K somewhere are refined and
-// chosen among: the largest of K probabilities is at least 1 / K, so the
-// others are never chosen without the filter either. A field frame has two
-// or three classes of eight; the refinement's time goes with their number.
-torch::Tensor Labels(const torch::Tensor& seg_logits, const cv::Mat& input_bgr, const std::array<int64_t, 2>& frame,
-                     const std::optional<MaskRefinement>& refinement) {
-  const std::array<int64_t, 2> input{input_bgr.rows, input_bgr.cols};
+// uint8 [H, W] of the frame: the class of the largest score, from the
+// network's input size. Refined: the probabilities of the classes present
+// (those reaching half of 1 / K somewhere: the largest of K probabilities is
+// at least 1 / K, so the others are never chosen without the filter either;
+// a field frame has two or three of eight), weighted, each taken less the
+// first one's and fitted on the input's colours (the guided filter is
+// linear in its map, so the class of the largest filtered score is that of
+// the largest filtered difference, or the first where none is above 0),
+// the fits evaluated with the frame's colours.
+torch::Tensor Labels(const torch::Tensor& seg_logits, ClassSet classes_of_model, const cv::Mat& input_bgr,
+                     const cv::Mat& frame_bgr, const std::optional<MaskRefinement>& refinement) {
+  const std::array<int64_t, 2> input{input_bgr.rows, input_bgr.cols}, frame{frame_bgr.rows, frame_bgr.cols};
   if (!refinement) return nn::ArgmaxOfResized(seg_logits, {input, frame})[0].contiguous();
-  // The head's probabilities at its own stride (a quarter of the input's
-  // pixels), those of the classes present, resized to the input.
   const torch::Tensor coarse = torch::softmax(seg_logits.to(torch::kFloat).contiguous(), 1);
   const int64_t classes = coarse.size(1);
   const torch::Tensor present =
       torch::nonzero(coarse[0].amax({1, 2}) >= 0.5 / static_cast<double>(classes)).flatten().contiguous();
+  const int64_t count = present.size(0);
+  std::vector<std::uint8_t> class_of;
+  for (int64_t k = 0; k < count; ++k) class_of.push_back(static_cast<std::uint8_t>(present[k].item<int64_t>()));
+  if (count == 1) return torch::full({frame[0], frame[1]}, class_of[0], torch::kUInt8);
+  const LabelMap agroscapes = AgroscapesToAdaptation();
+  torch::Tensor weight = torch::ones({count});
+  for (int64_t k = 0; k < count; ++k) {
+    const std::uint8_t c = class_of[static_cast<size_t>(k)];
+    if ((classes_of_model == ClassSet::kAdaptation ? c : agroscapes[c]) == adaptation::kVegetation)
+      weight[k] = refinement->vegetation_weight;
+  }
+  // The head's probabilities at its own stride (a quarter of the input's
+  // pixels), weighted, resized to the input, less the first class's.
   const torch::Tensor probability =
-      nn::Resize(coarse.index_select(1, present), {input[0], input[1]}).contiguous();
+      nn::Resize(coarse.index_select(1, present) * weight.view({1, count, 1, 1}), {input[0], input[1]})[0];
+  const torch::Tensor difference = (probability.slice(0, 1) - probability[0]).contiguous();
   const nn::GuidedFilter filter(input_bgr, refinement->radius, refinement->eps);
-  at::parallel_for(0, probability.size(1), 1, [&](int64_t begin, int64_t end) {
-    for (int64_t k = begin; k < end; ++k) {
-      cv::Mat map(input_bgr.rows, input_bgr.cols, CV_32F, probability[0][k].data_ptr<float>());
-      filter.Apply(map);
+  torch::Tensor models = torch::empty({1, 4 * (count - 1), input[0], input[1]});
+  at::parallel_for(0, count - 1, 1, [&](int64_t begin, int64_t end) {
+    for (int64_t m = begin; m < end; ++m) {
+      const cv::Mat map(input_bgr.rows, input_bgr.cols, CV_32F, difference[m].data_ptr<float>());
+      filter.FitMeans(map, models[0][4 * m].data_ptr<float>());
     }
   });
-  // Indices among the present classes, then the classes' own.
-  torch::Tensor labels = nn::ArgmaxOfResized(probability, {frame})[0].contiguous();
-  std::array<std::uint8_t, 256> class_of{};
-  for (int64_t k = 0; k < present.size(0); ++k)
-    class_of[static_cast<size_t>(k)] = static_cast<std::uint8_t>(present[k].item<int64_t>());
+  const cv::Mat pixels = frame_bgr.isContinuous() ? frame_bgr : frame_bgr.clone();
+  const torch::Tensor colour = torch::from_blob(pixels.data, {1, frame[0], frame[1], 3}, torch::kUInt8);
+  torch::Tensor labels = nn::ArgmaxOfResizedLinearModels(models, colour, {frame})[0].contiguous();
   std::uint8_t* label = labels.data_ptr<std::uint8_t>();
   for (int64_t i = 0; i < labels.numel(); ++i) label[i] = class_of[label[i]];
   return labels;
@@ -73,7 +89,7 @@ class FusedNetworkModel final : public FusedModel {
     FusedAnalysis analysis;
     analysis.frame = {frame_bgr.cols, frame_bgr.rows};
     const torch::Tensor labels =
-        Labels(out.seg_logits, input_bgr, {frame_bgr.rows, frame_bgr.cols}, options_.mask_refinement);
+        Labels(out.seg_logits, info.classes, input_bgr, frame_bgr, options_.mask_refinement);
     analysis.labels = cv::Mat(frame_bgr.rows, frame_bgr.cols, CV_8UC1, labels.data_ptr<std::uint8_t>()).clone();
     const torch::Tensor probability = torch::sigmoid(out.hough_logits[0]).contiguous();
     for (int64_t k = 0; k < probability.size(0); ++k)

@@ -115,33 +115,66 @@ struct ResizeRow {
   }
 };
 
-// sum = sum of weight[i] * rows[i], then each pixel's first largest class.
+// sum = sum of weight[i] * rows[i]: n floats.
+AGRONAV_LOOP_BODY void BlendRows(const float* const* rows, const float* weight, int64_t n_rows, int64_t n,
+                                 float* __restrict sum) {
+  {
+    const float* __restrict r = rows[0];
+    for (int64_t j = 0; j < n; ++j) sum[j] = weight[0] * r[j];
+  }
+  for (int64_t i = 1; i < n_rows; ++i) {
+    const float* __restrict r = rows[i];
+    const float w = weight[i];
+    for (int64_t j = 0; j < n; ++j) sum[j] += w * r[j];
+  }
+}
+
+// Where values[x] > best[x]: best[x] = values[x], index[x] = class_index. The
+// index is kept as a float, as wide as the values, so that both selects
+// vectorize (a uint8 one beside float compares does not).
+AGRONAV_LOOP_BODY void KeepLarger(const float* __restrict values, float class_index, int64_t width,
+                                  float* __restrict best, float* __restrict index) {
+  for (int64_t x = 0; x < width; ++x) {
+    const bool larger = values[x] > best[x];
+    best[x] = larger ? values[x] : best[x];
+    index[x] = larger ? class_index : index[x];
+  }
+}
+
+// The blended row, then each pixel's first largest class.
 struct BlendAndArgmax {
   static AGRONAV_LOOP_BODY void Run(const float* const* rows, const float* weight, int64_t n_rows, int64_t classes,
                                     int64_t width, float* __restrict sum, float* __restrict best,
                                     float* __restrict index, std::uint8_t* __restrict label) {
-    const int64_t n = classes * width;
-    {
-      const float* __restrict r = rows[0];
-      for (int64_t j = 0; j < n; ++j) sum[j] = weight[0] * r[j];
-    }
-    for (int64_t i = 1; i < n_rows; ++i) {
-      const float* __restrict r = rows[i];
-      const float w = weight[i];
-      for (int64_t j = 0; j < n; ++j) sum[j] += w * r[j];
-    }
-    // The index is kept as a float, as wide as the values, so that both
-    // selects vectorize (a uint8 one beside float compares does not).
+    BlendRows(rows, weight, n_rows, classes * width, sum);
     for (int64_t x = 0; x < width; ++x) best[x] = sum[x];
     for (int64_t x = 0; x < width; ++x) index[x] = 0.0f;
-    for (int64_t k = 1; k < classes; ++k) {
-      const float* __restrict v = sum + k * width;
-      const auto class_index = static_cast<float>(k);
-      for (int64_t x = 0; x < width; ++x) {
-        const bool larger = v[x] > best[x];
-        best[x] = larger ? v[x] : best[x];
-        index[x] = larger ? class_index : index[x];
-      }
+    for (int64_t k = 1; k < classes; ++k) KeepLarger(sum + k * width, static_cast<float>(k), width, best, index);
+    for (int64_t x = 0; x < width; ++x) label[x] = static_cast<std::uint8_t>(index[x]);
+  }
+};
+
+// The blended row as linear colour models of 4 planes each (a for the
+// colour's 3 channels, then b), each evaluated with the row's colours
+// (`colour`: 3 planes of `width`, in [0, 1]) into its first plane; then 0
+// where no model is above 0, else 1 + the first largest.
+struct BlendAndArgmaxOfLinearModels {
+  static AGRONAV_LOOP_BODY void Run(const float* const* rows, const float* weight, int64_t n_rows, int64_t planes,
+                                    int64_t width, const float* __restrict colour, float* __restrict sum,
+                                    float* __restrict best, float* __restrict index, std::uint8_t* __restrict label) {
+    BlendRows(rows, weight, n_rows, planes * width, sum);
+    const float* __restrict c0 = colour;
+    const float* __restrict c1 = colour + width;
+    const float* __restrict c2 = colour + 2 * width;
+    for (int64_t x = 0; x < width; ++x) best[x] = 0.0f;
+    for (int64_t x = 0; x < width; ++x) index[x] = 0.0f;
+    for (int64_t m = 0; m < planes / 4; ++m) {
+      float* __restrict value = sum + 4 * m * width;
+      const float* __restrict a1 = value + width;
+      const float* __restrict a2 = value + 2 * width;
+      const float* __restrict b = value + 3 * width;
+      for (int64_t x = 0; x < width; ++x) value[x] = value[x] * c0[x] + a1[x] * c1[x] + a2[x] * c2[x] + b[x];
+      KeepLarger(value, static_cast<float>(m + 1), width, best, index);
     }
     for (int64_t x = 0; x < width; ++x) label[x] = static_cast<std::uint8_t>(index[x]);
   }
@@ -193,17 +226,19 @@ const ChainTaps& TapsFor(int64_t h, int64_t w, const std::vector<int64_t>& heigh
   return taps;
 }
 
-}  // namespace
-
-torch::Tensor ArgmaxOfResized(const torch::Tensor& logits, const std::vector<std::array<int64_t, 2>>& sizes,
-                              KernelRoute route) {
-  RECORD_FUNCTION("agronav::ArgmaxOfResized", std::vector<c10::IValue>({logits}));
-  TORCH_CHECK(logits.dim() == 4 && logits.size(1) >= 1 && logits.size(1) <= 255,
-              "ArgmaxOfResized: logits [N, K, h, w] with 1 <= K <= 255");
-  const int64_t n = logits.size(0), classes = logits.size(1), h = logits.size(2), w = logits.size(3);
+// Resizes the planes [N, P, h, w] along `sizes` one output row at a time and
+// hands each blended row to `decide(sources, weights, count, image, y, label
+// row)`, where the sources are the row's width-resized source rows (P planes
+// of the output width each). Returns uint8 [N, H, W].
+template <class Decide>
+torch::Tensor LabelResizedRows(const char* name, const torch::Tensor& planes,
+                               const std::vector<std::array<int64_t, 2>>& sizes, KernelRoute route,
+                               const Decide& decide) {
+  TORCH_CHECK(planes.dim() == 4 && planes.size(1) >= 1, name, ": planes [N, P, h, w] with P >= 1");
+  const int64_t n = planes.size(0), count = planes.size(1), h = planes.size(2), w = planes.size(3);
   std::vector<int64_t> heights, widths;
   for (const auto& [height, width] : sizes) {
-    TORCH_CHECK(height > 0 && width > 0, "ArgmaxOfResized: sizes must be positive");
+    TORCH_CHECK(height > 0 && width > 0, name, ": sizes must be positive");
     heights.push_back(height);
     widths.push_back(width);
   }
@@ -211,8 +246,8 @@ torch::Tensor ArgmaxOfResized(const torch::Tensor& logits, const std::vector<std
   const AxisTaps& rows = taps.rows;
   const PaddedTaps& cols = taps.cols;
   const int64_t height = rows.size(), width = cols.size;
-  // [N, h, w, K] float32: each source pixel's classes side by side.
-  const torch::Tensor source = logits.to(torch::kFloat).permute({0, 2, 3, 1}).contiguous();
+  // [N, h, w, P] float32: each source pixel's planes side by side.
+  const torch::Tensor source = planes.to(torch::kFloat).permute({0, 2, 3, 1}).contiguous();
   const float* src = source.data_ptr<float>();
   torch::Tensor labels = torch::empty({n, height, width}, torch::kUInt8);
   std::uint8_t* dst = labels.data_ptr<std::uint8_t>();
@@ -220,13 +255,12 @@ torch::Tensor ArgmaxOfResized(const torch::Tensor& logits, const std::vector<std
 #if AGRONAV_X86_KERNELS
   if (UsesAvx512(route)) resize_row = avx512::ResizeRow;
 #endif
-  const auto blend_and_argmax = RoutedLoop<BlendAndArgmax>(route);
   int64_t most_taps = 1;
   for (int64_t y = 0; y < height; ++y) most_taps = std::max(most_taps, rows.count(y));
 
   at::parallel_for(0, n * height, 16, [&](int64_t begin, int64_t end) {
-    RowCache cache(static_cast<size_t>(most_taps) + 1, classes * width);
-    std::vector<float> sum(classes * width), best(width), index(width), plane(classes * w);
+    RowCache cache(static_cast<size_t>(most_taps) + 1, count * width);
+    std::vector<float> plane(count * w);
     std::vector<const float*> inputs;
     std::vector<int64_t> keys;
     for (int64_t row = begin; row < end; ++row) {
@@ -236,13 +270,59 @@ torch::Tensor ArgmaxOfResized(const torch::Tensor& logits, const std::vector<std
       inputs.clear();
       for (const int64_t key : keys)
         inputs.push_back(cache.Get(key, keys, [&](float* out) {
-          resize_row(src + key * w * classes, classes, w, cols, plane.data(), out);
+          resize_row(src + key * w * count, count, w, cols, plane.data(), out);
         }));
-      blend_and_argmax(inputs.data(), rows.weight.data() + rows.begin[y], static_cast<int64_t>(inputs.size()), classes,
-                       width, sum.data(), best.data(), index.data(), dst + row * width);
+      decide(inputs.data(), rows.weight.data() + rows.begin[y], static_cast<int64_t>(inputs.size()), image, y,
+             dst + row * width);
     }
   });
   return labels;
+}
+
+}  // namespace
+
+torch::Tensor ArgmaxOfResized(const torch::Tensor& logits, const std::vector<std::array<int64_t, 2>>& sizes,
+                              KernelRoute route) {
+  RECORD_FUNCTION("agronav::ArgmaxOfResized", std::vector<c10::IValue>({logits}));
+  TORCH_CHECK(logits.dim() == 4 && logits.size(1) <= 255, "ArgmaxOfResized: logits [N, K, h, w] with 1 <= K <= 255");
+  const int64_t classes = logits.size(1), width = sizes.empty() ? logits.size(3) : sizes.back()[1];
+  const auto blend_and_argmax = RoutedLoop<BlendAndArgmax>(route);
+  // Per thread, kept between rows and frames: the blended row, the running best.
+  return LabelResizedRows(
+      "ArgmaxOfResized", logits, sizes, route,
+      [&](const float* const* rows, const float* weight, int64_t n_rows, int64_t, int64_t, std::uint8_t* label) {
+        thread_local std::vector<float> sum, best, index;
+        sum.resize(classes * width), best.resize(width), index.resize(width);
+        blend_and_argmax(rows, weight, n_rows, classes, width, sum.data(), best.data(), index.data(), label);
+      });
+}
+
+torch::Tensor ArgmaxOfResizedLinearModels(const torch::Tensor& models, const torch::Tensor& colour,
+                                          const std::vector<std::array<int64_t, 2>>& sizes, KernelRoute route) {
+  RECORD_FUNCTION("agronav::ArgmaxOfResizedLinearModels", std::vector<c10::IValue>({models, colour}));
+  TORCH_CHECK(models.dim() == 4 && models.size(1) % 4 == 0 && models.size(1) / 4 <= 254,
+              "ArgmaxOfResizedLinearModels: models [N, 4 M, h, w] with 1 <= M <= 254");
+  TORCH_CHECK(!sizes.empty(), "ArgmaxOfResizedLinearModels: at least one size");
+  const int64_t height = sizes.back()[0], width = sizes.back()[1];
+  TORCH_CHECK(colour.dim() == 4 && colour.scalar_type() == torch::kUInt8 && colour.size(0) == models.size(0) &&
+                  colour.size(1) == height && colour.size(2) == width && colour.size(3) == 3,
+              "ArgmaxOfResizedLinearModels: colour uint8 [N, H, W, 3] at the last size");
+  const torch::Tensor pixels = colour.contiguous();
+  const std::uint8_t* colours = pixels.data_ptr<std::uint8_t>();
+  const int64_t planes = models.size(1);
+  const auto blend_and_argmax = RoutedLoop<BlendAndArgmaxOfLinearModels>(route);
+  return LabelResizedRows(
+      "ArgmaxOfResizedLinearModels", models, sizes, route,
+      [&](const float* const* rows, const float* weight, int64_t n_rows, int64_t image, int64_t y,
+          std::uint8_t* label) {
+        thread_local std::vector<float> sum, best, index, channels;
+        sum.resize(planes * width), best.resize(width), index.resize(width), channels.resize(3 * width);
+        const std::uint8_t* p = colours + (image * height + y) * width * 3;
+        for (int64_t x = 0; x < width; ++x)
+          for (int64_t c = 0; c < 3; ++c) channels[c * width + x] = p[3 * x + c] * (1.0f / 255);
+        blend_and_argmax(rows, weight, n_rows, planes, width, channels.data(), sum.data(), best.data(), index.data(),
+                         label);
+      });
 }
 
 }  // namespace agronav::nn

@@ -24,4 +24,16 @@ namespace agronav::nn {
 torch::Tensor ArgmaxOfResized(const torch::Tensor& logits, const std::vector<std::array<int64_t, 2>>& sizes,
                               KernelRoute route = FastestRoute());
 
+// models: [N, 4 M, h, w], M linear colour models of 4 planes each (a for the
+// colour's 3 channels, then b), resized as ArgmaxOfResized resizes; colour:
+// uint8 [N, H, W, 3] at the last size, its channels in the models' order.
+// Each pixel's models are evaluated with its colour c (scaled to [0, 1]): d_m
+// = a_m . c + b_m. Returns uint8 [N, H, W]: 0 where no d_m is above 0, else 1
+// + the first m of the largest d_m. With the guided fits of the differences
+// of class scores from one class (GuidedFilter::FitMeans), the class of the
+// largest filtered score at the larger image's pixels.
+torch::Tensor ArgmaxOfResizedLinearModels(const torch::Tensor& models, const torch::Tensor& colour,
+                                          const std::vector<std::array<int64_t, 2>>& sizes,
+                                          KernelRoute route = FastestRoute());
+
 }  // namespace agronav::nn

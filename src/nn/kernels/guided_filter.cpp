@@ -19,7 +19,7 @@ namespace {
 // their use, kept for the next frame (megabytes, which would otherwise be
 // mapped and faulted in again every time); not zeroed (each plane is written
 // before it is read). One Planes of a use at a time on a thread.
-enum class Use { kColour, kMean, kInverseCovariance, kProducts, kCorrelation, kJoint, kModel, kCount };
+enum class Use { kColour, kMean, kInverseCovariance, kProducts, kCorrelation, kJoint, kModel, kFitMeans, kCount };
 
 class Planes {
  public:
@@ -225,7 +225,7 @@ GuidedFilter::GuidedFilter(const cv::Mat& guide, int radius, double eps, KernelR
 
 GuidedFilter::~GuidedFilter() = default;
 
-void GuidedFilter::Apply(cv::Mat& map) const {
+void GuidedFilter::FitMeans(const cv::Mat& map, float* means) const {
   const Guide& g = *guide_;
   const int h = g.colour.h, w = g.colour.w, n = h * w;
   if (map.type() != CV_32FC1 || map.rows != h || map.cols != w)
@@ -245,10 +245,17 @@ void GuidedFilter::Apply(cv::Mat& map) const {
   const Planes& inv = g.inverse_covariance;
   RoutedLoop<FitWindows>(g.route)(m[0], m[1], m[2], inv[0], inv[1], inv[2], inv[3], inv[4], inv[5], model[0],
                                   model[1], model[2], model[3], n, joint[0], joint[1], joint[2], joint[3]);
+  for (int k = 0; k < 4; ++k) window(joint[k], means + static_cast<size_t>(k) * n);
+}
+
+void GuidedFilter::Apply(cv::Mat& map) const {
+  const Guide& g = *guide_;
+  const int h = g.colour.h, w = g.colour.w;
+  Planes means(Use::kFitMeans, 4, h, w);
+  FitMeans(map, means[0]);
   // q = mean(a) . colour + mean(b).
-  for (int k = 0; k < 4; ++k) window(joint[k], model[k]);
   const float *c0 = g.colour[0], *c1 = g.colour[1], *c2 = g.colour[2];
-  const float *a0 = model[0], *a1 = model[1], *a2 = model[2], *b = model[3];
+  const float *a0 = means[0], *a1 = means[1], *a2 = means[2], *b = means[3];
   for (int y = 0; y < h; ++y) {
     float* q = map.ptr<float>(y);
     const int row = y * w;

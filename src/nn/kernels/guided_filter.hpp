@@ -35,6 +35,15 @@ class GuidedFilter {
   // Const: several maps may be filtered on several threads at once.
   void Apply(cv::Mat& map) const;
 
+  // The same fit's window means, without evaluating them: 4 planes of the
+  // guide's size written one after another to `means` (rows x cols floats
+  // each): mean(a) for the guide's 3 channels in their order, then mean(b).
+  // Resized to a larger image of the same view and evaluated with its
+  // colours (in [0, 1]), they give the filtered map at that image's pixels
+  // (He and Sun's fast guided filter, arXiv 1505.00996), its edges the
+  // larger image's. Const, as Apply.
+  void FitMeans(const cv::Mat& map, float* means) const;
+
  private:
   struct Guide;
   std::unique_ptr<Guide> guide_;

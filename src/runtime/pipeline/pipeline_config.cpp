@@ -32,6 +32,7 @@ PipelineOptions ReadPipelineOptions(Section& top, const std::string& path) {
   refinement.Read("enabled", refine);
   refinement.Read("radius", filter.radius);
   refinement.Read("eps", filter.eps);
+  refinement.Read("vegetation_weight", filter.vegetation_weight);
   refinement.RejectUnknown();
   options.mask_refinement = refine ? std::optional<MaskRefinement>(filter) : std::nullopt;
   top.Read("max_lines", options.max_lines);

@@ -192,10 +192,13 @@ TEST(FusedModelFile, RoundTripGivesTheSameAnalysis) {
 }
 
 // The labels: with mask_refinement off, the class of the largest resized
-// logit; on, the same steps written out here (the guided filter itself is
-// held to the algorithm by tests/nn/kernels/guided_filter_test.cpp): the
-// probabilities of the classes present, resized to the input, filtered with
-// the input frame as guide, then their argmax at the frame's size.
+// logit; on, the same steps written out here, class by class (the model
+// takes differences from one class and evaluates them in one pass; the
+// guided filter's fits are held to the algorithm by
+// tests/nn/kernels/guided_filter_test.cpp): the probabilities of the
+// classes present, the vegetation's weighted, resized to the input, fitted
+// with the input frame as guide, the fits resized to the frame and evaluated
+// with its colours, then the argmax.
 TEST(FusedModelFile, RefinedLabelsAreTheArgmaxOfTheGuidedFilteredProbabilities) {
   const std::string dir = test::ScratchDir();
   FusedModelInfo info = SmallModelInfo();
@@ -227,16 +230,25 @@ TEST(FusedModelFile, RefinedLabelsAreTheArgmaxOfTheGuidedFilteredProbabilities) 
   for (int64_t k = 0; k < coarse.size(1); ++k)
     if (peak[k].item<float>() >= 0.5f / static_cast<float>(coarse.size(1))) present.push_back(k);
   ASSERT_EQ(present, (std::vector<int64_t>{1, 2}));
+  const double vegetation_weight = MaskRefinement{}.vegetation_weight;
+  ASSERT_NE(vegetation_weight, 1.0);  // so that the weight is seen
   const torch::Tensor probability =
       nn::Resize(coarse.index_select(1, torch::tensor(present)), {info.input.height, info.input.width}).contiguous();
+  std::vector<torch::Tensor> scores;  // each present class's filtered score at the frame's pixels
   {
     const nn::GuidedFilter filter(input, 4, 1e-4);  // gone before the model's own (one at a time on a thread)
-    for (int64_t k = 0; k < probability.size(1); ++k) {
-      cv::Mat map(input.rows, input.cols, CV_32F, probability[0][k].data_ptr<float>());
-      filter.Apply(map);
+    const torch::Tensor c = torch::from_blob(frame.data, {frame.rows, frame.cols, 3}, torch::kUInt8)
+                                .to(torch::kFloat).permute({2, 0, 1}) / 255;
+    for (size_t k = 0; k < present.size(); ++k) {
+      const double weight = present[k] == adaptation::kVegetation ? vegetation_weight : 1.0;
+      const torch::Tensor weighted = (probability[0][static_cast<int64_t>(k)] * weight).contiguous();
+      torch::Tensor means = torch::empty({1, 4, info.input.height, info.input.width});
+      filter.FitMeans(cv::Mat(input.rows, input.cols, CV_32F, weighted.data_ptr<float>()), means.data_ptr<float>());
+      const torch::Tensor at_frame = nn::Resize(means, {frame.rows, frame.cols})[0];
+      scores.push_back((at_frame.slice(0, 0, 3) * c).sum(0) + at_frame[3]);
     }
   }
-  const torch::Tensor expected_index = nn::ArgmaxOfResized(probability, {{frame.rows, frame.cols}})[0].contiguous();
+  const torch::Tensor expected_index = torch::stack(scores).argmax(0);
   const torch::Tensor plain = nn::ArgmaxOfResized(logits, {{info.input.height, info.input.width}, {frame.rows, frame.cols}})[0];
 
   const FusedAnalysis refined = FusedModel::Load(dir + "/m.agronav")->Analyse(frame);
@@ -246,7 +258,7 @@ TEST(FusedModelFile, RefinedLabelsAreTheArgmaxOfTheGuidedFilteredProbabilities) 
   int differ = 0, refined_differ = 0;
   for (int y = 0; y < frame.rows; ++y)
     for (int x = 0; x < frame.cols; ++x) {
-      const auto index = expected_index[y][x].item<std::uint8_t>();
+      const auto index = expected_index[y][x].item<int64_t>();
       refined_differ += refined.labels.at<std::uint8_t>(y, x) != present[index];
       differ += unrefined.labels.at<std::uint8_t>(y, x) != plain[y][x].item<std::uint8_t>();
     }

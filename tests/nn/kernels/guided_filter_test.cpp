@@ -1,11 +1,13 @@
 #include "nn/kernels/guided_filter.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <stdexcept>
 #include <vector>
 
 #include <gtest/gtest.h>
 #include <opencv2/core.hpp>
+#include <opencv2/imgproc.hpp>
 
 #include "agronav/error.hpp"
 #include "nn_test_support.hpp"
@@ -15,7 +17,10 @@ namespace {
 
 // He et al.'s algorithm, written out: every window's sums taken pixel by
 // pixel in double (border pixels repeated), its 3x3 system solved by LU.
-cv::Mat BruteForceGuidedFilter(const cv::Mat& guide, const cv::Mat& map, int r, double eps) {
+// Returns the filtered map; `means`, when given, gets the window means of
+// the fits (CV_64FC4: a for the 3 channels, b).
+cv::Mat BruteForceGuidedFilter(const cv::Mat& guide, const cv::Mat& map, int r, double eps,
+                               cv::Mat* means = nullptr) {
   const int h = guide.rows, w = guide.cols;
   auto colour = [&](int y, int x) {
     const cv::Vec3b& c = guide.at<cv::Vec3b>(std::clamp(y, 0, h - 1), std::clamp(x, 0, w - 1));
@@ -46,12 +51,14 @@ cv::Mat BruteForceGuidedFilter(const cv::Mat& guide, const cv::Mat& map, int r, 
       model[static_cast<size_t>(y * w + x)] = {a[0], a[1], a[2], mean_p - a.dot(mean_i)};
     }
   cv::Mat q(h, w, CV_32F);
+  if (means) means->create(h, w, CV_64FC4);
   for (int y = 0; y < h; ++y)
     for (int x = 0; x < w; ++x) {
       cv::Vec4d mean_model;
       for (int dy = -r; dy <= r; ++dy)
         for (int dx = -r; dx <= r; ++dx)
           mean_model += model[static_cast<size_t>(std::clamp(y + dy, 0, h - 1) * w + std::clamp(x + dx, 0, w - 1))] / n;
+      if (means) means->at<cv::Vec4d>(y, x) = mean_model;
       const cv::Vec3d c = colour(y, x);
       q.at<float>(y, x) = static_cast<float>(mean_model[0] * c[0] + mean_model[1] * c[1] + mean_model[2] * c[2] + mean_model[3]);
     }
@@ -78,6 +85,32 @@ TEST_P(GuidedFilterRoute, EqualsTheAlgorithmWrittenOut) {
       const cv::Mat expected = BruteForceGuidedFilter(guide, maps[k], radius, eps);
       EXPECT_LT(cv::norm(filtered, expected, cv::NORM_INF), 2e-4) << "radius " << radius << " eps " << eps << " map " << k;
     }
+  }
+}
+
+// The fits' window means themselves (what the labels evaluate at the
+// frame's pixels), plane by plane, against the algorithm written out.
+TEST_P(GuidedFilterRoute, FitMeansAreTheWindowMeansOfTheFits) {
+  cv::RNG rng(12);
+  cv::Mat guide(19, 27, CV_8UC3), map(19, 27, CV_32F);
+  rng.fill(guide, cv::RNG::UNIFORM, 0, 256);
+  cv::GaussianBlur(guide, guide, cv::Size(5, 5), 1.5);  // correlated colours: larger, less even fits
+  rng.fill(map, cv::RNG::UNIFORM, -1.0, 1.0);
+  for (const auto& [radius, eps] : std::vector<std::pair<int, double>>{{1, 1e-2}, {3, 1e-3}}) {
+    const GuidedFilter filter(guide, radius, eps, GetParam());
+    std::vector<float> means(static_cast<size_t>(4 * map.total()));
+    filter.FitMeans(map, means.data());
+    cv::Mat expected;
+    BruteForceGuidedFilter(guide, map, radius, eps, &expected);
+    double worst = 0, largest = 0;
+    for (int k = 0; k < 4; ++k)
+      for (int i = 0; i < static_cast<int>(map.total()); ++i) {
+        const double want = expected.at<cv::Vec4d>(i / map.cols, i % map.cols)[k];
+        worst = std::max(worst, std::abs(means[static_cast<size_t>(k) * map.total() + i] - want));
+        largest = std::max(largest, std::abs(want));
+      }
+    EXPECT_GT(largest, 0.1) << "radius " << radius;  // the fits are not all near 0
+    EXPECT_LT(worst, 1e-4 * std::max(1.0, largest)) << "radius " << radius << " eps " << eps;
   }
 }
 
@@ -111,6 +144,8 @@ TEST(GuidedFilter, ABadGuideOrMapIsRefusedWithTheReason) {
   cv::Mat wrong_size(4, 5, CV_32F, cv::Scalar(0)), wrong_type(4, 4, CV_64F, cv::Scalar(0));
   EXPECT_THROW(filter.Apply(wrong_size), InputError);
   EXPECT_THROW(filter.Apply(wrong_type), InputError);
+  std::vector<float> means(4 * 20);
+  EXPECT_THROW(filter.FitMeans(wrong_size, means.data()), InputError);
   // Its planes are this thread's buffers: a second filter at once would share them.
   EXPECT_THROW(GuidedFilter(guide, 4, 1e-4), std::logic_error);
 }

@@ -72,14 +72,18 @@ TEST(LoadPipelineOptions, TheShippedConfigLoadsAndIsTheDefaults) {
   ASSERT_TRUE(options.mask_refinement && defaults.mask_refinement);
   EXPECT_EQ(options.mask_refinement->radius, defaults.mask_refinement->radius);
   EXPECT_DOUBLE_EQ(options.mask_refinement->eps, defaults.mask_refinement->eps);
+  EXPECT_DOUBLE_EQ(options.mask_refinement->vegetation_weight, defaults.mask_refinement->vegetation_weight);
 }
 
 TEST(LoadPipelineOptions, MaskRefinementKeys) {
   EXPECT_FALSE(LoadPipelineOptions(WriteConfig("mask_refinement: {enabled: false}\n")).mask_refinement);
-  const PipelineOptions o = LoadPipelineOptions(WriteConfig("mask_refinement: {radius: 2, eps: 0.001}\n"));
+  const PipelineOptions o =
+      LoadPipelineOptions(WriteConfig("mask_refinement: {radius: 2, eps: 0.001, vegetation_weight: 1.25}\n"));
   ASSERT_TRUE(o.mask_refinement);
   EXPECT_EQ(o.mask_refinement->radius, 2);
   EXPECT_DOUBLE_EQ(o.mask_refinement->eps, 0.001);
+  EXPECT_DOUBLE_EQ(o.mask_refinement->vegetation_weight, 1.25);
+  ExpectConfigError("mask_refinement: {vegetation_weight: 0}\n", "mask_refinement.vegetation_weight = 0");
   ExpectConfigError("mask_refinement: {radius: 0}\n", "mask_refinement: radius must be in [1, 64]");
   ExpectConfigError("mask_refinement: {eps: 0}\n", "eps > 0");
   ExpectConfigError("mask_refinement: {sigma: 3}\n", "mask_refinement.sigma");
