@@ -20,52 +20,71 @@
 namespace agronav {
 namespace {
 
+// The classes whose probability ([1, K, h, w]) reaches half of 1 / K
+// somewhere: the largest of K probabilities is at least 1 / K, so the others
+// are never chosen without the filter either. A field frame has two or three
+// of eight; the refinement's time goes with their number.
+std::vector<std::uint8_t> PresentClasses(const torch::Tensor& probability) {
+  const int64_t classes = probability.size(1);
+  const torch::Tensor present =
+      torch::nonzero(probability[0].amax({1, 2}) >= 0.5 / static_cast<double>(classes)).flatten().contiguous();
+  std::vector<std::uint8_t> out;
+  for (int64_t k = 0; k < present.size(0); ++k) out.push_back(static_cast<std::uint8_t>(present[k].item<int64_t>()));
+  return out;
+}
+
+// [1, K, 1, 1]: each class's weight in the choice, the vegetation's (crop and
+// weed in the Agroscapes set) `vegetation`, the others' 1.
+torch::Tensor ClassWeights(const std::vector<std::uint8_t>& classes, ClassSet set, double vegetation) {
+  const LabelMap agroscapes = AgroscapesToAdaptation();
+  torch::Tensor weight = torch::ones({1, static_cast<int64_t>(classes.size()), 1, 1});
+  for (size_t k = 0; k < classes.size(); ++k)
+    if ((set == ClassSet::kAdaptation ? classes[k] : agroscapes[classes[k]]) == adaptation::kVegetation)
+      weight[0][static_cast<int64_t>(k)] = vegetation;
+  return weight;
+}
+
+// [1, 4 (K - 1), h, w]: the guided fits (GuidedFilter::FitMeans) of each
+// score ([K, h, w], at the guide's size) less the first one's.
+torch::Tensor FittedDifferences(const torch::Tensor& scores, const cv::Mat& guide_bgr, const MaskRefinement& refinement) {
+  const int64_t count = scores.size(0);
+  const torch::Tensor difference = (scores.slice(0, 1) - scores[0]).contiguous();
+  const nn::GuidedFilter filter(guide_bgr, refinement.radius, refinement.eps);
+  torch::Tensor models = torch::empty({1, 4 * (count - 1), guide_bgr.rows, guide_bgr.cols});
+  at::parallel_for(0, count - 1, 1, [&](int64_t begin, int64_t end) {
+    for (int64_t m = begin; m < end; ++m) {
+      const cv::Mat map(guide_bgr.rows, guide_bgr.cols, CV_32F, difference[m].data_ptr<float>());
+      filter.FitMeans(map, models[0][4 * m].data_ptr<float>());
+    }
+  });
+  return models;
+}
+
 // uint8 [H, W] of the frame: the class of the largest score, from the
-// network's input size. Refined: the probabilities of the classes present
-// (those reaching half of 1 / K somewhere: the largest of K probabilities is
-// at least 1 / K, so the others are never chosen without the filter either;
-// a field frame has two or three of eight), weighted, each taken less the
-// first one's and fitted on the input's colours (the guided filter is
-// linear in its map, so the class of the largest filtered score is that of
-// the largest filtered difference, or the first where none is above 0),
-// the fits evaluated with the frame's colours.
+// network's input size. Refined: the present classes' probabilities,
+// weighted, fitted on the input's colours as differences from the first
+// one's (the guided filter is linear in its map, so the class of the largest
+// filtered score is that of the largest filtered difference, or the first
+// where none is above 0), the fits evaluated with the frame's colours.
 torch::Tensor Labels(const torch::Tensor& seg_logits, ClassSet classes_of_model, const cv::Mat& input_bgr,
                      const cv::Mat& frame_bgr, const std::optional<MaskRefinement>& refinement) {
   const std::array<int64_t, 2> input{input_bgr.rows, input_bgr.cols}, frame{frame_bgr.rows, frame_bgr.cols};
   if (!refinement) return nn::ArgmaxOfResized(seg_logits, {input, frame})[0].contiguous();
   const torch::Tensor coarse = torch::softmax(seg_logits.to(torch::kFloat).contiguous(), 1);
-  const int64_t classes = coarse.size(1);
-  const torch::Tensor present =
-      torch::nonzero(coarse[0].amax({1, 2}) >= 0.5 / static_cast<double>(classes)).flatten().contiguous();
-  const int64_t count = present.size(0);
-  std::vector<std::uint8_t> class_of;
-  for (int64_t k = 0; k < count; ++k) class_of.push_back(static_cast<std::uint8_t>(present[k].item<int64_t>()));
-  if (count == 1) return torch::full({frame[0], frame[1]}, class_of[0], torch::kUInt8);
-  const LabelMap agroscapes = AgroscapesToAdaptation();
-  torch::Tensor weight = torch::ones({count});
-  for (int64_t k = 0; k < count; ++k) {
-    const std::uint8_t c = class_of[static_cast<size_t>(k)];
-    if ((classes_of_model == ClassSet::kAdaptation ? c : agroscapes[c]) == adaptation::kVegetation)
-      weight[k] = refinement->vegetation_weight;
-  }
+  const std::vector<std::uint8_t> present = PresentClasses(coarse);
+  if (present.size() == 1) return torch::full({frame[0], frame[1]}, present[0], torch::kUInt8);
   // The head's probabilities at its own stride (a quarter of the input's
-  // pixels), weighted, resized to the input, less the first class's.
-  const torch::Tensor probability =
-      nn::Resize(coarse.index_select(1, present) * weight.view({1, count, 1, 1}), {input[0], input[1]})[0];
-  const torch::Tensor difference = (probability.slice(0, 1) - probability[0]).contiguous();
-  const nn::GuidedFilter filter(input_bgr, refinement->radius, refinement->eps);
-  torch::Tensor models = torch::empty({1, 4 * (count - 1), input[0], input[1]});
-  at::parallel_for(0, count - 1, 1, [&](int64_t begin, int64_t end) {
-    for (int64_t m = begin; m < end; ++m) {
-      const cv::Mat map(input_bgr.rows, input_bgr.cols, CV_32F, difference[m].data_ptr<float>());
-      filter.FitMeans(map, models[0][4 * m].data_ptr<float>());
-    }
-  });
+  // pixels), those of the classes present, weighted, resized to the input.
+  const torch::Tensor index = torch::tensor(std::vector<int64_t>(present.begin(), present.end()));
+  const torch::Tensor scores = nn::Resize(coarse.index_select(1, index) *
+                                              ClassWeights(present, classes_of_model, refinement->vegetation_weight),
+                                          {input[0], input[1]})[0];
   const cv::Mat pixels = frame_bgr.isContinuous() ? frame_bgr : frame_bgr.clone();
   const torch::Tensor colour = torch::from_blob(pixels.data, {1, frame[0], frame[1], 3}, torch::kUInt8);
-  torch::Tensor labels = nn::ArgmaxOfResizedLinearModels(models, colour, {frame})[0].contiguous();
+  torch::Tensor labels = nn::ArgmaxOfResizedLinearModels(FittedDifferences(scores, input_bgr, *refinement), colour,
+                                                         {frame})[0].contiguous();
   std::uint8_t* label = labels.data_ptr<std::uint8_t>();
-  for (int64_t i = 0; i < labels.numel(); ++i) label[i] = class_of[label[i]];
+  for (int64_t i = 0; i < labels.numel(); ++i) label[i] = present[label[i]];
   return labels;
 }
 

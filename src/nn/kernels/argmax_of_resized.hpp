@@ -2,7 +2,8 @@
 // resized logits. At 640x360, libtorch's resize of the LR-ASPP head's
 // 8-channel logits from 1/2 scale and its argmax over them take 5-6 ms a
 // frame on 2 threads (a 7 MB map written and read back); this pass resizes
-// one row at a time in cache and keeps only the index.
+// one row at a time in cache and keeps only the index. The same for linear
+// colour models evaluated at the resized pixels (the refined labels).
 #pragma once
 
 #include <array>
