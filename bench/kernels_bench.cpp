@@ -198,27 +198,33 @@ void BM_LogitsToLabels(benchmark::State& state) {
 }
 BENCHMARK(BM_LogitsToLabels)->Arg(0)->Arg(1)->ArgName("libtorch")->Unit(benchmark::kMillisecond);
 
-// The fused model's mask refinement at its 320x320 input: the guide's
-// statistics and range(0) class maps (a field frame has 2 or 3), 2 threads.
-void BM_GuidedFilter(benchmark::State& state) {
+// The fused model's refined labels: the guide's statistics at its 320x320
+// input, the fits of range(0) class differences (a field frame's 2 or 3
+// classes give 1 or 2), then the labels at a 640x360 frame's pixels; 2
+// threads.
+void BM_RefinedLabels(benchmark::State& state) {
   at::set_num_threads(2);
-  cv::Mat guide(320, 320, CV_8UC3);
+  cv::Mat guide(320, 320, CV_8UC3), frame(360, 640, CV_8UC3);
   cv::RNG rng(3);
   rng.fill(guide, cv::RNG::UNIFORM, 0, 256);
-  std::vector<cv::Mat> maps(static_cast<size_t>(state.range(0)));
+  rng.fill(frame, cv::RNG::UNIFORM, 0, 256);
+  const int64_t count = state.range(0);
+  std::vector<cv::Mat> maps(static_cast<size_t>(count));
   for (cv::Mat& m : maps) {
     m.create(guide.size(), CV_32F);
-    rng.fill(m, cv::RNG::UNIFORM, 0.0, 1.0);
+    rng.fill(m, cv::RNG::UNIFORM, -1.0, 1.0);
   }
+  const torch::Tensor colour = torch::from_blob(frame.data, {1, frame.rows, frame.cols, 3}, torch::kUInt8);
+  torch::Tensor models = torch::empty({1, 4 * count, guide.rows, guide.cols});
   for (auto _ : state) {
     const nn::GuidedFilter filter(guide, 4, 1e-4);
-    at::parallel_for(0, static_cast<int64_t>(maps.size()), 1, [&](int64_t begin, int64_t end) {
-      for (int64_t k = begin; k < end; ++k) filter.Apply(maps[static_cast<size_t>(k)]);
+    at::parallel_for(0, count, 1, [&](int64_t begin, int64_t end) {
+      for (int64_t k = begin; k < end; ++k) filter.FitMeans(maps[static_cast<size_t>(k)], models[0][4 * k].data_ptr<float>());
     });
-    benchmark::DoNotOptimize(maps[0].data);
+    benchmark::DoNotOptimize(nn::ArgmaxOfResizedLinearModels(models, colour, {{frame.rows, frame.cols}}));
   }
 }
-BENCHMARK(BM_GuidedFilter)->Arg(2)->Arg(8)->ArgName("maps")->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_RefinedLabels)->Arg(1)->Arg(2)->Arg(7)->ArgName("differences")->Unit(benchmark::kMillisecond);
 
 }  // namespace
 }  // namespace agronav

@@ -19,7 +19,7 @@ namespace {
 // their use, kept for the next frame (megabytes, which would otherwise be
 // mapped and faulted in again every time); not zeroed (each plane is written
 // before it is read). One Planes of a use at a time on a thread.
-enum class Use { kColour, kMean, kInverseCovariance, kProducts, kCorrelation, kJoint, kModel, kFitMeans, kCount };
+enum class Use { kColour, kMean, kInverseCovariance, kProducts, kCorrelation, kJoint, kModel, kCount };
 
 class Planes {
  public:
@@ -246,22 +246,6 @@ void GuidedFilter::FitMeans(const cv::Mat& map, float* means) const {
   RoutedLoop<FitWindows>(g.route)(m[0], m[1], m[2], inv[0], inv[1], inv[2], inv[3], inv[4], inv[5], model[0],
                                   model[1], model[2], model[3], n, joint[0], joint[1], joint[2], joint[3]);
   for (int k = 0; k < 4; ++k) window(joint[k], means + static_cast<size_t>(k) * n);
-}
-
-void GuidedFilter::Apply(cv::Mat& map) const {
-  const Guide& g = *guide_;
-  const int h = g.colour.h, w = g.colour.w;
-  Planes means(Use::kFitMeans, 4, h, w);
-  FitMeans(map, means[0]);
-  // q = mean(a) . colour + mean(b).
-  const float *c0 = g.colour[0], *c1 = g.colour[1], *c2 = g.colour[2];
-  const float *a0 = means[0], *a1 = means[1], *a2 = means[2], *b = means[3];
-  for (int y = 0; y < h; ++y) {
-    float* q = map.ptr<float>(y);
-    const int row = y * w;
-    for (int x = 0; x < w; ++x)
-      q[x] = a0[row + x] * c0[row + x] + a1[row + x] * c1[row + x] + a2[row + x] * c2[row + x] + b[row + x];
-  }
 }
 
 }  // namespace agronav::nn

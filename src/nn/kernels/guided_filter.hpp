@@ -29,19 +29,17 @@ class GuidedFilter {
   GuidedFilter(const GuidedFilter&) = delete;
   GuidedFilter& operator=(const GuidedFilter&) = delete;
 
-  // map: CV_32FC1 of the guide's size, filtered in place: q = mean(a) . I +
-  // mean(b), with a, b the regularised least-squares fit of the map on the
-  // colour over each window. Outside the image the border pixels repeat.
-  // Const: several maps may be filtered on several threads at once.
-  void Apply(cv::Mat& map) const;
-
-  // The same fit's window means, without evaluating them: 4 planes of the
-  // guide's size written one after another to `means` (rows x cols floats
-  // each): mean(a) for the guide's 3 channels in their order, then mean(b).
-  // Resized to a larger image of the same view and evaluated with its
-  // colours (in [0, 1]), they give the filtered map at that image's pixels
-  // (He and Sun's fast guided filter, arXiv 1505.00996), its edges the
-  // larger image's. Const, as Apply.
+  // map: CV_32FC1 of the guide's size. Its regularised least-squares fit on
+  // the colour over each window, a and b, averaged over the windows that
+  // hold each pixel: 4 planes of the guide's size written one after another
+  // to `means` (rows x cols floats each), mean(a) for the guide's 3 channels
+  // in their order, then mean(b). Outside the image the border pixels
+  // repeat. The filtered map is q = mean(a) . I + mean(b) at the guide's
+  // pixels (I its colour in [0, 1]); resized to a larger image of the same
+  // view and evaluated with its colours, the fits give it at that image's
+  // pixels (He and Sun's fast guided filter, arXiv 1505.00996), its edges the
+  // larger image's. Const: several maps may be fitted on several threads at
+  // once.
   void FitMeans(const cv::Mat& map, float* means) const;
 
  private:

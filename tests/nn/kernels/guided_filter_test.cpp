@@ -65,6 +65,21 @@ cv::Mat BruteForceGuidedFilter(const cv::Mat& guide, const cv::Mat& map, int r, 
   return q;
 }
 
+// The filtered map at the guide's own pixels: the fits' means evaluated
+// with its colours, q = mean(a) . I + mean(b).
+cv::Mat Filtered(const GuidedFilter& filter, const cv::Mat& guide, const cv::Mat& map) {
+  std::vector<float> means(4 * map.total());
+  filter.FitMeans(map, means.data());
+  cv::Mat q(map.size(), CV_32F);
+  for (int i = 0; i < static_cast<int>(map.total()); ++i) {
+    const cv::Vec3b& c = guide.at<cv::Vec3b>(i / map.cols, i % map.cols);
+    float v = means[3 * map.total() + i];
+    for (int k = 0; k < 3; ++k) v += means[k * map.total() + i] * (c[k] / 255.0f);
+    q.at<float>(i / map.cols, i % map.cols) = v;
+  }
+  return q;
+}
+
 // On every route the CPU runs (the loops are built per route).
 class GuidedFilterRoute : public test::KernelRouteTest {};
 
@@ -80,8 +95,7 @@ TEST_P(GuidedFilterRoute, EqualsTheAlgorithmWrittenOut) {
   for (const auto& [radius, eps] : std::vector<std::pair<int, double>>{{1, 1e-2}, {2, 1e-4}, {4, 1e-3}}) {
     const GuidedFilter filter(guide, radius, eps, GetParam());
     for (size_t k = 0; k < maps.size(); ++k) {
-      cv::Mat filtered = maps[k].clone();
-      filter.Apply(filtered);
+      const cv::Mat filtered = Filtered(filter, guide, maps[k]);
       const cv::Mat expected = BruteForceGuidedFilter(guide, maps[k], radius, eps);
       EXPECT_LT(cv::norm(filtered, expected, cv::NORM_INF), 2e-4) << "radius " << radius << " eps " << eps << " map " << k;
     }
@@ -125,8 +139,7 @@ TEST(GuidedFilter, ASmoothScoreEdgeFollowsTheGuidesSharpEdge) {
     guide.col(x).setTo(x < edge ? cv::Scalar(40, 90, 60) : cv::Scalar(60, 160, 70));
     score.col(x).setTo(1.0 / (1.0 + std::exp(-(x - edge + 0.5) / 3.0)));  // 0.5 between the edge's two pixels
   }
-  cv::Mat q = score.clone();
-  GuidedFilter(guide, 4, 1e-4).Apply(q);
+  const cv::Mat q = Filtered(GuidedFilter(guide, 4, 1e-4), guide, score);
   for (int x = 0; x < w; ++x) EXPECT_EQ(q.at<float>(4, x) > 0.5f, x >= edge) << x;  // the label's edge is the colour's
   // Across the colour edge the scores jump 0.08 (0.46 to 0.54) before, and
   // by over 0.3 after (0.32 to 0.68: each side keeps its windows' mean).
@@ -142,10 +155,9 @@ TEST(GuidedFilter, ABadGuideOrMapIsRefusedWithTheReason) {
   EXPECT_THROW(GuidedFilter(guide, 2, 0), ConfigError);
   const GuidedFilter filter(guide, 4, 1e-4);
   cv::Mat wrong_size(4, 5, CV_32F, cv::Scalar(0)), wrong_type(4, 4, CV_64F, cv::Scalar(0));
-  EXPECT_THROW(filter.Apply(wrong_size), InputError);
-  EXPECT_THROW(filter.Apply(wrong_type), InputError);
   std::vector<float> means(4 * 20);
   EXPECT_THROW(filter.FitMeans(wrong_size, means.data()), InputError);
+  EXPECT_THROW(filter.FitMeans(wrong_type, means.data()), InputError);
   // Its planes are this thread's buffers: a second filter at once would share them.
   EXPECT_THROW(GuidedFilter(guide, 4, 1e-4), std::logic_error);
 }
