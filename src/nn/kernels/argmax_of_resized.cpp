@@ -227,9 +227,10 @@ const ChainTaps& TapsFor(int64_t h, int64_t w, const std::vector<int64_t>& heigh
 }
 
 // Resizes the planes [N, P, h, w] along `sizes` one output row at a time and
-// hands each blended row to `decide(sources, weights, count, image, y, label
-// row)`, where the sources are the row's width-resized source rows (P planes
-// of the output width each). Returns uint8 [N, H, W].
+// hands each output row to `decide(sources, weights, count, image, y, width,
+// label row)`, where the sources are the row's width-resized source rows (P
+// planes of the output width each) and the weights their rows' taps.
+// Returns uint8 [N, H, W].
 template <class Decide>
 torch::Tensor LabelResizedRows(const char* name, const torch::Tensor& planes,
                                const std::vector<std::array<int64_t, 2>>& sizes, KernelRoute route,
@@ -272,7 +273,7 @@ torch::Tensor LabelResizedRows(const char* name, const torch::Tensor& planes,
         inputs.push_back(cache.Get(key, keys, [&](float* out) {
           resize_row(src + key * w * count, count, w, cols, plane.data(), out);
         }));
-      decide(inputs.data(), rows.weight.data() + rows.begin[y], static_cast<int64_t>(inputs.size()), image, y,
+      decide(inputs.data(), rows.weight.data() + rows.begin[y], static_cast<int64_t>(inputs.size()), image, y, width,
              dst + row * width);
     }
   });
@@ -285,12 +286,13 @@ torch::Tensor ArgmaxOfResized(const torch::Tensor& logits, const std::vector<std
                               KernelRoute route) {
   RECORD_FUNCTION("agronav::ArgmaxOfResized", std::vector<c10::IValue>({logits}));
   TORCH_CHECK(logits.dim() == 4 && logits.size(1) <= 255, "ArgmaxOfResized: logits [N, K, h, w] with 1 <= K <= 255");
-  const int64_t classes = logits.size(1), width = sizes.empty() ? logits.size(3) : sizes.back()[1];
+  const int64_t classes = logits.size(1);
   const auto blend_and_argmax = RoutedLoop<BlendAndArgmax>(route);
   // Per thread, kept between rows and frames: the blended row, the running best.
   return LabelResizedRows(
       "ArgmaxOfResized", logits, sizes, route,
-      [&](const float* const* rows, const float* weight, int64_t n_rows, int64_t, int64_t, std::uint8_t* label) {
+      [&](const float* const* rows, const float* weight, int64_t n_rows, int64_t, int64_t, int64_t width,
+          std::uint8_t* label) {
         thread_local std::vector<float> sum, best, index;
         sum.resize(classes * width), best.resize(width), index.resize(width);
         blend_and_argmax(rows, weight, n_rows, classes, width, sum.data(), best.data(), index.data(), label);
@@ -313,7 +315,7 @@ torch::Tensor ArgmaxOfResizedLinearModels(const torch::Tensor& models, const tor
   const auto blend_and_argmax = RoutedLoop<BlendAndArgmaxOfLinearModels>(route);
   return LabelResizedRows(
       "ArgmaxOfResizedLinearModels", models, sizes, route,
-      [&](const float* const* rows, const float* weight, int64_t n_rows, int64_t image, int64_t y,
+      [&](const float* const* rows, const float* weight, int64_t n_rows, int64_t image, int64_t y, int64_t,
           std::uint8_t* label) {
         thread_local std::vector<float> sum, best, index, channels;
         sum.resize(planes * width), best.resize(width), index.resize(width), channels.resize(3 * width);

@@ -93,12 +93,15 @@ void PipelineOptions::Validate() const {
     throw ConfigError("line_threshold = " + std::to_string(line_threshold) + ": must be in (0, 1)");
   if (!(fused_threshold > 0 && fused_threshold < 1))
     throw ConfigError("fused_threshold = " + std::to_string(fused_threshold) + ": must be in (0, 1)");
-  if (mask_refinement && (mask_refinement->radius < 1 || mask_refinement->radius > 64 || !(mask_refinement->eps > 0)))
-    throw ConfigError("mask_refinement: radius must be in [1, 64] and eps > 0 (radius " +
-                      std::to_string(mask_refinement->radius) + ", eps " + std::to_string(mask_refinement->eps) + ")");
-  if (mask_refinement && !(mask_refinement->vegetation_weight > 0 && mask_refinement->vegetation_weight <= 10))
-    throw ConfigError("mask_refinement.vegetation_weight = " + std::to_string(mask_refinement->vegetation_weight) +
-                      ": must be in (0, 10]");
+  if (mask_refinement) {
+    const MaskRefinement& m = *mask_refinement;
+    if (m.radius < 1 || m.radius > 64 || !(m.eps > 0))
+      throw ConfigError("mask_refinement: radius must be in [1, 64] and eps > 0 (radius " + std::to_string(m.radius) +
+                        ", eps " + std::to_string(m.eps) + ")");
+    if (!(m.vegetation_weight > 0 && m.vegetation_weight <= 10))
+      throw ConfigError("mask_refinement.vegetation_weight = " + std::to_string(m.vegetation_weight) +
+                        ": must be in (0, 10]");
+  }
   if (!(fused_fallback_threshold >= 0 && fused_fallback_threshold < 1))
     throw ConfigError("fused_fallback_threshold = " + std::to_string(fused_fallback_threshold) +
                       ": must be in [0, 1) (0: no second reading)");
