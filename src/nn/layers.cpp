@@ -138,13 +138,27 @@ void ToChannelsLast(torch::nn::Module& module) {
     if (p.dim() == 4) p.set_data(p.contiguous(at::MemoryFormat::ChannelsLast));
 }
 
+namespace {
+void CopyByName(const torch::OrderedDict<std::string, torch::Tensor>& source,
+                torch::OrderedDict<std::string, torch::Tensor> target) {
+  for (const auto& item : source) {
+    const torch::Tensor* found = target.find(item.key());
+    if (!found || !found->sizes().equals(item.value().sizes()))
+      throw std::invalid_argument("'" + item.key() + "' has no namesake of its shape in the target network");
+    found->copy_(item.value());
+  }
+}
+}  // namespace
+
 void CopyWeights(const torch::nn::Module& from, torch::nn::Module& to) {
+  assert(from.parameters().size() == to.parameters().size() && from.buffers().size() == to.buffers().size());
+  CopyWeightsInto(from, to);
+}
+
+void CopyWeightsInto(const torch::nn::Module& from, torch::nn::Module& to) {
   torch::NoGradGuard no_grad;
-  const auto source = from.named_parameters(), target = to.named_parameters();
-  assert(source.size() == target.size());
-  for (const auto& item : source) target[item.key()].copy_(item.value());
-  const auto source_buffers = from.named_buffers(), target_buffers = to.named_buffers();
-  for (const auto& item : source_buffers) target_buffers[item.key()].copy_(item.value());
+  CopyByName(from.named_parameters(), to.named_parameters());
+  CopyByName(from.named_buffers(), to.named_buffers());
 }
 
 std::map<std::string, ActivationRanges> Int8Ranges(torch::nn::Module& module) {

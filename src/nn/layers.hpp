@@ -116,6 +116,10 @@ void ToChannelsLast(torch::nn::Module& module);
 // Copies the parameters and buffers of `from` into `to`, a network of the
 // same structure, keeping each target tensor's layout.
 void CopyWeights(const torch::nn::Module& from, torch::nn::Module& to);
+// The same into a network that may have more (layers `from` lacks keep their
+// own values); every tensor of `from` must have its namesake of the same
+// shape in `to` (else std::invalid_argument naming it).
+void CopyWeightsInto(const torch::nn::Module& from, torch::nn::Module& to);
 
 // While one lives, the int8-capable ConvNormActs (of any network, on this
 // thread) fold what they see into their ActivationRanges: run the float32

@@ -47,7 +47,8 @@ struct FusedTrainConfig {
   // A fused model to start from instead of the reference initialization: a
   // further stage with its own schedule and data (classes and Hough bins
   // must match, and the architecture's weights: small and small-os16 share
-  // theirs). Empty: from scratch.
+  // theirs, and -hough-context starts from either, its blocks as the
+  // identity). Empty: from scratch.
   std::string init_from;
   std::vector<FusedTrainSource> sources;
   std::vector<std::string> validation_lines;  // row or boundary sets: mean F

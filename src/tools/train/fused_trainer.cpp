@@ -350,14 +350,14 @@ std::string Fingerprint(const FusedTrainConfig& c) {
 void StartFrom(const std::string& path, FusedModelFile& model) {
   const FusedModelFile start = LoadFusedModel(path);
   const FusedModelInfo &have = start.info, &want = model.info;
-  if (!nn::SameFusedWeights(have.architecture, want.architecture) || have.num_classes != want.num_classes ||
+  if (!nn::CanStartFrom(want.architecture, have.architecture) || have.num_classes != want.num_classes ||
       have.numangle != want.numangle || have.numrho != want.numrho)
     throw ConfigError(fmt::format(
         "init_from {}: a {} with {} classes and {}x{} Hough bins, but the config asks for a {} with {} classes and "
         "{}x{}",
         path, have.architecture, have.num_classes, have.numangle, have.numrho, want.architecture, want.num_classes,
         want.numangle, want.numrho));
-  nn::CopyWeights(*start.network, *model.network);
+  nn::CopyWeightsInto(*start.network, *model.network);
 }
 
 }  // namespace

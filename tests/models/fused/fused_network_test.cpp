@@ -76,13 +76,17 @@ TEST(FusedNetwork, OutputPriorSetsEachKindsBias) {
 // reference is the eval-mode network through libtorch, whose NCHW float
 // convolutions on aarch64 take other algorithms than x86's oneDNN (NNPACK
 // is built in): 2.4e-3 and 3.0e-3 apart there, measured under qemu.
-TEST(FusedNetwork, TheInferenceFormKeepsBothOutputs) {
+class FusedInferenceForm : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(FusedInferenceForm, KeepsBothOutputs) {
   torch::manual_seed(3);
-  nn::FusedNetwork net(Small());
+  nn::FusedNetwork net(nn::FusedNetworkOptions{GetParam(), 8, 20, 24});
   net->train();
   {
     torch::NoGradGuard no_grad;
     for (int i = 0; i < 3; ++i) net->forward(torch::randn({2, 3, 72, 88}) * 2 + 0.5);  // BN statistics away from (0, 1)
+    for (const auto& p : net->named_parameters())  // context blocks that are not the identity
+      if (p.key().find("pointwise.bn.weight") != std::string::npos) p.value().uniform_(0.5, 1.5);
   }
   net->eval();
   const torch::Tensor x = torch::randn({1, 3, 72, 88});
@@ -106,6 +110,15 @@ TEST(FusedNetwork, TheInferenceFormKeepsBothOutputs) {
   EXPECT_LT(relative(after.hough_logits, before.hough_logits), tolerance);
 }
 
+INSTANTIATE_TEST_SUITE_P(Architectures, FusedInferenceForm,
+                         ::testing::Values("fused-mobilenetv3-small", "fused-mobilenetv3-small-os16-hough-context"),
+                         [](const auto& info) {
+                           std::string name = info.param;
+                           for (char& c : name)
+                             if (c == '-') c = '_';
+                           return name;
+                         });
+
 // Output stride 16 halves the deepest map: the same outputs' sizes, the same
 // weights as stride 8 (so that one can start from the other), not Large's.
 TEST(FusedNetwork, OutputStride16KeepsTheOutputsAndTheWeights) {
@@ -119,8 +132,43 @@ TEST(FusedNetwork, OutputStride16KeepsTheOutputsAndTheWeights) {
   nn::FusedNetwork stride8(Small());
   nn::CopyWeights(*net, *stride8);  // asserts the same parameters
   EXPECT_EQ(net->parameters().size(), stride8->parameters().size());
-  EXPECT_TRUE(nn::SameFusedWeights("fused-mobilenetv3-small", "fused-mobilenetv3-small-os16"));
-  EXPECT_FALSE(nn::SameFusedWeights("fused-mobilenetv3-small", "fused-mobilenetv3-large"));
+  EXPECT_TRUE(nn::CanStartFrom("fused-mobilenetv3-small", "fused-mobilenetv3-small-os16"));
+  EXPECT_TRUE(nn::CanStartFrom("fused-mobilenetv3-small-os16", "fused-mobilenetv3-small"));
+  EXPECT_FALSE(nn::CanStartFrom("fused-mobilenetv3-small", "fused-mobilenetv3-large"));
+}
+
+// The Hough context blocks start as the identity: the network with them,
+// given the weights of one without, has its outputs; once their scales move,
+// it does not, and the line loss reaches every one of their parameters.
+TEST(FusedNetwork, HoughContextStartsAsTheNetworkWithout) {
+  torch::manual_seed(7);
+  nn::FusedNetwork plain(nn::FusedNetworkOptions{"fused-mobilenetv3-small-os16", 8, 20, 24});
+  nn::FusedNetwork context(nn::FusedNetworkOptions{"fused-mobilenetv3-small-os16-hough-context", 8, 20, 24});
+  EXPECT_TRUE(nn::CanStartFrom("fused-mobilenetv3-small-os16-hough-context", "fused-mobilenetv3-small"));
+  EXPECT_FALSE(nn::CanStartFrom("fused-mobilenetv3-small-os16", "fused-mobilenetv3-small-os16-hough-context"));
+  EXPECT_THROW(nn::CopyWeightsInto(*context, *plain), std::invalid_argument);
+  nn::CopyWeightsInto(*plain, *context);
+  plain->eval();
+  context->eval();
+  const torch::Tensor x = torch::randn({1, 3, 64, 96});
+  {
+    torch::NoGradGuard no_grad;
+    EXPECT_TRUE(torch::equal(context->forward(x).hough_logits, plain->forward(x).hough_logits));
+    for (const auto& p : context->line_head()->named_parameters())
+      if (p.key().find("pointwise.bn.weight") != std::string::npos) p.value().fill_(0.5);
+    EXPECT_FALSE(torch::allclose(context->forward(x).hough_logits, plain->forward(x).hough_logits, 1e-3, 1e-3));
+  }
+  context->train();
+  const nn::FusedOutputs out = context->forward(torch::randn({2, 3, 64, 64}));
+  torch::nn::functional::binary_cross_entropy_with_logits(out.hough_logits, torch::rand({2, 2, 20, 24})).backward();
+  int blocks = 0;
+  for (const auto& p : context->line_head()->named_parameters()) {
+    if (p.key().rfind("context", 0) != 0) continue;
+    ++blocks;
+    ASSERT_TRUE(p.value().grad().defined()) << p.key();
+    EXPECT_GT(p.value().grad().abs().sum().item<double>(), 0) << p.key();
+  }
+  EXPECT_EQ(blocks, 2 * 2 * 3);  // 2 blocks, 2 layers, conv weight and norm weight and shift
 }
 
 TEST(FusedNetwork, UnknownArchitectureNamesTheKnownOnes) {

@@ -237,6 +237,18 @@ TEST(TrainFused, InitFromStartsWhereTheEarlierModelEnded) {
   EXPECT_EQ(os16.info.architecture, "fused-mobilenetv3-small-os16");
   for (const auto& p : first.network->named_parameters())
     EXPECT_TRUE(torch::allclose(p.value(), os16.network->named_parameters()[p.key()], 1e-3, 1e-6)) << p.key();
+  c.architecture = "fused-mobilenetv3-small-os16-hough-context";  // more layers, which start as the identity
+  c.output_dir = dir + "/hough-context";
+  TrainFused(c, quiet);
+  const FusedModelFile context = LoadFusedModel(dir + "/hough-context/last.agronav");
+  for (const auto& p : first.network->named_parameters())
+    EXPECT_TRUE(torch::allclose(p.value(), context.network->named_parameters()[p.key()], 1e-3, 1e-6)) << p.key();
+  EXPECT_GT(context.network->parameters().size(), first.network->parameters().size());
+  c.init_from = dir + "/hough-context/last.agronav";  // and back is refused: the blocks would be lost
+  c.architecture = "fused-mobilenetv3-small-os16";
+  c.output_dir = dir + "/without-context";
+  EXPECT_THROW(TrainFused(c, quiet), ConfigError);
+  c.init_from = dir + "/first/last.agronav";
   c.architecture = "fused-mobilenetv3-large";  // other weights
   c.output_dir = dir + "/large";
   EXPECT_THROW(TrainFused(c, quiet), ConfigError);

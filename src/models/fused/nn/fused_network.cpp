@@ -32,23 +32,31 @@ torch::Tensor ProbabilitiesAt(const torch::Tensor& probabilities, const torch::T
   return F::adaptive_avg_pool2d(probabilities, F::AdaptiveAvgPool2dFuncOptions({like.size(2), like.size(3)}));
 }
 
-struct Encoder {
-  MobileNetV3Size size;
+struct Architecture {
+  const char* name;
+  MobileNetV3Size encoder;
   int output_stride;
+  int hough_context_blocks;
 };
 
-Encoder EncoderOf(const std::string& architecture) {
-  if (architecture == "fused-mobilenetv3-small") return {MobileNetV3Size::kSmall, 8};
-  if (architecture == "fused-mobilenetv3-small-os16") return {MobileNetV3Size::kSmall, 16};
-  if (architecture == "fused-mobilenetv3-large") return {MobileNetV3Size::kLarge, 8};
-  throw ConfigError(fmt::format("fused architecture '{}' is not known ({})", architecture,
-                                fmt::join(FusedArchitectures(), ", ")));
+constexpr Architecture kArchitectures[] = {
+    {"fused-mobilenetv3-small", MobileNetV3Size::kSmall, 8, 0},
+    {"fused-mobilenetv3-small-os16", MobileNetV3Size::kSmall, 16, 0},
+    {"fused-mobilenetv3-small-os16-hough-context", MobileNetV3Size::kSmall, 16, 2},
+    {"fused-mobilenetv3-large", MobileNetV3Size::kLarge, 8, 0},
+};
+
+const Architecture& ArchitectureOf(const std::string& name) {
+  for (const Architecture& a : kArchitectures)
+    if (name == a.name) return a;
+  throw ConfigError(fmt::format("fused architecture '{}' is not known ({})", name, fmt::join(FusedArchitectures(), ", ")));
 }
 
 }  // namespace
 
-bool SameFusedWeights(const std::string& architecture, const std::string& other) {
-  return EncoderOf(architecture).size == EncoderOf(other).size;
+bool CanStartFrom(const std::string& architecture, const std::string& start) {
+  const Architecture &to = ArchitectureOf(architecture), &from = ArchitectureOf(start);
+  return to.encoder == from.encoder && from.hough_context_blocks <= to.hough_context_blocks;
 }
 
 const std::vector<std::string>& FusedLineKinds() {
@@ -57,13 +65,30 @@ const std::vector<std::string>& FusedLineKinds() {
 }
 
 std::vector<std::string> FusedArchitectures() {
-  return {"fused-mobilenetv3-small", "fused-mobilenetv3-small-os16", "fused-mobilenetv3-large"};
+  std::vector<std::string> names;
+  for (const Architecture& a : kArchitectures) names.emplace_back(a.name);
+  return names;
+}
+
+HoughContextImpl::HoughContextImpl(int channels, int dilation) {
+  depthwise_ = register_module(
+      "depthwise", ConvNormAct(ConvNormActOptions{channels, channels, 3, 1, dilation, channels}));
+  ConvNormActOptions pointwise{channels, channels, 1};
+  pointwise.act = Activation::kNone;
+  pointwise_ = register_module("pointwise", ConvNormAct(pointwise));
+  torch::NoGradGuard no_grad;
+  pointwise_->named_parameters()["bn.weight"].zero_();
+}
+
+torch::Tensor HoughContextImpl::forward(const torch::Tensor& x) {
+  return pointwise_->ForwardScaledPlus(depthwise_->forward(x), {}, x);
 }
 
 // Small on purpose: a Hough map has numangle x numrho cells whatever the
 // frame, and its context convolutions cost more than the encoder's last
 // stages if they are as wide as the light line network's (32).
-FusedLineHeadImpl::FusedLineHeadImpl(int fine_channels, int deep_channels, int num_classes, int numangle, int numrho)
+FusedLineHeadImpl::FusedLineHeadImpl(int fine_channels, int deep_channels, int num_classes, int numangle, int numrho,
+                                     int context_blocks)
     : numangle_(numangle), numrho_(numrho) {
   constexpr int kDeep = 32, kHough = 24;
   deep_ = register_module("deep", ConvNormAct(ConvNormActOptions{deep_channels + num_classes, kDeep, 1}));
@@ -71,6 +96,8 @@ FusedLineHeadImpl::FusedLineHeadImpl(int fine_channels, int deep_channels, int n
   // features, the class probabilities and the resized deep map.
   hough_fine_ = register_module("hough_fine", DhtLayer(fine_channels + num_classes + kDeep, kHough, numangle, numrho));
   hough_deep_ = register_module("hough_deep", DhtLayer(kDeep, kHough, numangle, numrho / 2));
+  for (int b = 0; b < context_blocks; ++b)
+    context_.push_back(register_module("context" + std::to_string(b), HoughContext(2 * kHough, 2 << b)));
   fusion_ = register_module(
       "fusion", torch::nn::Conv2d(torch::nn::Conv2dOptions(2 * kHough, static_cast<int64_t>(FusedLineKinds().size()), 1)));
   InitializeWeights(*deep_);
@@ -86,7 +113,9 @@ torch::Tensor FusedLineHeadImpl::forward(const std::vector<torch::Tensor>& featu
   const torch::Tensor votes_fine = hough_fine_->forward(
       CatChannels({fine, ProbabilitiesAt(probabilities, fine), ResizeTo(deep_map, fine.size(2), fine.size(3))}));
   const torch::Tensor votes_deep = ResizeTo(hough_deep_->forward(deep_map), numangle_, numrho_);
-  return fusion_->forward(CatChannels({votes_fine, votes_deep})).to(torch::kFloat);
+  torch::Tensor votes = CatChannels({votes_fine, votes_deep});
+  for (HoughContext& block : context_) votes = block->forward(votes);
+  return fusion_->forward(votes).to(torch::kFloat);
 }
 
 void FusedLineHeadImpl::SetOutputPrior(const std::vector<double>& probability) {
@@ -101,13 +130,14 @@ void FusedLineHeadImpl::SetOutputPrior(const std::vector<double>& probability) {
 FusedNetworkImpl::FusedNetworkImpl(const FusedNetworkOptions& options) : options_(options) {
   if (options.numangle < 4 || options.numrho < 16)
     throw ConfigError("fused network needs numangle >= 4 and numrho >= 16");
-  const Encoder encoder = EncoderOf(options.architecture);
-  backbone_ = register_module("backbone", MobileNetV3(encoder.size, encoder.output_stride));
+  const Architecture& architecture = ArchitectureOf(options.architecture);
+  backbone_ = register_module("backbone", MobileNetV3(architecture.encoder, architecture.output_stride));
   const std::vector<int> channels = backbone_->out_channels();
   const std::vector<int> branch = {32, 64};  // the reference LR-ASPP head's, for both sizes
   seg_head_ = register_module("decode_head", LRASPPHead(channels, branch, 128, options.num_classes));
   line_head_ = register_module(
-      "line_head", FusedLineHead(channels[1], channels[2], options.num_classes, options.numangle, options.numrho));
+      "line_head", FusedLineHead(channels[1], channels[2], options.num_classes, options.numangle, options.numrho,
+                                 architecture.hough_context_blocks));
 }
 
 FusedOutputs FusedNetworkImpl::forward(const torch::Tensor& x) {

@@ -7,7 +7,9 @@
 //     -> line head: the encoder's 1/8 and 1/4 features together with the
 //        head's class probabilities (the paper's overlay, learned end to
 //        end), one Deep Hough layer at 1/4 (numrho bins) and one at 1/8
-//        (numrho / 2), fused to one logit map per line kind:
+//        (numrho / 2), (the -hough-context architecture: residual
+//        separable convolutions over both levels' votes, for a wider view
+//        of the Hough space), fused to one logit map per line kind:
 //        channel 0 row (crop-row centre lines), channel 1 boundary (crop /
 //        traversable-ground boundaries).
 #pragma once
@@ -36,9 +38,24 @@ struct FusedOutputs {
   torch::Tensor hough_logits;  // [N, kinds, numangle, numrho], float32
 };
 
+// x + pointwise(depthwise(x)) over a Hough map: a dilated 3x3 depthwise
+// convolution (ReLU), a 1x1 one whose norm's scale starts at 0, so that the
+// block starts as the identity and a network without it can be continued.
+class HoughContextImpl : public torch::nn::Module {
+ public:
+  HoughContextImpl(int channels, int dilation);
+  torch::Tensor forward(const torch::Tensor& x);
+
+ private:
+  ConvNormAct depthwise_{nullptr}, pointwise_{nullptr};
+};
+TORCH_MODULE(HoughContext);
+
 class FusedLineHeadImpl : public torch::nn::Module {
  public:
-  FusedLineHeadImpl(int fine_channels, int deep_channels, int num_classes, int numangle, int numrho);
+  // context_blocks: HoughContext blocks over the votes (dilations 2, 4, ...).
+  FusedLineHeadImpl(int fine_channels, int deep_channels, int num_classes, int numangle, int numrho,
+                    int context_blocks);
   // features: the encoder's (1/2, 1/4, 1/8); seg_logits at 1/2.
   torch::Tensor forward(const std::vector<torch::Tensor>& features, const torch::Tensor& seg_logits);
   // Sets every kind's fusion bias to the logit of its prior probability.
@@ -48,6 +65,7 @@ class FusedLineHeadImpl : public torch::nn::Module {
   int numangle_, numrho_;
   ConvNormAct deep_{nullptr};
   DhtLayer hough_fine_{nullptr}, hough_deep_{nullptr};
+  std::vector<HoughContext> context_;
   torch::nn::Conv2d fusion_{nullptr};
 };
 TORCH_MODULE(FusedLineHead);
@@ -69,8 +87,10 @@ class FusedNetworkImpl : public torch::nn::Module {
 TORCH_MODULE(FusedNetwork);
 
 std::vector<std::string> FusedArchitectures();
-// Whether two architectures have the same weights (they differ only in the
-// encoder's output stride): one's training can start from the other's.
-bool SameFusedWeights(const std::string& architecture, const std::string& other);
+// Whether training `architecture` can start from the weights of `start`: the
+// same encoder (the output stride may differ), and no Hough context block
+// that `architecture` lacks (those it has beyond start's begin as the
+// identity).
+bool CanStartFrom(const std::string& architecture, const std::string& start);
 
 }  // namespace agronav::nn
