@@ -2,7 +2,7 @@
 # defaults. Pass with: agronav run --config configs/run.yaml (a flag given on
 # the command line overrides its key; a flag not given never does).
 method: fused              # fused (one network: segmentation and lines; `model`) | classical (excess green; line_model or crop-row voting) | learned (seg_model, then lines on its overlay)
-model: ""                  # fused: a model from `agronav train fused`; "" = models/nav-fused-mobilenetv3-small-os16.agronav (or $AGRONAV_MODEL)
+model: ""                  # fused: a model from `agronav train fused`; "" = models/nav-fused-mobilenetv3-small-os16-hough-context.agronav (or $AGRONAV_MODEL)
 line_kind: ""              # fused: row | boundary lines bound the lane; "" = what the model recommends (its card), the other kind where that gives no lane
 overlay_input: false       # frames are ready overlays: only lines (line_model, else crop rows) and the lane
 analysis_width: 640        # wider frames are analysed at this width

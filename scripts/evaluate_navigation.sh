@@ -20,7 +20,7 @@ for preset in ground aerial cab; do
     "$agronav" synth --count 150 --out "$out/synth-$preset" --preset "$preset" --seed "$seed" --threads "$threads" >/dev/null
 done
 
-fused_model=${FUSED_MODEL:-$root/models/nav-fused-mobilenetv3-small-os16.agronav}
+fused_model=${FUSED_MODEL:-$root/models/nav-fused-mobilenetv3-small-os16-hough-context.agronav}
 declare -A methods=(
   [fused]="--method fused --model $fused_model ${FUSED_FLAGS:-}"
   [classical]="--method classical"

@@ -123,7 +123,7 @@ test_install() {
   for i in 0 2 5 7 10; do cp "$root/../shared/data/crdld-train/image/$i.jpg" "$frames/"; done
   cmake -S "$root/examples/minimal" -B "$build/examples/minimal" -G Ninja -DCMAKE_PREFIX_PATH="$prefix"
   cmake --build "$build/examples/minimal"
-  AGRONAV_MODEL="$prefix/share/agronav/models/nav-fused-mobilenetv3-small-os16.agronav" \
+  AGRONAV_MODEL="$prefix/share/agronav/models/nav-fused-mobilenetv3-small-os16-hough-context.agronav" \
     "$build/examples/minimal/agronav_minimal" "$frames" | tee "$build/examples/minimal.out"
   [ "$(grep -c offset "$build/examples/minimal.out")" -ge 3 ] || { echo "setup: the minimal example steered on fewer than 3 of 5 frames" >&2; return 1; }
   local classical=$build/examples/agronav_classical

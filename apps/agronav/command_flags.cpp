@@ -33,7 +33,7 @@ void AddMethodFlags(CLI::App& command, std::string& method, std::string& model, 
       ->check(CLI::IsMember({"fused", "learned", "classical"}));
   command.add_option("--model", model,
                      "Fused model (agronav train fused) for --method fused; default: "
-                     "models/nav-fused-mobilenetv3-small-os16.agronav or $AGRONAV_MODEL");
+                     "models/nav-fused-mobilenetv3-small-os16-hough-context.agronav or $AGRONAV_MODEL");
   command
       .add_option("--line-kind", line_kind,
                   "Which of the fused model's lines bound the lane: row (crop-row centres) or boundary (crop / ground "

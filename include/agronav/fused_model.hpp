@@ -3,7 +3,7 @@
 // kinds, "row" (crop-row centre lines) and "boundary" (crop / traversable-
 // ground boundaries). Trained by `agronav train fused`.
 //
-//   auto model = agronav::FusedModel::Load("models/nav-fused-mobilenetv3-small-os16.agronav");
+//   auto model = agronav::FusedModel::Load("models/nav-fused-mobilenetv3-small-os16-hough-context.agronav");
 //   agronav::FusedAnalysis a = model->Analyse(frame_bgr);
 //   auto rows = model->Lines(a, "row");   // in the frame's pixels, border to border
 #pragma once

@@ -39,7 +39,7 @@ class LearnedSegmenter;
 class LearnedLineDetector;
 
 // The fused model when none is named: $AGRONAV_MODEL if set, else
-// models/nav-fused-mobilenetv3-small-os16.agronav beside the program (build/bin/../../models,
+// models/nav-fused-mobilenetv3-small-os16-hough-context.agronav beside the program (build/bin/../../models,
 // bin/../share/agronav/models) or under the working directory. Throws
 // ConfigError naming the places looked at when none has it.
 std::string DefaultModelPath();

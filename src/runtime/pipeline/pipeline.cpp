@@ -19,7 +19,7 @@ namespace agronav {
 namespace fs = std::filesystem;
 namespace {
 
-constexpr const char* kDefaultModel = "nav-fused-mobilenetv3-small-os16.agronav";
+constexpr const char* kDefaultModel = "nav-fused-mobilenetv3-small-os16-hough-context.agronav";
 
 std::string OtherLineKind(const std::string& kind) { return kind == "row" ? "boundary" : "row"; }
 

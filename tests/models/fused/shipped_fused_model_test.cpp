@@ -31,16 +31,17 @@ TEST(ShippedModel, TheDefaultFusedModelSteersOnRealFrames) {
   const auto predictor = PipelineLinePredictor(pipeline);
   const auto data = OpenLineDataset({"crdld", test::SharedData("crdld-train"), "val"});
   const LineEvalReport lines = EvaluateLines(*data, *predictor, EaOptions{}, Quiet());
-  // The card (models/nav-fused-mobilenetv3-small-os16.md): mean F 0.840 (classical 0.466, the row-line model 0.776).
+  // The card (models/nav-fused-mobilenetv3-small-os16-hough-context.md): mean F 0.854 (classical 0.466, the
+  // row-line model 0.776).
   EXPECT_GT(lines.metrics.mean_f, 0.78) << "P " << lines.metrics.mean_precision << " R " << lines.metrics.mean_recall;
   const CenterlineEvalReport lane = EvaluateCenterline(*data, *predictor, defaults.lane, Quiet());
-  // The card: median offset 0.0143 W on 106 of the 112 true lanes (classical 0.053 W on 67).
+  // The card: median offset 0.0125 W on 105 of the 112 true lanes (classical 0.053 W on 67).
   EXPECT_LT(lane.offset.median, 0.015);
   EXPECT_GE(lane.both, 100);
 
   // fused_threshold governs the fused model's decoding (not line_threshold).
   PipelineOptions strict = defaults;
-  strict.fused_threshold = 0.95;
+  strict.fused_threshold = 0.5;
   strict.fused_fallback_threshold = 0;  // no second reading
   strict.line_threshold = 0.01;
   const Pipeline strict_pipeline(strict);
@@ -49,13 +50,17 @@ TEST(ShippedModel, TheDefaultFusedModelSteersOnRealFrames) {
 }
 
 // A cab view with the horizon in sight (as `agronav demo` renders it), where
-// the model is less sure of its lines: at fused_threshold neither map gives
-// a lane in the demo's first frames, the second reading at
-// fused_fallback_threshold gives one in most, near the true lane.
+// the model is less sure of its lines: read at a strict threshold, neither
+// map gives a lane in the demo's first frames; the second reading at
+// fused_fallback_threshold gives one in most, near the true lane. (The
+// default's fused_threshold 0.2 finds the lane in 5 of the 8 already; the
+// os16 model before it in none, which is why the second reading exists.)
 TEST(ShippedModel, ASecondReadingOfTheMapsFindsTheCabViewsLane) {
-  PipelineOptions once;
+  PipelineOptions strict;
+  strict.fused_threshold = 0.5;
+  PipelineOptions once = strict;
   once.fused_fallback_threshold = 0;
-  const Pipeline single(once), twice{PipelineOptions{}};
+  const Pipeline single(once), twice(strict);
   int lanes_once = 0, lanes_twice = 0;
   constexpr int kFrames = 8;
   for (int i = 0; i < kFrames; ++i) {
@@ -76,8 +81,8 @@ TEST(ShippedModel, ASecondReadingOfTheMapsFindsTheCabViewsLane) {
       EXPECT_LT(std::abs(read_twice.lane.steering->offset - truth->offset), 0.03) << i;
     }
   }
-  // Measured: 0 of 8 read once, 5 of 8 read twice; the tracker coasts
-  // through the others (the demo clip: no stop).
+  // Measured: 0 of 8 read once at 0.5, 5 of 8 read twice; the tracker
+  // coasts through the others.
   EXPECT_LE(lanes_once, 1);
   EXPECT_GE(lanes_twice, 4);
 }
