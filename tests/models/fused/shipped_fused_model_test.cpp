@@ -41,7 +41,7 @@ TEST(ShippedModel, TheDefaultFusedModelSteersOnRealFrames) {
 
   // fused_threshold governs the fused model's decoding (not line_threshold).
   PipelineOptions strict = defaults;
-  strict.fused_threshold = 0.5;
+  strict.fused_threshold = 0.95;
   strict.fused_fallback_threshold = 0;  // no second reading
   strict.line_threshold = 0.01;
   const Pipeline strict_pipeline(strict);
