@@ -164,7 +164,7 @@ void AddEvalCommand(CLI::App& app, int& exit_code) {
   });
 
   CLI::App* seg = AddCommon(*eval, "seg", "Confusion matrix, per-class IoU, mIoU, pixel accuracy", *flags,
-                            "Segmentation data set KIND:PATH[:SPLIT]: agroscapes, cvat, cwfid, peanut, perspective-veg, "
+                            "Segmentation data set KIND:PATH[:SPLIT]: agroscapes, cvat, cwfid, peanut, perspective-veg, dpa-maize, "
                             "cityscapes (e.g. cwfid:../shared/data/cwfid:test)");
   seg->add_option("--predictions", flags->predictions, "Directory of <stem>.png label maps instead of --method")
       ->check(CLI::ExistingDirectory);

@@ -9,6 +9,7 @@
 //   cwfid:../shared/data/cwfid:test     official split of train_test_split.yaml
 //   peanut:../shared/data/peanut:test   fixed split: every 5th image (sorted) is test
 //   perspective-veg:../shared/data/perspective-veg
+//   dpa-maize:../shared/data/dpa-maize:test   images/, masks/ (255 plant); every 5th by name is test
 //   cityscapes:data/cityscapes:val      gtFine *_labelIds.png, reorganized (adaptation set)
 //   nkl:data/lines/val                  <stem>.jpg + <stem>.txt "N x1 y1 x2 y2 ..."
 //   sel:../shared/data/sel-train:val    lines/NNNN.txt "x1, y1, x2, y2, W, H"; val: id % 10 == 0

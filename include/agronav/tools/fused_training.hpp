@@ -2,7 +2,7 @@
 // multi-task: `agronav train fused --config configs/train_fused.yaml`.
 //
 // Every source supervises what it has: segmentation sets (cwfid, peanut,
-// perspective-veg, agroscapes, cvat, cityscapes) their class masks; crdld its
+// perspective-veg, dpa-maize, agroscapes, cvat, cityscapes) their class masks; crdld its
 // crop rows; synth (an `agronav synth` folder) its classes, rows and lane
 // boundaries at once. The loss is the cross-entropy of the labelled pixels
 // plus `line_loss_weight` times the binary cross-entropy of the Hough maps

@@ -1,5 +1,5 @@
 // Segmentation formats: Agroscapes, CVAT colour masks, CWFID, Peanut,
-// perspective-veg, Cityscapes.
+// perspective-veg, DPA maize, Cityscapes.
 #include <algorithm>
 #include <cctype>
 #include <filesystem>
@@ -156,21 +156,37 @@ std::unique_ptr<SegDataset> Cwfid(const DatasetSpec& spec) {
   return std::make_unique<PairedSegDataset>(SpecName(spec), ClassSet::kAgroscapes, std::move(pairs), ColourDecoder(kCropWeedPalette));
 }
 
-std::unique_ptr<SegDataset> Peanut(const DatasetSpec& spec) {
-  RequireDirectory(spec.path + "/images", "Peanut images");
+// images/STEM.* paired with <labels>/STEM.png, split by name order: every
+// fifth pair (the first included) is test, the rest train.
+std::vector<FilePair> PairsSplitByOrder(const DatasetSpec& spec, const std::string& what, const std::string& labels) {
+  RequireDirectory(spec.path + "/images", what + " images");
+  RequireDirectory(spec.path + "/" + labels, what + " " + labels);
   if (!spec.split.empty() && spec.split != "train" && spec.split != "test")
-    throw InputError("peanut: no split '" + spec.split + "' (train or test)");
+    throw InputError(spec.kind + ": no split '" + spec.split + "' (train or test)");
   std::vector<FilePair> pairs;
-  const std::vector<std::string> labels = ListFiles(spec.path + "/labels", ".png");
-  for (size_t i = 0; i < labels.size(); ++i) {
+  const std::vector<std::string> names = ListFiles(spec.path + "/" + labels, ".png");
+  for (size_t i = 0; i < names.size(); ++i) {
     const bool test = i % 5 == 0;
     if ((spec.split == "test" && !test) || (spec.split == "train" && test)) continue;
-    const std::string stem = fs::path(labels[i]).stem().string();
+    const std::string stem = fs::path(names[i]).stem().string();
     const std::string image = FindImage(spec.path + "/images", stem);
-    if (image.empty()) throw InputError(spec.path + "/images: no image for label " + labels[i]);
-    pairs.push_back({stem, image, spec.path + "/labels/" + labels[i]});
+    if (image.empty()) throw InputError(spec.path + "/images: no image for " + labels + "/" + names[i]);
+    pairs.push_back({stem, image, spec.path + "/" + labels + "/" + names[i]});
   }
-  return std::make_unique<PairedSegDataset>(SpecName(spec), ClassSet::kAgroscapes, std::move(pairs), ColourDecoder(kCropWeedPalette));
+  return pairs;
+}
+
+std::unique_ptr<SegDataset> Peanut(const DatasetSpec& spec) {
+  return std::make_unique<PairedSegDataset>(SpecName(spec), ClassSet::kAgroscapes,
+                                            PairsSplitByOrder(spec, "Peanut", "labels"), ColourDecoder(kCropWeedPalette));
+}
+
+// Vegetation as 255 and soil as 0 in a one-channel mask (threshold at 128).
+cv::Mat VegetationMaskLabels(const std::string& path, ImageSize) {
+  cv::Mat mask = ReadLabelImage(path);
+  cv::Mat labels(mask.size(), CV_8UC1, cv::Scalar(adaptation::kSoil));
+  labels.setTo(adaptation::kVegetation, mask >= 128);
+  return labels;
 }
 
 std::unique_ptr<SegDataset> PerspectiveVeg(const DatasetSpec& spec) {
@@ -183,13 +199,14 @@ std::unique_ptr<SegDataset> PerspectiveVeg(const DatasetSpec& spec) {
     if (image.empty() || fs::path(image).extension() == ".png") continue;
     pairs.push_back({stem, image, spec.path + "/" + name});
   }
-  return std::make_unique<PairedSegDataset>(SpecName(spec), ClassSet::kAdaptation, std::move(pairs),
-                                            [](const std::string& path, ImageSize) {
-                                              cv::Mat mask = ReadLabelImage(path);
-                                              cv::Mat labels(mask.size(), CV_8UC1, cv::Scalar(adaptation::kSoil));
-                                              labels.setTo(adaptation::kVegetation, mask >= 128);
-                                              return labels;
-                                            });
+  return std::make_unique<PairedSegDataset>(SpecName(spec), ClassSet::kAdaptation, std::move(pairs), VegetationMaskLabels);
+}
+
+// DPA maize (Riehle et al. 2020): images/NAME.jpg, masks/NAME.png (255 plant,
+// crop and weeds alike), split by name order as Peanut is.
+std::unique_ptr<SegDataset> DpaMaize(const DatasetSpec& spec) {
+  return std::make_unique<PairedSegDataset>(SpecName(spec), ClassSet::kAdaptation,
+                                            PairsSplitByOrder(spec, "DPA maize", "masks"), VegetationMaskLabels);
 }
 
 std::unique_ptr<SegDataset> Cityscapes(const DatasetSpec& spec) {
@@ -226,9 +243,10 @@ std::unique_ptr<SegDataset> OpenSegFormat(const DatasetSpec& spec) {
   if (spec.kind == "cwfid") return Cwfid(spec);
   if (spec.kind == "peanut") return Peanut(spec);
   if (spec.kind == "perspective-veg") return PerspectiveVeg(spec);
+  if (spec.kind == "dpa-maize") return DpaMaize(spec);
   if (spec.kind == "cityscapes") return Cityscapes(spec);
   throw ConfigError("unknown segmentation data set kind '" + spec.kind +
-                    "' (agroscapes, cvat, cwfid, peanut, perspective-veg, cityscapes)");
+                    "' (agroscapes, cvat, cwfid, peanut, perspective-veg, dpa-maize, cityscapes)");
 }
 
 }  // namespace data

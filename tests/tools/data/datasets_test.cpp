@@ -164,6 +164,43 @@ TEST(SegDatasets, SharedDataSetsOpenWithTheirSplits) {
   EXPECT_EQ(cv::countNonZero(p.labels > adaptation::kVegetation), 0);
 }
 
+TEST(DpaMaizeDataset, TheSharedSetSplitsOneInFiveAndReadsPlantMasks) {
+  const auto test_split = OpenSegDataset({"dpa-maize", test::SharedData("dpa-maize"), "test"});
+  const auto train = OpenSegDataset({"dpa-maize", test::SharedData("dpa-maize"), "train"});
+  EXPECT_EQ(test_split->size(), 10u);  // 50 pairs, every fifth by name
+  EXPECT_EQ(train->size(), 40u);
+  EXPECT_EQ(train->classes(), ClassSet::kAdaptation);
+  const SegSample s = test_split->Get(0);
+  EXPECT_EQ(s.labels.size(), s.image.size());
+  const double plant = cv::countNonZero(s.labels == adaptation::kVegetation) / double(s.labels.total());
+  EXPECT_GT(plant, 0.001);  // seedlings and weeds: a small share, never none
+  EXPECT_LT(plant, 0.8);
+  EXPECT_EQ(cv::countNonZero((s.labels != adaptation::kVegetation) & (s.labels != adaptation::kSoil)), 0);
+}
+
+TEST(DpaMaizeDataset, AMadeLayoutPairsByNameAndThresholdsAt128) {
+  const std::string root = test::ScratchDir();
+  fs::create_directories(root + "/images");
+  fs::create_directories(root + "/masks");
+  for (const char* stem : {"a", "b", "c", "d", "e", "f"}) {
+    cv::imwrite(root + "/images/" + stem + ".jpg", cv::Mat(6, 8, CV_8UC3, cv::Scalar(10, 20, 30)));
+    cv::Mat mask(6, 8, CV_8UC1, cv::Scalar(0));
+    mask(cv::Rect(0, 0, 4, 6)).setTo(127);
+    mask(cv::Rect(4, 0, 4, 6)).setTo(128);
+    cv::imwrite(root + "/masks/" + stem + ".png", mask);
+  }
+  const auto test_split = OpenSegDataset({"dpa-maize", root, "test"});
+  ASSERT_EQ(test_split->size(), 2u);  // a and f
+  EXPECT_EQ(test_split->Get(1).id, "f");
+  const SegSample a = test_split->Get(0);
+  EXPECT_EQ(a.labels.at<std::uint8_t>(2, 3), adaptation::kSoil);
+  EXPECT_EQ(a.labels.at<std::uint8_t>(2, 4), adaptation::kVegetation);
+  EXPECT_EQ(OpenSegDataset({"dpa-maize", root, ""})->size(), 6u);
+  ExpectInputError([&] { OpenSegDataset({"dpa-maize", root, "val"}); }, "dpa-maize", "no split 'val'");
+  fs::remove(root + "/images/c.jpg");
+  ExpectInputError([&] { OpenSegDataset({"dpa-maize", root, "train"}); }, "masks/c.png", "no image");
+}
+
 TEST(AgroscapesDataset, ReadsAndValidatesALayoutMadeHere) {
   const std::string root = test::ScratchDir();
   fs::create_directories(root + "/images");
