@@ -56,6 +56,7 @@ class VideoStream : public FrameSource {
     }
     if (!ok || frame.empty()) {
       if (read_ == 0) throw InputError(name_ + ": no frame could be decoded (corrupt or empty video)");
+      ended_ = true;
       return false;
     }
     item = FrameItem{};
@@ -72,7 +73,8 @@ class VideoStream : public FrameSource {
   bool IsStream() const override { return true; }
   double Fps() const override { return fps_ > 0 && fps_ < 1000 ? fps_ : 0; }
   std::string EndNote() const override {
-    if (expected_ > 0 && read_ < expected_)
+    // Only a video read to its end is short; a reader that stopped early is not.
+    if (ended_ && expected_ > 0 && read_ < expected_)
       return name_ + ": video ended after " + std::to_string(read_) + " of the " + std::to_string(expected_) +
              " frames its header announces (truncated?)";
     return "";
@@ -83,6 +85,7 @@ class VideoStream : public FrameSource {
   std::string name_;
   long long expected_ = -1;
   long long read_ = 0;
+  bool ended_ = false;
   double fps_ = 0;
 };
 

@@ -83,5 +83,19 @@ TEST(OpenFrameSource, VideoFramesAndCount) {
   EXPECT_TRUE(source->EndNote().empty());
 }
 
+// `run --max-frames 2` on a long video said it was truncated.
+TEST(OpenFrameSource, AVideoReadOnlyInPartIsNotCalledTruncated) {
+  const std::string path = test::ScratchDir() + "/clip.avi";
+  cv::VideoWriter writer(path, cv::VideoWriter::fourcc('M', 'J', 'P', 'G'), 5, cv::Size(64, 48));
+  ASSERT_TRUE(writer.isOpened());
+  for (int i = 0; i < 6; ++i) writer.write(cv::Mat(48, 64, CV_8UC3, cv::Scalar(i * 40, 0, 0)));
+  writer.release();
+  auto source = OpenFrameSource(path);
+  FrameItem item;
+  ASSERT_TRUE(source->Next(item));
+  ASSERT_TRUE(source->Next(item));
+  EXPECT_TRUE(source->EndNote().empty());
+}
+
 }  // namespace
 }  // namespace agronav
