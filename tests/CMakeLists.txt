@@ -19,9 +19,11 @@ add_executable(agronav_core_tests
   core/video_writer_test.cpp
   core/report/html_report_test.cpp
   core/classical/crop_rows_test.cpp
+  core/classical/structure_rows_test.cpp
   core/classical/excess_green_test.cpp
   core/classical/vanishing_point_test.cpp
   core/nav/ground_steering_test.cpp
+  core/nav/horizon_test.cpp
   core/nav/lane_test.cpp
   core/nav/lane_tracker_test.cpp
   core/nav/row_curve_test.cpp
@@ -71,6 +73,7 @@ add_executable(agronav_tests
   runtime/pipeline/annotate_test.cpp
   runtime/pipeline/pipeline_config_test.cpp
   runtime/pipeline/pipeline_threads_test.cpp
+  runtime/pipeline/pipeline_structure_test.cpp
   runtime/pipeline/recent_timings_test.cpp
   runtime/pipeline/run_report_test.cpp
   runtime/pipeline/runner_test.cpp
@@ -87,6 +90,7 @@ add_executable(agronav_tests
   tools/eval/metrics_test.cpp
   tools/synth/rendered_rows_test.cpp
   tools/synth/synth_test.cpp
+  tools/synth/field_kinds_test.cpp
   tools/sim/field_simulation_test.cpp
   tools/train/data_parallel_test.cpp
   tools/train/fused_training_test.cpp

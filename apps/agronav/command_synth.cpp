@@ -12,6 +12,7 @@ struct SynthFlags {
   int count = 100;
   std::string out;
   std::string preset = "mixed";
+  std::string field = "row-crop";
   std::uint32_t seed = 1;
   std::string size = "640x360";
   bool sequence = false;
@@ -35,13 +36,14 @@ int Synth(const SynthFlags& flags) {
   options.output_dir = flags.out;
   options.count = flags.count;
   options.preset = ParsePreset(flags.preset);
+  options.field = ParseFieldKind(flags.field);
   options.seed = flags.seed;
   options.size = ParseSize(flags.size);
   options.sequence = flags.sequence;
   options.fps = flags.fps;
   options.hazards = flags.hazards;
   const int written = WriteSynthDataset(options);
-  std::printf("%d %s %s written to %s (seed %u)\n", written, flags.preset.c_str(),
+  std::printf("%d %s %s %s written to %s (seed %u)\n", written, flags.preset.c_str(), flags.field.c_str(),
               flags.sequence ? "sequence frames" : "images", flags.out.c_str(), flags.seed);
   std::printf("  read them as agroscapes:%s (classes), synth:%s (lane boundaries), synth-rows:%s (row lines)\n",
               flags.out.c_str(), flags.out.c_str(), flags.out.c_str());
@@ -57,6 +59,12 @@ void AddSynthCommand(CLI::App& app, int& exit_code) {
   synth->add_option("--out", flags->out, "Output directory (resumes a set made with the same options)")->required();
   synth->add_option("--preset", flags->preset, "Camera: ground (UGV, hand-held), aerial (UAV), mixed (half each) or cab (tractor cab, tall robot: the horizon in view)")
       ->check(CLI::IsMember({"ground", "aerial", "mixed", "cab"}))
+      ->capture_default_str();
+  synth->add_option("--field", flags->field,
+                    "Field: row-crop (green rows, mid-season), ridges (bare ridges and furrows), seedlings (on residue), "
+                    "canopy (closed), mulch (raised beds under plastic), vineyard (canopy walls on trunks and posts; "
+                    "orchards alike), track (a dirt track between hedges) or mixed (each image one of them)")
+      ->check(CLI::IsMember({"row-crop", "ridges", "seedlings", "canopy", "mulch", "vineyard", "track", "mixed"}))
       ->capture_default_str();
   synth->add_option("--seed", flags->seed, "Seed: the same seed gives the same set")->capture_default_str();
   synth->add_option("--size", flags->size, "Image size WxH")->capture_default_str();

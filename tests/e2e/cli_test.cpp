@@ -39,13 +39,14 @@ std::vector<json> Records(const std::string& path) {
 }
 
 void ExpectSchema(const json& r, const std::string& line_kind = "row") {
-  for (const char* key : {"source", "frame", "width", "height", "status", "reason", "line_kind", "lines", "lane",
-                          "centerline", "steering", "timing_ms"})
+  for (const char* key : {"source", "frame", "width", "height", "status", "reason", "line_kind", "line_source", "lines",
+                          "horizon", "lane", "centerline", "steering", "timing_ms"})
     ASSERT_TRUE(r.contains(key)) << key << " in " << r.dump();
   const std::string status = r["status"];
   ASSERT_THAT((std::vector<std::string>{"ok", "no_lane", "error"}), ::testing::Contains(status));
   if (status == "error") return;
-  EXPECT_EQ(r["line_kind"], line_kind);
+  // Where nothing else gave a lane, rows of the ground's structure may.
+  EXPECT_EQ(r["line_kind"], r["line_source"] == "structure" ? "row" : line_kind) << r.dump();
   const double w = r["width"], h = r["height"];
   for (const json& l : r["lines"]) {
     // Border to border: each endpoint lies on the image border.
@@ -353,7 +354,7 @@ TEST(Cli, SynthSetsFeedRunAndEval) {
   const std::string dir = test::ScratchDir();
   Outcome o = Agronav("synth --count 20 --out " + dir + "/set --preset ground --size 320x180 --seed 9");
   ASSERT_EQ(o.exit_code, 0) << o.output;
-  EXPECT_THAT(o.output, HasSubstr("20 ground images"));
+  EXPECT_THAT(o.output, HasSubstr("20 ground row-crop images"));
   o = Agronav("eval centerline --dataset synth:" + dir + "/set --output " + dir + "/cl --worst 1");
   ASSERT_EQ(o.exit_code, 0) << o.output;
   const json cl = json::parse(std::ifstream(dir + "/cl/metrics.json"));

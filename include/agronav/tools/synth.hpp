@@ -2,8 +2,12 @@
 //
 // A scene is a ground plane with crop rows along +Y (world frame and camera in
 // camera.hpp), plants, weeds, soil, sky, and optional people, vehicles,
-// buildings and fences. Every pixel of the ground and sky is ray-cast, so the
-// class mask is exact; objects are projected 3-D shapes drawn far to near.
+// buildings and fences. Every pixel of the ground, the sky and the rows'
+// walls (vine canopies, hedges) is ray-cast, so the class mask is exact;
+// objects are projected 3-D shapes drawn far to near. Fields come in kinds
+// (FieldKind): row crops at every growth stage, bare ridges and furrows,
+// raised beds under plastic mulch, vineyards and orchards, tracks between
+// hedges.
 //
 //   FieldScene scene = SampleScene(Preset::kGround, {640, 360}, seed);
 //   RenderedField field = RenderFieldScene(scene);   // image, labels, truth
@@ -35,7 +39,22 @@ enum class CropLook {
 };
 enum class SoilKind { kDry, kWet, kSandy, kClay };
 
+// What makes the rows, and so what a navigator must see to follow them.
+enum class FieldKind {
+  kRowCrop,    // green rows on flat soil, mid-season (the first kind: its scenes are those of earlier versions)
+  kRidges,     // bare soil ridges and furrows before emergence, at most tiny seedlings on the crests
+  kSeedlings,  // small plants far apart on flat soil, crop residue and stubble between them
+  kCanopy,     // closed canopy: neighbouring rows' leaves nearly touch
+  kMulch,      // raised beds under plastic mulch (strawberries, vegetables), plants through it
+  kVineyard,   // trellised canopy walls on trunks and posts, grass or bare soil between (orchards alike)
+  kTrack,      // a dirt track between hedges (the paper's lane between vegetation)
+  kMixed       // an option only: each scene draws one of the kinds above
+};
+FieldKind ParseFieldKind(const std::string& name);  // throws ConfigError
+std::string ToString(FieldKind kind);
+
 struct FieldLayout {
+  FieldKind kind = FieldKind::kRowCrop;  // never kMixed in a scene
   CropLook look = CropLook::kBushy;
   double row_spacing_m = 0.45;    // between neighbouring row centres (the paper: 0.3-0.5)
   double canopy_width_m = 0.18;   // foliage width of a full-grown row
@@ -49,6 +68,17 @@ struct FieldLayout {
   double stone_density = 0.04;    // chance of a stone per 0.12 m cell
   // The rows end here (Y, metres): bare headland beyond. Infinity: no end.
   double rows_end_m = std::numeric_limits<double>::infinity();
+  // Kinds' own shapes (metres; 0 where the kind has none):
+  double ridge_height_m = 0;     // ridges: crest above furrow
+  double residue_density = 0;    // seedlings, ridges: chance of a straw piece per 5 cm cell
+  double bed_half_width_m = 0;   // mulch: half the bed's top
+  int mulch_colour = 0;          // mulch: 0 black, 1 white, 2 silver
+  double wall_half_width_m = 0;  // vineyard, track: half the canopy wall's or hedge's thickness
+  double wall_bottom_m = 0;      // vineyard: the canopy starts here (trunks below); hedges: 0
+  double wall_top_m = 0;         // its top
+  double post_spacing_m = 0;     // vineyard: trellis posts along the row
+  double grass_cover = 0;        // vineyard, track: share of the lane's middle under grass
+  double track_half_width_m = 0; // track: half the dirt track's width
 };
 
 enum class ObjectKind { kHuman, kVehicle, kBuilding, kFence };
@@ -118,16 +148,19 @@ std::string ToString(Preset preset);
 // hazards). hazards: every scene has a person or a vehicle in or near the
 // camera's path (for teaching and testing the stops: people and vehicles are
 // otherwise rare and far, a small share of the pixels).
-FieldScene SampleScene(Preset preset, ImageSize size, std::uint32_t seed, bool hazards = false);
+FieldScene SampleScene(Preset preset, ImageSize size, std::uint32_t seed, bool hazards = false,
+                       FieldKind field = FieldKind::kRowCrop);
 
 // Frames of a camera driving along a lane: smooth drift and steering,
 // bumps; deterministic in (preset, size, seed, frames).
-std::vector<FieldScene> SampleSequence(Preset preset, ImageSize size, std::uint32_t seed, int frames, double fps);
+std::vector<FieldScene> SampleSequence(Preset preset, ImageSize size, std::uint32_t seed, int frames, double fps,
+                                       FieldKind field = FieldKind::kRowCrop);
 
 struct SynthOptions {
   std::string output_dir;
   int count = 100;  // images, or frames of the sequence
   Preset preset = Preset::kMixed;
+  FieldKind field = FieldKind::kRowCrop;
   std::uint32_t seed = 1;
   ImageSize size{640, 360};
   bool sequence = false;  // one camera drive (plus sequence.mp4) instead of independent images

@@ -11,6 +11,7 @@
 #include "agronav/tools/synth.hpp"
 #include "tools/synth/noise.hpp"
 #include "tools/synth/objects.hpp"
+#include "tools/synth/walls.hpp"
 
 namespace agronav {
 namespace {
@@ -86,12 +87,21 @@ struct Shader {
   double max_half_width;
   double lane_centre;      // X of the lane's centre at Y = 0 (curvature apart)
   double track_half_width;
+  bool walls;              // vines or hedges stand on the rows
+  bool ground_crops;       // plants grow on the ground's rows
+  synth::Sunlight sun;
   cv::Vec3d horizon{225, 215, 200}, zenith{195, 135, 75};
 
   Shader(const FieldScene& s, const PinholeCamera& c)
       : scene(s), camera(c), style(StyleOf(s.field.look)), soil(SoilColour(s.field.soil)) {
     const FieldLayout& f = s.field;
+    walls = f.wall_top_m > 0;
+    // The sun from the scene's seed (no draw of the sampler's: earlier scenes stay as they were).
+    const double azimuth = 2 * kPi * Hash(0, 0, s.seed + 70), elevation = (20 + 50 * Hash(0, 1, s.seed + 70)) * kPi / 180;
+    sun = {{std::cos(elevation) * std::sin(azimuth), std::cos(elevation) * std::cos(azimuth), std::sin(elevation)},
+           std::clamp(1 - s.look.cloud_cover, 0.0, 1.0)};
     mean_half_width = 0.5 * f.canopy_width_m * f.growth;
+    ground_crops = !walls && mean_half_width > 0;
     max_half_width = mean_half_width * 1.25 * (1 + style.lobe_depth);
     // The lane is the one the camera sees at the bottom centre of the image
     // (where a lane detector looks); a camera that sees no ground there uses
@@ -105,7 +115,7 @@ struct Shader {
   // Crop at ground point (x, y)? Sets the leaf shade in [0, 1].
   bool Crop(double x, double y, double& shade) const {
     const FieldLayout& f = scene.field;
-    if (y > f.rows_end_m) return false;  // the headland
+    if (!ground_crops || y > f.rows_end_m) return false;  // no plants on the ground's rows, or the headland
     const std::uint32_t seed = scene.seed;
     const double xc = x - f.curvature_per_m * y * y;
     const double k = std::floor(xc / f.row_spacing_m);
@@ -159,6 +169,31 @@ struct Shader {
       (covered_half(mid) ? lo : hi) = mid;
     }
     return 0.5 * (lo + hi);
+  }
+
+  // The lane's half width between its two boundaries (the truth's lane).
+  double LaneHalfWidth() const {
+    const FieldLayout& f = scene.field;
+    switch (f.kind) {
+      case FieldKind::kMulch: return 0.5 * f.row_spacing_m - BedHalfWidth();
+      case FieldKind::kVineyard: return 0.5 * f.row_spacing_m - f.wall_half_width_m;
+      case FieldKind::kTrack: return f.track_half_width_m;
+      default: return 0.5 * f.row_spacing_m - EdgeHalfWidth();
+    }
+  }
+
+  bool OnBed(double x, double y) const {
+    return scene.field.kind == FieldKind::kMulch && std::abs(AcrossRow(x, y)) < BedHalfWidth();
+  }
+
+  // A mulch bed's footprint: its top and its sloping sides.
+  double BedHalfWidth() const { return scene.field.bed_half_width_m + 0.5 * scene.field.ridge_height_m; }
+
+  // Signed distance from the nearest row centre, across the rows.
+  double AcrossRow(double x, double y) const {
+    const FieldLayout& f = scene.field;
+    const double xc = x - f.curvature_per_m * y * y;
+    return xc - (std::floor(xc / f.row_spacing_m) + 0.5) * f.row_spacing_m;
   }
 
   // Things scattered on the ground: at most one per cell of size `cell`,
@@ -216,6 +251,108 @@ struct Shader {
     return colour;
   }
 
+  // Straw and stalks left from the last crop.
+  bool Residue(double x, double y) const {
+    double cx, cy;
+    synth::Uniform4 h;
+    if (!Scattered(x, y, 0.05, 0.05, scene.field.residue_density, 13, cx, cy, h)) return false;
+    const double angle = kPi * h.v[2], length = 0.015 + 0.03 * h.v[3], width = 0.002 + 0.002 * h.v[3];
+    const double along = (x - cx) * std::cos(angle) + (y - cy) * std::sin(angle);
+    const double across = -(x - cx) * std::sin(angle) + (y - cy) * std::cos(angle);
+    return std::abs(along) < length && std::abs(across) < width;
+  }
+
+  cv::Vec3d Grass(double x, double y) const {
+    const double dry = ValueNoise(x * 0.8, y * 0.8, scene.seed + 90);
+    const cv::Vec3d colour = cv::Vec3d(45, 140, 85) * (1 - 0.6 * dry) + cv::Vec3d(70, 150, 165) * (0.6 * dry);
+    return colour * (0.7 + 0.2 * ValueNoise(x * 9, y * 9, scene.seed + 91) + 0.25 * CellNoise(x, y, 0.012, scene.seed + 92));
+  }
+
+  cv::Vec3d Plastic(double x, double y) const {
+    const double wrinkle = ValueNoise(x * 3, y * 0.7, scene.seed + 93);
+    switch (scene.field.mulch_colour) {
+      case 0: return cv::Vec3d(24, 24, 27) + cv::Vec3d(1, 1, 1) * (80 * sun.strength * std::pow(wrinkle, 6));
+      case 1: return cv::Vec3d(212, 218, 222) * (0.86 + 0.14 * wrinkle);
+      default: return cv::Vec3d(168, 172, 176) + cv::Vec3d(1, 1, 1) * (55 * std::pow(wrinkle, 3));
+    }
+  }
+
+  // What covers the ground where no plant, weed or stone is: the kind's
+  // surface (soil and residue, mulch, grass, the track).
+  void Surface(double x, double y, cv::Vec3d& colour, std::uint8_t& label) const {
+    const FieldLayout& f = scene.field;
+    label = agroscapes::kSoil;
+    const double across = std::abs(AcrossRow(x, y));
+    const double lane = 0.5 * f.row_spacing_m - across;  // from the lane's centre
+    switch (f.kind) {
+      case FieldKind::kMulch:
+        colour = across < BedHalfWidth() ? Plastic(x, y) : Soil(x, y);
+        return;
+      case FieldKind::kVineyard:
+        if (across > f.wall_half_width_m + 0.2 && lane < f.grass_cover * (0.5 * f.row_spacing_m - f.wall_half_width_m - 0.2)) {
+          colour = Grass(x, y);
+          label = agroscapes::kWeed;
+        } else {
+          colour = Soil(x, y);
+        }
+        return;
+      case FieldKind::kTrack:
+        if (lane < f.track_half_width_m) {
+          const bool rut = std::abs(lane - 0.55 * f.track_half_width_m) < 0.13;
+          if (f.grass_cover > 0.5 && lane < 0.2) {
+            colour = Grass(x, y);
+            label = agroscapes::kWeed;
+          } else {
+            colour = Soil(x, y) * (rut ? 0.8 : 1.12);
+          }
+        } else {
+          colour = Grass(x, y);
+          label = agroscapes::kWeed;
+        }
+        return;
+      default:
+        colour = f.residue_density > 0 && Residue(x, y) ? cv::Vec3d(140, 185, 210) * (0.8 + 0.3 * CellNoise(x, y, 0.01, scene.seed + 94))
+                                                         : Soil(x, y);
+        return;
+    }
+  }
+
+  // Light on the ground's relief (ridges, beds) and under walls, relative to
+  // flat open ground; fades to 1 far away, where the relief is finer than a pixel.
+  double Relief(double x, double y, double distance) const {
+    const FieldLayout& f = scene.field;
+    double normal[3] = {0, 0, 1}, occlusion = 1;
+    const double across = AcrossRow(x, y);
+    if (f.kind == FieldKind::kRidges) {
+      const double phase = 2 * kPi * across / f.row_spacing_m;  // 0 on the crest
+      const double slope = -f.ridge_height_m * kPi / f.row_spacing_m * std::sin(phase);
+      const double n = std::sqrt(1 + slope * slope);
+      normal[0] = -slope / n, normal[2] = 1 / n;
+      occlusion = 0.78 + 0.22 * 0.5 * (1 + std::cos(phase));  // furrows darker
+    } else if (f.kind == FieldKind::kMulch) {
+      const double a = std::abs(across);
+      if (a > f.bed_half_width_m && a < BedHalfWidth()) normal[0] = (across > 0 ? 0.87 : -0.87), normal[2] = 0.5;
+    } else if (walls) {
+      const double gap = std::abs(across) - f.wall_half_width_m;
+      occlusion = 0.6 + 0.4 * Smoothstep(gap / (0.5 * f.wall_top_m));
+    } else {
+      return 1.0;
+    }
+    auto lit = [&](const double* n) {
+      const double d = n[0] * sun.direction[0] + n[1] * sun.direction[1] + n[2] * sun.direction[2];
+      return 0.5 * (1 + n[2]) + sun.strength * std::max(0.0, d);
+    };
+    const double up[3] = {0, 0, 1};
+    const double relief = occlusion * lit(normal) / lit(up);
+    const double fade = std::clamp((distance - 20.0) / 30.0, 0.0, 1.0);
+    return relief * (1 - fade) + fade;
+  }
+
+  cv::Vec3d Haze(const cv::Vec3d& colour, double distance) const {
+    const double haze = distance / (distance + 80.0);  // aerial perspective
+    return colour * (1 - 0.85 * haze) + horizon * (0.85 * haze);
+  }
+
   // Shadows on the ground: clouds and the vehicle carrying the camera.
   double Light(double x, double y) const {
     const SceneLook& look = scene.look;
@@ -233,19 +370,21 @@ struct Shader {
 
   void Ground(double x, double y, double distance, cv::Vec3d& colour, std::uint8_t& label) const {
     double shade = 0, grey = 0;
-    const double haze = distance / (distance + 80.0);  // aerial perspective
     if (distance > kDetailM) {
       // Far away: the row's mean cover, a coarse stripe.
-      const FieldLayout& f = scene.field;
-      const double xc = x - f.curvature_per_m * y * y;
-      const double dx = xc - (std::floor(xc / f.row_spacing_m) + 0.5) * f.row_spacing_m;
-      const bool crop = std::abs(dx) < mean_half_width && y <= f.rows_end_m;
-      colour = crop ? style.leaf * 0.8 : Soil(x, y);
-      label = crop ? agroscapes::kCrop : agroscapes::kSoil;
+      const bool crop = ground_crops && std::abs(AcrossRow(x, y)) < mean_half_width && y <= scene.field.rows_end_m;
+      if (crop) {
+        colour = style.leaf * 0.8;
+        label = agroscapes::kCrop;
+      } else {
+        Surface(x, y, colour, label);
+      }
     } else if (Crop(x, y, shade)) {
       const double texture = 0.82 + 0.3 * CellNoise(x, y, 0.01, scene.seed + 40);
       colour = style.leaf * ((0.62 + 0.45 * shade) * texture);
       label = agroscapes::kCrop;
+    } else if (OnBed(x, y)) {
+      Surface(x, y, colour, label);  // plastic: no weed or stone comes through
     } else if (Weed(x, y)) {
       colour = cv::Vec3d(60, 150, 110) * (0.8 + 0.3 * CellNoise(x, y, 0.008, scene.seed + 41));
       label = agroscapes::kWeed;
@@ -253,11 +392,10 @@ struct Shader {
       colour = cv::Vec3d(grey, grey, grey * 1.03);
       label = agroscapes::kSoil;
     } else {
-      colour = Soil(x, y);
-      label = agroscapes::kSoil;
+      Surface(x, y, colour, label);
     }
-    colour *= Light(x, y);
-    colour = colour * (1 - 0.85 * haze) + horizon * (0.85 * haze);
+    colour *= Light(x, y) * Relief(x, y, distance);
+    colour = Haze(colour, distance);
   }
 
   void Sky(const double dir[3], cv::Vec3d& colour, std::uint8_t& label) const {
@@ -297,7 +435,11 @@ void RenderGroundAndSky(const FieldScene& scene, const PinholeCamera& camera, cv
         double dir[3];
         camera.Ray(u, v, dir);
         cv::Vec3d colour;
-        if (dir[2] < -1e-6) {
+        synth::WallHit wall;
+        if (shader.walls && synth::CastToWalls(scene.field, scene.seed, shader.sun, pos, dir, wall)) {
+          colour = shader.Haze(wall.colour, wall.distance);
+          label[u] = wall.label;
+        } else if (dir[2] < -1e-6) {
           const double t = -pos[2] / dir[2];  // the ray is a unit vector: t is the distance
           shader.Ground(pos[0] + t * dir[0], pos[1] + t * dir[1], t, colour, label[u]);
         } else {
@@ -362,7 +504,7 @@ FieldTruth TruthOf(const FieldScene& scene, const PinholeCamera& camera) {
     if (auto line = ImageOfGroundCurve(camera, pose, (k + 0.5) * s, c, scene.size)) truth.row_lines.push_back(*line);
 
   const Shader shader(scene, camera);
-  const double free_half = 0.5 * s - shader.EdgeHalfWidth();
+  const double free_half = shader.LaneHalfWidth();
   const auto left = ImageOfGroundCurve(camera, pose, shader.lane_centre - free_half, c, scene.size);
   const auto right = ImageOfGroundCurve(camera, pose, shader.lane_centre + free_half, c, scene.size);
   if (left && right) {

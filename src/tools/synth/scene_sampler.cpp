@@ -1,6 +1,7 @@
 // Random scenes for the presets. The ranges follow the paper's data (crops
 // canola, flax, strawberry, bean, corn; rows 0.3-0.5 m apart; UGV, hand-held
 // and UAV cameras) and what field robots see.
+#include <algorithm>
 #include <cmath>
 
 #include "agronav/error.hpp"
@@ -78,6 +79,80 @@ FieldLayout SampleField(Random& r) {
   return f;
 }
 
+// The kinds' own fields. Row spacings and shapes follow practice: potato and
+// vegetable ridges 0.6-0.95 m apart, strawberry beds 1.1-1.7 m, vine and
+// orchard rows 1.8-3 m, farm tracks 2-3.5 m wide.
+FieldLayout SampleKindField(Random& r, FieldKind kind) {
+  FieldLayout f = SampleField(r);
+  f.kind = kind;
+  switch (kind) {
+    case FieldKind::kRowCrop:
+    case FieldKind::kMixed: break;
+    case FieldKind::kRidges:
+      f.look = CropLook::kSparse;
+      f.row_spacing_m = r.Uniform(0.6, 0.95);
+      f.ridge_height_m = r.Uniform(0.08, 0.25);
+      f.canopy_width_m = r.Uniform(0.06, 0.12);
+      f.growth = r.Chance(0.4) ? 0.0 : r.Uniform(0.3, 1.0);  // bare before emergence, or the first leaves
+      f.plant_spacing_m = r.Uniform(0.1, 0.3);
+      f.gap_probability = r.Uniform(0.1, 0.5);
+      f.weed_density = r.Uniform(0, 0.03);
+      f.residue_density = r.Chance(0.5) ? r.Uniform(0, 0.2) : 0.0;
+      f.tyre_tracks = false;
+      break;
+    case FieldKind::kSeedlings:
+      f.row_spacing_m = r.Uniform(0.25, 0.8);
+      f.canopy_width_m = r.Uniform(0.3, 0.5) * f.row_spacing_m;
+      f.growth = r.Uniform(0.15, 0.45);
+      f.plant_spacing_m = r.Uniform(0.05, 0.25);
+      f.residue_density = r.Uniform(0.1, 0.6);
+      f.weed_density = r.Uniform(0, 0.05);
+      break;
+    case FieldKind::kCanopy:
+      f.look = r.Chance(0.5) ? CropLook::kDense : CropLook::kBushy;
+      f.row_spacing_m = r.Uniform(0.45, 0.8);
+      f.growth = r.Uniform(1.0, 1.15);
+      f.canopy_width_m = r.Uniform(0.8, 0.95) * f.row_spacing_m / f.growth;
+      f.plant_spacing_m = r.Uniform(0.05, 0.12);
+      f.gap_probability = r.Uniform(0, 0.03);
+      break;
+    case FieldKind::kMulch:
+      f.look = CropLook::kBushy;
+      f.row_spacing_m = r.Uniform(1.1, 1.7);
+      f.bed_half_width_m = r.Uniform(0.3, 0.45);
+      f.ridge_height_m = r.Uniform(0.1, 0.25);
+      f.mulch_colour = r.Int(0, 2);
+      f.canopy_width_m = r.Uniform(0.2, 0.32);
+      f.growth = r.Uniform(0.4, 1.1);
+      f.plant_spacing_m = r.Uniform(0.25, 0.4);
+      f.weed_density = r.Uniform(0, 0.02);
+      f.curvature_per_m = 0;
+      break;
+    case FieldKind::kVineyard:
+      f.look = CropLook::kBushy;
+      f.row_spacing_m = r.Uniform(1.8, 3.0);
+      f.wall_half_width_m = r.Uniform(0.2, 0.45);
+      f.wall_bottom_m = r.Uniform(0.4, 0.9);
+      f.wall_top_m = r.Uniform(1.4, 2.2);
+      f.post_spacing_m = r.Uniform(4, 7);
+      f.plant_spacing_m = r.Uniform(0.9, 1.5);  // trunks
+      f.grass_cover = r.Chance(0.7) ? r.Uniform(0.4, 1.0) : 0.0;
+      f.curvature_per_m = 0;
+      f.tyre_tracks = false;
+      break;
+    case FieldKind::kTrack:
+      f.row_spacing_m = r.Uniform(3.5, 7.0);
+      f.wall_half_width_m = r.Uniform(0.4, 1.0);
+      f.wall_top_m = r.Uniform(1.2, 3.0);
+      f.track_half_width_m = std::min(r.Uniform(1.0, 1.75), 0.5 * f.row_spacing_m - f.wall_half_width_m - 0.3);
+      f.grass_cover = r.Uniform(0, 1);
+      f.curvature_per_m = 0;
+      f.tyre_tracks = false;
+      break;
+  }
+  return f;
+}
+
 SceneLook SampleLook(Random& r, bool aerial) {
   SceneLook l;
   l.brightness = r.Uniform(0.75, 1.25);
@@ -129,7 +204,27 @@ void AddHazards(Random& r, FieldScene& scene, bool aerial) {
                              r.Uniform(-180, 180), 0, static_cast<std::uint32_t>(r.Next())});
 }
 
+// How far from its lane's centre a camera may be and still see the lane.
+double LaneFreeHalfWidth(const FieldLayout& f) {
+  switch (f.kind) {
+    case FieldKind::kMulch: return 0.5 * f.row_spacing_m - f.bed_half_width_m - 0.5 * f.ridge_height_m;
+    case FieldKind::kVineyard: return 0.5 * f.row_spacing_m - f.wall_half_width_m - 0.3;
+    case FieldKind::kTrack: return f.track_half_width_m - 0.3;
+    default: return 0.5 * f.row_spacing_m - 0.55 * f.canopy_width_m * f.growth;
+  }
+}
+
+constexpr const char* kFieldKinds[] = {"row-crop", "ridges", "seedlings", "canopy", "mulch", "vineyard", "track", "mixed"};
+
 }  // namespace
+
+FieldKind ParseFieldKind(const std::string& name) {
+  for (int i = 0; i <= static_cast<int>(FieldKind::kMixed); ++i)
+    if (name == kFieldKinds[i]) return static_cast<FieldKind>(i);
+  throw ConfigError("field = '" + name + "': must be row-crop, ridges, seedlings, canopy, mulch, vineyard, track or mixed");
+}
+
+std::string ToString(FieldKind kind) { return kFieldKinds[static_cast<int>(kind)]; }
 
 Preset ParsePreset(const std::string& name) {
   if (name == "ground") return Preset::kGround;
@@ -149,14 +244,16 @@ std::string ToString(Preset preset) {
   return "mixed";
 }
 
-FieldScene SampleScene(Preset preset, ImageSize size, std::uint32_t seed, bool hazards) {
+FieldScene SampleScene(Preset preset, ImageSize size, std::uint32_t seed, bool hazards, FieldKind field) {
   Random r(seed);
   const bool aerial = preset == Preset::kAerial || (preset == Preset::kMixed && r.Chance(0.5));
   FieldScene scene;
   scene.size = size;
   scene.seed = static_cast<std::uint32_t>(r.Next());
   scene.camera = aerial ? AerialCamera(r) : preset == Preset::kCab ? CabCamera(r, size) : GroundCamera(r);
-  scene.field = SampleField(r);
+  // Row crops draw as they always have; every other kind draws after them.
+  if (field == FieldKind::kMixed) field = static_cast<FieldKind>(r.Int(0, static_cast<int>(FieldKind::kMixed) - 1));
+  scene.field = field == FieldKind::kRowCrop ? SampleField(r) : SampleKindField(r, field);
   // Most cameras see soil of their lane at the bottom centre of the image (a
   // robot drives between the rows): place the camera so that this point
   // falls within 80% of the lane's free width. One scene in ten is placed
@@ -165,13 +262,15 @@ FieldScene SampleScene(Preset preset, ImageSize size, std::uint32_t seed, bool h
   // On curved rows the camera follows the rows' local direction.
   const double y0 = scene.camera.forward_m;
   scene.camera.yaw_deg += std::atan(2 * f.curvature_per_m * y0) * 180 / kPi;
-  const double free_half = std::max(0.02, 0.5 * f.row_spacing_m - 0.55 * f.canopy_width_m * f.growth);
+  const double free_half = std::max(0.02, LaneFreeHalfWidth(f));
   const auto seen = PinholeCamera(scene.camera, size).GroundAt((size.width - 1) / 2.0, size.height - 1);
-  if (seen && !r.Chance(0.1)) {
+  // A camera among walls (vines, hedges) is always in a lane.
+  const bool walls = f.wall_top_m > 0;
+  if (seen && (!r.Chance(0.1) || walls)) {
     const double lane_centre = f.curvature_per_m * seen->y * seen->y;
     scene.camera.lateral_offset_m = lane_centre - (seen->x - scene.camera.lateral_offset_m) + r.Uniform(-0.8, 0.8) * free_half;
   } else {
-    scene.camera.lateral_offset_m = r.Uniform(-0.5, 0.5) * f.row_spacing_m;
+    scene.camera.lateral_offset_m = r.Uniform(-0.5, 0.5) * (walls ? 2 * free_half : f.row_spacing_m);
   }
   scene.look = SampleLook(r, aerial);
   AddObjects(r, scene, aerial);
@@ -179,11 +278,13 @@ FieldScene SampleScene(Preset preset, ImageSize size, std::uint32_t seed, bool h
   return scene;
 }
 
-std::vector<FieldScene> SampleSequence(Preset preset, ImageSize size, std::uint32_t seed, int frames, double fps) {
-  const FieldScene base = SampleScene(preset, size, seed);
+std::vector<FieldScene> SampleSequence(Preset preset, ImageSize size, std::uint32_t seed, int frames, double fps,
+                                       FieldKind field) {
+  const FieldScene base = SampleScene(preset, size, seed, false, field);
   Random r(seed ^ 0x5EC0E5CEu);
   const double speed = r.Uniform(0.5, 1.5);  // m/s
-  const double s = base.field.row_spacing_m;
+  // Drift within the lane: among walls (2-7 m apart) the lane, not the rows' spacing, sets the scale.
+  const double s = base.field.wall_top_m > 0 ? 2 * LaneFreeHalfWidth(base.field) : base.field.row_spacing_m;
   const double drift = r.Uniform(0.05, 0.25) * s, drift_period = r.Uniform(6, 14);  // s
   const double wobble = r.Uniform(0.02, 0.08) * s, wobble_period = r.Uniform(1.5, 3.5);
   const double phase1 = r.Uniform(0, 2 * kPi), phase2 = r.Uniform(0, 2 * kPi), phase3 = r.Uniform(0, 2 * kPi);

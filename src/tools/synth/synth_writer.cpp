@@ -43,11 +43,16 @@ json SceneJson(const FieldScene& s) {
             {"lateral_offset_m", c.lateral_offset_m}, {"forward_m", c.forward_m}, {"hfov_deg", c.hfov_deg},
             {"focal_px", PinholeCamera(c, s.size).focal_px()}}},
           {"field",
-           {{"look", kLooks[static_cast<int>(f.look)]}, {"row_spacing_m", f.row_spacing_m},
+           {{"kind", ToString(f.kind)}, {"look", kLooks[static_cast<int>(f.look)]}, {"row_spacing_m", f.row_spacing_m},
             {"canopy_width_m", f.canopy_width_m}, {"plant_spacing_m", f.plant_spacing_m}, {"growth", f.growth},
             {"gap_probability", f.gap_probability}, {"weed_density", f.weed_density},
             {"curvature_per_m", f.curvature_per_m}, {"soil", kSoils[static_cast<int>(f.soil)]},
-            {"tyre_tracks", f.tyre_tracks}, {"stone_density", f.stone_density}}},
+            {"tyre_tracks", f.tyre_tracks}, {"stone_density", f.stone_density},
+            {"ridge_height_m", f.ridge_height_m}, {"residue_density", f.residue_density},
+            {"bed_half_width_m", f.bed_half_width_m}, {"mulch_colour", f.mulch_colour},
+            {"wall_half_width_m", f.wall_half_width_m}, {"wall_bottom_m", f.wall_bottom_m},
+            {"wall_top_m", f.wall_top_m}, {"post_spacing_m", f.post_spacing_m}, {"grass_cover", f.grass_cover},
+            {"track_half_width_m", f.track_half_width_m}}},
           {"look",
            {{"brightness", l.brightness}, {"warmth", l.warmth}, {"cloud_cover", l.cloud_cover},
             {"cloud_shadows", l.cloud_shadows}, {"camera_shadow", l.camera_shadow}, {"tree_line", l.tree_line},
@@ -101,6 +106,7 @@ int WriteSynthDataset(const SynthOptions& o) {
                          {"fps", o.fps}};
   // Written only when set, so that sets made before the option still match.
   if (o.hazards) manifest["hazards"] = true;
+  if (o.field != FieldKind::kRowCrop) manifest["field"] = ToString(o.field);
   const fs::path manifest_path = dir / "synth.json";
   if (fs::exists(manifest_path)) {
     const json previous = json::parse(std::ifstream(manifest_path), nullptr, false);
@@ -110,7 +116,7 @@ int WriteSynthDataset(const SynthOptions& o) {
   WriteTextAtomic(manifest_path.string(), manifest.dump(2) + "\n");
 
   std::vector<FieldScene> scenes;
-  if (o.sequence) scenes = SampleSequence(o.preset, o.size, o.seed, o.count, o.fps);
+  if (o.sequence) scenes = SampleSequence(o.preset, o.size, o.seed, o.count, o.fps, o.field);
 
   std::unique_ptr<AtomicVideoWriter> video;
   if (o.sequence) video = std::make_unique<AtomicVideoWriter>((dir / "sequence.mp4").string(), o.fps);
@@ -121,7 +127,7 @@ int WriteSynthDataset(const SynthOptions& o) {
     (i % 10 == 9 ? val : train) += stem + "\n";
     const fs::path truth_path = dir / "truth" / (stem + ".json");
     const std::uint32_t seed = o.sequence ? o.seed : ItemSeed(o.seed, i);
-    const FieldScene scene = o.sequence ? scenes[i] : SampleScene(o.preset, o.size, seed, o.hazards);
+    const FieldScene scene = o.sequence ? scenes[i] : SampleScene(o.preset, o.size, seed, o.hazards, o.field);
     // A finished item is kept, unless a video has to be written again.
     if (!video && fs::exists(truth_path)) {
       if (bar) bar->Update(i + 1);
