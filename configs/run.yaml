@@ -39,6 +39,25 @@ vanishing_point:           # learned lines (fused or line model) must agree on t
   max_row_fraction: 0.5    # a point below half the image height (lines crossing in the near field) is no vanishing point
   min_lines: 3             # fewer lines are kept as they are
 
+horizon:                   # where the classes show the sky: lines at or above the horizon, or along it, are never rows or lane lines
+  enabled: true
+  min_sky_columns: 0.25    # share of the columns that must see sky above ground for a horizon
+  min_depth_fraction: 0.25 # a line's lowest point lies this share of the ground's height below the horizon
+  min_angle_deg: 8.0       # and the line meets the horizon at this angle at least
+
+structure_rows:            # no lane otherwise, the horizon in view: rows in the ground's lit structure (bare ridges, tracks), through one point on the horizon
+  enabled: true
+  max_vegetation_share: 0.1  # only on bare ground: more vegetation below the horizon than this, and the rows are green ones
+  window_fraction: 0.08    # a pixel is compared across this share of the width at the bottom (less towards the horizon)
+  min_contrast: 0.35       # and marked where brighter than its window's mean by this many standard deviations
+  skip_fraction: 0.08      # the ground's top share below the horizon (rows too crowded) is left out
+  min_alignment_gain: 3.0  # the vanishing point lines the rows up this many times better than the median point on the horizon
+  row_contrast: 0.06       # a row's ray is this much denser in marked pixels than the rays around it
+  max_rows: 16             # at most this many rows
+  min_rows: 4              # and none unless this many (a structure repeats)
+  min_separation_fraction: 0.03  # rows this share of the width apart at the bottom, at least
+  along_smoothing: 3.0     # the frame is smoothed this much more along the rows than across
+
 curves:                    # row lines refined to their rows' curves (x = a + b y + c y^2); the centerline follows them
   enabled: true
   band_fraction: 0.03      # half width of the band around a line whose vegetation is its row, of the image width

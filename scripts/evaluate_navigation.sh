@@ -20,6 +20,15 @@ for preset in ground aerial cab; do
     "$agronav" synth --count 150 --out "$out/synth-$preset" --preset "$preset" --seed "$seed" --threads "$threads" >/dev/null
 done
 
+# Held-out fields of each kind (issue 37), ground cameras, and bare ridges from a cab.
+kinds="ridges seedlings canopy mulch vineyard track"
+for kind in $kinds; do
+  [ -f "$out/synth-field-$kind/synth.json" ] ||
+    "$agronav" synth --count 40 --out "$out/synth-field-$kind" --preset ground --field "$kind" --seed 9301 --threads "$threads" >/dev/null
+done
+[ -f "$out/synth-field-ridges-cab/synth.json" ] ||
+  "$agronav" synth --count 40 --out "$out/synth-field-ridges-cab" --preset cab --field ridges --seed 9302 --threads "$threads" >/dev/null
+
 fused_model=${FUSED_MODEL:-$root/models/nav-fused-mobilenetv3-small-os16-hough-context.agronav}
 declare -A methods=(
   [fused]="--method fused --model $fused_model ${FUSED_FLAGS:-}"
@@ -41,9 +50,11 @@ for name in ${METHODS:-fused classical classical-line-model}; do
   run centerline synth-ground "synth:$out/synth-ground"
   run centerline synth-aerial "synth:$out/synth-aerial"
   run centerline synth-cab "synth:$out/synth-cab"
+  for kind in $kinds ridges-cab; do run centerline "synth-field-$kind" "synth:$out/synth-field-$kind"; done
   if [ "$name" != classical-line-model ]; then
     run seg cwfid-test "cwfid:$data/cwfid:test"
     run seg peanut-test "peanut:$data/peanut:test"
     run seg perspective-veg "perspective-veg:$data/perspective-veg"
+    run seg dpa-maize-test "dpa-maize:$data/dpa-maize:test"
   fi
 done

@@ -19,6 +19,8 @@
 #include "agronav/lane.hpp"
 #include "agronav/precision.hpp"
 #include "agronav/row_curve.hpp"
+#include "agronav/horizon.hpp"
+#include "agronav/structure_rows.hpp"
 #include "agronav/vanishing_point.hpp"
 
 namespace agronav {
@@ -83,6 +85,13 @@ struct PipelineOptions {
   // vanishing point are dropped before the lane is chosen (the classical
   // rows vote under the same constraint already).
   VanishingPointOptions vanishing_point;
+  // Where the frame's classes show the sky, lines that stay at or above
+  // the horizon, or run along it, are dropped first (every method).
+  HorizonOptions horizon;
+  // Where no lane is found otherwise and the horizon is in view, rows are
+  // voted on the ground's structure (lit ridges, tracks: structure_rows.hpp)
+  // with the `rows` options.
+  StructureRowOptions structure_rows;
   // Row lines refined to the curves of their rows' pixels (row kinds with a
   // segmentation): each line gains a polyline, and the centerline and
   // steering follow the lane's two curves.
@@ -116,6 +125,11 @@ struct FrameResult {
   cv::Mat labels;    // adaptation-set class indices, CV_8UC1, frame size (empty with overlay input)
   cv::Mat overlay;   // frame and colour mask blended (the line detector's input; the frame itself with overlay input)
   std::string line_kind;  // "row" (crop-row centre lines) or "boundary" (crop/soil)
+  // What found the lines: "network" (fused model, line model), "vegetation"
+  // (crop rows voted on the vegetation mask) or "structure" (rows voted on
+  // the ground's lit structure: structure_rows.hpp).
+  std::string line_source;
+  std::optional<Line> horizon;  // in the frame's pixels, where the classes show the sky (horizon.hpp)
   std::vector<ScoredLine> lines;
   LaneEstimate lane;
   StageTiming timing;
@@ -151,6 +165,7 @@ class Pipeline {
   std::vector<ScoredLine> LinesOf(const cv::Mat& bgr, const Segmentation& seg, FrameResult& result) const;
   void LocateLane(const std::vector<ScoredLine>& found, ImageSize small, FrameResult& result) const;
   void ReadTheMapsAgain(const FusedAnalysis& analysis, ImageSize small, FrameResult& result) const;
+  void ReadTheStructure(const cv::Mat& analysed, const Line& horizon, FrameResult& result) const;
   void FollowRowCurves(FrameResult& result) const;
 
   PipelineOptions options_;

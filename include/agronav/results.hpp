@@ -2,7 +2,9 @@
 // read (documented in the README):
 //
 // {"source", "frame", "width", "height", "status": "ok"|"no_lane"|"error",
-//  "reason", "line_kind": "boundary"|"row", "lines": [{"x1","y1","x2","y2","score"}],
+//  "reason", "line_kind": "boundary"|"row", "line_source": "network"|"vegetation"|"structure",
+//  "lines": [{"x1","y1","x2","y2","score"}],
+//  "horizon": {"x1","y1","x2","y2"}|null (where the classes show the sky),
 //  "lane": {"left": {...}, "right": {...}}|null, "centerline": {"points": [[x, y]]}|null,
 //  "steering": {"offset_px", "offset", "heading_deg"}|null,
 //  "timing_ms": {"segmentation", "lines", "total"}}

@@ -19,8 +19,11 @@ agronav_library(agronav_core core
   video_writer.cpp
   classical/crop_rows.cpp
   classical/excess_green.cpp
+  classical/structure_mask.cpp
+  classical/structure_rows.cpp
   classical/vanishing_point.cpp
   nav/ground_steering.cpp
+  nav/horizon.cpp
   nav/lane.cpp
   nav/lane_tracker.cpp
   nav/path_corridor.cpp

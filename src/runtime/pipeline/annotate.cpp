@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <optional>
 #include <vector>
 
 #include <fmt/format.h>
@@ -13,6 +14,7 @@ namespace {
 const cv::Scalar kCyan(255, 255, 0);
 const cv::Scalar kYellow(0, 255, 255);
 const cv::Scalar kRed(0, 0, 255);
+const cv::Scalar kWhite(255, 255, 255);
 
 cv::Point ToPixel(Point p) { return {static_cast<int>(std::lround(p.x)), static_cast<int>(std::lround(p.y))}; }
 
@@ -32,6 +34,24 @@ void DrawText(cv::Mat& image, const std::string& text, int row, const cv::Scalar
   cv::putText(image, text, origin, cv::FONT_HERSHEY_SIMPLEX, scale, colour, thickness, cv::LINE_AA);
 }
 
+// The part of a line on the ground: from its lower end up to the horizon
+// (a line on the ground never reaches above it).
+Line BelowHorizon(const Line& line, const std::optional<Line>& horizon) {
+  if (!horizon) return line;
+  const Point& low = line.p1.y >= line.p2.y ? line.p1 : line.p2;
+  const Point& high = line.p1.y >= line.p2.y ? line.p2 : line.p1;
+  // Heights above the horizon (negative below) of both ends; the cut where it is 0.
+  auto above = [&](const Point& p) {
+    const Line& h = *horizon;
+    const double hy = h.p1.y + (p.x - h.p1.x) * (h.p2.y - h.p1.y) / std::max(1e-9, h.p2.x - h.p1.x);
+    return hy - p.y;
+  };
+  const double a = above(low), b = above(high);
+  if (b <= 0 || a >= 0) return line;  // wholly below, or nothing below to keep
+  const double t = a / (a - b);
+  return {low, {low.x + t * (high.x - low.x), low.y + t * (high.y - low.y)}};
+}
+
 }  // namespace
 
 cv::Mat DrawResult(const FrameResult& result) {
@@ -39,9 +59,19 @@ cv::Mat DrawResult(const FrameResult& result) {
   const int longest = std::max(image.cols, image.rows);
   // The reference draws lines trunc(0.01 * max(h, w)) thick.
   const int thin = std::max(1, longest / 100);
+  if (result.horizon) {  // dashed: no line on the ground is drawn above it
+    const Line& h = *result.horizon;
+    constexpr int kDashes = 24;
+    for (int i = 0; i < kDashes; ++i) {
+      const double a = i / double(kDashes), b = (i + 0.5) / kDashes;
+      DrawLine(image, {{h.p1.x + a * (h.p2.x - h.p1.x), h.p1.y + a * (h.p2.y - h.p1.y)},
+                       {h.p1.x + b * (h.p2.x - h.p1.x), h.p1.y + b * (h.p2.y - h.p1.y)}},
+               kWhite, std::max(1, thin / 2));
+    }
+  }
   for (const ScoredLine& l : result.lines) {
     if (l.points.size() < 2) {
-      DrawLine(image, l.line, kCyan, thin);
+      DrawLine(image, BelowHorizon(l.line, result.horizon), kCyan, thin);
       continue;
     }
     std::vector<cv::Point> curve;  // a curved row: its curve instead of the chord
@@ -51,8 +81,8 @@ cv::Mat DrawResult(const FrameResult& result) {
 
   const LaneEstimate& lane = result.lane;
   if (lane.lane) {
-    DrawLine(image, lane.lane->left, kYellow, 2 * thin);
-    DrawLine(image, lane.lane->right, kYellow, 2 * thin);
+    DrawLine(image, BelowHorizon(lane.lane->left, result.horizon), kYellow, 2 * thin);
+    DrawLine(image, BelowHorizon(lane.lane->right, result.horizon), kYellow, 2 * thin);
   }
   if (lane.centerline.size() >= 2) {
     std::vector<cv::Point> points;

@@ -14,6 +14,7 @@
 #include "agronav/line_detector.hpp"
 #include "agronav/overlay.hpp"
 #include "agronav/segmenter.hpp"
+#include "agronav/structure_rows.hpp"
 
 namespace agronav {
 namespace fs = std::filesystem;
@@ -109,6 +110,8 @@ void PipelineOptions::Validate() const {
   excess_green.Validate();
   rows.Validate();
   vanishing_point.Validate();
+  horizon.Validate();
+  structure_rows.Validate();
   curves.Validate();
   lane.Validate();
 }
@@ -191,11 +194,13 @@ cv::Mat Pipeline::OverlayOf(const cv::Mat& bgr) const {
 std::vector<ScoredLine> Pipeline::LinesOf(const cv::Mat& bgr, const Segmentation& seg, FrameResult& result) const {
   if (fused_) {
     result.line_kind = fused_line_kind_;
+    result.line_source = "network";
     return seg.fused_lines;
   }
   if (line_detector_) {
     const LineModelInfo& info = line_detector_->info();
     result.line_kind = info.line_kind;
+    result.line_source = "network";
     cv::Mat input = seg.analysed;
     if (info.input_kind == "overlay" && !options_.overlay_input)  // the frame's own overlay, unless it was analysed smaller
       input = seg.analysed.size() == bgr.size() ? result.overlay
@@ -203,6 +208,7 @@ std::vector<ScoredLine> Pipeline::LinesOf(const cv::Mat& bgr, const Segmentation
     return line_detector_->Detect(input);
   }
   result.line_kind = "row";
+  result.line_source = "vegetation";
   const cv::Mat vegetation = options_.overlay_input
                                  ? SegmentExcessGreen(seg.analysed, options_.excess_green) == adaptation::kVegetation
                                  : seg.small_labels == adaptation::kVegetation;
@@ -212,7 +218,9 @@ std::vector<ScoredLine> Pipeline::LinesOf(const cv::Mat& bgr, const Segmentation
 // Each row line's curve on the vegetation mask; the lane's centerline and
 // steering follow the curves of its two lines where both have one.
 void Pipeline::FollowRowCurves(FrameResult& result) const {
-  if (!options_.curves.enabled || result.line_kind != "row" || result.labels.empty()) return;
+  // Rows of the structure have no vegetation to bend along.
+  if (!options_.curves.enabled || result.line_kind != "row" || result.line_source == "structure" || result.labels.empty())
+    return;
   const cv::Mat vegetation = result.labels == adaptation::kVegetation;
   auto same = [](const Line& a, const Line& b) {
     return a.p1.x == b.p1.x && a.p1.y == b.p1.y && a.p2.x == b.p2.x && a.p2.y == b.p2.y;
@@ -230,11 +238,13 @@ void Pipeline::FollowRowCurves(FrameResult& result) const {
 }
 
 // The lines (at analysis width `small`) in the frame's pixels, kept where they
-// agree on the vanishing point, and the lane they bound.
+// are below the horizon and agree on the vanishing point, and the lane they
+// bound.
 void Pipeline::LocateLane(const std::vector<ScoredLine>& found, ImageSize small, FrameResult& result) const {
   result.lines.clear();
   for (const ScoredLine& l : found)
     if (auto line = ClipToImage(ScaleLine(l.line, small, result.size), result.size)) result.lines.push_back({*line, l.score, {}});
+  result.lines = KeepLinesBelowHorizon(result.lines, result.horizon, result.size, options_.horizon);
   if (fused_ || line_detector_) result.lines = FitVanishingPoint(result.lines, result.size, options_.vanishing_point).lines;
   result.lane = EstimateLane(result.lines, result.size, options_.lane);
 }
@@ -262,6 +272,17 @@ void Pipeline::ReadTheMapsAgain(const FusedAnalysis& analysis, ImageSize small, 
   }
 }
 
+// Still no lane, the horizon in view: rows in the ground's structure (bare
+// ridges and furrows, tracks), which neither green nor a network trained on
+// green rows sees.
+void Pipeline::ReadTheStructure(const cv::Mat& analysed, const Line& horizon, FrameResult& result) const {
+  FrameResult again = result;
+  again.line_kind = "row";
+  again.line_source = "structure";
+  LocateLane(DetectStructureRows(analysed, horizon, options_.structure_rows), {analysed.cols, analysed.rows}, again);
+  if (again.lane.status == LaneStatus::kOk) result = std::move(again);
+}
+
 FrameResult Pipeline::Process(const cv::Mat& bgr) const {
   const auto start = std::chrono::steady_clock::now();
   const Segmentation seg = Segment(bgr);
@@ -270,11 +291,17 @@ FrameResult Pipeline::Process(const cv::Mat& bgr) const {
   result.size = {bgr.cols, bgr.rows};
   result.labels = seg.labels;
   result.overlay = options_.overlay_input ? bgr : OverlayLabels(bgr, seg.labels, ClassSet::kAdaptation);
+  const ImageSize small{seg.analysed.cols, seg.analysed.rows};
+  const std::optional<Line> horizon = EstimateHorizon(seg.small_labels, options_.horizon);
+  if (horizon) result.horizon = ScaleLine(*horizon, small, result.size);
   result.timing.segmentation_ms = MillisecondsSince(start);
 
   const auto lines_start = std::chrono::steady_clock::now();
-  LocateLane(LinesOf(bgr, seg, result), {seg.analysed.cols, seg.analysed.rows}, result);
-  if (result.lane.status != LaneStatus::kOk && seg.fused) ReadTheMapsAgain(*seg.fused, {seg.analysed.cols, seg.analysed.rows}, result);
+  LocateLane(LinesOf(bgr, seg, result), small, result);
+  if (result.lane.status != LaneStatus::kOk && seg.fused) ReadTheMapsAgain(*seg.fused, small, result);
+  if (result.lane.status != LaneStatus::kOk && horizon && options_.structure_rows.enabled &&
+      VegetationShareBelow(seg.small_labels, *horizon) <= options_.structure_rows.max_vegetation_share)
+    ReadTheStructure(seg.analysed, *horizon, result);
   FollowRowCurves(result);
   result.timing.lines_ms = MillisecondsSince(lines_start);
   result.timing.total_ms = MillisecondsSince(start);

@@ -61,6 +61,27 @@ PipelineOptions ReadPipelineOptions(Section& top, const std::string& path) {
   vp.Read("min_lines", options.vanishing_point.min_lines);
   vp.RejectUnknown();
 
+  Section horizon = top.Child("horizon");
+  horizon.Read("enabled", options.horizon.enabled);
+  horizon.Read("min_sky_columns", options.horizon.min_sky_columns);
+  horizon.Read("min_depth_fraction", options.horizon.min_depth_fraction);
+  horizon.Read("min_angle_deg", options.horizon.min_angle_deg);
+  horizon.RejectUnknown();
+
+  Section structure = top.Child("structure_rows");
+  structure.Read("enabled", options.structure_rows.enabled);
+  structure.Read("max_vegetation_share", options.structure_rows.max_vegetation_share);
+  structure.Read("window_fraction", options.structure_rows.window_fraction);
+  structure.Read("min_contrast", options.structure_rows.min_contrast);
+  structure.Read("skip_fraction", options.structure_rows.skip_fraction);
+  structure.Read("min_alignment_gain", options.structure_rows.min_alignment_gain);
+  structure.Read("row_contrast", options.structure_rows.row_contrast);
+  structure.Read("max_rows", options.structure_rows.max_rows);
+  structure.Read("min_rows", options.structure_rows.min_rows);
+  structure.Read("min_separation_fraction", options.structure_rows.min_separation_fraction);
+  structure.Read("along_smoothing", options.structure_rows.along_smoothing);
+  structure.RejectUnknown();
+
   Section curves = top.Child("curves");
   curves.Read("enabled", options.curves.enabled);
   curves.Read("band_fraction", options.curves.band_fraction);

@@ -43,6 +43,7 @@ json FrameRecord(const std::string& source, long long frame, const FrameResult& 
   record["status"] = ok ? "ok" : "no_lane";
   record["reason"] = ok ? json(nullptr) : json(lane.reason);
   record["line_kind"] = result.line_kind;
+  record["line_source"] = result.line_source;
   json lines = json::array();
   for (const ScoredLine& l : result.lines) {
     json entry = LineJson(l.line);
@@ -55,6 +56,7 @@ json FrameRecord(const std::string& source, long long frame, const FrameResult& 
     lines.push_back(entry);
   }
   record["lines"] = lines;
+  record["horizon"] = result.horizon ? LineJson(*result.horizon) : json(nullptr);
   record["lane"] = lane.lane ? json{{"left", LineJson(lane.lane->left)}, {"right", LineJson(lane.lane->right)}}
                              : json(nullptr);
   if (ok) {
@@ -107,7 +109,9 @@ std::string ErrorRecordJson(const std::string& source, long long frame, const st
   record["status"] = "error";
   record["reason"] = reason;
   record["line_kind"] = nullptr;
+  record["line_source"] = nullptr;
   record["lines"] = json::array();
+  record["horizon"] = nullptr;
   record["lane"] = nullptr;
   record["centerline"] = nullptr;
   record["steering"] = nullptr;

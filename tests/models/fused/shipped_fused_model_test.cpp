@@ -55,24 +55,30 @@ TEST(ShippedModel, TheDefaultFusedModelSteersOnRealFrames) {
 // fused_fallback_threshold gives one in most, near the true lane. (The
 // default's fused_threshold 0.2 finds the lane in 5 of the 8 already; the
 // os16 model before it in none, which is why the second reading exists.)
+// The demo's first frames (demo_inputs.cpp): a cab's view, the horizon in sight.
+RenderedField DemoCabFrame(int i) {
+  FieldScene scene;
+  scene.size = {640, 360};
+  scene.seed = 7;
+  scene.camera.pitch_deg = 14;
+  const double phase = 6.283185307179586 * i / 40;
+  scene.camera.forward_m = 0.05 * i;
+  scene.camera.lateral_offset_m = 0.08 * std::sin(phase);
+  scene.camera.yaw_deg = 5.0 * std::sin(phase + 1.0);
+  return RenderFieldScene(scene);
+}
+
 TEST(ShippedModel, ASecondReadingOfTheMapsFindsTheCabViewsLane) {
   PipelineOptions strict;
   strict.fused_threshold = 0.5;
+  strict.structure_rows.enabled = false;  // the maps' readings alone
   PipelineOptions once = strict;
   once.fused_fallback_threshold = 0;
   const Pipeline single(once), twice(strict);
   int lanes_once = 0, lanes_twice = 0;
   constexpr int kFrames = 8;
   for (int i = 0; i < kFrames; ++i) {
-    FieldScene scene;  // the demo's first frames (demo_inputs.cpp)
-    scene.size = {640, 360};
-    scene.seed = 7;
-    scene.camera.pitch_deg = 14;
-    const double phase = 6.283185307179586 * i / 40;
-    scene.camera.forward_m = 0.05 * i;
-    scene.camera.lateral_offset_m = 0.08 * std::sin(phase);
-    scene.camera.yaw_deg = 5.0 * std::sin(phase + 1.0);
-    const RenderedField field = RenderFieldScene(scene);
+    const RenderedField field = DemoCabFrame(i);
     lanes_once += single.Process(field.image).lane.status == LaneStatus::kOk;
     const FrameResult read_twice = twice.Process(field.image);
     if (read_twice.lane.status != LaneStatus::kOk) continue;
@@ -85,6 +91,22 @@ TEST(ShippedModel, ASecondReadingOfTheMapsFindsTheCabViewsLane) {
   // coasts through the others.
   EXPECT_LE(lanes_once, 1);
   EXPECT_GE(lanes_twice, 4);
+}
+
+// Where the maps give no lane at all (read once, strictly) but the rows are
+// green, the ground's structure is not read: its lit strips are the soil
+// between the rows, and a lane read from them is half a row off (seen here:
+// 0.137 of the width in one of these frames before the rule).
+TEST(ShippedModel, TheStructureIsNotReadWhereTheRowsAreGreen) {
+  PipelineOptions strict;
+  strict.fused_threshold = 0.5;
+  strict.fused_fallback_threshold = 0;
+  const Pipeline pipeline(strict);
+  for (int i = 0; i < 8; ++i) {
+    const FrameResult r = pipeline.Process(DemoCabFrame(i).image);
+    ASSERT_TRUE(r.horizon) << i;
+    EXPECT_NE(r.line_source, "structure") << i;
+  }
 }
 
 }  // namespace

@@ -64,6 +64,10 @@ TEST(LoadPipelineOptions, TheShippedConfigLoadsAndIsTheDefaults) {
   EXPECT_DOUBLE_EQ(options.vanishing_point.tolerance_deg, defaults.vanishing_point.tolerance_deg);
   EXPECT_DOUBLE_EQ(options.vanishing_point.max_row_fraction, defaults.vanishing_point.max_row_fraction);
   EXPECT_EQ(options.vanishing_point.min_lines, defaults.vanishing_point.min_lines);
+  EXPECT_EQ(options.horizon.enabled, defaults.horizon.enabled);
+  EXPECT_DOUBLE_EQ(options.horizon.min_sky_columns, defaults.horizon.min_sky_columns);
+  EXPECT_DOUBLE_EQ(options.horizon.min_depth_fraction, defaults.horizon.min_depth_fraction);
+  EXPECT_DOUBLE_EQ(options.horizon.min_angle_deg, defaults.horizon.min_angle_deg);
   EXPECT_DOUBLE_EQ(options.line_threshold, defaults.line_threshold);
   EXPECT_DOUBLE_EQ(options.fused_threshold, defaults.fused_threshold);
   EXPECT_DOUBLE_EQ(options.fused_fallback_threshold, defaults.fused_fallback_threshold);
@@ -73,6 +77,17 @@ TEST(LoadPipelineOptions, TheShippedConfigLoadsAndIsTheDefaults) {
   EXPECT_EQ(options.mask_refinement->radius, defaults.mask_refinement->radius);
   EXPECT_DOUBLE_EQ(options.mask_refinement->eps, defaults.mask_refinement->eps);
   EXPECT_DOUBLE_EQ(options.mask_refinement->vegetation_weight, defaults.mask_refinement->vegetation_weight);
+}
+
+TEST(LoadPipelineOptions, HorizonKeys) {
+  const PipelineOptions o = LoadPipelineOptions(
+      WriteConfig("horizon: {enabled: false, min_sky_columns: 0.5, min_depth_fraction: 0.1, min_angle_deg: 4}\n"));
+  EXPECT_FALSE(o.horizon.enabled);
+  EXPECT_DOUBLE_EQ(o.horizon.min_sky_columns, 0.5);
+  EXPECT_DOUBLE_EQ(o.horizon.min_depth_fraction, 0.1);
+  EXPECT_DOUBLE_EQ(o.horizon.min_angle_deg, 4);
+  EXPECT_THROW(LoadPipelineOptions(WriteConfig("horizon: {min_depth_fraction: 1.5}\n")), ConfigError);
+  EXPECT_THROW(LoadPipelineOptions(WriteConfig("horizon: {depth: 0.1}\n")), ConfigError);
 }
 
 TEST(LoadPipelineOptions, MaskRefinementKeys) {
