@@ -63,13 +63,17 @@ TEST(OpenFrameSource, InputsThatCannotBeOpenedThrow) {
   EXPECT_THROW(OpenFrameSource("97"), InputError);  // no such camera
 }
 
-TEST(OpenFrameSource, VideoFramesAndCount) {
+// Six 64x48 frames at 5 frames/s.
+std::string WriteClip() {
   const std::string path = test::ScratchDir() + "/clip.avi";
   cv::VideoWriter writer(path, cv::VideoWriter::fourcc('M', 'J', 'P', 'G'), 5, cv::Size(64, 48));
-  ASSERT_TRUE(writer.isOpened());
+  EXPECT_TRUE(writer.isOpened());
   for (int i = 0; i < 6; ++i) writer.write(cv::Mat(48, 64, CV_8UC3, cv::Scalar(i * 40, 0, 0)));
-  writer.release();
-  auto source = OpenFrameSource(path);
+  return path;
+}
+
+TEST(OpenFrameSource, VideoFramesAndCount) {
+  auto source = OpenFrameSource(WriteClip());
   EXPECT_TRUE(source->IsStream());
   EXPECT_EQ(source->Total(), 6);
   EXPECT_NEAR(source->Fps(), 5, 1e-6);
@@ -85,12 +89,7 @@ TEST(OpenFrameSource, VideoFramesAndCount) {
 
 // `run --max-frames 2` on a long video said it was truncated.
 TEST(OpenFrameSource, AVideoReadOnlyInPartIsNotCalledTruncated) {
-  const std::string path = test::ScratchDir() + "/clip.avi";
-  cv::VideoWriter writer(path, cv::VideoWriter::fourcc('M', 'J', 'P', 'G'), 5, cv::Size(64, 48));
-  ASSERT_TRUE(writer.isOpened());
-  for (int i = 0; i < 6; ++i) writer.write(cv::Mat(48, 64, CV_8UC3, cv::Scalar(i * 40, 0, 0)));
-  writer.release();
-  auto source = OpenFrameSource(path);
+  auto source = OpenFrameSource(WriteClip());
   FrameItem item;
   ASSERT_TRUE(source->Next(item));
   ASSERT_TRUE(source->Next(item));
