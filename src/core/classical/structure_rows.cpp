@@ -35,15 +35,21 @@ Rays ReadRays(const cv::Mat& mask, double x_v, double y_v, const std::vector<int
   const int count = static_cast<int>(2 * mask.cols / rays.step);
   rays.density.assign(count, std::nan(""));
   const double bottom = mask.rows - 1;
+  // Where each row lies between the point (0) and the bottom (1): once per point.
+  std::vector<double> along;
+  std::vector<const std::uint8_t*> pixels;
+  for (int y : rows) {
+    along.push_back((y - y_v) / (bottom - y_v));
+    pixels.push_back(mask.ptr<std::uint8_t>(y));
+  }
   for (int i = 0; i < count; ++i) {
     const double x_b = rays.first + i * rays.step;
     int inside = 0, marked = 0;
-    for (int y : rows) {
-      const double x = x_v + (x_b - x_v) * (y - y_v) / (bottom - y_v);
-      const int u = static_cast<int>(std::lround(x));
+    for (size_t r = 0; r < rows.size(); ++r) {
+      const int u = static_cast<int>(std::floor(x_v + (x_b - x_v) * along[r] + 0.5));
       if (u < 0 || u >= mask.cols) continue;
       ++inside;
-      marked += mask.at<std::uint8_t>(y, u) != 0;
+      marked += pixels[r][u] != 0;
     }
     if (inside >= kMinInside * rows.size()) rays.density[i] = double(marked) / inside;
   }
