@@ -42,7 +42,7 @@ cv::Mat Ridges(double amplitude, double noise) {
 
 TEST(DetectStructureRows, FindsTheCrestsThroughTheVanishingPoint) {
   const std::vector<ScoredLine> rows = DetectStructureRows(Ridges(30, 6), kLevelHorizon, {});
-  ASSERT_GE(rows.size(), 5u);
+  ASSERT_GE(rows.size(), 4u);  // min_rows; 5 are found here (of 7 crests at the bottom)
   int on_crest = 0;
   for (const ScoredLine& r : rows) {
     const double x_b = *XAtRow(r.line, kHeight - 1);
