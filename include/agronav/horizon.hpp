@@ -42,6 +42,11 @@ struct HorizonOptions {
 // down at its field, where every line is on the ground.
 std::optional<Line> EstimateHorizon(const cv::Mat& labels, const HorizonOptions& options);
 
+// The horizon's image row at column x (the infinite line through it). A
+// horizon is never vertical (EstimateHorizon bounds its slope); for one that
+// is, its higher end.
+double HorizonRowAt(const Line& horizon, double x);
+
 // The lines the horizon rule keeps, in their order; all of them without a
 // horizon.
 std::vector<ScoredLine> KeepLinesBelowHorizon(const std::vector<ScoredLine>& lines, const std::optional<Line>& horizon,

@@ -6,6 +6,7 @@
 
 #include "agronav/classes.hpp"
 #include "agronav/error.hpp"
+#include "agronav/horizon.hpp"
 #include "agronav/structure_rows.hpp"
 
 namespace agronav {
@@ -34,14 +35,24 @@ void StructureRowOptions::Validate() const {
     throw ConfigError("structure_rows.along_smoothing = " + std::to_string(along_smoothing) + ": must be in [1, 10]");
 }
 
+namespace {
+
+// The horizon's row in every column, once for a whole image.
+std::vector<double> HorizonRows(const Line& horizon, int columns) {
+  std::vector<double> rows(columns);
+  for (int x = 0; x < columns; ++x) rows[x] = HorizonRowAt(horizon, x);
+  return rows;
+}
+
+}  // namespace
+
 double VegetationShareBelow(const cv::Mat& labels, const Line& horizon) {
-  const double dx = horizon.p2.x - horizon.p1.x;
-  const double slope = std::abs(dx) < 1e-9 ? 0.0 : (horizon.p2.y - horizon.p1.y) / dx;
+  const std::vector<double> horizon_rows = HorizonRows(horizon, labels.cols);
   long long ground = 0, vegetation = 0;
   for (int y = 0; y < labels.rows; ++y) {
     const auto* l = labels.ptr<std::uint8_t>(y);
     for (int x = 0; x < labels.cols; ++x) {
-      if (y <= horizon.p1.y + slope * (x - horizon.p1.x)) continue;
+      if (y <= horizon_rows[x]) continue;
       ++ground;
       vegetation += l[x] == adaptation::kVegetation;
     }
@@ -58,16 +69,15 @@ cv::Mat StructureMask(const cv::Mat& bgr, const Line& horizon, const StructureRo
   const double across = std::max(1.0, bgr.cols / 400.0);
   cv::GaussianBlur(grey, grey, cv::Size(0, 0), across, options.along_smoothing * across);
   cv::Mat mask(bgr.size(), CV_8UC1, cv::Scalar(0));
-  const double dx = horizon.p2.x - horizon.p1.x;
-  const double slope = std::abs(dx) < 1e-9 ? 0.0 : (horizon.p2.y - horizon.p1.y) / dx;
+  // The horizon at the image's centre sets the depth of a row (a rolled
+  // horizon tilts the rows' spacing less than it moves it).
+  const double h = HorizonRowAt(horizon, 0.5 * (bgr.cols - 1));
+  const double ground = (bgr.rows - 1) - h;
+  if (ground <= 0) return mask;
+  const std::vector<double> horizon_rows = HorizonRows(horizon, bgr.cols);
   const double bottom_window = options.window_fraction * bgr.cols;
   std::vector<double> sum(bgr.cols + 1), squares(bgr.cols + 1);
   for (int y = 0; y < bgr.rows; ++y) {
-    // The horizon at the image's centre sets the depth of the row (a rolled
-    // horizon tilts the rows' spacing less than it moves it).
-    const double h = horizon.p1.y + slope * (0.5 * (bgr.cols - 1) - horizon.p1.x);
-    const double ground = (bgr.rows - 1) - h;
-    if (ground <= 0) break;
     const double depth = (y - h) / ground;  // 0 at the horizon, 1 at the bottom
     if (depth <= options.skip_fraction) continue;
     const int half = std::max(2, static_cast<int>(std::lround(0.5 * bottom_window * depth)));
@@ -83,7 +93,7 @@ cv::Mat StructureMask(const cv::Mat& bgr, const Line& horizon, const StructureRo
       const double variance = std::max(0.0, (squares[b] - squares[a]) / n - mean * mean);
       // A floor on the spread: flat ground (a grey wall, the sky's glare) has no rows.
       const double spread = std::max(2.0, std::sqrt(variance));
-      if (y > horizon.p1.y + slope * (x - horizon.p1.x) && g[x] > mean + options.min_contrast * spread) m[x] = 255;
+      if (y > horizon_rows[x] && g[x] > mean + options.min_contrast * spread) m[x] = 255;
     }
   }
   return mask;

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <vector>
 
+#include "agronav/horizon.hpp"
 #include "agronav/structure_rows.hpp"
 
 namespace agronav {
@@ -22,11 +23,6 @@ struct Rays {
   double first = 0;              // x of the first ray at the bottom row
   std::vector<double> density;   // share of marked samples; NaN where too little of the ray is inside
 };
-
-double HorizonY(const Line& horizon, double x) {
-  const double dx = horizon.p2.x - horizon.p1.x;
-  return std::abs(dx) < 1e-9 ? horizon.p1.y : horizon.p1.y + (x - horizon.p1.x) * (horizon.p2.y - horizon.p1.y) / dx;
-}
 
 Rays ReadRays(const cv::Mat& mask, double x_v, double y_v, const std::vector<int>& rows) {
   Rays rays;
@@ -110,7 +106,7 @@ int Period(const std::vector<double>& contrast, int shortest) {
 std::vector<ScoredLine> DetectStructureRows(const cv::Mat& bgr, const Line& horizon, const StructureRowOptions& options) {
   const cv::Mat mask = StructureMask(bgr, horizon, options);
   const double width = mask.cols, bottom = mask.rows - 1;
-  const double centre_horizon = HorizonY(horizon, 0.5 * (width - 1));
+  const double centre_horizon = HorizonRowAt(horizon, 0.5 * (width - 1));
   const double ground = bottom - centre_horizon;
   if (ground < 8) return {};
   std::vector<int> rows;
@@ -120,7 +116,7 @@ std::vector<ScoredLine> DetectStructureRows(const cv::Mat& bgr, const Line& hori
   rows.erase(std::unique(rows.begin(), rows.end()), rows.end());
 
   const int half = std::max(2, static_cast<int>(kLocalWindow * width / std::max(1.0, width / 320.0)));
-  auto score = [&](double x_v) { return Alignment(LocalContrast(ReadRays(mask, x_v, HorizonY(horizon, x_v), rows), half)); };
+  auto score = [&](double x_v) { return Alignment(LocalContrast(ReadRays(mask, x_v, HorizonRowAt(horizon, x_v), rows), half)); };
   // The vanishing point along the horizon, coarse then fine.
   const double coarse = 2 * width / (kCoarsePoints - 1);
   double best_x = 0, best = -1;
@@ -137,7 +133,7 @@ std::vector<ScoredLine> DetectStructureRows(const cv::Mat& bgr, const Line& hori
     if (const double x = around - coarse + 2 * coarse * i / (kFinePoints - 1), s = score(x); s > best) best = s, best_x = x;
   if (best <= 0) return {};
 
-  const double y_v = HorizonY(horizon, best_x);
+  const double y_v = HorizonRowAt(horizon, best_x);
   const Rays rays = ReadRays(mask, best_x, y_v, rows);
   const std::vector<double> contrast = LocalContrast(rays, half);
   // Rows: rays denser than their neighbourhood, strongest first, apart.

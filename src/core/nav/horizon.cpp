@@ -55,13 +55,13 @@ std::optional<Fit> LeastSquares(const std::vector<cv::Point2d>& points) {
   return Fit{my - slope * mx, slope};
 }
 
-double HorizonY(const Line& horizon, double x) {
+}  // namespace
+
+double HorizonRowAt(const Line& horizon, double x) {
   const double dx = horizon.p2.x - horizon.p1.x;
   if (std::abs(dx) < 1e-9) return std::min(horizon.p1.y, horizon.p2.y);
   return horizon.p1.y + (x - horizon.p1.x) * (horizon.p2.y - horizon.p1.y) / dx;
 }
-
-}  // namespace
 
 void HorizonOptions::Validate() const {
   if (!(min_sky_columns > 0 && min_sky_columns <= 1))
@@ -110,7 +110,7 @@ std::vector<ScoredLine> KeepLinesBelowHorizon(const std::vector<ScoredLine>& lin
   std::vector<ScoredLine> kept;
   for (const ScoredLine& l : lines) {
     const Point& low = l.line.p1.y >= l.line.p2.y ? l.line.p1 : l.line.p2;
-    const double h = HorizonY(*horizon, low.x);
+    const double h = HorizonRowAt(*horizon, low.x);
     const double ground = (size.height - 1) - h;
     if (ground <= 0 || low.y - h < options.min_depth_fraction * ground) continue;
     double angle = std::atan2(l.line.p2.y - l.line.p1.y, l.line.p2.x - l.line.p1.x) - horizon_angle;

@@ -8,6 +8,8 @@
 #include <fmt/format.h>
 #include <opencv2/imgproc.hpp>
 
+#include "agronav/horizon.hpp"
+
 namespace agronav {
 namespace {
 
@@ -41,11 +43,7 @@ Line BelowHorizon(const Line& line, const std::optional<Line>& horizon) {
   const Point& low = line.p1.y >= line.p2.y ? line.p1 : line.p2;
   const Point& high = line.p1.y >= line.p2.y ? line.p2 : line.p1;
   // Heights above the horizon (negative below) of both ends; the cut where it is 0.
-  auto above = [&](const Point& p) {
-    const Line& h = *horizon;
-    const double hy = h.p1.y + (p.x - h.p1.x) * (h.p2.y - h.p1.y) / std::max(1e-9, h.p2.x - h.p1.x);
-    return hy - p.y;
-  };
+  auto above = [&](const Point& p) { return HorizonRowAt(*horizon, p.x) - p.y; };
   const double a = above(low), b = above(high);
   if (b <= 0 || a >= 0) return line;  // wholly below, or nothing below to keep
   const double t = a / (a - b);

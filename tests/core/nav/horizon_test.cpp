@@ -58,6 +58,17 @@ TEST(EstimateHorizon, NothingWithoutEnoughSkyOrWhenOff) {
   EXPECT_FALSE(EstimateHorizon(all_sky, {}));  // no ground under it
 }
 
+TEST(HorizonRowAt, TheLineThroughTheHorizonAtAnyColumn) {
+  // Through (10, 50) and (110, 70): slope 0.2, by hand.
+  const Line horizon{{10, 50}, {110, 70}};
+  EXPECT_DOUBLE_EQ(HorizonRowAt(horizon, 10), 50);
+  EXPECT_DOUBLE_EQ(HorizonRowAt(horizon, 60), 60);
+  EXPECT_DOUBLE_EQ(HorizonRowAt(horizon, -40), 40);  // beyond the segment: the infinite line
+  EXPECT_DOUBLE_EQ(HorizonRowAt(horizon, 310), 110);
+  // A vertical one (never estimated): its higher end.
+  EXPECT_DOUBLE_EQ(HorizonRowAt(Line{{5, 80}, {5, 30}}, 200), 30);
+}
+
 TEST(KeepLinesBelowHorizon, DropsTheSkyEdgeAndLinesAboveItKeepsRowsHeadingForIt) {
   const Line horizon{{0, 60}, {319, 60}};
   const std::vector<ScoredLine> lines = {

@@ -76,8 +76,7 @@ TEST(PipelineStructure, NoLineIsKeptAboveTheHorizon) {
   ASSERT_TRUE(r.horizon);
   for (const ScoredLine& l : r.lines) {
     const Point& low = l.line.p1.y >= l.line.p2.y ? l.line.p1 : l.line.p2;
-    const double h = r.horizon->p1.y + (low.x - r.horizon->p1.x) * (r.horizon->p2.y - r.horizon->p1.y) /
-                                           (r.horizon->p2.x - r.horizon->p1.x);
+    const double h = HorizonRowAt(*r.horizon, low.x);
     EXPECT_GT(low.y, h + 0.25 * (359 - h) - 1e-6);
   }
 }
