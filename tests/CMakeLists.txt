@@ -91,6 +91,7 @@ add_executable(agronav_tests
   tools/synth/rendered_rows_test.cpp
   tools/synth/synth_test.cpp
   tools/synth/field_kinds_test.cpp
+  tools/synth/texture_bank_test.cpp
   tools/sim/field_simulation_test.cpp
   tools/train/data_parallel_test.cpp
   tools/train/fused_training_test.cpp

@@ -18,6 +18,7 @@ struct SynthFlags {
   bool sequence = false;
   double fps = 10;
   bool hazards = false;
+  std::vector<std::string> textures;
   int threads = 0;
 };
 
@@ -42,6 +43,7 @@ int Synth(const SynthFlags& flags) {
   options.sequence = flags.sequence;
   options.fps = flags.fps;
   options.hazards = flags.hazards;
+  options.textures = flags.textures;
   const int written = WriteSynthDataset(options);
   std::printf("%d %s %s %s written to %s (seed %u)\n", written, flags.preset.c_str(), flags.field.c_str(),
               flags.sequence ? "sequence frames" : "images", flags.out.c_str(), flags.seed);
@@ -73,6 +75,9 @@ void AddSynthCommand(CLI::App& app, int& exit_code) {
   synth->add_flag("--hazards", flags->hazards,
                   "A person or a vehicle in or near the camera's path in every image (teaches and tests the stops)")
       ->excludes("--sequence");
+  synth->add_option("--textures", flags->textures,
+                    "Texture soil and leaves with patches cut from a segmentation data set's training split "
+                    "(KIND:PATH:SPLIT, repeatable; e.g. cwfid:../shared/data/cwfid:train); none: procedural surfaces");
   AddThreadsFlag(*synth, flags->threads);
   synth->callback([flags, &exit_code] { exit_code = Synth(*flags); });
 }

@@ -22,6 +22,7 @@ agronav_library(agronav_tools tools
   synth/objects.cpp
   synth/scene_sampler.cpp
   synth/synth_writer.cpp
+  synth/texture_bank.cpp
   synth/walls.cpp
   sim/cross_track_plot.cpp
   sim/field_simulation.cpp

@@ -129,7 +129,11 @@ struct RenderedField {
   FieldTruth truth;
 };
 
-RenderedField RenderFieldScene(const FieldScene& scene);
+struct TextureBank;  // texture_bank.hpp
+
+// textures: real soil and leaf surfaces (one of each per scene, chosen by its
+// seed); none: procedural grain. The labels and the truth do not depend on them.
+RenderedField RenderFieldScene(const FieldScene& scene, const TextureBank* textures = nullptr);
 
 // Straight-line fit of the image of the ground curve X = x0 + c * Y^2 over
 // the near field (where a line detector sees it), border to border.
@@ -166,6 +170,9 @@ struct SynthOptions {
   bool sequence = false;  // one camera drive (plus sequence.mp4) instead of independent images
   double fps = 10;
   bool hazards = false;   // a person or a vehicle in or near the path of every image (SampleScene)
+  // Segmentation data sets' training splits ("KIND:PATH:SPLIT") whose soil
+  // and leaves texture the fields (texture_bank.hpp); none: procedural.
+  std::vector<std::string> textures;
   bool show_progress = true;
 };
 

@@ -9,6 +9,7 @@
 
 #include "agronav/classes.hpp"
 #include "agronav/tools/synth.hpp"
+#include "agronav/tools/texture_bank.hpp"
 #include "tools/synth/noise.hpp"
 #include "tools/synth/objects.hpp"
 #include "tools/synth/walls.hpp"
@@ -91,9 +92,15 @@ struct Shader {
   bool ground_crops;       // plants grow on the ground's rows
   synth::Sunlight sun;
   cv::Vec3d horizon{225, 215, 200}, zenith{195, 135, 75};
+  // Real surfaces, where a texture bank is given (else none: procedural grain).
+  const SurfaceTexture* soil_texture = nullptr;
+  const SurfaceTexture* leaf_texture = nullptr;
+  double soil_texel_m = 0, leaf_texel_m = 0;  // ground size of one texel
+  double texture_turn[2] = {1, 0};            // cos, sin of the textures' angle to the rows
+  cv::Vec3d leaf;                             // leaf colour (the style's, towards the texture's)
 
-  Shader(const FieldScene& s, const PinholeCamera& c)
-      : scene(s), camera(c), style(StyleOf(s.field.look)), soil(SoilColour(s.field.soil)) {
+  Shader(const FieldScene& s, const PinholeCamera& c, const TextureBank* textures = nullptr)
+      : scene(s), camera(c), style(StyleOf(s.field.look)), soil(SoilColour(s.field.soil)), leaf(style.leaf) {
     const FieldLayout& f = s.field;
     walls = f.wall_top_m > 0;
     // The sun from the scene's seed (no draw of the sampler's: earlier scenes stay as they were).
@@ -110,6 +117,48 @@ struct Shader {
     const double x = seen ? seen->x : s.camera.lateral_offset_m, y = seen ? seen->y : s.camera.forward_m;
     lane_centre = std::round((x - f.curvature_per_m * y * y) / f.row_spacing_m) * f.row_spacing_m;
     track_half_width = 0.5 * std::max(0.08, std::min(0.3, f.row_spacing_m - 2 * mean_half_width));
+    if (textures) ChooseTextures(*textures);
+  }
+
+  // One soil and one leaf patch per scene, their scale on the ground and how
+  // far their real colour replaces the kind's, from the scene's seed (no draw
+  // of the sampler's, so scenes are the same scenes with or without a bank).
+  void ChooseTextures(const TextureBank& bank) {
+    auto draw = [&](int i) { return Hash(0, i, scene.seed + 71); };
+    const double turn = 2 * kPi * draw(6);
+    texture_turn[0] = std::cos(turn), texture_turn[1] = std::sin(turn);
+    auto pick = [&](const std::vector<SurfaceTexture>& all, int i) {
+      return &all[std::min(all.size() - 1, static_cast<size_t>(draw(i) * all.size()))];
+    };
+    if (!bank.soil.empty()) {
+      soil_texture = pick(bank.soil, 0);
+      soil_texel_m = (0.12 + 0.23 * draw(1)) / soil_texture->size();  // a patch covers 0.12-0.35 m
+      const double real = 0.3 + 0.7 * draw(2);
+      soil = soil * (1 - real) + soil_texture->mean_bgr() * real;
+    }
+    if (!bank.leaf.empty()) {
+      leaf_texture = pick(bank.leaf, 3);
+      leaf_texel_m = (0.05 + 0.1 * draw(4)) / leaf_texture->size();  // 5-15 cm
+      const double real = 0.6 * draw(5);
+      leaf = style.leaf * (1 - real) + leaf_texture->mean_bgr() * real;
+    }
+  }
+
+  // A texture's detail at ground point (x, y) for a pixel `pixel_m` wide
+  // there; `salt` lays the patch out anew (weeds, grass).
+  // The texture's cells are turned against the rows (by the scene's seed), so
+  // that their lattice never lines up with them.
+  cv::Vec3d DetailAt(const SurfaceTexture& t, double texel_m, double x, double y, double pixel_m,
+                     std::uint32_t salt = 0) const {
+    const double u = texture_turn[0] * x - texture_turn[1] * y, v = texture_turn[1] * x + texture_turn[0] * y;
+    return t.Scattered(u / texel_m, v / texel_m, pixel_m / texel_m, scene.seed + 72 + salt);
+  }
+
+  // The ground size of a pixel at `distance`: across the view, stretched
+  // along it by the grazing angle (their geometric mean, for one isotropic
+  // texture level).
+  double PixelOnGround(double distance) const {
+    return distance / camera.focal_px() * std::sqrt(std::max(1.0, distance / std::max(0.2, scene.camera.height_m)));
   }
 
   // Crop at ground point (x, y)? Sets the leaf shade in [0, 1].
@@ -232,11 +281,17 @@ struct Shader {
     return e < 1;
   }
 
-  cv::Vec3d Soil(double x, double y) const {
+  cv::Vec3d Soil(double x, double y, double pixel_m) const {
     const std::uint32_t seed = scene.seed;
-    const double grain =
-        0.72 + 0.32 * ValueNoise(x * 6, y * 6, seed + 20) + 0.18 * (CellNoise(x, y, 0.012, seed + 21) - 0.5);
-    cv::Vec3d colour = soil * grain;
+    cv::Vec3d colour;
+    if (soil_texture) {
+      // The real grain over the field's slow moisture patches (as bright on
+      // average as the procedural grain, 0.88).
+      const double moisture = 0.68 + 0.4 * ValueNoise(x * 6, y * 6, seed + 20);
+      colour = soil.mul(DetailAt(*soil_texture, soil_texel_m, x, y, pixel_m)) * moisture;
+    } else {
+      colour = soil * (0.72 + 0.32 * ValueNoise(x * 6, y * 6, seed + 20) + 0.18 * (CellNoise(x, y, 0.012, seed + 21) - 0.5));
+    }
     if (scene.field.tyre_tracks) {
       const FieldLayout& f = scene.field;
       const double gauge = 2 * f.row_spacing_m;
@@ -262,9 +317,11 @@ struct Shader {
     return std::abs(along) < length && std::abs(across) < width;
   }
 
-  cv::Vec3d Grass(double x, double y) const {
+  cv::Vec3d Grass(double x, double y, double pixel_m) const {
     const double dry = ValueNoise(x * 0.8, y * 0.8, scene.seed + 90);
     const cv::Vec3d colour = cv::Vec3d(45, 140, 85) * (1 - 0.6 * dry) + cv::Vec3d(70, 150, 165) * (0.6 * dry);
+    if (leaf_texture)
+      return colour.mul(DetailAt(*leaf_texture, leaf_texel_m, x, y, pixel_m, 29)) * (0.75 + 0.2 * ValueNoise(x * 9, y * 9, scene.seed + 91));
     return colour * (0.7 + 0.2 * ValueNoise(x * 9, y * 9, scene.seed + 91) + 0.25 * CellNoise(x, y, 0.012, scene.seed + 92));
   }
 
@@ -279,40 +336,40 @@ struct Shader {
 
   // What covers the ground where no plant, weed or stone is: the kind's
   // surface (soil and residue, mulch, grass, the track).
-  void Surface(double x, double y, cv::Vec3d& colour, std::uint8_t& label) const {
+  void Surface(double x, double y, double pixel_m, cv::Vec3d& colour, std::uint8_t& label) const {
     const FieldLayout& f = scene.field;
     label = agroscapes::kSoil;
     const double across = std::abs(AcrossRow(x, y));
     const double lane = 0.5 * f.row_spacing_m - across;  // from the lane's centre
     switch (f.kind) {
       case FieldKind::kMulch:
-        colour = across < BedHalfWidth() ? Plastic(x, y) : Soil(x, y);
+        colour = across < BedHalfWidth() ? Plastic(x, y) : Soil(x, y, pixel_m);
         return;
       case FieldKind::kVineyard:
         if (across > f.wall_half_width_m + 0.2 && lane < f.grass_cover * (0.5 * f.row_spacing_m - f.wall_half_width_m - 0.2)) {
-          colour = Grass(x, y);
+          colour = Grass(x, y, pixel_m);
           label = agroscapes::kWeed;
         } else {
-          colour = Soil(x, y);
+          colour = Soil(x, y, pixel_m);
         }
         return;
       case FieldKind::kTrack:
         if (lane < f.track_half_width_m) {
           const bool rut = std::abs(lane - 0.55 * f.track_half_width_m) < 0.13;
           if (f.grass_cover > 0.5 && lane < 0.2) {
-            colour = Grass(x, y);
+            colour = Grass(x, y, pixel_m);
             label = agroscapes::kWeed;
           } else {
-            colour = Soil(x, y) * (rut ? 0.8 : 1.12);
+            colour = Soil(x, y, pixel_m) * (rut ? 0.8 : 1.12);
           }
         } else {
-          colour = Grass(x, y);
+          colour = Grass(x, y, pixel_m);
           label = agroscapes::kWeed;
         }
         return;
       default:
         colour = f.residue_density > 0 && Residue(x, y) ? cv::Vec3d(140, 185, 210) * (0.8 + 0.3 * CellNoise(x, y, 0.01, scene.seed + 94))
-                                                         : Soil(x, y);
+                                                         : Soil(x, y, pixel_m);
         return;
     }
   }
@@ -370,29 +427,35 @@ struct Shader {
 
   void Ground(double x, double y, double distance, cv::Vec3d& colour, std::uint8_t& label) const {
     double shade = 0, grey = 0;
+    const double pixel_m = soil_texture || leaf_texture ? PixelOnGround(distance) : 0;
     if (distance > kDetailM) {
       // Far away: the row's mean cover, a coarse stripe.
       const bool crop = ground_crops && std::abs(AcrossRow(x, y)) < mean_half_width && y <= scene.field.rows_end_m;
       if (crop) {
-        colour = style.leaf * 0.8;
+        colour = leaf * 0.8;
         label = agroscapes::kCrop;
       } else {
-        Surface(x, y, colour, label);
+        Surface(x, y, pixel_m, colour, label);
       }
     } else if (Crop(x, y, shade)) {
-      const double texture = 0.82 + 0.3 * CellNoise(x, y, 0.01, scene.seed + 40);
-      colour = style.leaf * ((0.62 + 0.45 * shade) * texture);
+      if (leaf_texture) {
+        colour = leaf.mul(DetailAt(*leaf_texture, leaf_texel_m, x, y, pixel_m)) * (0.62 + 0.45 * shade);
+      } else {
+        colour = leaf * ((0.62 + 0.45 * shade) * (0.82 + 0.3 * CellNoise(x, y, 0.01, scene.seed + 40)));
+      }
       label = agroscapes::kCrop;
     } else if (OnBed(x, y)) {
-      Surface(x, y, colour, label);  // plastic: no weed or stone comes through
+      Surface(x, y, pixel_m, colour, label);  // plastic: no weed or stone comes through
     } else if (Weed(x, y)) {
-      colour = cv::Vec3d(60, 150, 110) * (0.8 + 0.3 * CellNoise(x, y, 0.008, scene.seed + 41));
+      const cv::Vec3d weed(60, 150, 110);
+      colour = leaf_texture ? weed.mul(DetailAt(*leaf_texture, leaf_texel_m, x, y, pixel_m, 57))
+                            : weed * (0.8 + 0.3 * CellNoise(x, y, 0.008, scene.seed + 41));
       label = agroscapes::kWeed;
     } else if (Stone(x, y, grey)) {
       colour = cv::Vec3d(grey, grey, grey * 1.03);
       label = agroscapes::kSoil;
     } else {
-      Surface(x, y, colour, label);
+      Surface(x, y, pixel_m, colour, label);
     }
     colour *= Light(x, y) * Relief(x, y, distance);
     colour = Haze(colour, distance);
@@ -424,8 +487,9 @@ struct Shader {
   }
 };
 
-void RenderGroundAndSky(const FieldScene& scene, const PinholeCamera& camera, cv::Mat& image, cv::Mat& labels) {
-  const Shader shader(scene, camera);
+void RenderGroundAndSky(const FieldScene& scene, const PinholeCamera& camera, const TextureBank* textures,
+                        cv::Mat& image, cv::Mat& labels) {
+  const Shader shader(scene, camera, textures);
   const double* pos = camera.position();
   cv::parallel_for_(cv::Range(0, scene.size.height), [&](const cv::Range& rows) {
     for (int v = rows.start; v < rows.end; ++v) {
@@ -541,12 +605,12 @@ std::optional<Line> ImageOfGroundCurve(const PinholeCamera& camera, const Camera
   return ClipToImage(Line{{fit[2], fit[3]}, {fit[2] + 100.0 * fit[0], fit[3] + 100.0 * fit[1]}}, size);
 }
 
-RenderedField RenderFieldScene(const FieldScene& scene) {
+RenderedField RenderFieldScene(const FieldScene& scene, const TextureBank* textures) {
   const PinholeCamera camera(scene.camera, scene.size);
   RenderedField out;
   out.image.create(scene.size.height, scene.size.width, CV_8UC3);
   out.labels.create(scene.size.height, scene.size.width, CV_8UC1);
-  RenderGroundAndSky(scene, camera, out.image, out.labels);
+  RenderGroundAndSky(scene, camera, textures, out.image, out.labels);
   synth::DrawObjects(scene, camera, out.image, out.labels);
   ApplyCameraEffects(scene, out.image);
   out.truth = TruthOf(scene, camera);

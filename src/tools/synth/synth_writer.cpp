@@ -11,6 +11,7 @@
 #include "agronav/image_io.hpp"
 #include "agronav/progress.hpp"
 #include "agronav/tools/synth.hpp"
+#include "agronav/tools/texture_bank.hpp"
 #include "agronav/video_writer.hpp"
 
 namespace agronav {
@@ -107,6 +108,7 @@ int WriteSynthDataset(const SynthOptions& o) {
   // Written only when set, so that sets made before the option still match.
   if (o.hazards) manifest["hazards"] = true;
   if (o.field != FieldKind::kRowCrop) manifest["field"] = ToString(o.field);
+  if (!o.textures.empty()) manifest["textures"] = o.textures;
   const fs::path manifest_path = dir / "synth.json";
   if (fs::exists(manifest_path)) {
     const json previous = json::parse(std::ifstream(manifest_path), nullptr, false);
@@ -114,6 +116,14 @@ int WriteSynthDataset(const SynthOptions& o) {
       throw ConfigError(manifest_path.string() + ": the directory holds a set made with other options; use a new --out");
   }
   WriteTextAtomic(manifest_path.string(), manifest.dump(2) + "\n");
+
+  // The bank is cut again on a resumed run: the same sources and seed give the same patches.
+  TextureBank bank;
+  if (!o.textures.empty()) {
+    bank = CutTextureBank(o.textures, {}, o.seed);
+    WriteImageAtomic((dir / "textures.jpg").string(), TextureBankSheet(bank));
+  }
+  const TextureBank* textures = bank.empty() ? nullptr : &bank;
 
   std::vector<FieldScene> scenes;
   if (o.sequence) scenes = SampleSequence(o.preset, o.size, o.seed, o.count, o.fps, o.field);
@@ -133,7 +143,7 @@ int WriteSynthDataset(const SynthOptions& o) {
       if (bar) bar->Update(i + 1);
       continue;
     }
-    const RenderedField field = RenderFieldScene(scene);
+    const RenderedField field = RenderFieldScene(scene, textures);
     WriteImageAtomic((dir / "images" / (stem + ".jpg")).string(), field.image);
     WriteImageAtomic((dir / "labels" / (stem + ".png")).string(), field.labels);
     WriteTextAtomic((dir / "boundaries" / (stem + ".txt")).string(),
