@@ -190,6 +190,10 @@ cv::Mat VegetationMaskLabels(const std::string& path, ImageSize) {
 }
 
 std::unique_ptr<SegDataset> PerspectiveVeg(const DatasetSpec& spec) {
+  // Two images, held out of every training: a split would read as a subset that is not there.
+  if (!spec.split.empty())
+    throw InputError("perspective-veg:" + spec.path + ":" + spec.split +
+                     ": the set has no splits (two images, held out of every training); drop ':" + spec.split + "'");
   RequireDirectory(spec.path, "perspective-veg");
   std::vector<FilePair> pairs;
   for (const std::string& name : ListFiles(spec.path, ".png")) {

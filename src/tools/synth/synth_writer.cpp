@@ -98,6 +98,10 @@ int WriteSynthDataset(const SynthOptions& o) {
   if (o.size.width < 32 || o.size.height < 32)
     throw ConfigError("size " + std::to_string(o.size.width) + "x" + std::to_string(o.size.height) + ": must be at least 32x32");
   if (o.hazards && o.sequence) throw ConfigError("hazards: for independent images only, not a sequence");
+  // The bank first: sources that cannot be read leave no directory behind.
+  // A resumed run cuts it again (the same sources and seed, the same patches).
+  const TextureBank bank = o.textures.empty() ? TextureBank{} : CutTextureBank(o.textures, {}, o.seed);
+  const TextureBank* textures = bank.empty() ? nullptr : &bank;
   const fs::path dir(o.output_dir);
   for (const char* sub : {"images", "labels", "boundaries", "rows", "truth", "splits"})
     EnsureWritableDirectory((dir / sub).string());
@@ -117,13 +121,7 @@ int WriteSynthDataset(const SynthOptions& o) {
   }
   WriteTextAtomic(manifest_path.string(), manifest.dump(2) + "\n");
 
-  // The bank is cut again on a resumed run: the same sources and seed give the same patches.
-  TextureBank bank;
-  if (!o.textures.empty()) {
-    bank = CutTextureBank(o.textures, {}, o.seed);
-    WriteImageAtomic((dir / "textures.jpg").string(), TextureBankSheet(bank));
-  }
-  const TextureBank* textures = bank.empty() ? nullptr : &bank;
+  if (textures) WriteImageAtomic((dir / "textures.jpg").string(), TextureBankSheet(bank));
 
   std::vector<FieldScene> scenes;
   if (o.sequence) scenes = SampleSequence(o.preset, o.size, o.seed, o.count, o.fps, o.field);

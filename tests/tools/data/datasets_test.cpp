@@ -162,6 +162,7 @@ TEST(SegDatasets, SharedDataSetsOpenWithTheirSplits) {
   EXPECT_EQ(pv->classes(), ClassSet::kAdaptation);
   const SegSample p = pv->Get(0);
   EXPECT_EQ(cv::countNonZero(p.labels > adaptation::kVegetation), 0);
+  EXPECT_THROW(OpenSegDataset({"perspective-veg", test::SharedData("perspective-veg"), "train"}), InputError);
 }
 
 TEST(DpaMaizeDataset, TheSharedSetSplitsOneInFiveAndReadsPlantMasks) {

@@ -224,6 +224,12 @@ TEST(WriteSynthDataset, TexturesFromAnotherSetAreRecordedAndShown) {
   SynthOptions other = textured;
   other.textures.clear();
   EXPECT_THROW(WriteSynthDataset(other), ConfigError);
+  // Sources that cannot be read leave nothing behind (a corrected run may use the directory).
+  SynthOptions unreadable = source;
+  unreadable.output_dir = root + "/unreadable";
+  unreadable.textures = {"cwfid:" + root + "/no-such-set:train"};
+  EXPECT_THROW(WriteSynthDataset(unreadable), InputError);
+  EXPECT_FALSE(fs::exists(unreadable.output_dir));
 }
 
 }  // namespace
