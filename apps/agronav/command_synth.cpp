@@ -19,6 +19,7 @@ struct SynthFlags {
   double fps = 10;
   bool hazards = false;
   std::vector<std::string> textures;
+  double lens_distortion = 0;
   int threads = 0;
 };
 
@@ -44,6 +45,7 @@ int Synth(const SynthFlags& flags) {
   options.fps = flags.fps;
   options.hazards = flags.hazards;
   options.textures = flags.textures;
+  options.lens_distortion = flags.lens_distortion;
   const int written = WriteSynthDataset(options);
   std::printf("%d %s %s %s written to %s (seed %u)\n", written, flags.preset.c_str(), flags.field.c_str(),
               flags.sequence ? "sequence frames" : "images", flags.out.c_str(), flags.seed);
@@ -78,6 +80,10 @@ void AddSynthCommand(CLI::App& app, int& exit_code) {
   synth->add_option("--textures", flags->textures,
                     "Texture soil and leaves with patches cut from a segmentation data set's training split "
                     "(KIND:PATH:SPLIT, repeatable; e.g. cwfid:../shared/data/cwfid:train); none: procedural surfaces");
+  synth->add_option("--lens-distortion", flags->lens_distortion,
+                    "Wide lenses: each image's barrel distortion k1 drawn in [-K, 0] (0: a pinhole camera)")
+      ->check(CLI::Range(0.0, 0.2))
+      ->capture_default_str();
   AddThreadsFlag(*synth, flags->threads);
   synth->callback([flags, &exit_code] { exit_code = Synth(*flags); });
 }

@@ -5,7 +5,9 @@
 // (> 0: towards +X), pitched down by pitch, rolled by roll (> 0: clockwise
 // as seen from behind). Image: x right, y down, square pixels; the focal
 // length comes from the horizontal field of view unless given in pixels,
-// and the principal point is the image centre unless given.
+// and the principal point is the image centre unless given. Lenses may
+// bend the image radially (OpenCV's k1, k2: a point at normalized radius r
+// is seen at r * (1 + k1 r^2 + k2 r^4); k1 < 0 is a wide lens's barrel).
 #pragma once
 
 #include <optional>
@@ -25,6 +27,8 @@ struct CameraPose {
   double focal_px = 0;            // > 0: overrides hfov_deg
   double principal_x = -1;        // >= 0: overrides the image centre
   double principal_y = -1;
+  double k1 = 0;  // radial distortion; |k1| <= 0.3, |k2| <= 0.1 (the mapping stays one to one in view)
+  double k2 = 0;
 };
 
 // Immutable once made: safe to share between threads.
@@ -45,7 +49,13 @@ class PinholeCamera {
   const double* position() const { return pos_; }
 
  private:
+  // Normalized image point (a, b) of an undistorted one: the lens applied / undone.
+  void Distort(double& a, double& b) const;
+  void Undistort(double& a, double& b) const;
+
   double fx_, cx_, cy_;
+  double k1_, k2_;
+  bool distorted_;
   double pos_[3];
   double right_[3], down_[3], forward_[3];
 };

@@ -15,6 +15,9 @@ PinholeCamera::PinholeCamera(const CameraPose& pose, ImageSize size) {
   fx_ = pose.focal_px > 0 ? pose.focal_px : (size.width / 2.0) / std::tan(0.5 * pose.hfov_deg * kRadPerDeg);
   cx_ = pose.principal_x >= 0 ? pose.principal_x : (size.width - 1) / 2.0;
   cy_ = pose.principal_y >= 0 ? pose.principal_y : (size.height - 1) / 2.0;
+  k1_ = pose.k1;
+  k2_ = pose.k2;
+  distorted_ = k1_ != 0 || k2_ != 0;
   pos_[0] = pose.lateral_offset_m;
   pos_[1] = pose.forward_m;
   pos_[2] = pose.height_m;
@@ -34,7 +37,34 @@ std::optional<Point> PinholeCamera::Project(double x, double y, double z) const 
   const double p[3] = {x - pos_[0], y - pos_[1], z - pos_[2]};
   const double zc = Dot(forward_, p);
   if (zc <= 1e-9) return std::nullopt;
-  return Point{fx_ * Dot(right_, p) / zc + cx_, fx_ * Dot(down_, p) / zc + cy_};
+  double a = Dot(right_, p) / zc, b = Dot(down_, p) / zc;
+  if (distorted_) Distort(a, b);
+  return Point{fx_ * a + cx_, fx_ * b + cy_};
+}
+
+void PinholeCamera::Distort(double& a, double& b) const {
+  const double r2 = a * a + b * b, scale = 1 + r2 * (k1_ + k2_ * r2);
+  a *= scale;
+  b *= scale;
+}
+
+void PinholeCamera::Undistort(double& a, double& b) const {
+  // The radius r with r (1 + k1 r^2 + k2 r^4) = r_d, by Newton's method from
+  // r_d (the lens's radius mapping is increasing over the view for the
+  // bounded coefficients); the direction is the distorted point's.
+  const double rd = std::sqrt(a * a + b * b);
+  if (rd < 1e-12) return;
+  double r = rd;
+  for (int i = 0; i < 30; ++i) {
+    const double r2 = r * r;
+    const double f = r * (1 + r2 * (k1_ + k2_ * r2)) - rd, slope = 1 + r2 * (3 * k1_ + 5 * k2_ * r2);
+    if (slope <= 1e-9) break;
+    const double step = f / slope;
+    r -= step;
+    if (std::abs(step) < 1e-15) break;
+  }
+  a *= r / rd;
+  b *= r / rd;
 }
 
 double PinholeCamera::Depth(double x, double y, double z) const {
@@ -43,7 +73,8 @@ double PinholeCamera::Depth(double x, double y, double z) const {
 }
 
 void PinholeCamera::Ray(double u, double v, double direction[3]) const {
-  const double a = (u - cx_) / fx_, b = (v - cy_) / fx_;
+  double a = (u - cx_) / fx_, b = (v - cy_) / fx_;
+  if (distorted_) Undistort(a, b);
   double norm = 0;
   for (int i = 0; i < 3; ++i) {
     direction[i] = forward_[i] + a * right_[i] + b * down_[i];

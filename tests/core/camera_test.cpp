@@ -72,6 +72,44 @@ TEST(PinholeCamera, ExplicitIntrinsics) {
   EXPECT_DOUBLE_EQ(camera.focal_px(), 400);
 }
 
+TEST(PinholeCamera, ARadialLensMovesPointsAsItsFormula) {
+  // Looking straight down from 1 m, fx 50.5 (as above), k1 = -0.2, k2 = 0.04:
+  // 0.5 m right is at normalized radius 0.5, seen at 0.5 * (1 - 0.2 * 0.25 +
+  // 0.04 * 0.0625) = 0.47625; (0.5, 0.5) at r^2 = 0.5 scales by 0.91.
+  CameraPose pose;
+  pose.pitch_deg = 90.0;
+  pose.hfov_deg = 90.0;
+  pose.k1 = -0.2;
+  pose.k2 = 0.04;
+  const PinholeCamera camera(pose, {101, 101});
+  EXPECT_NEAR(camera.Project(0, 0, 0)->x, 50, 1e-9);
+  EXPECT_NEAR(camera.Project(0.5, 0, 0)->x, 50 + 50.5 * 0.47625, 1e-9);
+  const auto corner = camera.Project(0.5, 0.5, 0);
+  EXPECT_NEAR(corner->x, 50 + 50.5 * 0.5 * 0.91, 1e-9);
+  EXPECT_NEAR(corner->y, 50 - 50.5 * 0.5 * 0.91, 1e-9);
+  // A straight row is seen bent towards the centre at its ends (barrel).
+  const double middle = camera.Project(0.5, 0, 0)->x, end = camera.Project(0.5, 0.5, 0)->x;
+  EXPECT_GT(middle - end, 1.0);
+}
+
+TEST(PinholeCamera, GroundAtInvertsADistortedProject) {
+  CameraPose pose;
+  pose.pitch_deg = 30;
+  pose.yaw_deg = 4;
+  pose.hfov_deg = 100;  // a wide lens: the image's corners at normalized radius 1.4
+  pose.k1 = -0.25;
+  pose.k2 = 0.05;
+  const PinholeCamera camera(pose, {640, 360});
+  for (double u : {0.0, 150.0, 319.5, 639.0})
+    for (double v : {200.0, 300.0, 359.0}) {
+      const auto ground = camera.GroundAt(u, v);
+      ASSERT_TRUE(ground.has_value()) << u << " " << v;
+      const auto pixel = camera.Project(ground->x, ground->y, 0);
+      EXPECT_NEAR(pixel->x, u, 1e-6);
+      EXPECT_NEAR(pixel->y, v, 1e-6);
+    }
+}
+
 TEST(PinholeCamera, YawTurnsTheViewRight) {
   // Turned right, the camera sees a point straight ahead of its position left of centre.
   CameraPose pose;

@@ -173,6 +173,10 @@ struct SynthOptions {
   // Segmentation data sets' training splits ("KIND:PATH:SPLIT") whose soil
   // and leaves texture the fields (texture_bank.hpp); none: procedural.
   std::vector<std::string> textures;
+  // Wide lenses: each image's radial distortion k1 (camera.hpp) is drawn in
+  // [-lens_distortion, 0] (barrel; one value for a whole sequence). 0: a
+  // pinhole camera. At most 0.2, so the widest view stays one to one.
+  double lens_distortion = 0;
   bool show_progress = true;
 };
 

@@ -13,6 +13,7 @@
 #include "agronav/tools/synth.hpp"
 #include "agronav/tools/texture_bank.hpp"
 #include "agronav/video_writer.hpp"
+#include "tools/synth/noise.hpp"
 
 namespace agronav {
 namespace fs = std::filesystem;
@@ -42,7 +43,7 @@ json SceneJson(const FieldScene& s) {
   return {{"camera",
            {{"height_m", c.height_m}, {"pitch_deg", c.pitch_deg}, {"yaw_deg", c.yaw_deg}, {"roll_deg", c.roll_deg},
             {"lateral_offset_m", c.lateral_offset_m}, {"forward_m", c.forward_m}, {"hfov_deg", c.hfov_deg},
-            {"focal_px", PinholeCamera(c, s.size).focal_px()}}},
+            {"focal_px", PinholeCamera(c, s.size).focal_px()}, {"k1", c.k1}, {"k2", c.k2}}},
           {"field",
            {{"kind", ToString(f.kind)}, {"look", kLooks[static_cast<int>(f.look)]}, {"row_spacing_m", f.row_spacing_m},
             {"canopy_width_m", f.canopy_width_m}, {"plant_spacing_m", f.plant_spacing_m}, {"growth", f.growth},
@@ -98,6 +99,8 @@ int WriteSynthDataset(const SynthOptions& o) {
   if (o.size.width < 32 || o.size.height < 32)
     throw ConfigError("size " + std::to_string(o.size.width) + "x" + std::to_string(o.size.height) + ": must be at least 32x32");
   if (o.hazards && o.sequence) throw ConfigError("hazards: for independent images only, not a sequence");
+  if (!(o.lens_distortion >= 0 && o.lens_distortion <= 0.2))
+    throw ConfigError("lens_distortion = " + std::to_string(o.lens_distortion) + ": must be in [0, 0.2]");
   // The bank first: sources that cannot be read leave no directory behind.
   // A resumed run cuts it again (the same sources and seed, the same patches).
   const TextureBank bank = o.textures.empty() ? TextureBank{} : CutTextureBank(o.textures, {}, o.seed);
@@ -113,6 +116,7 @@ int WriteSynthDataset(const SynthOptions& o) {
   if (o.hazards) manifest["hazards"] = true;
   if (o.field != FieldKind::kRowCrop) manifest["field"] = ToString(o.field);
   if (!o.textures.empty()) manifest["textures"] = o.textures;
+  if (o.lens_distortion > 0) manifest["lens_distortion"] = o.lens_distortion;
   const fs::path manifest_path = dir / "synth.json";
   if (fs::exists(manifest_path)) {
     const json previous = json::parse(std::ifstream(manifest_path), nullptr, false);
@@ -135,7 +139,9 @@ int WriteSynthDataset(const SynthOptions& o) {
     (i % 10 == 9 ? val : train) += stem + "\n";
     const fs::path truth_path = dir / "truth" / (stem + ".json");
     const std::uint32_t seed = o.sequence ? o.seed : ItemSeed(o.seed, i);
-    const FieldScene scene = o.sequence ? scenes[i] : SampleScene(o.preset, o.size, seed, o.hazards, o.field);
+    FieldScene scene = o.sequence ? scenes[i] : SampleScene(o.preset, o.size, seed, o.hazards, o.field);
+    // From the seed, not a draw of the sampler's: the scenes are those without a lens.
+    if (o.lens_distortion > 0) scene.camera.k1 = -o.lens_distortion * synth::Hash(0, 0, seed + 97);
     // A finished item is kept, unless a video has to be written again.
     if (!video && fs::exists(truth_path)) {
       if (bar) bar->Update(i + 1);

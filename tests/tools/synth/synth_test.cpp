@@ -4,9 +4,11 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <set>
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
 
 #include "agronav/classes.hpp"
 #include "agronav/error.hpp"
@@ -254,6 +256,40 @@ TEST(WriteSynthDataset, SequenceWritesAVideo) {
   const auto t7 = nlohmann::json::parse(std::ifstream(dir + "/truth/000007.json"));
   EXPECT_EQ(t7["frame"], 7);
   EXPECT_GT(t7["scene"]["camera"]["forward_m"].get<double>(), t0["scene"]["camera"]["forward_m"].get<double>());
+}
+
+// A wide lens: each image its own barrel distortion within the bound, the
+// scene otherwise the pinhole one (its centre, where a lens moves nothing,
+// the same class), and the images bent.
+TEST(WriteSynthDataset, LensDistortionPerImageWithinItsBound) {
+  const std::string root = test::ScratchDir();
+  SynthOptions pinhole;
+  pinhole.output_dir = root + "/pinhole";
+  pinhole.count = 4;
+  pinhole.size = {160, 96};
+  pinhole.show_progress = false;
+  WriteSynthDataset(pinhole);
+  SynthOptions wide = pinhole;
+  wide.output_dir = root + "/wide";
+  wide.lens_distortion = 0.2;
+  WriteSynthDataset(wide);
+  std::set<double> k1s;
+  for (int i = 0; i < 4; ++i) {
+    const std::string stem = "/00000" + std::to_string(i);
+    const auto truth = nlohmann::json::parse(std::ifstream(wide.output_dir + "/truth" + stem + ".json"));
+    const double k1 = truth["scene"]["camera"]["k1"].get<double>();
+    EXPECT_GE(k1, -0.2);
+    EXPECT_LT(k1, 0.0);
+    k1s.insert(k1);
+    const cv::Mat a = cv::imread(pinhole.output_dir + "/labels" + stem + ".png", cv::IMREAD_UNCHANGED);
+    const cv::Mat b = cv::imread(wide.output_dir + "/labels" + stem + ".png", cv::IMREAD_UNCHANGED);
+    // The principal point is between pixels (79.5, 47.5): its four neighbours move by far less than a pixel.
+    EXPECT_EQ(a.at<std::uint8_t>(47, 79), b.at<std::uint8_t>(47, 79)) << i;
+    EXPECT_GT(cv::countNonZero(a != b), 0) << i;
+  }
+  EXPECT_EQ(k1s.size(), 4u);
+  wide.lens_distortion = 0.5;
+  EXPECT_THROW(WriteSynthDataset(wide), ConfigError);
 }
 
 }  // namespace
