@@ -69,6 +69,13 @@ struct LaneEstimate {
 // The whole stage: boundary selection, centerline, steering.
 LaneEstimate EstimateLane(const std::vector<ScoredLine>& lines, ImageSize size, const LaneOptions& options);
 
+// Every lane the lines make, left to right: each two neighbouring lines at
+// the bottom row among those EstimateLane would take, where they make a lane
+// (wide enough, not crossing in the lane region). EstimateLane's lane is the
+// one of them around the bottom centre.
+std::vector<LaneBoundaries> NeighbouringLanes(const std::vector<ScoredLine>& lines, ImageSize size,
+                                              const LaneOptions& options);
+
 // Midpoints of the two boundaries on each row of the bottom third.
 std::vector<Point> CenterlineFrom(const LaneBoundaries& lane, ImageSize size, const LaneOptions& options);
 

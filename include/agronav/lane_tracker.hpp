@@ -61,6 +61,18 @@ struct LaneTrackerOptions {
   // lanes went into it: one frame's lane may be a wrong one). 0: the width
   // is not checked.
   double width_tolerance = 0.3;
+  // Per width kind (Update's width_kind), a tolerance other than
+  // width_tolerance: lanes between rows read in the ground's structure
+  // ("structure": crests and furrows, whose lines sit to a few hundredths of
+  // the width; on the bare-ridge video one lane's width varies by a third
+  // from frame to frame, a missed row still doubles it).
+  std::map<std::string, double> kind_width_tolerance = {{"structure", 0.45}};
+  double WidthToleranceOf(const std::string& width_kind) const;
+  // Lane hysteresis (the navigator's, which sees the lines): the lane last
+  // followed is kept while the image's bottom centre lies within it or this
+  // share of its width beyond either side, so that a camera swaying over a
+  // row does not flip between the lanes either side of it. 0: off. [0, 1].
+  double lane_margin = 0.3;
 
   // Throws ConfigError naming the field, the value and the rule.
   void Validate() const;
@@ -134,19 +146,20 @@ class LaneTracker {
   bool Agrees(const Steering& a, const Steering& b) const;
   // The accepted lanes' width of one kind: their mean, then smoothed.
   struct Width {
+    double tolerance = 0;  // the kind's (LaneTrackerOptions::WidthToleranceOf)
     double width = 0;  // 0 while unmeasured
     int frames = 0;    // the lanes that went into it (counted up to reacquire_frames)
   };
-  bool WidthAgrees(double track_width, double lane_width) const;
+  static bool WidthAgrees(double tolerance, double track_width, double lane_width);
   bool WidthKnown(const Width& w) const { return w.frames >= options_.reacquire_frames; }
   // A lane of the track's width, or any while that is not known yet.
   bool TrackWidthAgrees(const Width& w, double lane_width) const {
-    return !WidthKnown(w) || WidthAgrees(w.width, lane_width);
+    return !WidthKnown(w) || WidthAgrees(w.tolerance, w.width, lane_width);
   }
   void AddWidth(Width& w, double lane_width);  // an accepted lane's
   // Counts a measurement towards a new track: whether reacquire_frames
   // consecutive ones now agree (offset, heading and width).
-  bool Confirms(const Steering& measurement, double lane_width);
+  bool Confirms(const Steering& measurement, double lane_width, double width_tolerance);
   std::string AnotherLane(const Width& w, double lane_width) const;  // the reason for refusing it
 
   LaneTrackerOptions options_;

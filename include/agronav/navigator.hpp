@@ -108,6 +108,10 @@ class Navigator {
   // A lane that spans rows missed by its lines (the tracker knows the
   // field's lane width): frame.lane becomes the cut the track follows.
   void CutAtTheTracksWidth(double timestamp_s, NavState& s) const;
+  // A frame whose lane is the neighbour of the last one followed while the
+  // camera is still near that one (it sways over a row): frame.lane becomes
+  // the last one's (LaneTrackerOptions::lane_margin).
+  void KeepToTheLastLane(NavState& s) const;
   std::optional<GroundSteering> FrameGround(const FrameResult& frame) const;
   // The ground track, fed the frames the image track took (state `image`).
   std::optional<GroundSteering> TrackGround(double timestamp_s, const FrameResult& frame, TrackState image);

@@ -115,59 +115,85 @@ std::optional<Steering> SteeringFromCenterline(const std::vector<Point>& points,
   return s;
 }
 
+namespace {
+
+struct AtBottom {
+  double x;
+  const Line* line;
+};
+
+// The lines that can bound a lane (Usable, strong enough against the best
+// usable one), by their x at the bottom row; of lines at the same x, the
+// first given. `usable` counts them all.
+std::vector<AtBottom> LinesAtBottom(const std::vector<ScoredLine>& lines, ImageSize size, const LaneOptions& options,
+                                    int& usable) {
+  double best_score = -std::numeric_limits<double>::infinity();
+  for (const ScoredLine& candidate : lines)
+    if (Usable(candidate.line, size, options)) best_score = std::max(best_score, candidate.score);
+  const double min_score = options.min_relative_score * best_score;
+  std::vector<AtBottom> at;
+  for (const ScoredLine& candidate : lines)
+    if (Usable(candidate.line, size, options) && candidate.score >= min_score)
+      at.push_back({*XAtRow(candidate.line, size.height - 1.0), &candidate.line});
+  usable = static_cast<int>(at.size());
+  std::stable_sort(at.begin(), at.end(), [](const AtBottom& a, const AtBottom& b) { return a.x < b.x; });
+  at.erase(std::unique(at.begin(), at.end(), [](const AtBottom& a, const AtBottom& b) { return a.x == b.x; }), at.end());
+  return at;
+}
+
+// Why two neighbouring lines make no lane (too narrow, crossing in the lane
+// region); empty when they make one.
+std::string PairProblem(const AtBottom& left, const AtBottom& right, ImageSize size, const LaneOptions& options) {
+  const double width = right.x - left.x;
+  const double min_width = options.min_width_fraction * size.width;
+  if (width < min_width)
+    return "lane too narrow: " + std::to_string(static_cast<int>(width)) + " px at the bottom row (minimum " +
+           std::to_string(static_cast<int>(std::ceil(min_width))) + " px)";
+  const double bottom = size.height - 1.0;
+  if (const auto cross = Intersection(*left.line, *right.line); cross && cross->y >= TopRow(size, options) && cross->y <= bottom)
+    return "lane boundaries cross at row " + std::to_string(static_cast<int>(cross->y)) + ", inside the lane region";
+  return "";
+}
+
+}  // namespace
+
 LaneEstimate EstimateLane(const std::vector<ScoredLine>& lines, ImageSize size, const LaneOptions& options) {
   LaneEstimate estimate;
   if (lines.empty()) {
     estimate.reason = "no lines detected";
     return estimate;
   }
-  const double centre = size.width / 2.0;
-  const double bottom = size.height - 1.0;
-  const Line* left = nullptr;
-  const Line* right = nullptr;
-  double left_x = -std::numeric_limits<double>::infinity();
-  double right_x = std::numeric_limits<double>::infinity();
-  double best_score = -std::numeric_limits<double>::infinity();
-  for (const ScoredLine& candidate : lines)
-    if (Usable(candidate.line, size, options)) best_score = std::max(best_score, candidate.score);
-  const double min_score = options.min_relative_score * best_score;
   int usable = 0;
-  for (const ScoredLine& candidate : lines) {
-    if (!Usable(candidate.line, size, options) || candidate.score < min_score) continue;
-    ++usable;
-    const double x = *XAtRow(candidate.line, bottom);
-    if (x < centre && x > left_x) {
-      left_x = x;
-      left = &candidate.line;
-    } else if (x >= centre && x < right_x) {
-      right_x = x;
-      right = &candidate.line;
-    }
-  }
-  if (!left || !right) {
-    estimate.reason = "no usable line " + std::string(!left ? "left" : "right") + " of the bottom centre (" +
+  const std::vector<AtBottom> at = LinesAtBottom(lines, size, options, usable);
+  // The nearest line on each side of the bottom centre (one at the centre is the right one).
+  const auto right = std::find_if(at.begin(), at.end(), [&](const AtBottom& a) { return a.x >= size.width / 2.0; });
+  if (right == at.begin() || right == at.end()) {
+    estimate.reason = "no usable line " + std::string(right == at.begin() ? "left" : "right") + " of the bottom centre (" +
                       std::to_string(lines.size()) + " lines, " + std::to_string(usable) + " usable)";
     return estimate;
   }
-  const double width = right_x - left_x;
-  const double min_width = options.min_width_fraction * size.width;
-  if (width < min_width) {
-    estimate.reason = "lane too narrow: " + std::to_string(static_cast<int>(width)) + " px at the bottom row (minimum " +
-                      std::to_string(static_cast<int>(std::ceil(min_width))) + " px)";
-    return estimate;
-  }
-  if (const auto cross = Intersection(*left, *right); cross && cross->y >= TopRow(size, options) && cross->y <= bottom) {
-    estimate.reason = "lane boundaries cross at row " + std::to_string(static_cast<int>(cross->y)) +
-                      ", inside the lane region";
+  const auto left = right - 1;
+  if (std::string problem = PairProblem(*left, *right, size, options); !problem.empty()) {
+    estimate.reason = std::move(problem);
     return estimate;
   }
   // Parallel boundaries (a camera looking straight down) are a valid lane.
-  const LaneBoundaries lane{*left, *right};
+  const LaneBoundaries lane{*left->line, *right->line};
   estimate.status = LaneStatus::kOk;
   estimate.lane = lane;
   estimate.centerline = CenterlineFrom(lane, size, options);
   estimate.steering = SteeringFrom(lane, size, options);
   return estimate;
+}
+
+std::vector<LaneBoundaries> NeighbouringLanes(const std::vector<ScoredLine>& lines, ImageSize size,
+                                              const LaneOptions& options) {
+  int usable = 0;
+  const std::vector<AtBottom> at = LinesAtBottom(lines, size, options, usable);
+  std::vector<LaneBoundaries> lanes;
+  for (size_t i = 1; i < at.size(); ++i)
+    if (PairProblem(at[i - 1], at[i], size, options).empty()) lanes.push_back({*at[i - 1].line, *at[i].line});
+  return lanes;
 }
 
 }  // namespace agronav

@@ -29,6 +29,11 @@ void LaneTrackerOptions::Validate() const {
     throw ConfigError(fmt::format("tracking.reacquire_frames = {}: must be >= 1", reacquire_frames));
   if (!(width_tolerance >= 0 && width_tolerance < 1))
     throw ConfigError(fmt::format("tracking.width_tolerance = {}: must be in [0, 1)", width_tolerance));
+  for (const auto& [kind, tolerance] : kind_width_tolerance)
+    if (!(tolerance >= 0 && tolerance < 1))
+      throw ConfigError(fmt::format("tracking.kind_width_tolerance.{} = {}: must be in [0, 1)", kind, tolerance));
+  if (!(lane_margin >= 0 && lane_margin <= 1))
+    throw ConfigError(fmt::format("tracking.lane_margin = {}: must be in [0, 1]", lane_margin));
 }
 
 std::string ToString(TrackState state) {
@@ -86,13 +91,18 @@ bool LaneTracker::Agrees(const Steering& a, const Steering& b) const {
   return d_offset * d_offset / (2 * r_offset) + d_heading * d_heading / (2 * r_heading) <= options_.gate;
 }
 
-bool LaneTracker::WidthAgrees(double track_width, double lane_width) const {
-  if (options_.width_tolerance == 0 || track_width <= 0 || lane_width <= 0) return true;
-  return std::abs(lane_width - track_width) <= options_.width_tolerance * track_width;
+double LaneTrackerOptions::WidthToleranceOf(const std::string& width_kind) const {
+  const auto own = kind_width_tolerance.find(width_kind);
+  return own == kind_width_tolerance.end() ? width_tolerance : own->second;
 }
 
-bool LaneTracker::Confirms(const Steering& measurement, double lane_width) {
-  if (candidate_ && Agrees(*candidate_, measurement) && WidthAgrees(candidate_width_, lane_width)) {
+bool LaneTracker::WidthAgrees(double tolerance, double track_width, double lane_width) {
+  if (tolerance == 0 || track_width <= 0 || lane_width <= 0) return true;
+  return std::abs(lane_width - track_width) <= tolerance * track_width;
+}
+
+bool LaneTracker::Confirms(const Steering& measurement, double lane_width, double width_tolerance) {
+  if (candidate_ && Agrees(*candidate_, measurement) && WidthAgrees(width_tolerance, candidate_width_, lane_width)) {
     ++candidate_count_;
   } else {
     candidate_ = measurement;
@@ -135,7 +145,7 @@ double LaneTracker::Innovation(const Axis& offset, const Axis& heading, const St
 
 std::string LaneTracker::AnotherLane(const Width& w, double lane_width) const {
   return fmt::format("another lane: {:.3f} wide, the track's {:.3f} (tolerance {:.0f}%)", lane_width, w.width,
-                     100 * options_.width_tolerance);
+                     100 * w.tolerance);
 }
 
 TrackedSteering LaneTracker::Output(TrackState state, std::string reason) const {
@@ -166,7 +176,9 @@ TrackedSteering LaneTracker::Update(double timestamp_s, const std::optional<Stee
   last_time_ = timestamp_s;
   if (measurement && measurement->offset != 0) pixels_per_offset_ = measurement->offset_px / measurement->offset;
   if (!measurement || !std::isfinite(lane_width)) lane_width = 0;
-  Width& width = widths_[width_kind];
+  const auto [kind, new_kind] = widths_.try_emplace(width_kind);
+  Width& width = kind->second;
+  if (new_kind) width.tolerance = options_.WidthToleranceOf(width_kind);
 
   // confirmed: reacquire_frames agreeing lanes (their width is known at
   // once); else one lane, whose width is known only if it is the track's.
@@ -176,7 +188,7 @@ TrackedSteering LaneTracker::Update(double timestamp_s, const std::optional<Stee
     heading_.Start(m.heading_deg, options_.heading_noise_deg, options_.heading_acceleration_deg);
     if (lane_width > 0) {
       if (confirmed) width.frames = options_.reacquire_frames;
-      else if (!WidthKnown(width) || !WidthAgrees(width.width, lane_width)) width.frames = 1;
+      else if (!WidthKnown(width) || !WidthAgrees(width.tolerance, width.width, lane_width)) width.frames = 1;
       width.width = lane_width;
     }
     tracking_ = ever_tracked_ = true;
@@ -195,8 +207,8 @@ TrackedSteering LaneTracker::Update(double timestamp_s, const std::optional<Stee
     // stopped vehicle sees the same miss in every frame. A width not known
     // yet (a track of fewer frames) holds nothing back.
     if (TrackWidthAgrees(width, lane_width)) return start(*measurement, false);
-    const bool missed_rows = lane_width >= (2 - options_.width_tolerance) * width.width;
-    if (!missed_rows && Confirms(*measurement, lane_width)) return start(*measurement, true);
+    const bool missed_rows = lane_width >= (2 - width.tolerance) * width.width;
+    if (!missed_rows && Confirms(*measurement, lane_width, width.tolerance)) return start(*measurement, true);
     return Output(TrackState::kLost, AnotherLane(width, lane_width) +
                                          (missed_rows ? ": a row missed, never a new track" : ", not yet confirmed"));
   }
@@ -218,7 +230,7 @@ TrackedSteering LaneTracker::Update(double timestamp_s, const std::optional<Stee
       return Output(TrackState::kTracking, "");
     }
     // An outlier, or the first frames of a new lane: several that agree replace the track.
-    if (Confirms(*measurement, lane_width)) return start(*measurement, true);
+    if (Confirms(*measurement, lane_width, width.tolerance)) return start(*measurement, true);
     reason = fmt::format("outlier: offset {:.3f}, heading {:.1f} deg far from the track (innovation {:.1f} > gate {:.1f})",
                          measurement->offset, measurement->heading_deg, nis, options_.gate);
   }

@@ -7,6 +7,13 @@
 namespace agronav {
 namespace {
 
+// Lanes of one kind share a width (the tracker learns each apart): the line
+// kind's, but rows read in the ground's structure (crests, furrows) are a
+// kind of their own, placed less exactly than the network's.
+std::string WidthKind(const FrameResult& frame) {
+  return frame.line_source == "structure" ? "structure" : frame.line_kind;
+}
+
 // The frame's own lane as a track state.
 TrackedSteering Untracked(const LaneEstimate& lane) {
   TrackedSteering s;
@@ -82,8 +89,9 @@ NavState Navigator::Update(const cv::Mat& frame_bgr, double timestamp_s) {
     ObservePath(s.frame.lane.lane, s);
   } else {
     CutAtTheTracksWidth(timestamp_s, s);
+    KeepToTheLastLane(s);
     const double width = s.frame.lane.lane ? LaneWidth(*s.frame.lane.lane, s.frame.size) : 0;
-    s.tracked = tracker_.Update(timestamp_s, s.frame.lane.steering, width, s.frame.line_kind);
+    s.tracked = tracker_.Update(timestamp_s, s.frame.lane.steering, width, WidthKind(s.frame));
     // The track took this frame's lane: the path follows it; coasting, the
     // last lane it took stands in.
     const bool accepted = s.tracked.state == TrackState::kTracking;
@@ -132,11 +140,12 @@ NavState Navigator::Missing(double timestamp_s) {
 // the vehicle is) is the frame's lane.
 void Navigator::CutAtTheTracksWidth(double timestamp_s, NavState& s) const {
   LaneEstimate& estimate = s.frame.lane;
-  const std::optional<double> track_width = tracker_.KnownWidth(s.frame.line_kind);
+  const std::string kind = WidthKind(s.frame);
+  const std::optional<double> track_width = tracker_.KnownWidth(kind);
   if (!track_width || !estimate.lane) return;
   const double width = LaneWidth(*estimate.lane, s.frame.size);
   const long parts = std::lround(width / *track_width);
-  if (parts < 2 || std::abs(width - parts * *track_width) > tracker_.options().width_tolerance * *track_width) return;
+  if (parts < 2 || std::abs(width - parts * *track_width) > tracker_.options().WidthToleranceOf(kind) * *track_width) return;
   const LaneOptions& options = options_.pipeline.lane;
   std::optional<LaneBoundaries> nearest;
   Steering steering;
@@ -156,6 +165,42 @@ void Navigator::CutAtTheTracksWidth(double timestamp_s, NavState& s) const {
   estimate.centerline = CenterlineFrom(*nearest, s.frame.size, options);
   estimate.steering = steering;
   s.missed_rows = static_cast<int>(parts) - 1;
+}
+
+// Rows that repeat across a field make a lane between every two of them;
+// the frame's lane is the one around the image's bottom centre, which flips
+// from side to side of a row when the camera rides above it and sways (the
+// bare-ridge video: a ridge under the camera, a lane either side of it,
+// frame by frame). The lane last followed is kept while the bottom centre
+// stays within it or lane_margin of its width beyond either side: of the
+// frame's lanes (two of its own neighbouring lines each, nothing invented),
+// the one whose bottom lies nearest the last lane's, within a third of a
+// lane of it. Measured against the last lane, not the track's prediction,
+// so the kept lane cannot run away with the filter's rate; beyond the
+// margin the frame's own lane stands.
+void Navigator::KeepToTheLastLane(NavState& s) const {
+  LaneEstimate& estimate = s.frame.lane;
+  if (!last_lane_ || !estimate.lane || options_.tracker.lane_margin <= 0) return;
+  const double bottom = s.frame.size.height - 1.0;
+  const auto last_left = XAtRow(last_lane_->left, bottom), last_right = XAtRow(last_lane_->right, bottom);
+  if (!last_left || !last_right) return;
+  const double last_width = *last_right - *last_left;
+  auto bottom_distance = [&](const LaneBoundaries& lane) {
+    return std::abs(*XAtRow(lane.left, bottom) - *last_left) + std::abs(*XAtRow(lane.right, bottom) - *last_right);
+  };
+  if (bottom_distance(*estimate.lane) < last_width / 3) return;  // the frame's lane is the last one
+  const LaneOptions& options = options_.pipeline.lane;
+  std::optional<LaneBoundaries> kept;
+  double distance = last_width / 3;
+  for (const LaneBoundaries& lane : NeighbouringLanes(s.frame.lines, s.frame.size, options))
+    if (const double d = bottom_distance(lane); d < distance) kept = lane, distance = d;
+  if (!kept) return;
+  const double centre = s.frame.size.width / 2.0, left = *XAtRow(kept->left, bottom), right = *XAtRow(kept->right, bottom);
+  const double margin = options_.tracker.lane_margin * (right - left);
+  if (centre < left - margin || centre > right + margin) return;
+  estimate.lane = kept;
+  estimate.centerline = CenterlineFrom(*kept, s.frame.size, options);
+  estimate.steering = SteeringFrom(*kept, s.frame.size, options);
 }
 
 std::optional<GroundSteering> Navigator::FrameGround(const FrameResult& frame) const {

@@ -20,6 +20,8 @@ void ReadTracker(Section& section, LaneTrackerOptions& t) {
   section.Read("coast_s", t.coast_s);
   section.Read("reacquire_frames", t.reacquire_frames);
   section.Read("width_tolerance", t.width_tolerance);
+  section.Read("lane_margin", t.lane_margin);
+  section.Read("kind_width_tolerance", t.kind_width_tolerance);
 }
 
 void ReadStops(Section section, StopOptions& o) {

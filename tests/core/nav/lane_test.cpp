@@ -89,6 +89,31 @@ TEST(EstimateLane, ParallelBoundariesFromAnAerialCameraAreALane) {
 
 // Three lanes of rows through one vanishing point (320, -100): the cuts
 // pass through it too, and split every image row's span equally.
+TEST(NeighbouringLanes, EveryTwoNeighbouringLinesThatMakeALane) {
+  // At the bottom, by hand: 20, 200, 450, 460 (a lane 10 px wide: narrower
+  // than 3% of 640), 620, the same line twice, one too tilted, one that
+  // crosses its neighbour in the lane region, given out of order.
+  const std::vector<ScoredLine> lines = {Through(330, 450), Through(300, 20),  Through(340, 620),
+                                         Through(330, 450), Through(310, 200), Through(320, 460),
+                                         {Line{{0, 470}, {639, 479}}, 1.0, {}}, Through(200, 660)};
+  const std::vector<LaneBoundaries> lanes = NeighbouringLanes(lines, kSize, {});
+  // 20|200, 200|450, 460|620; 450|460 too narrow; 620|660 meet at row 372.6
+  // (40 px apart at the bottom, closing 180 px over the image height), inside the
+  // lane region (rows 320 on).
+  ASSERT_EQ(lanes.size(), 3u);
+  EXPECT_DOUBLE_EQ(*XAtRow(lanes[0].left, 479), 20);
+  EXPECT_DOUBLE_EQ(*XAtRow(lanes[0].right, 479), 200);
+  EXPECT_DOUBLE_EQ(*XAtRow(lanes[1].right, 479), 450);
+  EXPECT_DOUBLE_EQ(*XAtRow(lanes[2].left, 479), 460);
+  EXPECT_DOUBLE_EQ(*XAtRow(lanes[2].right, 479), 620);
+  // EstimateLane's lane is the one of them around the bottom centre.
+  const LaneEstimate own = EstimateLane(lines, kSize, {});
+  ASSERT_EQ(own.status, LaneStatus::kOk);
+  EXPECT_DOUBLE_EQ(*XAtRow(own.lane->left, 479), 200);
+  EXPECT_DOUBLE_EQ(*XAtRow(own.lane->right, 479), 450);
+  EXPECT_TRUE(NeighbouringLanes({Through(300, 20)}, kSize, {}).empty());
+}
+
 TEST(SplitLane, CutsALaneOfSeveralRowsIntoEqualSharesOfEachRow) {
   const auto through_vp = [](double x_bottom) { return Line{{320, -100}, {x_bottom, 479}}; };
   const LaneBoundaries wide{through_vp(80), through_vp(530)};

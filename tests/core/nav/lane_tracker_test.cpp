@@ -278,6 +278,36 @@ TEST(LaneTracker, TimeMustMoveForwardAndOptionsAreChecked) {
   bad = {};
   bad.width_tolerance = 1;
   EXPECT_THROW(LaneTracker{bad}, ConfigError);
+  bad = {};
+  bad.kind_width_tolerance["structure"] = -0.1;
+  try {
+    LaneTracker{bad};
+    ADD_FAILURE() << "a negative tolerance accepted";
+  } catch (const ConfigError& e) {
+    EXPECT_THAT(e.what(), ::testing::HasSubstr("kind_width_tolerance.structure"));
+  }
+  bad = {};
+  bad.lane_margin = 1.5;
+  EXPECT_THROW(LaneTracker{bad}, ConfigError);
+}
+
+// Lanes between rows of the ground's structure vary more in width than the
+// network's: a kind's own tolerance (45% for "structure" by default) takes
+// a lane 40% wider that the default kind (30%) refuses; a lane of twice the
+// width (a row missed) is another lane in both.
+TEST(LaneTracker, AKindOfLaneMayHaveAToleranceOfItsOwn) {
+  const LaneTrackerOptions defaults;
+  EXPECT_DOUBLE_EQ(defaults.WidthToleranceOf("structure"), 0.45);
+  EXPECT_DOUBLE_EQ(defaults.WidthToleranceOf("row"), defaults.width_tolerance);
+  for (const std::string kind : {"row", "structure"}) {
+    LaneTracker tracker;
+    for (int i = 0; i < 10; ++i) tracker.Update(i * 0.1, Measured(0.0, 1), 0.10, kind);
+    const TrackedSteering wider = tracker.Update(1.0, Measured(0.0, 1), 0.14, kind);
+    EXPECT_EQ(wider.state, kind == "structure" ? TrackState::kTracking : TrackState::kCoasting) << kind;
+    const TrackedSteering doubled = tracker.Update(1.1, Measured(0.0, 1), 0.20, kind);
+    EXPECT_EQ(doubled.state, TrackState::kCoasting) << kind;
+    EXPECT_THAT(doubled.reason, ::testing::HasSubstr(kind == "structure" ? "tolerance 45%" : "tolerance 30%"));
+  }
 }
 
 }  // namespace

@@ -104,6 +104,39 @@ TEST(Navigator, ALaneSpanningMissedRowsIsCutAtTheTracksWidth) {
   }
 }
 
+// A camera drifting across a row (rows at +-0.225 m of the lane's centre):
+// past the row the lane at the bottom centre is the neighbour's. The
+// navigator keeps the lane it follows until the bottom centre is lane_margin
+// of a lane beyond it (0.3 of 0.45 m: 0.36 m), so the lane's offset runs on
+// smoothly; without the margin it jumps by a lane at the row.
+TEST(Navigator, KeepsItsLaneWhileTheCameraDriftsOverARow) {
+  std::vector<cv::Mat> frames;
+  FieldScene scene;
+  scene.size = {320, 180};
+  for (int i = 0; i < 12; ++i) {
+    scene.camera.forward_m = 0.1 * i;
+    scene.camera.lateral_offset_m = 0.10 + 0.02 * i;  // over the row at 0.225 from the sixth frame on
+    frames.push_back(RenderFieldScene(scene).image);
+  }
+  auto largest_jump = [&](double margin) {
+    NavigatorOptions options = Classical(Tracking::kOn);
+    options.tracker.lane_margin = margin;
+    Navigator navigator(options);
+    double jump = 0, previous = 0;
+    for (size_t i = 0; i < frames.size(); ++i) {
+      const NavState s = navigator.Update(frames[i], 0.1 * i);
+      EXPECT_TRUE(s.frame.lane.steering) << i;
+      if (!s.frame.lane.steering) continue;
+      if (i > 0) jump = std::max(jump, std::abs(s.frame.lane.steering->offset - previous));
+      previous = s.frame.lane.steering->offset;
+      if (margin > 0) EXPECT_EQ(s.tracked.state, TrackState::kTracking) << i << " " << s.tracked.reason;
+    }
+    return jump;
+  };
+  EXPECT_LT(largest_jump(0.3), 0.05);  // 2 cm a frame: about 0.015 of the width
+  EXPECT_GT(largest_jump(0.0), 0.15);  // the neighbour's lane, a lane's width over
+}
+
 TEST(Navigator, WithTrackingOffEveryFrameStandsAlone) {
   const std::vector<cv::Mat> frames = Drive(3);
   Navigator navigator(Classical(Tracking::kOff));
@@ -232,11 +265,16 @@ TEST(ParseNavigatorOptions, ReadsTextAndNamesItsOrigin) {
 
 TEST(LoadNavigatorOptions, ReadsTheTrackingSectionAndRefusesTypos) {
   const std::string dir = test::ScratchDir();
-  std::ofstream(dir + "/run.yaml") << "method: classical\ntracking:\n  mode: off\n  coast_s: 1.5\n";
+  std::ofstream(dir + "/run.yaml") << "method: classical\ntracking:\n  mode: off\n  coast_s: 1.5\n  lane_margin: 0.2\n"
+                                       "  kind_width_tolerance: {structure: 0.5, boundary: 0.2}\n";
   const NavigatorOptions options = LoadNavigatorOptions(dir + "/run.yaml");
   EXPECT_EQ(options.pipeline.method, Method::kClassical);
   EXPECT_EQ(options.tracking, Tracking::kOff);
   EXPECT_DOUBLE_EQ(options.tracker.coast_s, 1.5);
+  EXPECT_DOUBLE_EQ(options.tracker.lane_margin, 0.2);
+  EXPECT_DOUBLE_EQ(options.tracker.WidthToleranceOf("structure"), 0.5);
+  EXPECT_DOUBLE_EQ(options.tracker.WidthToleranceOf("boundary"), 0.2);
+  EXPECT_DOUBLE_EQ(options.tracker.WidthToleranceOf("row"), options.tracker.width_tolerance);
   // The pipeline's own loader accepts the navigator's section in the same file.
   EXPECT_EQ(LoadPipelineOptions(dir + "/run.yaml").method, Method::kClassical);
   std::ofstream(dir + "/typo.yaml") << "tracking:\n  coast: 1.5\n";
@@ -274,6 +312,8 @@ TEST(LoadNavigatorOptions, ReadsTheTrackingSectionAndRefusesTypos) {
   EXPECT_DOUBLE_EQ(shipped.tracker.coast_s, LaneTrackerOptions{}.coast_s);
   EXPECT_DOUBLE_EQ(shipped.tracker.gate, LaneTrackerOptions{}.gate);
   EXPECT_EQ(shipped.tracker.reacquire_frames, LaneTrackerOptions{}.reacquire_frames);
+  EXPECT_DOUBLE_EQ(shipped.tracker.lane_margin, LaneTrackerOptions{}.lane_margin);
+  EXPECT_EQ(shipped.tracker.kind_width_tolerance, LaneTrackerOptions{}.kind_width_tolerance);
 }
 
 }  // namespace
