@@ -48,6 +48,7 @@ horizon:                   # where the classes show the sky: lines at or above t
 structure_rows:            # no lane otherwise, the horizon in view: rows in the ground's lit structure (bare ridges, tracks), through one point on the horizon
   enabled: true
   max_vegetation_share: 0.1  # only on bare ground: more vegetation below the horizon than this, and the rows are green ones
+  max_vegetation_share_first: 0.03  # at most this (bare ground), the structure is read before the method's own lines, then only their fallback
   window_fraction: 0.08    # a pixel is compared across this share of the width at the bottom (less towards the horizon)
   min_contrast: 0.35       # and marked where brighter than its window's mean by this many standard deviations
   skip_fraction: 0.08      # the ground's top share below the horizon (rows too crowded) is left out
@@ -83,10 +84,12 @@ tracking:                  # agronav run: the lane's steering tracked over time 
   coast_s: 0.5             # predict through dropouts this long, then the lane is lost
   reacquire_frames: 3      # consecutive agreeing outliers that start a new track
   width_tolerance: 0.3     # a lane this much wider / narrower than the track's (a share of it) is another lane (a missed row), once reacquire_frames lanes made the track's width; 0: off
+  lane_margin: 0.3         # the lane last followed is kept while the image's bottom centre is within it or this share of its width beyond a side (a camera swaying over a row keeps its lane); 0: off
+  kind_width_tolerance: {structure: 0.45}  # per width kind, another width_tolerance: lanes between rows of the ground's structure (crests, furrows) are placed less exactly
   ground:                  # the same filter on the ground (with a camera: section), in metres
     offset_noise: 0.03     # one frame's cross-track error, standard deviation (m)
     offset_acceleration: 0.3  # lateral acceleration std, m / s^2
-    # heading_noise_deg, heading_acceleration_deg, gate, coast_s, reacquire_frames as above (no width on the ground)
+    # heading_noise_deg, heading_acceleration_deg, gate, coast_s, reacquire_frames as above (no width or lane margin on the ground)
 
 stops:                     # state "stop" and its reason (agronav run records: state, stop_reason)
   enabled: true            # false: only "lane lost" and "no frames" stop

@@ -88,9 +88,11 @@ struct PipelineOptions {
   // Where the frame's classes show the sky, lines that stay at or above
   // the horizon, or run along it, are dropped first (every method).
   HorizonOptions horizon;
-  // Where no lane is found otherwise and the horizon is in view, rows are
-  // voted on the ground's structure (lit ridges, tracks: structure_rows.hpp)
-  // with the `rows` options.
+  // Where the horizon is in view and the ground below it is bare, rows are
+  // voted on the ground's structure (lit ridges, tracks: structure_rows.hpp):
+  // first, with the method's own lines as the fallback, at most
+  // max_vegetation_share_first green; as the fallback of the method's own
+  // lines up to max_vegetation_share.
   StructureRowOptions structure_rows;
   // Row lines refined to the curves of their rows' pixels (row kinds with a
   // segmentation): each line gains a polyline, and the centerline and

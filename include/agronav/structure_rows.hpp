@@ -23,13 +23,20 @@
 namespace agronav {
 
 struct StructureRowOptions {
-  // Where neither the network nor the vegetation gives a lane and the
-  // horizon is in view, rows are looked for in the structure (pipeline.hpp).
+  // Where the horizon is in view and the ground is bare, rows are looked
+  // for in the structure before the method's own lines (pipeline.hpp).
   bool enabled = true;
   // ... and where the ground is bare: above this share of vegetation below
   // the horizon the rows are green ones (the network's and the vegetation
   // mask's), whose soil strips between would be read as rows. In [0, 1].
   double max_vegetation_share = 0.1;
+  // At most this share (bare ground), the structure is read before the
+  // method's own lines, which are then only a fallback: there the green
+  // lines are a few plants', and a network's were learnt on green rows
+  // (0.03: on the bare-ridge video no stop; above it, sparse green rows
+  // seen from a cab are read worse than the network reads them). In
+  // [0, max_vegetation_share].
+  double max_vegetation_share_first = 0.03;
   // The width across which a pixel is compared, at the image's bottom, as a
   // share of the image width; it falls linearly to nothing at the horizon.
   double window_fraction = 0.08;

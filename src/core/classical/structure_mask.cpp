@@ -15,6 +15,9 @@ void StructureRowOptions::Validate() const {
   if (!(max_vegetation_share >= 0 && max_vegetation_share <= 1))
     throw ConfigError("structure_rows.max_vegetation_share = " + std::to_string(max_vegetation_share) +
                       ": must be in [0, 1]");
+  if (!(max_vegetation_share_first >= 0 && max_vegetation_share_first <= max_vegetation_share))
+    throw ConfigError("structure_rows.max_vegetation_share_first = " + std::to_string(max_vegetation_share_first) +
+                      ": must be in [0, max_vegetation_share]");
   if (!(window_fraction > 0 && window_fraction <= 0.5))
     throw ConfigError("structure_rows.window_fraction = " + std::to_string(window_fraction) + ": must be in (0, 0.5]");
   if (!(min_contrast >= 0 && min_contrast <= 3))

@@ -272,9 +272,9 @@ void Pipeline::ReadTheMapsAgain(const FusedAnalysis& analysis, ImageSize small, 
   }
 }
 
-// Still no lane, the horizon in view: rows in the ground's structure (bare
-// ridges and furrows, tracks), which neither green nor a network trained on
-// green rows sees.
+// Bare ground, the horizon in view: rows in the ground's structure (ridges
+// and furrows, tracks), which neither green nor a network trained on green
+// rows sees well.
 void Pipeline::ReadTheStructure(const cv::Mat& analysed, const Line& horizon, FrameResult& result) const {
   FrameResult again = result;
   again.line_kind = "row";
@@ -297,10 +297,15 @@ FrameResult Pipeline::Process(const cv::Mat& bgr) const {
   result.timing.segmentation_ms = MillisecondsSince(start);
 
   const auto lines_start = std::chrono::steady_clock::now();
-  LocateLane(LinesOf(bgr, seg, result), small, result);
-  if (result.lane.status != LaneStatus::kOk && seg.fused) ReadTheMapsAgain(*seg.fused, small, result);
-  if (result.lane.status != LaneStatus::kOk && horizon && options_.structure_rows.enabled &&
-      VegetationShareBelow(seg.small_labels, *horizon) <= options_.structure_rows.max_vegetation_share)
+  const StructureRowOptions& structure = options_.structure_rows;
+  const double green = horizon && structure.enabled ? VegetationShareBelow(seg.small_labels, *horizon) : 1.0;
+  const bool structure_first = green <= structure.max_vegetation_share_first;
+  if (structure_first) ReadTheStructure(seg.analysed, *horizon, result);
+  if (result.lane.status != LaneStatus::kOk) {
+    LocateLane(LinesOf(bgr, seg, result), small, result);
+    if (result.lane.status != LaneStatus::kOk && seg.fused) ReadTheMapsAgain(*seg.fused, small, result);
+  }
+  if (result.lane.status != LaneStatus::kOk && !structure_first && green <= structure.max_vegetation_share)
     ReadTheStructure(seg.analysed, *horizon, result);
   FollowRowCurves(result);
   result.timing.lines_ms = MillisecondsSince(lines_start);

@@ -71,6 +71,7 @@ PipelineOptions ReadPipelineOptions(Section& top, const std::string& path) {
   Section structure = top.Child("structure_rows");
   structure.Read("enabled", options.structure_rows.enabled);
   structure.Read("max_vegetation_share", options.structure_rows.max_vegetation_share);
+  structure.Read("max_vegetation_share_first", options.structure_rows.max_vegetation_share_first);
   structure.Read("window_fraction", options.structure_rows.window_fraction);
   structure.Read("min_contrast", options.structure_rows.min_contrast);
   structure.Read("skip_fraction", options.structure_rows.skip_fraction);

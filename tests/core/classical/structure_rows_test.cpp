@@ -112,6 +112,9 @@ TEST(StructureRowOptions, ValidateNamesTheField) {
   o = {};
   o.window_fraction = 0;
   EXPECT_THROW(o.Validate(), ConfigError);
+  o = {};
+  o.max_vegetation_share_first = 0.2;  // above max_vegetation_share
+  EXPECT_THROW(o.Validate(), ConfigError);
   EXPECT_NO_THROW(StructureRowOptions{}.Validate());
 }
 

@@ -68,6 +68,8 @@ TEST(LoadPipelineOptions, TheShippedConfigLoadsAndIsTheDefaults) {
   EXPECT_DOUBLE_EQ(options.horizon.min_sky_columns, defaults.horizon.min_sky_columns);
   EXPECT_DOUBLE_EQ(options.horizon.min_depth_fraction, defaults.horizon.min_depth_fraction);
   EXPECT_DOUBLE_EQ(options.horizon.min_angle_deg, defaults.horizon.min_angle_deg);
+  EXPECT_DOUBLE_EQ(options.structure_rows.max_vegetation_share, defaults.structure_rows.max_vegetation_share);
+  EXPECT_DOUBLE_EQ(options.structure_rows.max_vegetation_share_first, defaults.structure_rows.max_vegetation_share_first);
   EXPECT_DOUBLE_EQ(options.line_threshold, defaults.line_threshold);
   EXPECT_DOUBLE_EQ(options.fused_threshold, defaults.fused_threshold);
   EXPECT_DOUBLE_EQ(options.fused_fallback_threshold, defaults.fused_fallback_threshold);
@@ -88,6 +90,15 @@ TEST(LoadPipelineOptions, HorizonKeys) {
   EXPECT_DOUBLE_EQ(o.horizon.min_angle_deg, 4);
   EXPECT_THROW(LoadPipelineOptions(WriteConfig("horizon: {min_depth_fraction: 1.5}\n")), ConfigError);
   EXPECT_THROW(LoadPipelineOptions(WriteConfig("horizon: {depth: 0.1}\n")), ConfigError);
+}
+
+TEST(LoadPipelineOptions, StructureRowKeys) {
+  const PipelineOptions o = LoadPipelineOptions(
+      WriteConfig("structure_rows: {max_vegetation_share: 0.08, max_vegetation_share_first: 0.03, min_rows: 5}\n"));
+  EXPECT_DOUBLE_EQ(o.structure_rows.max_vegetation_share, 0.08);
+  EXPECT_DOUBLE_EQ(o.structure_rows.max_vegetation_share_first, 0.03);
+  EXPECT_EQ(o.structure_rows.min_rows, 5);
+  EXPECT_THROW(LoadPipelineOptions(WriteConfig("structure_rows: {max_vegetation_share_first: 0.5}\n")), ConfigError);
 }
 
 TEST(LoadPipelineOptions, MaskRefinementKeys) {

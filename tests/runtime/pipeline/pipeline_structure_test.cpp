@@ -7,6 +7,7 @@
 
 #include "agronav/pipeline.hpp"
 #include "agronav/results.hpp"
+#include "agronav/structure_rows.hpp"
 #include "agronav/tools/synth.hpp"
 
 namespace agronav {
@@ -14,7 +15,7 @@ namespace {
 
 // Bare ridges before emergence, seen from a tractor under an overcast sky:
 // nothing green, the horizon in view.
-RenderedField BareRidges() {
+FieldScene BareRidgesScene() {
   FieldScene scene;
   scene.size = {640, 360};
   scene.field.kind = FieldKind::kRidges;
@@ -30,8 +31,10 @@ RenderedField BareRidges() {
   scene.camera.hfov_deg = 70;
   scene.camera.lateral_offset_m = 0.06;
   scene.camera.yaw_deg = 2;
-  return RenderFieldScene(scene);
+  return scene;
 }
+
+RenderedField BareRidges() { return RenderFieldScene(BareRidgesScene()); }
 
 PipelineOptions Classical() {
   PipelineOptions o;
@@ -60,6 +63,35 @@ TEST(PipelineStructure, BareRidgesGiveTheirLaneFromTheStructure) {
   EXPECT_EQ(record["line_source"], "structure");
   ASSERT_TRUE(record["horizon"].is_object());
   EXPECT_NEAR(record["horizon"]["y1"].get<double>(), r.horizon->p1.y, 0.01);
+}
+
+// Seedlings on the crests: the vegetation gives rows too. Where the ground
+// is bare enough (max_vegetation_share_first) its structure is read first,
+// the green lines only as the fallback; above it, the other way round.
+TEST(PipelineStructure, OnBareGroundTheStructureIsReadBeforeTheGreen) {
+  FieldScene scene = BareRidgesScene();
+  scene.field.canopy_width_m = 0.14;
+  scene.field.growth = 0.6;
+  scene.field.look = CropLook::kDense;
+  scene.field.plant_spacing_m = 0.06;
+  scene.camera.yaw_deg = 0;
+  const RenderedField field = RenderFieldScene(scene);
+  PipelineOptions off = Classical();
+  off.structure_rows.enabled = false;
+  const FrameResult green = Pipeline(off).Process(field.image);
+  ASSERT_EQ(green.lane.status, LaneStatus::kOk) << "the seedlings alone give a lane: " << green.lane.reason;
+  ASSERT_TRUE(green.horizon);
+  const double share = VegetationShareBelow(green.labels, *green.horizon);
+  ASSERT_GT(share, 0.03);  // greener than the default's bound for reading the structure first ...
+  ASSERT_LE(share, 0.1);   // ... and within this test's
+  EXPECT_EQ(green.line_source, "vegetation");
+  EXPECT_EQ(Pipeline(Classical()).Process(field.image).line_source, "vegetation");
+  PipelineOptions first = Classical();
+  first.structure_rows.max_vegetation_share_first = 0.1;
+  const FrameResult r = Pipeline(first).Process(field.image);
+  ASSERT_EQ(r.lane.status, LaneStatus::kOk) << r.lane.reason;
+  EXPECT_EQ(r.line_source, "structure");
+  EXPECT_NEAR(r.lane.steering->offset, field.truth.image_lane.steering->offset, 0.015);
 }
 
 TEST(PipelineStructure, WithoutTheStructureReadingBareRidgesHaveNoLane) {
