@@ -37,8 +37,9 @@ std::optional<Point> PinholeCamera::Project(double x, double y, double z) const 
   const double p[3] = {x - pos_[0], y - pos_[1], z - pos_[2]};
   const double zc = Dot(forward_, p);
   if (zc <= 1e-9) return std::nullopt;
+  if (!distorted_) return Point{fx_ * Dot(right_, p) / zc + cx_, fx_ * Dot(down_, p) / zc + cy_};
   double a = Dot(right_, p) / zc, b = Dot(down_, p) / zc;
-  if (distorted_) Distort(a, b);
+  Distort(a, b);
   return Point{fx_ * a + cx_, fx_ * b + cy_};
 }
 
