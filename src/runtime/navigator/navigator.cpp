@@ -174,8 +174,8 @@ void Navigator::CutAtTheTracksWidth(double timestamp_s, NavState& s) const {
 // frame by frame). The lane last followed is kept while the bottom centre
 // stays within it or lane_margin of its width beyond either side: of the
 // frame's lanes (two of its own neighbouring lines each, nothing invented),
-// the one whose bottom lies nearest the last lane's, within a third of a
-// lane of it. Measured against the last lane, not the track's prediction,
+// the one whose centre at the bottom lies nearest the last lane's, within
+// half a lane of it (a neighbour's lies a lane away). Measured against the last lane, not the track's prediction,
 // so the kept lane cannot run away with the filter's rate; beyond the
 // margin the frame's own lane stands.
 void Navigator::KeepToTheLastLane(NavState& s) const {
@@ -184,19 +184,21 @@ void Navigator::KeepToTheLastLane(NavState& s) const {
   const double bottom = s.frame.size.height - 1.0;
   const auto last_left = XAtRow(last_lane_->left, bottom), last_right = XAtRow(last_lane_->right, bottom);
   if (!last_left || !last_right) return;
-  const double last_width = *last_right - *last_left;
-  auto bottom_distance = [&](const LaneBoundaries& lane) {
-    return std::abs(*XAtRow(lane.left, bottom) - *last_left) + std::abs(*XAtRow(lane.right, bottom) - *last_right);
+  const double last_centre = 0.5 * (*last_left + *last_right), last_width = *last_right - *last_left;
+  // A neighbour's centre is a lane's width away; the same lane's within half of one.
+  auto centre_distance = [&](const LaneBoundaries& lane) {
+    return std::abs(0.5 * (*XAtRow(lane.left, bottom) + *XAtRow(lane.right, bottom)) - last_centre);
   };
-  if (bottom_distance(*estimate.lane) < last_width / 3) return;  // the frame's lane is the last one
+  if (centre_distance(*estimate.lane) < last_width / 2) return;  // the frame's lane is the last one
   const LaneOptions& options = options_.pipeline.lane;
   std::optional<LaneBoundaries> kept;
-  double distance = last_width / 3;
+  double distance = last_width / 2;
   for (const LaneBoundaries& lane : NeighbouringLanes(s.frame.lines, s.frame.size, options))
-    if (const double d = bottom_distance(lane); d < distance) kept = lane, distance = d;
+    if (const double d = centre_distance(lane); d < distance) kept = lane, distance = d;
   if (!kept) return;
   const double centre = s.frame.size.width / 2.0, left = *XAtRow(kept->left, bottom), right = *XAtRow(kept->right, bottom);
-  const double margin = options_.tracker.lane_margin * (right - left);
+  // The margin of the last lane's width: the kept lane's own jitters with its lines.
+  const double margin = options_.tracker.lane_margin * last_width;
   if (centre < left - margin || centre > right + margin) return;
   estimate.lane = kept;
   estimate.centerline = CenterlineFrom(*kept, s.frame.size, options);
