@@ -84,7 +84,7 @@ tracking:                  # agronav run: the lane's steering tracked over time 
   coast_s: 0.5             # predict through dropouts this long, then the lane is lost
   reacquire_frames: 3      # consecutive agreeing outliers that start a new track
   width_tolerance: 0.3     # a lane this much wider / narrower than the track's (a share of it) is another lane (a missed row), once reacquire_frames lanes made the track's width; 0: off
-  lane_margin: 0.3         # the lane last followed is kept while the image's bottom centre is within it or this share of its width beyond a side (a camera swaying over a row keeps its lane); 0: off
+  lane_margin: 0.1         # the lane last followed is kept while the image's bottom centre is within it or this share of its width beyond a side (a camera swaying over a row keeps its lane); 0: off
   kind_width_tolerance: {structure: 0.45}  # per width kind, another width_tolerance: lanes between rows of the ground's structure (crests, furrows) are placed less exactly
   ground:                  # the same filter on the ground (with a camera: section), in metres
     offset_noise: 0.03     # one frame's cross-track error, standard deviation (m)

@@ -72,7 +72,7 @@ struct LaneTrackerOptions {
   // followed is kept while the image's bottom centre lies within it or this
   // share of its width beyond either side, so that a camera swaying over a
   // row does not flip between the lanes either side of it. 0: off. [0, 1].
-  double lane_margin = 0.3;
+  double lane_margin = 0.1;
 
   // Throws ConfigError naming the field, the value and the rule.
   void Validate() const;
