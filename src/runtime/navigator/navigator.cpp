@@ -14,6 +14,15 @@ std::string WidthKind(const FrameResult& frame) {
   return frame.line_source == "structure" ? "structure" : frame.line_kind;
 }
 
+// The frame's lane becomes `lane` (one the navigator chose among the frame's),
+// with its centerline and steering.
+void TakeLane(LaneEstimate& estimate, const LaneBoundaries& lane, const Steering& steering, ImageSize size,
+              const LaneOptions& options) {
+  estimate.lane = lane;
+  estimate.centerline = CenterlineFrom(lane, size, options);
+  estimate.steering = steering;
+}
+
 // The frame's own lane as a track state.
 TrackedSteering Untracked(const LaneEstimate& lane) {
   TrackedSteering s;
@@ -161,9 +170,7 @@ void Navigator::CutAtTheTracksWidth(double timestamp_s, NavState& s) const {
     }
   }
   if (!nearest) return;
-  estimate.lane = nearest;
-  estimate.centerline = CenterlineFrom(*nearest, s.frame.size, options);
-  estimate.steering = steering;
+  TakeLane(estimate, *nearest, steering, s.frame.size, options);
   s.missed_rows = static_cast<int>(parts) - 1;
 }
 
@@ -200,9 +207,7 @@ void Navigator::KeepToTheLastLane(NavState& s) const {
   // The margin of the last lane's width: the kept lane's own jitters with its lines.
   const double margin = options_.tracker.lane_margin * last_width;
   if (centre < left - margin || centre > right + margin) return;
-  estimate.lane = kept;
-  estimate.centerline = CenterlineFrom(*kept, s.frame.size, options);
-  estimate.steering = SteeringFrom(*kept, s.frame.size, options);
+  TakeLane(estimate, *kept, SteeringFrom(*kept, s.frame.size, options), s.frame.size, options);
 }
 
 std::optional<GroundSteering> Navigator::FrameGround(const FrameResult& frame) const {
