@@ -27,16 +27,24 @@ struct CameraPose {
   double focal_px = 0;            // > 0: overrides hfov_deg
   double principal_x = -1;        // >= 0: overrides the image centre
   double principal_y = -1;
-  double k1 = 0;  // radial distortion; |k1| <= 0.3, |k2| <= 0.1 (the mapping stays one to one in view)
+  // Radial distortion. The model is a lens only while r (1 + k1 r^2 + k2 r^4)
+  // grows with r; beyond that radius it folds back, and nothing is seen there.
+  double k1 = 0;
   double k2 = 0;
 };
+
+// The strongest barrel (the most negative k1, with k2 = 0) whose field still
+// holds the whole image: the corners at normalized radius r_c are within the
+// largest radius the lens shows, (2/3) / sqrt(3 |k1|), for |k1| <= 4 / (27 r_c^2).
+double StrongestBarrelInView(const CameraPose& pose, ImageSize size);
 
 // Immutable once made: safe to share between threads.
 class PinholeCamera {
  public:
   PinholeCamera(const CameraPose& pose, ImageSize size);
 
-  // Pixel of a world point, or nothing when it is behind the camera.
+  // Pixel of a world point, or nothing when it is behind the camera or
+  // beyond the lens's field (where its radial model folds back).
   std::optional<Point> Project(double x, double y, double z) const;
   // Depth (distance along the optical axis) of a world point.
   double Depth(double x, double y, double z) const;
@@ -46,6 +54,8 @@ class PinholeCamera {
   void Ray(double u, double v, double direction[3]) const;
 
   double focal_px() const { return fx_; }
+  double cx() const { return cx_; }
+  double cy() const { return cy_; }
   const double* position() const { return pos_; }
 
  private:
@@ -55,6 +65,7 @@ class PinholeCamera {
 
   double fx_, cx_, cy_;
   double k1_, k2_;
+  double max_r2_;  // the lens's field: normalized radius squared where its mapping stops growing
   bool distorted_;
   double pos_[3];
   double right_[3], down_[3], forward_[3];

@@ -1,6 +1,8 @@
 #include "agronav/camera.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <limits>
 
 namespace agronav {
 namespace {
@@ -8,6 +10,19 @@ namespace {
 constexpr double kRadPerDeg = 0.017453292519943295;
 
 double Dot(const double a[3], const double b[3]) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
+
+// The smallest s = r^2 > 0 where d/dr [r (1 + k1 r^2 + k2 r^4)] = 1 + 3 k1 s + 5 k2 s^2
+// reaches 0, or infinity where it never does.
+double FoldRadiusSquared(double k1, double k2) {
+  const double a = 5 * k2, b = 3 * k1;
+  if (a == 0) return b < 0 ? -1 / b : std::numeric_limits<double>::infinity();
+  const double disc = b * b - 4 * a;
+  if (disc < 0) return std::numeric_limits<double>::infinity();
+  double best = std::numeric_limits<double>::infinity();
+  for (const double root : {(-b - std::sqrt(disc)) / (2 * a), (-b + std::sqrt(disc)) / (2 * a)})
+    if (root > 0) best = std::min(best, root);
+  return best;
+}
 
 }  // namespace
 
@@ -18,6 +33,7 @@ PinholeCamera::PinholeCamera(const CameraPose& pose, ImageSize size) {
   k1_ = pose.k1;
   k2_ = pose.k2;
   distorted_ = k1_ != 0 || k2_ != 0;
+  max_r2_ = FoldRadiusSquared(k1_, k2_);
   pos_[0] = pose.lateral_offset_m;
   pos_[1] = pose.forward_m;
   pos_[2] = pose.height_m;
@@ -39,6 +55,7 @@ std::optional<Point> PinholeCamera::Project(double x, double y, double z) const 
   if (zc <= 1e-9) return std::nullopt;
   if (!distorted_) return Point{fx_ * Dot(right_, p) / zc + cx_, fx_ * Dot(down_, p) / zc + cy_};
   double a = Dot(right_, p) / zc, b = Dot(down_, p) / zc;
+  if (a * a + b * b >= max_r2_) return std::nullopt;
   Distort(a, b);
   return Point{fx_ * a + cx_, fx_ * b + cy_};
 }
@@ -66,6 +83,16 @@ void PinholeCamera::Undistort(double& a, double& b) const {
   }
   a *= r / rd;
   b *= r / rd;
+}
+
+double StrongestBarrelInView(const CameraPose& pose, ImageSize size) {
+  CameraPose pinhole = pose;
+  pinhole.k1 = pinhole.k2 = 0;
+  const PinholeCamera camera(pinhole, size);
+  const double dx = std::max(camera.cx(), size.width - 1 - camera.cx());
+  const double dy = std::max(camera.cy(), size.height - 1 - camera.cy());
+  const double corner2 = (dx * dx + dy * dy) / (camera.focal_px() * camera.focal_px());
+  return -4.0 / (27.0 * corner2);
 }
 
 double PinholeCamera::Depth(double x, double y, double z) const {

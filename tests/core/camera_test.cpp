@@ -92,6 +92,49 @@ TEST(PinholeCamera, ARadialLensMovesPointsAsItsFormula) {
   EXPECT_GT(middle - end, 1.0);
 }
 
+TEST(PinholeCamera, NothingIsSeenBeyondTheLensField) {
+  // k1 = -0.2 alone: r (1 - 0.2 r^2) grows until r^2 = 1 / 0.6 (r = 1.29);
+  // further out the formula folds back (at r = 3 it gives -2.4, a point
+  // mirrored into the view), so such points are not seen at all.
+  CameraPose pose;
+  pose.pitch_deg = 90.0;
+  pose.hfov_deg = 90.0;
+  pose.k1 = -0.2;
+  const PinholeCamera camera(pose, {101, 101});
+  const auto inside = camera.Project(1.25, 0, 0);
+  ASSERT_TRUE(inside.has_value());
+  EXPECT_NEAR(inside->x, 50 + 50.5 * 1.25 * (1 - 0.2 * 1.25 * 1.25), 1e-9);
+  EXPECT_FALSE(camera.Project(1.3, 0, 0).has_value());
+  EXPECT_FALSE(camera.Project(3.0, 0, 0).has_value());
+  EXPECT_FALSE(camera.Project(0, 1e9, 0).has_value());  // no overflow into a pixel
+}
+
+TEST(PinholeCamera, TheStrongestBarrelInViewKeepsTheCornersInTheField) {
+  // 101 x 101, hfov 90: f = 50.5, corners at r^2 = 2 (50 / 50.5)^2 = 1.9606;
+  // |k1| <= 4 / (27 * 1.9606) = 0.07556.
+  CameraPose pose;
+  pose.pitch_deg = 60.0;
+  pose.hfov_deg = 90.0;
+  const double strongest = StrongestBarrelInView(pose, {101, 101});
+  EXPECT_NEAR(strongest, -4.0 / (27.0 * 2 * (50 / 50.5) * (50 / 50.5)), 1e-12);
+  // Just inside, the corner's ray goes out and comes back to the corner.
+  pose.k1 = 0.99 * strongest;
+  const PinholeCamera inside(pose, {101, 101});
+  const auto ground = inside.GroundAt(100, 100);
+  ASSERT_TRUE(ground.has_value());
+  const auto pixel = inside.Project(ground->x, ground->y, 0);
+  ASSERT_TRUE(pixel.has_value());
+  EXPECT_NEAR(pixel->x, 100, 1e-6);
+  EXPECT_NEAR(pixel->y, 100, 1e-6);
+  // Past it, the corner is beyond the largest radius the lens shows: no ray
+  // through it comes back.
+  pose.k1 = 1.2 * strongest;
+  const PinholeCamera outside(pose, {101, 101});
+  const auto far = outside.GroundAt(100, 100);
+  const auto back = far ? outside.Project(far->x, far->y, 0) : std::nullopt;
+  EXPECT_FALSE(back && std::abs(back->x - 100) < 1e-3 && std::abs(back->y - 100) < 1e-3);
+}
+
 TEST(PinholeCamera, GroundAtInvertsADistortedProject) {
   CameraPose pose;
   pose.pitch_deg = 30;

@@ -174,8 +174,9 @@ struct SynthOptions {
   // and leaves texture the fields (texture_bank.hpp); none: procedural.
   std::vector<std::string> textures;
   // Wide lenses: each image's radial distortion k1 (camera.hpp) is drawn in
-  // [-lens_distortion, 0] (barrel; one value for a whole sequence). 0: a
-  // pinhole camera. At most 0.2, so the widest view stays one to one.
+  // [-lens_distortion, 0] (barrel; one value for a whole sequence), the bound
+  // made milder where a wide view's corners would leave the lens's field
+  // (StrongestBarrelInView). 0: a pinhole camera. At most 0.2.
   double lens_distortion = 0;
   bool show_progress = true;
 };

@@ -1,12 +1,14 @@
 // `agronav synth`: a data set of rendered fields with their ground truth.
 // Each item is complete once its truth/<stem>.json exists (written last), so
 // an interrupted run resumes where it stopped.
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
+#include "agronav/camera.hpp"
 #include "agronav/error.hpp"
 #include "agronav/image_io.hpp"
 #include "agronav/progress.hpp"
@@ -140,8 +142,13 @@ int WriteSynthDataset(const SynthOptions& o) {
     const fs::path truth_path = dir / "truth" / (stem + ".json");
     const std::uint32_t seed = o.sequence ? o.seed : ItemSeed(o.seed, i);
     FieldScene scene = o.sequence ? scenes[i] : SampleScene(o.preset, o.size, seed, o.hazards, o.field);
-    // From the seed, not a draw of the sampler's: the scenes are those without a lens.
-    if (o.lens_distortion > 0) scene.camera.k1 = -o.lens_distortion * synth::Hash(0, 0, seed + 97);
+    // From the seed, not a draw of the sampler's: the scenes are those without
+    // a lens. A wide view gets a milder barrel, so that its corners are in the
+    // lens's field.
+    if (o.lens_distortion > 0) {
+      const double strongest = std::min(o.lens_distortion, -0.9 * StrongestBarrelInView(scene.camera, o.size));
+      scene.camera.k1 = -strongest * synth::Hash(0, 0, seed + 97);
+    }
     // A finished item is kept, unless a video has to be written again.
     if (!video && fs::exists(truth_path)) {
       if (bar) bar->Update(i + 1);

@@ -10,6 +10,7 @@
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 
+#include "agronav/camera.hpp"
 #include "agronav/classes.hpp"
 #include "agronav/error.hpp"
 #include "agronav/ground_steering.hpp"
@@ -280,6 +281,15 @@ TEST(WriteSynthDataset, LensDistortionPerImageWithinItsBound) {
     const double k1 = truth["scene"]["camera"]["k1"].get<double>();
     EXPECT_GE(k1, -0.2);
     EXPECT_LT(k1, 0.0);
+    // The image's corners stay in the lens's field, and every line drawn of it is finite.
+    CameraPose pose;
+    pose.focal_px = truth["scene"]["camera"]["focal_px"].get<double>();
+    EXPECT_GE(k1, 0.9 * StrongestBarrelInView(pose, wide.size) - 1e-12) << i;
+    for (const char* lines : {"/rows", "/boundaries"}) {
+      std::ifstream in(wide.output_dir + lines + stem + ".txt");
+      std::string word;
+      while (in >> word) EXPECT_TRUE(std::isfinite(std::stod(word))) << lines << stem;
+    }
     k1s.insert(k1);
     const cv::Mat a = cv::imread(pinhole.output_dir + "/labels" + stem + ".png", cv::IMREAD_UNCHANGED);
     const cv::Mat b = cv::imread(wide.output_dir + "/labels" + stem + ".png", cv::IMREAD_UNCHANGED);
