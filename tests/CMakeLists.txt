@@ -94,6 +94,7 @@ add_executable(agronav_tests
   tools/synth/texture_bank_test.cpp
   tools/sim/field_simulation_test.cpp
   tools/train/data_parallel_test.cpp
+  tools/train/fused_blend_test.cpp
   tools/train/fused_training_test.cpp
   tools/train/line_training_test.cpp
   tools/train/seg_training_test.cpp

@@ -6,6 +6,7 @@
 #include "agronav/line_detector.hpp"
 #include "agronav/segmenter.hpp"
 #include "agronav/threading.hpp"
+#include "agronav/tools/fused_blend.hpp"
 #include "agronav/tools/fused_training.hpp"
 #include "agronav/tools/line_training.hpp"
 #include "agronav/tools/seg_training.hpp"
@@ -102,6 +103,18 @@ int TrainFusedModel(const TrainFlags& flags) {
   return 0;
 }
 
+struct BlendFlags {
+  std::string base, tuned, output;
+  double share = 0.5;
+};
+
+int BlendModels(const BlendFlags& flags) {
+  BlendFusedModels(flags.base, flags.tuned, flags.share, flags.output);
+  std::printf("%s: %.3g of %s blended with %.3g of %s\n", flags.output.c_str(), 1 - flags.share, flags.base.c_str(),
+              flags.share, flags.tuned.c_str());
+  return 0;
+}
+
 void AddRunFlags(CLI::App& command, TrainFlags& flags) {
   command.add_option("-c,--config", flags.config, "YAML training config")->required()->check(CLI::ExistingFile);
   command.add_option("-o,--output", flags.output, "Output directory (overrides output_dir of the config)");
@@ -148,6 +161,17 @@ void AddTrainCommand(CLI::App& app, int& exit_code) {
                     "Data-set kind not to train on (crdld, synth, cwfid, peanut, ...; repeatable): a leave-one-set-out "
                     "run, scored on that set's validation entries");
   fused->callback([flags, &exit_code] { exit_code = TrainFusedModel(*flags); });
+  auto blend_flags = std::make_shared<BlendFlags>();
+  CLI::App* blend = train->add_subcommand(
+      "blend", "Blend two fused models weight by weight, (1 - share) base + share tuned: a stage fine-tuned from "
+               "the base keeps more of what the base knew (include/agronav/tools/fused_blend.hpp)");
+  blend->add_option("--base", blend_flags->base, "The model the tuned one started from")->required()->check(CLI::ExistingFile);
+  blend->add_option("--tuned", blend_flags->tuned, "The fine-tuned model")->required()->check(CLI::ExistingFile);
+  blend->add_option("--share", blend_flags->share, "The tuned model's share of each weight")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 1.0));
+  blend->add_option("-o,--output", blend_flags->output, "The blended model file to write")->required();
+  blend->callback([blend_flags, &exit_code] { exit_code = BlendModels(*blend_flags); });
 }
 
 }  // namespace agronav::cli

@@ -161,6 +161,25 @@ void CopyWeightsInto(const torch::nn::Module& from, torch::nn::Module& to) {
   CopyByName(from.named_buffers(), to.named_buffers());
 }
 
+void BlendWeightsInto(const torch::nn::Module& from, double share, torch::nn::Module& to) {
+  assert(share >= 0 && share <= 1);
+  torch::NoGradGuard no_grad;
+  auto blend = [share](const torch::OrderedDict<std::string, torch::Tensor>& source,
+                       const torch::OrderedDict<std::string, torch::Tensor>& target) {
+    if (source.size() != target.size())
+      throw std::invalid_argument("the networks differ: " + std::to_string(source.size()) + " against " +
+                                  std::to_string(target.size()) + " tensors");
+    for (const auto& item : source) {
+      const torch::Tensor* found = target.find(item.key());
+      if (!found || !found->sizes().equals(item.value().sizes()))
+        throw std::invalid_argument("'" + item.key() + "' has no namesake of its shape in the other network");
+      if (found->is_floating_point()) found->lerp_(item.value().to(found->dtype()), share);
+    }
+  };
+  blend(from.named_parameters(), to.named_parameters());
+  blend(from.named_buffers(), to.named_buffers());
+}
+
 std::map<std::string, ActivationRanges> Int8Ranges(torch::nn::Module& module) {
   std::map<std::string, ActivationRanges> ranges;
   for (const auto& item : module.named_modules())

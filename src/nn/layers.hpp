@@ -120,6 +120,11 @@ void CopyWeights(const torch::nn::Module& from, torch::nn::Module& to);
 // own values); every tensor of `from` must have its namesake of the same
 // shape in `to` (else std::invalid_argument naming it).
 void CopyWeightsInto(const torch::nn::Module& from, torch::nn::Module& to);
+// to = (1 - share) to + share from, for every floating-point parameter and
+// buffer of two networks of the same structure (integer buffers, such as a
+// norm's batch count, keep to's); std::invalid_argument naming a tensor
+// without its namesake of the same shape.
+void BlendWeightsInto(const torch::nn::Module& from, double share, torch::nn::Module& to);
 
 // While one lives, the int8-capable ConvNormActs (of any network, on this
 // thread) fold what they see into their ActivationRanges: run the float32

@@ -29,6 +29,7 @@ agronav_library(agronav_tools tools
   sim/sim_config.cpp
   train/data_parallel.cpp
   train/fused_augment.cpp
+  train/fused_blend.cpp
   train/fused_train_config.cpp
   train/fused_trainer.cpp
   train/line_train_config.cpp
