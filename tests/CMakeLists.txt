@@ -75,6 +75,7 @@ add_executable(agronav_tests
   runtime/pipeline/pipeline_threads_test.cpp
   runtime/pipeline/pipeline_structure_test.cpp
   runtime/pipeline/recent_timings_test.cpp
+  runtime/pipeline/steadiness_meter_test.cpp
   runtime/pipeline/run_report_test.cpp
   runtime/pipeline/runner_test.cpp
   models/seg/shipped_model_test.cpp

@@ -15,6 +15,7 @@
 #include <atomic>
 #include <functional>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -38,6 +39,29 @@ struct RunOptions {
   int repeat = 1;
 };
 
+// Nearest-rank percentiles (the value at rank ceil(p n) of the n sorted) of
+// changes between consecutive frames; count 0 where no two consecutive
+// frames had the value.
+struct ChangeStats {
+  long long count = 0;
+  double p50 = 0, p95 = 0, max = 0;
+};
+
+// How steady a drive over time was, as a controller and an operator feel
+// it: frames per drive state, how often the state flips, and how much the
+// steering moves from one frame to the next. Over the last kTimedFrames
+// frames of a longer run.
+struct DriveSteadiness {
+  long long frames = 0;
+  long long follow = 0, coast = 0, stop = 0;  // frames in each drive state
+  long long state_changes = 0;                // frames whose drive state differs from the frame's before
+  ChangeStats tracked_heading_change_deg;     // the tracked steering's heading
+  ChangeStats tracked_offset_change;          // its offset (a share of the image width)
+  ChangeStats frame_heading_change_deg;       // each frame's own lane's heading
+
+  double StateChangesPer100Frames() const { return frames > 0 ? 100.0 * state_changes / frames : 0; }
+};
+
 struct RunSummary {
   long long frames = 0;   // items seen
   long long ok = 0;       // lane found
@@ -54,6 +78,8 @@ struct RunSummary {
   // Over the last kTimedFrames frames (all of a shorter run): an endless
   // camera run keeps no more.
   StageTiming median;
+  // Runs over time (a video, a camera, files with tracking on); not stills.
+  std::optional<DriveSteadiness> steadiness;
 
   long long processed() const { return ok + no_lane; }
 };

@@ -12,9 +12,10 @@ agronav_library(agronav agronav
   pipeline/results.cpp
   pipeline/run_report.cpp
   pipeline/runner.cpp
+  pipeline/steadiness_meter.cpp
 )
 agronav_exact_arithmetic(pipeline/annotate.cpp pipeline/pipeline.cpp pipeline/pipeline_config.cpp pipeline/results.cpp
-                         pipeline/runner.cpp)
+                         pipeline/runner.cpp pipeline/steadiness_meter.cpp)
 target_link_libraries(agronav
   PUBLIC agronav_core
   PRIVATE nlohmann_json::nlohmann_json yaml-cpp fmt::fmt ${CMAKE_DL_LIBS})

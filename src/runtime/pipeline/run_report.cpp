@@ -116,6 +116,19 @@ void RunReport::Write(const std::string& path, const RunSummary& summary, const 
     page.AddSummary({{"stops begun", reasons.empty() ? "0" : fmt::format("{} ({})", stop_count, reasons)}});
   if (over_time_ && !points_.empty())
     page.AddSummary({{"duration", fmt::format("{:.1f} s", last_x_ - points_.front().x)}});
+  if (const auto& d = summary.steadiness; d && d->frames > 0) {
+    page.AddSummary({{"drive states", fmt::format("follow {}, coast {}, stop {}; {} changes ({:.1f} per 100 frames)",
+                                                  Percent(d->follow, d->frames), Percent(d->coast, d->frames),
+                                                  Percent(d->stop, d->frames), d->state_changes,
+                                                  d->StateChangesPer100Frames())}});
+    const ChangeStats& h = d->tracked_heading_change_deg;
+    const ChangeStats& f = d->frame_heading_change_deg;
+    if (h.count > 0)
+      page.AddSummary({{"heading change, frame to frame",
+                        fmt::format("tracked p50 {:.2f} / p95 {:.2f} / max {:.2f} deg; each frame's own p50 {:.2f} / "
+                                    "p95 {:.2f} deg",
+                                    h.p50, h.p95, h.max, f.p50, f.p95)}});
+  }
   if (summary.dropped || summary.no_frame_stops)
     page.AddSummary({{"camera", fmt::format("{} frames dropped for newer ones, {} silences", summary.dropped,
                                             summary.no_frame_stops)}});

@@ -18,6 +18,7 @@
 #include "agronav/video_writer.hpp"
 #include "recent_timings.hpp"
 #include "run_report.hpp"
+#include "steadiness_meter.hpp"
 
 namespace agronav {
 namespace fs = std::filesystem;
@@ -27,6 +28,10 @@ namespace {
 std::string PictureName(const std::string& source, long long index, std::map<std::string, int>& used) {
   const std::string stem = fs::path(source).stem().string();
   return used[stem]++ == 0 ? stem + ".jpg" : stem + "_" + std::to_string(index) + ".jpg";
+}
+
+nlohmann::json ChangeJson(const ChangeStats& c) {
+  return {{"count", c.count}, {"p50", c.p50}, {"p95", c.p95}, {"max", c.max}};
 }
 
 void WriteSummary(const RunSummary& s, const std::string& input, const Navigator& navigator, const std::string& dir) {
@@ -49,6 +54,16 @@ void WriteSummary(const RunSummary& s, const std::string& input, const Navigator
                        {{"segmentation", s.median.segmentation_ms},
                         {"lines", s.median.lines_ms},
                         {"total", s.median.total_ms}}}};
+  if (const auto& d = s.steadiness)
+    j["steadiness"] = {{"frames", d->frames},
+                       {"follow", d->follow},
+                       {"coast", d->coast},
+                       {"stop", d->stop},
+                       {"state_changes", d->state_changes},
+                       {"state_changes_per_100_frames", d->StateChangesPer100Frames()},
+                       {"tracked_heading_change_deg", ChangeJson(d->tracked_heading_change_deg)},
+                       {"tracked_offset_change", ChangeJson(d->tracked_offset_change)},
+                       {"frame_heading_change_deg", ChangeJson(d->frame_heading_change_deg)}};
   WriteTextAtomic((fs::path(dir) / "summary.json").string(), j.dump(2) + "\n");
 }
 
@@ -130,6 +145,7 @@ RunSummary RunOver(const std::function<std::unique_ptr<FrameSource>()>& open, co
   const double period = 1.0 / (source->Fps() > 0 ? source->Fps() : options.files_fps);
   const auto start = std::chrono::steady_clock::now();
   RunReport report(!stills && navigator.tracking());
+  SteadinessMeter steadiness(kTimedFrames);
 
   // The navigator's clock must move forward; a live camera's capture times
   // and the wall clock of its silences come from two sources.
@@ -157,6 +173,7 @@ RunSummary RunOver(const std::function<std::unique_ptr<FrameSource>()>& open, co
       const NavState missing = navigator.Missing(next_time(now));
       results.WriteLine(ResultRecordJson(input, -1, missing));
       report.AddMissing(missing);
+      steadiness.Add(missing);
       continue;
     }
     ++summary.frames;
@@ -172,6 +189,7 @@ RunSummary RunOver(const std::function<std::unique_ptr<FrameSource>()>& open, co
       const FrameResult& result = state.frame;
       (result.lane.status == LaneStatus::kOk ? summary.ok : summary.no_lane) += 1;
       timings.Add(result.timing);
+      if (!stills) steadiness.Add(state);
       results.WriteLine(ResultRecordJson(item.source, item.index, state));
       const bool report_picture = report.WantsPicture(state);
       cv::Mat picture;
@@ -192,6 +210,7 @@ RunSummary RunOver(const std::function<std::unique_ptr<FrameSource>()>& open, co
   if (video && video->Commit()) summary.annotated_path = video->path();
   else if (options.write_annotated && !video) summary.annotated_path = pictures.string();
   summary.median = timings.Medians();
+  if (!stills) summary.steadiness = steadiness.Result();
   summary.report_path = (dir / "report.html").string();
   report.Write(summary.report_path, summary, input, navigator);
   WriteSummary(summary, input, navigator, options.output_dir);

@@ -1,7 +1,9 @@
 #include "agronav/runner.hpp"
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
+#include <cmath>
 #include <filesystem>
 #include <thread>
 #include <fstream>
@@ -63,6 +65,7 @@ TEST(RunNavigator, DirectoryWithABadImageWritesEveryRecord) {
   EXPECT_EQ(summary.errors, 1);
   ASSERT_EQ(summary.error_messages.size(), 1u);
   EXPECT_THAT(summary.error_messages[0], HasSubstr("b.jpg"));
+  EXPECT_FALSE(summary.steadiness.has_value());  // stills: no drive over time
 
   const auto records = ReadRecords(dir + "/out/results.jsonl");
   ASSERT_EQ(records.size(), 3u);
@@ -189,7 +192,20 @@ TEST(RunNavigator, VideoGivesAnAnnotatedVideoAndStopsAtMaxFrames) {
   EXPECT_EQ(Occurrences(report, "data:image/jpeg;base64,"), 1);
   EXPECT_THAT(report, HasSubstr("<figcaption>Drive state</figcaption>"));
   EXPECT_THAT(report, HasSubstr("<th>lane found</th><td>4 (100.0%)</td>"));
+  EXPECT_THAT(report, HasSubstr("<th>drive states</th><td>follow 4 (100.0%), coast 0 (0.0%), stop 0 (0.0%); 0 changes"));
   EXPECT_FALSE(AnyPartialFile(dir + "/out"));
+  // The summary's steadiness is the records' own: the largest change of the tracked heading.
+  double largest = 0;
+  for (size_t i = 1; i < records.size(); ++i)
+    largest = std::max(largest, std::abs(records[i]["tracking"]["heading_deg"].get<double>() -
+                                         records[i - 1]["tracking"]["heading_deg"].get<double>()));
+  ASSERT_TRUE(summary.steadiness.has_value());
+  EXPECT_EQ(summary.steadiness->follow, 4);
+  EXPECT_EQ(summary.steadiness->tracked_heading_change_deg.count, 3);
+  EXPECT_NEAR(summary.steadiness->tracked_heading_change_deg.max, largest, 1e-3);  // records round to 0.001
+  const auto summary_json = nlohmann::json::parse(std::ifstream(dir + "/out/summary.json"));
+  EXPECT_EQ(summary_json["steadiness"]["state_changes"], 0);
+  EXPECT_EQ(summary_json["steadiness"]["tracked_heading_change_deg"]["count"], 3);
 }
 
 // A live camera that delivers frames, falls silent, then ends: its frames are
