@@ -35,6 +35,7 @@
 #include <string>
 
 #include "agronav/lane.hpp"
+#include "agronav/structure_rows.hpp"
 
 namespace agronav {
 
@@ -66,7 +67,7 @@ struct LaneTrackerOptions {
   // ("structure": crests and furrows, whose lines sit to a few hundredths of
   // the width; on the bare-ridge video one lane's width varies by a third
   // from frame to frame, a missed row still doubles it).
-  std::map<std::string, double> kind_width_tolerance = {{"structure", 0.45}};
+  std::map<std::string, double> kind_width_tolerance = {{kStructureLineSource, 0.45}};
   double WidthToleranceOf(const std::string& width_kind) const;
   // Lane hysteresis (the navigator's, which sees the lines): the lane last
   // followed is kept while the image's bottom centre lies within it or this

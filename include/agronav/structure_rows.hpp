@@ -22,6 +22,10 @@
 
 namespace agronav {
 
+// The name these rows go by: a frame's line source in its record, and the
+// tracker's width kind of the lanes between them.
+inline constexpr const char* kStructureLineSource = "structure";
+
 struct StructureRowOptions {
   // Where the horizon is in view and the ground is bare, rows are looked
   // for in the structure before the method's own lines (pipeline.hpp).

@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "agronav/error.hpp"
+#include "agronav/structure_rows.hpp"
 
 namespace agronav {
 namespace {
@@ -11,7 +12,7 @@ namespace {
 // kind's, but rows read in the ground's structure (crests, furrows) are a
 // kind of their own, placed less exactly than the network's.
 std::string WidthKind(const FrameResult& frame) {
-  return frame.line_source == "structure" ? "structure" : frame.line_kind;
+  return frame.line_source == kStructureLineSource ? kStructureLineSource : frame.line_kind;
 }
 
 // The frame's lane becomes `lane` (one the navigator chose among the frame's),

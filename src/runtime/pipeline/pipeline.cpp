@@ -219,7 +219,7 @@ std::vector<ScoredLine> Pipeline::LinesOf(const cv::Mat& bgr, const Segmentation
 // steering follow the curves of its two lines where both have one.
 void Pipeline::FollowRowCurves(FrameResult& result) const {
   // Rows of the structure have no vegetation to bend along.
-  if (!options_.curves.enabled || result.line_kind != "row" || result.line_source == "structure" || result.labels.empty())
+  if (!options_.curves.enabled || result.line_kind != "row" || result.line_source == kStructureLineSource || result.labels.empty())
     return;
   const cv::Mat vegetation = result.labels == adaptation::kVegetation;
   auto same = [](const Line& a, const Line& b) {
@@ -278,7 +278,7 @@ void Pipeline::ReadTheMapsAgain(const FusedAnalysis& analysis, ImageSize small, 
 void Pipeline::ReadTheStructure(const cv::Mat& analysed, const Line& horizon, FrameResult& result) const {
   FrameResult again = result;
   again.line_kind = "row";
-  again.line_source = "structure";
+  again.line_source = kStructureLineSource;
   LocateLane(DetectStructureRows(analysed, horizon, options_.structure_rows), {analysed.cols, analysed.rows}, again);
   if (again.lane.status == LaneStatus::kOk) result = std::move(again);
 }
