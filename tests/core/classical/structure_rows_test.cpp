@@ -83,7 +83,9 @@ TEST(StructureMask, MarksTheCrestsBelowTheHorizonOnly) {
   for (double crest = kFirstCrest; crest < kWidth; crest += kSpacing) {
     EXPECT_EQ(mask.at<std::uint8_t>(kHeight - 1, static_cast<int>(crest)), 255) << crest;
     const int furrow = static_cast<int>(crest + kSpacing / 2);
-    if (furrow < kWidth) EXPECT_EQ(mask.at<std::uint8_t>(kHeight - 1, furrow), 0) << furrow;
+    if (furrow < kWidth) {
+      EXPECT_EQ(mask.at<std::uint8_t>(kHeight - 1, furrow), 0) << furrow;
+    }
   }
   EXPECT_THROW(StructureMask(cv::Mat(), kLevelHorizon, {}), InputError);
 }

@@ -129,7 +129,9 @@ TEST(Navigator, KeepsItsLaneWhileTheCameraDriftsOverARow) {
       if (!s.frame.lane.steering) continue;
       if (i > 0) jump = std::max(jump, std::abs(s.frame.lane.steering->offset - previous));
       previous = s.frame.lane.steering->offset;
-      if (margin > 0) EXPECT_EQ(s.tracked.state, TrackState::kTracking) << i << " " << s.tracked.reason;
+      if (margin > 0) {
+        EXPECT_EQ(s.tracked.state, TrackState::kTracking) << i << " " << s.tracked.reason;
+      }
     }
     return jump;
   };
