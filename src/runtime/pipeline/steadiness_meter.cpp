@@ -11,19 +11,10 @@ SteadinessMeter::SteadinessMeter(size_t frames)
   assert(frames > 0);
 }
 
-void SteadinessMeter::Ring::Add(double value) {
-  if (values_.size() < size_) {
-    values_.push_back(value);
-    return;
-  }
-  values_[next_] = value;
-  next_ = (next_ + 1) % size_;
-}
-
-ChangeStats SteadinessMeter::Ring::Stats() const {
+ChangeStats SteadinessMeter::Stats(const Ring<double>& changes) {
   ChangeStats s;
-  if (values_.empty()) return s;
-  std::vector<double> sorted = values_;
+  if (changes.values().empty()) return s;
+  std::vector<double> sorted = changes.values();
   std::sort(sorted.begin(), sorted.end());
   const auto rank = [&](double p) {
     const size_t r = static_cast<size_t>(std::ceil(p * static_cast<double>(sorted.size())));
@@ -36,22 +27,14 @@ ChangeStats SteadinessMeter::Ring::Stats() const {
   return s;
 }
 
-void SteadinessMeter::AddChange(std::optional<double>& last, std::optional<double> now, Ring& changes) {
+void SteadinessMeter::AddChange(std::optional<double>& last, std::optional<double> now, Ring<double>& changes) {
   if (last && now) changes.Add(std::abs(*now - *last));
   last = now;
 }
 
 void SteadinessMeter::Add(const NavState& state) {
-  const bool changed = last_state_ && *last_state_ != state.state;
+  frames_.Add({state.state, last_state_ && *last_state_ != state.state});
   last_state_ = state.state;
-  if (states_.size() < frames_) {
-    states_.push_back(state.state);
-    changed_.push_back(changed);
-  } else {
-    states_[next_state_] = state.state;
-    changed_[next_state_] = changed;
-    next_state_ = (next_state_ + 1) % frames_;
-  }
   const auto& tracked = state.tracked.steering;
   const auto& frame = state.frame.lane.steering;
   AddChange(last_tracked_heading_, tracked ? std::optional<double>(tracked->heading_deg) : std::nullopt, tracked_heading_);
@@ -61,14 +44,14 @@ void SteadinessMeter::Add(const NavState& state) {
 
 DriveSteadiness SteadinessMeter::Result() const {
   DriveSteadiness d;
-  d.frames = static_cast<long long>(states_.size());
-  for (size_t i = 0; i < states_.size(); ++i) {
-    (states_[i] == DriveState::kFollow ? d.follow : states_[i] == DriveState::kCoast ? d.coast : d.stop) += 1;
-    d.state_changes += changed_[i];
+  d.frames = static_cast<long long>(frames_.values().size());
+  for (const Frame& f : frames_.values()) {
+    (f.state == DriveState::kFollow ? d.follow : f.state == DriveState::kCoast ? d.coast : d.stop) += 1;
+    d.state_changes += f.changed;
   }
-  d.tracked_heading_change_deg = tracked_heading_.Stats();
-  d.tracked_offset_change = tracked_offset_.Stats();
-  d.frame_heading_change_deg = frame_heading_.Stats();
+  d.tracked_heading_change_deg = Stats(tracked_heading_);
+  d.tracked_offset_change = Stats(tracked_offset_);
+  d.frame_heading_change_deg = Stats(frame_heading_);
   return d;
 }
 

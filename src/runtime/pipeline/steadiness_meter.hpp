@@ -19,28 +19,38 @@ class SteadinessMeter {
   DriveSteadiness Result() const;
 
  private:
-  // The last `size` values added.
+  // The last `size` values added, in no particular order.
+  template <typename T>
   class Ring {
    public:
     explicit Ring(size_t size) : size_(size) {}
-    void Add(double value);
-    ChangeStats Stats() const;
+    void Add(T value) {
+      if (values_.size() < size_) {
+        values_.push_back(value);
+        return;
+      }
+      values_[next_] = value;
+      next_ = (next_ + 1) % size_;
+    }
+    const std::vector<T>& values() const { return values_; }
 
    private:
     size_t size_, next_ = 0;
-    std::vector<double> values_;
+    std::vector<T> values_;
+  };
+  struct Frame {
+    DriveState state;
+    bool changed;  // the state differs from the frame's before
   };
 
+  static ChangeStats Stats(const Ring<double>& changes);
   // The change from the frame before, where both frames have the value.
-  static void AddChange(std::optional<double>& last, std::optional<double> now, Ring& changes);
+  static void AddChange(std::optional<double>& last, std::optional<double> now, Ring<double>& changes);
 
-  size_t frames_;
-  std::vector<DriveState> states_;  // a ring of the last frames' states
-  size_t next_state_ = 0;
+  Ring<Frame> frames_;
   std::optional<DriveState> last_state_;
-  std::vector<bool> changed_;       // beside states_: the state differs from the frame's before
   std::optional<double> last_tracked_heading_, last_tracked_offset_, last_frame_heading_;
-  Ring tracked_heading_, tracked_offset_, frame_heading_;
+  Ring<double> tracked_heading_, tracked_offset_, frame_heading_;
 };
 
 }  // namespace agronav
