@@ -19,6 +19,7 @@ add_executable(agronav_core_tests
   core/video_writer_test.cpp
   core/report/html_report_test.cpp
   core/classical/crop_rows_test.cpp
+  core/classical/row_lattice_test.cpp
   core/classical/structure_rows_test.cpp
   core/classical/excess_green_test.cpp
   core/classical/vanishing_point_test.cpp
@@ -87,6 +88,7 @@ add_executable(agronav_tests
   tools/export/torchscript_export_test.cpp
   tools/data/datasets_test.cpp
   tools/data/pseudo_label_test.cpp
+  tools/data/pseudo_rows_test.cpp
   tools/eval/evaluation_test.cpp
   tools/eval/metrics_test.cpp
   tools/synth/rendered_rows_test.cpp

@@ -17,7 +17,8 @@ struct PreviewFlags {
 };
 
 bool IsLineKind(const std::string& kind) {
-  return kind == "crdld" || kind == "sel" || kind == "nkl" || kind == "synth" || kind == "synth-rows";
+  return kind == "crdld" || kind == "sel" || kind == "nkl" || kind == "synth" || kind == "synth-rows" ||
+         kind == "pseudo-rows";
 }
 
 int Preview(const PreviewFlags& flags) {

@@ -20,6 +20,7 @@ agronav_library(agronav_core core
   classical/crop_rows.cpp
   classical/excess_green.cpp
   classical/structure_mask.cpp
+  classical/row_lattice.cpp
   classical/structure_rows.cpp
   classical/vanishing_point.cpp
   nav/ground_steering.cpp

@@ -9,6 +9,7 @@ agronav_library(agronav_tools tools
   data/line_formats.cpp
   data/paired_dataset.cpp
   data/pseudo_label.cpp
+  data/pseudo_rows.cpp
   data/segmentation_formats.cpp
   eval/centerline_metrics.cpp
   eval/eval_report.cpp

@@ -14,6 +14,7 @@
 //   nkl:data/lines/val                  <stem>.jpg + <stem>.txt "N x1 y1 x2 y2 ..."
 //   sel:../shared/data/sel-train:val    lines/NNNN.txt "x1, y1, x2, y2, W, H"; val: id % 10 == 0
 //   crdld:../shared/data/crdld-train:val  row masks -> row lines; val: id % 10 == 7
+//   pseudo-rows:adapt/pseudo:train      `agronav pseudo-label --rows`: rows/ (NKL), labels/, the trusted frames
 #pragma once
 
 #include <memory>
@@ -95,6 +96,8 @@ std::vector<PaletteEntry> ParseCvatLabelmap(const std::string& path);
 // The DHT/NKL line annotation: one line "N x1 y1 x2 y2 ..." (pixels);
 // endpoints are clamped to the image as the reference does.
 std::vector<Line> ReadNklLines(const std::string& path, ImageSize size);
+// The same annotation's text for `lines` (two decimals, a newline at the end).
+std::string NklLinesText(const std::vector<Line>& lines);
 
 // The SEL annotation: per row "x1, y1, x2, y2, W, H"; scaled to `size`.
 std::vector<Line> ReadSelLines(const std::string& path, ImageSize size);

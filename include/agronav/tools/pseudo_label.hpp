@@ -16,6 +16,8 @@
 
 #include <opencv2/core.hpp>
 
+#include "agronav/fused_model.hpp"
+#include "agronav/row_lattice.hpp"
 #include "agronav/segmenter.hpp"
 
 namespace agronav {
@@ -59,5 +61,66 @@ struct PseudoLabelReport {
 // Labels every image of `images_dir` with the teacher.
 PseudoLabelReport PseudoLabel(const LearnedSegmenter& teacher, const std::string& images_dir,
                               const PseudoLabelOptions& options);
+
+// ---- rows and classes from a fused teacher ----
+//
+//   agronav pseudo-label --rows --model teacher.agronav --images frames/|drive.mp4 --out pseudo/
+//
+// The teacher is made stronger by what one look does not have: its rows at a
+// permissive threshold on the frame and on the mirrored frame (test-time
+// augmentation), the classical rows of its vegetation mask (green rows) and
+// of the ground's structure (bare ridges, where the horizon is in view), are
+// one field's rows only where they make a lattice (one vanishing point, one
+// spacing: row_lattice.hpp), which also fills a row missed between two seen
+// ones; its classes are kept where both looks agree.
+// A frame is trusted when enough rows are seen and the lattice explains most
+// of the candidates' score: the rule is fixed here, not tuned per field.
+// Writes pseudo/images, rows (NKL), labels (adaptation ids, 255 unsure),
+// splits/train.txt (the trusted frames: `pseudo-rows:pseudo:train` for
+// `agronav train fused`), records.jsonl (every frame: its rows, the
+// decision and why, in the results.jsonl form `agronav eval lines
+// --predictions` reads) and contact_sheet.jpg.
+
+struct RowPseudoLabelOptions {
+  double candidate_threshold = 0.05;  // Hough probability of a candidate row (the pipeline's is 0.2)
+  bool mirror = true;                  // also look at the mirrored frame
+  bool vegetation_rows = true;         // candidates from the vegetation mask (classical.hpp)
+  bool structure_rows = true;          // candidates from the ground's structure (structure_rows.hpp)
+  RowLatticeOptions lattice;
+  int min_seen_rows = 3;               // rows the teacher saw on the lattice
+  double min_explained_share = 0.7;    // of the candidates' score, on the lattice's rows
+  int every = 1;                       // every Nth frame of the input
+  std::string output_dir = "pseudo";
+  bool show_progress = true;
+  void Validate() const;
+};
+
+struct RowPseudoLabel {
+  bool kept = false;
+  std::string reason;                // why not, when !kept
+  std::vector<ScoredLine> rows;      // the lattice's rows (filled ones with score 0), when kept
+  RowLattice lattice;
+  cv::Mat labels;                    // adaptation ids, 255 where the looks disagree
+};
+
+// The decision on one frame's candidate rows (frame pixels) of an image of `size`.
+RowPseudoLabel TrustRows(const std::vector<ScoredLine>& candidates, ImageSize size,
+                         const RowPseudoLabelOptions& options);
+
+// The teacher's rows and classes of one frame.
+RowPseudoLabel PseudoLabelFrame(const FusedModel& teacher, const cv::Mat& frame_bgr,
+                                const RowPseudoLabelOptions& options);
+
+struct RowPseudoLabelReport {
+  int frames = 0;  // looked at
+  int kept = 0;
+  int rows_seen = 0, rows_filled = 0;  // over the kept frames
+  std::string records;
+  std::string contact_sheet;
+};
+
+// Labels every `every`-th frame of `input` (a folder of images or a video).
+RowPseudoLabelReport PseudoLabelRows(const FusedModel& teacher, const std::string& input,
+                                     const RowPseudoLabelOptions& options);
 
 }  // namespace agronav

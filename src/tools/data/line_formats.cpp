@@ -5,6 +5,7 @@
 #include <fstream>
 #include <sstream>
 
+#include <fmt/format.h>
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
@@ -18,6 +19,12 @@
 namespace agronav {
 namespace fs = std::filesystem;
 using data::FilePair;
+
+std::string NklLinesText(const std::vector<Line>& lines) {
+  std::string text = std::to_string(lines.size());
+  for (const Line& l : lines) text += fmt::format(" {:.2f} {:.2f} {:.2f} {:.2f}", l.p1.x, l.p1.y, l.p2.x, l.p2.y);
+  return text + "\n";
+}
 
 std::vector<Line> ReadNklLines(const std::string& path, ImageSize size) {
   std::ifstream in(path);
@@ -195,15 +202,35 @@ std::unique_ptr<LineDataset> Synth(const DatasetSpec& spec, const std::string& s
   return std::make_unique<PairedLineDataset>(SpecName(spec), kind, std::move(pairs), ReadNklLines, centerline, labels);
 }
 
+// `agronav pseudo-label --rows` output: images/, rows/ (NKL), labels/ in
+// adaptation ids (255 where the teacher was unsure), splits/train.txt the
+// frames it trusted.
+std::unique_ptr<LineDataset> PseudoRows(const DatasetSpec& spec) {
+  RequireDirectory(spec.path + "/rows", "pseudo-labelled rows");
+  const std::string split = spec.split.empty() ? "" : spec.path + "/splits/" + spec.split + ".txt";
+  std::vector<FilePair> pairs = PairSplit(split, spec.path + "/rows", ".txt", spec.path + "/images");
+  const std::string label_dir = spec.path + "/labels";
+  auto labels = [label_dir](const FilePair& pair, ImageSize size) {
+    const std::string path = label_dir + "/" + pair.id + ".png";
+    const cv::Mat raw = ReadLabelImage(path);
+    if (raw.cols != size.width || raw.rows != size.height)
+      throw InputError(path + ": class mask must be at its image's size");
+    return raw;
+  };
+  return std::make_unique<PairedLineDataset>(SpecName(spec), "row", std::move(pairs), ReadNklLines,
+                                             data::CenterlineDecoder{}, labels);
+}
+
 }  // namespace
 
 std::unique_ptr<LineDataset> OpenLineFormat(const DatasetSpec& spec) {
   if (spec.kind == "synth") return Synth(spec, "boundaries", "boundary");
   if (spec.kind == "synth-rows") return Synth(spec, "rows", "row");
+  if (spec.kind == "pseudo-rows") return PseudoRows(spec);
   if (spec.kind == "nkl") return Nkl(spec);
   if (spec.kind == "sel") return Sel(spec);
   if (spec.kind == "crdld") return Crdld(spec);
-  throw ConfigError("unknown line data set kind '" + spec.kind + "' (nkl, sel, crdld, synth, synth-rows)");
+  throw ConfigError("unknown line data set kind '" + spec.kind + "' (nkl, sel, crdld, synth, synth-rows, pseudo-rows)");
 }
 
 }  // namespace data

@@ -12,6 +12,7 @@
 #include "agronav/error.hpp"
 #include "agronav/image_io.hpp"
 #include "agronav/progress.hpp"
+#include "agronav/tools/datasets.hpp"
 #include "agronav/tools/synth.hpp"
 #include "agronav/tools/texture_bank.hpp"
 #include "agronav/video_writer.hpp"
@@ -25,12 +26,6 @@ namespace {
 const char* kLooks[] = {"dense", "bushy", "sparse"};
 const char* kSoils[] = {"dry", "wet", "sandy", "clay"};
 const char* kObjects[] = {"human", "vehicle", "building", "fence"};
-
-std::string NklText(const std::vector<Line>& lines) {
-  std::string text = std::to_string(lines.size());
-  for (const Line& l : lines) text += fmt::format(" {:.2f} {:.2f} {:.2f} {:.2f}", l.p1.x, l.p1.y, l.p2.x, l.p2.y);
-  return text + "\n";
-}
 
 json LineJson(const Line& l) { return {{"x1", l.p1.x}, {"y1", l.p1.y}, {"x2", l.p2.x}, {"y2", l.p2.y}}; }
 
@@ -158,9 +153,9 @@ int WriteSynthDataset(const SynthOptions& o) {
     WriteImageAtomic((dir / "images" / (stem + ".jpg")).string(), field.image);
     WriteImageAtomic((dir / "labels" / (stem + ".png")).string(), field.labels);
     WriteTextAtomic((dir / "boundaries" / (stem + ".txt")).string(),
-                    NklText(field.truth.lane_visible ? std::vector<Line>{field.truth.lane.left, field.truth.lane.right}
+                    NklLinesText(field.truth.lane_visible ? std::vector<Line>{field.truth.lane.left, field.truth.lane.right}
                                                      : std::vector<Line>{}));
-    WriteTextAtomic((dir / "rows" / (stem + ".txt")).string(), NklText(field.truth.row_lines));
+    WriteTextAtomic((dir / "rows" / (stem + ".txt")).string(), NklLinesText(field.truth.row_lines));
     json truth = TruthJson(scene, field.truth, seed, o.preset);
     if (o.sequence) truth["frame"] = i;
     WriteTextAtomic(truth_path.string(), truth.dump(1) + "\n");

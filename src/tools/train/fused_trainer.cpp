@@ -103,7 +103,7 @@ SourceSet PrepareSource(const FusedTrainSource& source, int max_side, bool show_
       s.lines[FusedLineKindIndex("row")] = r.lines;
       return s;
     });
-  } else if (spec.kind == "crdld" || spec.kind == "synth-rows") {
+  } else if (spec.kind == "crdld" || spec.kind == "synth-rows" || spec.kind == "pseudo-rows") {
     const auto data = OpenLineDataset(spec);
     add(data->size(), [&](size_t i) {
       FusedSample s = FromLineSample(data->Get(i), data->line_kind());

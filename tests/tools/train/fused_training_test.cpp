@@ -6,10 +6,12 @@
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
+#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "agronav/error.hpp"
 #include "agronav/fused_model.hpp"
+#include "agronav/tools/datasets.hpp"
 #include "agronav/tools/synth.hpp"
 #include "core/random.hpp"
 #include "models/fused/fused_model_file.hpp"
@@ -200,6 +202,37 @@ TEST(TrainFused, ExcessGreenPseudoLabelsGiveARowSetClasses) {
   } catch (const ConfigError& e) {
     EXPECT_THAT(e.what(), HasSubstr("pseudo_labels"));
   }
+}
+
+// A pseudo-labelled set (agronav pseudo-label --rows) supervises its rows
+// and the classes its teacher was sure of; 255 adds nothing.
+TEST(TrainFused, PseudoLabelledRowsTrainWithTheClassesTheTeacherWasSureOf) {
+  const std::string dir = test::ScratchDir();
+  auto write_set = [&](const std::string& name, int label) {
+    const std::string set = dir + "/" + name;
+    for (const char* sub : {"images", "rows", "labels", "splits"}) fs::create_directories(set + "/" + sub);
+    std::string split;
+    for (int i = 0; i < 3; ++i) {
+      const std::string id = "f" + std::to_string(i);
+      cv::Mat image(64, 96, CV_8UC3, cv::Scalar(40, 90 + 20 * i, 60));
+      cv::line(image, {30, 63}, {48, 0}, cv::Scalar(30, 200, 40), 4);
+      cv::imwrite(set + "/images/" + id + ".jpg", image);
+      std::ofstream(set + "/rows/" + id + ".txt") << NklLinesText({{{30, 63}, {48, 0}}});
+      cv::imwrite(set + "/labels/" + id + ".png", cv::Mat(64, 96, CV_8UC1, cv::Scalar(label)));
+      split += id + "\n";
+    }
+    std::ofstream(set + "/splits/train.txt") << split;
+    return "pseudo-rows:" + set + ":train";
+  };
+  FusedTrainConfig c = TinyConfig(SynthFields(dir + "/synth", 12), dir + "/unsure", 2);
+  c.sources = {{write_set("unsure", 255), 1.0, ""}};
+  TrainRun quiet;
+  quiet.show_progress = false;
+  EXPECT_EQ(TrainFused(c, quiet).iterations, 2);
+  c.sources = {{write_set("sure", adaptation::kSoil), 1.0, ""}};
+  c.output_dir = dir + "/sure";
+  EXPECT_EQ(TrainFused(c, quiet).iterations, 2);
+  EXPECT_GT(LastLoss(dir + "/sure") - LastLoss(dir + "/unsure"), 1.0);
 }
 
 // With a vanishing learning rate a further stage keeps the weights it
