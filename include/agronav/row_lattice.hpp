@@ -31,6 +31,13 @@ struct RowLatticeOptions {
   // A candidate lies on a lattice row when its crossing of the bottom row is
   // within this share of the spacing.
   double tolerance = 0.15;
+  // ... or, for a row leaning far from the vertical, within the distance a
+  // turn of this many degrees moves its crossing: a detector places a line's
+  // angle to about a degree, and there that moves the crossing of a row near
+  // the horizon by more than the spacing. Where that reaches half the
+  // spacing the lattice cannot tell which row a candidate is on: it counts
+  // neither for the lattice nor against it.
+  double angle_precision_deg = 1.0;
   // A lattice scores the candidates' score it explains less this share of
   // the mean candidate's score for each row between its outermost seen rows
   // that no candidate lies on: half the true spacing (or any fraction)
@@ -53,8 +60,9 @@ struct RowLattice {
   std::optional<Point> vanishing_point;  // finite point; nothing when the rows are parallel
   double spacing = 0;  // between neighbouring rows' crossings of the bottom row, in pixels
   std::vector<LatticeRow> rows;  // left to right at the bottom row
-  // The share of all candidates' score on the lattice's rows: 1 when every
-  // candidate is explained; low when strong lines disagree with it.
+  // The share of the candidates' score on the lattice's rows (of those it
+  // can place): 1 when every candidate is explained; low when strong lines
+  // disagree with it.
   double explained_share = 0;
   int seen() const;
   int filled() const { return static_cast<int>(rows.size()) - seen(); }

@@ -72,7 +72,9 @@ PseudoLabelReport PseudoLabel(const LearnedSegmenter& teacher, const std::string
 // of the ground's structure (bare ridges, where the horizon is in view), are
 // one field's rows only where they make a lattice (one vanishing point, one
 // spacing: row_lattice.hpp), which also fills a row missed between two seen
-// ones; its classes are kept where both looks agree.
+// ones; its classes are kept where both looks agree. Each look is judged on
+// its own (a look that sees nothing of the field does not veto one that
+// does); looks trusted apart are merged where their lattices agree.
 // A frame is trusted when enough rows are seen and the lattice explains most
 // of the candidates' score: the rule is fixed here, not tuned per field.
 // Writes pseudo/images, rows (NKL), labels (adaptation ids, 255 unsure),
@@ -100,6 +102,7 @@ struct RowPseudoLabel {
   std::string reason;                // why not, when !kept
   std::vector<ScoredLine> rows;      // the lattice's rows (filled ones with score 0), when kept
   RowLattice lattice;
+  std::vector<std::string> looks;    // the looks whose rows these are: network, vegetation, structure
   cv::Mat labels;                    // adaptation ids, 255 where the looks disagree
 };
 
@@ -107,7 +110,20 @@ struct RowPseudoLabel {
 RowPseudoLabel TrustRows(const std::vector<ScoredLine>& candidates, ImageSize size,
                          const RowPseudoLabelOptions& options);
 
-// The teacher's rows and classes of one frame.
+// One look's candidate rows (frame pixels, any score scale).
+struct RowLook {
+  std::string name;
+  std::vector<ScoredLine> lines;
+};
+
+// The decision on several looks at one frame: each look's own lattice
+// (TrustRows, its lines' scores scaled to its best); the looks trusted on
+// their own, merged where they make one lattice together, else the one that
+// sees the most rows; refused with every look's reason.
+RowPseudoLabel TrustLooks(const std::vector<RowLook>& looks, ImageSize size, const RowPseudoLabelOptions& options);
+
+// The teacher's rows and classes of one frame (looks: the network's on the
+// frame and its mirror image, and the classical vegetation and structure rows).
 RowPseudoLabel PseudoLabelFrame(const FusedModel& teacher, const cv::Mat& frame_bgr,
                                 const RowPseudoLabelOptions& options);
 

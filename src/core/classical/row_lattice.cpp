@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <map>
+#include <optional>
 #include <set>
 
 #include <fmt/format.h>
@@ -12,36 +13,53 @@
 namespace agronav {
 namespace {
 
-// A candidate as the lattice sees it: where it crosses the bottom row.
+// A candidate as the lattice sees it: where it crosses the bottom row, and
+// how far a turn of the detector's angular precision about the middle of
+// its part below the vanishing point moves that crossing (the further a row
+// leans from the vertical, the more).
 struct Crossing {
   double u = 0;
   double weight = 0;
+  double slack = 0;
 };
 
 struct Phase {
   double spacing = 0, phase = 0, score = 0;
 };
 
-// The distance of u to the nearest row of the lattice (spacing, phase) and that row's index.
-std::pair<double, long> NearestRow(double u, double spacing, double phase) {
-  const long k = std::lround((u - phase) / spacing);
-  return {std::abs(u - (phase + k * spacing)), k};
+struct OnRow {
+  long k = 0;              // the lattice row
+  double closeness = 0;    // 1 on the row, falling to 0 at the tolerance
+};
+
+// Can the lattice tell which of its rows the candidate is on? Not where its
+// slack reaches half the spacing: it is then neither for nor against one.
+bool Placeable(const Crossing& c, double spacing, double tolerance) {
+  return std::max(tolerance * spacing, c.slack) < 0.5 * spacing;
 }
 
-// The lattice's score: the candidates' score it explains (a triangular
-// kernel of the distance to the nearest row, in shares of the tolerance)
-// less `empty_cost` for each row between its outermost seen rows that no
-// candidate lies on: a narrower lattice explains as much but invents rows.
+std::optional<OnRow> RowOf(const Crossing& c, double spacing, double phase, double tolerance) {
+  if (!Placeable(c, spacing, tolerance)) return std::nullopt;
+  const double allowed = std::max(tolerance * spacing, c.slack);
+  const long k = std::lround((c.u - phase) / spacing);
+  const double distance = std::abs(c.u - (phase + k * spacing));
+  if (distance >= allowed) return std::nullopt;
+  return OnRow{k, 1.0 - distance / allowed};
+}
+
+// The lattice's score: the candidates' score it explains (weighed by their
+// closeness to a row) less `empty_cost` for each row between its outermost
+// seen rows that no candidate lies on: a narrower lattice explains as much
+// but invents rows.
 double LatticeScore(const std::vector<Crossing>& crossings, double spacing, double phase, double tolerance,
                     double empty_cost) {
   double score = 0;
   std::set<long> seen;
-  for (const Crossing& c : crossings) {
-    const auto [distance, k] = NearestRow(c.u, spacing, phase);
-    if (distance >= tolerance * spacing) continue;
-    score += c.weight * (1.0 - distance / (tolerance * spacing));
-    seen.insert(k);
-  }
+  for (const Crossing& c : crossings)
+    if (const auto on = RowOf(c, spacing, phase, tolerance)) {
+      score += c.weight * on->closeness;
+      seen.insert(on->k);
+    }
   if (seen.empty()) return 0;
   const long rows = *seen.rbegin() - *seen.begin() + 1;
   return score - empty_cost * static_cast<double>(rows - static_cast<long>(seen.size()));
@@ -63,9 +81,10 @@ Phase BestPhase(const std::vector<Crossing>& crossings, double spacing, double t
 Phase Refine(const std::vector<Crossing>& crossings, Phase p, double tolerance, double empty_cost) {
   double sw = 0, sk = 0, su = 0, skk = 0, sku = 0;
   for (const Crossing& c : crossings) {
-    const auto [distance, k] = NearestRow(c.u, p.spacing, p.phase);
-    if (distance >= tolerance * p.spacing) continue;
-    sw += c.weight, sk += c.weight * k, su += c.weight * c.u, skk += c.weight * k * k, sku += c.weight * k * c.u;
+    const auto on = RowOf(c, p.spacing, p.phase, tolerance);
+    if (!on) continue;
+    const double w = c.weight, k = static_cast<double>(on->k);
+    sw += w, sk += w * k, su += w * c.u, skk += w * k * k, sku += w * k * c.u;
   }
   const double det = sw * skk - sk * sk;
   if (sw <= 0 || det <= 1e-9 * sw * sw) return p;
@@ -99,6 +118,8 @@ void RowLatticeOptions::Validate() const {
     throw ConfigError(fmt::format("row_lattice.max_spacing_fraction = {}: must be at most 4", max_spacing_fraction));
   if (!(tolerance > 0 && tolerance < 0.5))
     throw ConfigError(fmt::format("row_lattice.tolerance = {}: must be in (0, 0.5)", tolerance));
+  if (!(angle_precision_deg >= 0 && angle_precision_deg < 10))
+    throw ConfigError(fmt::format("row_lattice.angle_precision_deg = {}: must be in [0, 10)", angle_precision_deg));
   if (!(empty_row_cost >= 0))
     throw ConfigError(fmt::format("row_lattice.empty_row_cost = {}: must be >= 0", empty_row_cost));
 }
@@ -115,9 +136,17 @@ RowLattice FitRowLattice(const std::vector<ScoredLine>& candidates, ImageSize si
     return lattice;
   }
   const double bottom = size.height - 1;
+  // Half the height of the rows' part of the image: where a detector's turn is centred.
+  const double lever = 0.5 * (bottom - (fit.point ? std::max(0.0, fit.point->y) : 0.0));
+  const double precision = options.angle_precision_deg * M_PI / 180;
   std::vector<Crossing> crossings;
-  for (const ScoredLine& l : fit.lines)
-    if (const auto u = XAtRow(l.line, bottom); u && l.score > 0) crossings.push_back({*u, l.score});
+  for (const ScoredLine& l : fit.lines) {
+    const auto u = XAtRow(l.line, bottom);
+    const auto u_above = XAtRow(l.line, bottom - 1);
+    if (!u || !u_above || !(l.score > 0)) continue;
+    const double lean = *u - *u_above;  // tan of the angle from the vertical
+    crossings.push_back({*u, l.score, lever * precision * (1 + lean * lean)});
+  }
   double total = 0;
   for (const ScoredLine& l : candidates) total += std::max(0.0, l.score);
   if (crossings.size() < 2 || total <= 0) {
@@ -146,12 +175,16 @@ RowLattice FitRowLattice(const std::vector<ScoredLine>& candidates, ImageSize si
 
   // Rows from the leftmost to the rightmost candidate on the lattice.
   std::map<long, std::pair<double, double>> seen;  // row -> (summed weight, weighted sum of u)
-  double explained = 0;
+  double explained = 0, unplaceable = 0;
   for (const Crossing& c : crossings) {
-    const auto [distance, k] = NearestRow(c.u, chosen.spacing, chosen.phase);
-    if (distance >= tolerance * chosen.spacing) continue;
-    seen[k].first += c.weight;
-    seen[k].second += c.weight * c.u;
+    if (!Placeable(c, chosen.spacing, tolerance)) {
+      unplaceable += c.weight;
+      continue;
+    }
+    const auto on = RowOf(c, chosen.spacing, chosen.phase, tolerance);
+    if (!on) continue;
+    seen[on->k].first += c.weight;
+    seen[on->k].second += c.weight * c.u;
     explained += c.weight;
   }
   if (seen.size() < 2) {
@@ -171,7 +204,7 @@ RowLattice FitRowLattice(const std::vector<ScoredLine>& candidates, ImageSize si
   if (!lattice.found) lattice.reason = "fewer than two seen rows in view";
   lattice.vanishing_point = fit.point;
   lattice.spacing = chosen.spacing;
-  lattice.explained_share = explained / total;
+  lattice.explained_share = total > unplaceable ? explained / (total - unplaceable) : 0;
   return lattice;
 }
 

@@ -2,6 +2,7 @@
 #include <filesystem>
 
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 #include <nlohmann/json.hpp>
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
@@ -36,6 +37,7 @@ json RecordJson(const std::string& source, long long frame, const RowPseudoLabel
                      {"score", l.score}});
   json record = {{"source", source}, {"frame", frame}, {"status", p.kept ? "ok" : "no_lane"},
                  {"reason", p.reason}, {"lines", lines}, {"steering", nullptr}};
+  if (p.kept) record["looks"] = p.looks;
   if (p.lattice.found) {
     record["rows_seen"] = p.lattice.seen();
     record["rows_filled"] = p.lattice.filled();
@@ -44,18 +46,16 @@ json RecordJson(const std::string& source, long long frame, const RowPseudoLabel
   return record;
 }
 
-// Each source's lines weighed by its own best (network probabilities and
-// classical contrasts are on other scales): every source's strongest line
-// counts 1.
-void AddCandidates(std::vector<ScoredLine> lines, std::vector<ScoredLine>& candidates) {
+// A look's lines weighed by its own best (network probabilities and
+// classical contrasts are on other scales): its strongest line counts 1.
+std::vector<ScoredLine> Normalized(std::vector<ScoredLine> lines) {
   double best = 0;
   for (const ScoredLine& l : lines) best = std::max(best, l.score);
-  if (!(best > 0)) return;
   for (ScoredLine& l : lines) {
-    l.score /= best;
+    l.score = best > 0 ? l.score / best : 0;
     l.points.clear();  // the lattice is of straight rows
-    candidates.push_back(std::move(l));
   }
+  return lines;
 }
 
 // The frame with its labels, seen rows green and filled rows yellow.
@@ -98,6 +98,40 @@ RowPseudoLabel TrustRows(const std::vector<ScoredLine>& candidates, ImageSize si
   return p;
 }
 
+RowPseudoLabel TrustLooks(const std::vector<RowLook>& looks, ImageSize size, const RowPseudoLabelOptions& options) {
+  std::vector<RowPseudoLabel> trusted;
+  std::vector<std::string> names, refusals;
+  std::vector<ScoredLine> merged;
+  for (const RowLook& look : looks) {
+    const std::vector<ScoredLine> lines = Normalized(look.lines);
+    RowPseudoLabel p = TrustRows(lines, size, options);
+    if (!p.kept) {
+      refusals.push_back(look.name + ": " + (lines.empty() ? std::string("no rows") : p.reason));
+      continue;
+    }
+    p.looks = {look.name};
+    trusted.push_back(std::move(p));
+    names.push_back(look.name);
+    merged.insert(merged.end(), lines.begin(), lines.end());
+  }
+  if (trusted.empty()) {
+    RowPseudoLabel p;
+    p.reason = fmt::format("{}", fmt::join(refusals, "; "));
+    return p;
+  }
+  if (trusted.size() > 1) {
+    RowPseudoLabel together = TrustRows(merged, size, options);
+    if (together.kept) {
+      together.looks = names;
+      return together;
+    }
+  }
+  // One look, or looks whose lattices differ: the one that sees the most rows.
+  return *std::max_element(trusted.begin(), trusted.end(), [](const RowPseudoLabel& a, const RowPseudoLabel& b) {
+    return a.lattice.seen() < b.lattice.seen();
+  });
+}
+
 RowPseudoLabel PseudoLabelFrame(const FusedModel& teacher, const cv::Mat& frame_bgr,
                                 const RowPseudoLabelOptions& options) {
   const ImageSize size{frame_bgr.cols, frame_bgr.rows};
@@ -116,13 +150,14 @@ RowPseudoLabel PseudoLabelFrame(const FusedModel& teacher, const cv::Mat& frame_
     cv::flip(second.labels, back, 1);
     labels.setTo(kIgnoreLabel, labels != back);
   }
-  std::vector<ScoredLine> candidates;
-  AddCandidates(std::move(network), candidates);
-  if (options.vegetation_rows) AddCandidates(DetectCropRows(look.labels == adaptation::kVegetation, {}), candidates);
-  if (options.structure_rows)
-    if (const auto horizon = EstimateHorizon(look.labels, {}))
-      AddCandidates(DetectStructureRows(frame_bgr, *horizon, {}), candidates);
-  RowPseudoLabel p = TrustRows(candidates, size, options);
+  // Lines at or above the horizon (the field's edge, a tree line) are never rows.
+  const std::optional<Line> horizon = EstimateHorizon(look.labels, {});
+  std::vector<RowLook> looks = {{"network", KeepLinesBelowHorizon(network, horizon, size, {})}};
+  if (options.vegetation_rows)
+    looks.push_back({"vegetation", KeepLinesBelowHorizon(DetectCropRows(look.labels == adaptation::kVegetation, {}),
+                                                         horizon, size, {})});
+  if (options.structure_rows && horizon) looks.push_back({"structure", DetectStructureRows(frame_bgr, *horizon, {})});
+  RowPseudoLabel p = TrustLooks(looks, size, options);
   p.labels = labels;
   return p;
 }

@@ -89,6 +89,25 @@ TEST(RowLattice, ALineBetweenTheRowsLowersTheExplainedShare) {
   EXPECT_NEAR(crossed.explained_share, 0.8, 1e-9);
 }
 
+// A row leaning far from the vertical crosses the bottom row far outside the
+// image, where a degree of its angle moves the crossing by more than half
+// the spacing: the lattice cannot place it, and it counts neither way.
+TEST(RowLattice, ARowNearTheHorizonCountsNeitherForNorAgainst) {
+  std::vector<ScoredLine> lines = FieldWithAMissedRow();
+  // Through the point, crossing the bottom row 60 px off the lattice's row at
+  // -1480: a degree moves it by 169.5 px x (pi / 180) x (1 + 5.49^2) = 92 px.
+  lines.push_back(Through({320, 20}, {-1540, kBottom}, 0.5));
+  const RowLattice lattice = FitRowLattice(lines, kSize, {});
+  ASSERT_TRUE(lattice.found);
+  EXPECT_NEAR(lattice.spacing, 150, 1e-6);
+  EXPECT_EQ(lattice.rows.size(), 5u);
+  EXPECT_NEAR(lattice.explained_share, 1.0, 1e-12);
+  // Measured in crossings alone it is a line off the lattice.
+  RowLatticeOptions exact;
+  exact.angle_precision_deg = 0;
+  EXPECT_NEAR(FitRowLattice(lines, kSize, exact).explained_share, 2.0 / 2.5, 1e-9);
+}
+
 // From above the rows are parallel: the lattice places them along their
 // common direction.
 TEST(RowLattice, ParallelRowsOfAnAerialView) {
@@ -127,6 +146,9 @@ TEST(RowLattice, OptionsOutOfRangeAreRefused) {
   EXPECT_THROW(o.Validate(), ConfigError);
   o = {};
   o.empty_row_cost = -1;
+  EXPECT_THROW(o.Validate(), ConfigError);
+  o = {};
+  o.angle_precision_deg = 10;
   EXPECT_THROW(o.Validate(), ConfigError);
   o = {};
   o.vanishing_point.tolerance_deg = 0;

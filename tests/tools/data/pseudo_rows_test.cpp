@@ -111,6 +111,33 @@ TEST(TrustRows, TooFewRowsOrALatticeThatExplainsTooLittleIsRefused) {
   EXPECT_NE(doubtful.reason.find("explains 0.47"), std::string::npos) << doubtful.reason;
 }
 
+// Each look is judged on its own: one that sees nothing of the field (lines
+// across the rows) does not veto one that sees its lattice; two that agree
+// make one lattice together.
+TEST(TrustLooks, ALookThatSeesNothingDoesNotVetoOneThatSeesTheField) {
+  const std::vector<ScoredLine> field = {Row(20, 0.5), Row(90, 0.6), Row(230, 0.4), Row(300, 0.5)};
+  const std::vector<ScoredLine> across = {{*ClipToImage({{0, 60}, {319, 200}}, kSize), 0.9, {}},
+                                          {*ClipToImage({{0, 200}, {319, 90}}, kSize), 0.8, {}},
+                                          {*ClipToImage({{0, 130}, {319, 150}}, kSize), 0.7, {}}};
+  const RowPseudoLabel p = TrustLooks({{"network", across}, {"structure", field}}, kSize, TeacherOnly());
+  ASSERT_TRUE(p.kept) << p.reason;
+  EXPECT_EQ(p.looks, std::vector<std::string>{"structure"});
+  EXPECT_EQ(p.rows.size(), 5u);
+  // The same rows from two looks, on other score scales: one lattice, both looks.
+  std::vector<ScoredLine> contrasts = {Row(20, 12), Row(160, 30), Row(300, 6)};
+  const RowPseudoLabel both = TrustLooks({{"network", field}, {"vegetation", contrasts}}, kSize, TeacherOnly());
+  ASSERT_TRUE(both.kept) << both.reason;
+  EXPECT_EQ(both.looks, (std::vector<std::string>{"network", "vegetation"}));
+  EXPECT_EQ(both.lattice.filled(), 0);  // the row at 160 the network missed, the vegetation saw
+  ASSERT_EQ(both.rows.size(), 5u);
+  EXPECT_NEAR(both.rows[2].score, 1.0, 1e-12);  // 30 of the vegetation's best 30
+  // Nothing trusted: every look's reason.
+  const RowPseudoLabel none = TrustLooks({{"network", across}, {"structure", {}}}, kSize, TeacherOnly());
+  EXPECT_FALSE(none.kept);
+  EXPECT_NE(none.reason.find("network: "), std::string::npos) << none.reason;
+  EXPECT_NE(none.reason.find("structure: no rows"), std::string::npos) << none.reason;
+}
+
 // The mirrored look's rows come back mirrored and count as the frame's; its
 // classes are kept where both looks agree.
 TEST(PseudoLabelFrame, TheMirroredLookAddsItsRowsAndUnsureClassesAreIgnored) {
