@@ -60,6 +60,11 @@ struct RowLattice {
   std::optional<Point> vanishing_point;  // finite point; nothing when the rows are parallel
   double spacing = 0;  // between neighbouring rows' crossings of the bottom row, in pixels
   std::vector<LatticeRow> rows;  // left to right at the bottom row
+  // The lattice's rows beyond its outermost seen ones, in view, out to
+  // where it can still place a row: no look confirmed them, and none may be
+  // there (a field's edge, a headland), so a learner should take them as
+  // neither row nor not-row. Left to right.
+  std::vector<Line> beyond;
   // The share of the candidates' score on the lattice's rows (of those it
   // can place): 1 when every candidate is explained; low when strong lines
   // disagree with it.

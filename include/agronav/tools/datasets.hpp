@@ -63,6 +63,9 @@ struct LineSample {
   // Adaptation-set class indices at the image's size, where the data set has
   // class masks (the synthetic sets); empty otherwise.
   cv::Mat labels;
+  // Lines neither true nor false, where the data set has them: the rows a
+  // pseudo-label's lattice places but nothing confirmed (pseudo-rows).
+  std::vector<Line> unsure_lines;
 };
 
 // Not thread-safe: read from one thread at a time.

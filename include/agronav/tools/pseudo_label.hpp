@@ -77,7 +77,9 @@ PseudoLabelReport PseudoLabel(const LearnedSegmenter& teacher, const std::string
 // does); looks trusted apart are merged where their lattices agree.
 // A frame is trusted when enough rows are seen and the lattice explains most
 // of the candidates' score: the rule is fixed here, not tuned per field.
-// Writes pseudo/images, rows (NKL), labels (adaptation ids, 255 unsure),
+// Writes pseudo/images, rows (NKL), unsure (NKL: the lattice's rows beyond
+// the seen ones, which training takes as neither row nor not-row), labels
+// (adaptation ids, 255 unsure),
 // splits/train.txt (the trusted frames: `pseudo-rows:pseudo:train` for
 // `agronav train fused`), records.jsonl (every frame: its rows, the
 // decision and why, in the results.jsonl form `agronav eval lines

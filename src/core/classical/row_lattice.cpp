@@ -192,13 +192,32 @@ RowLattice FitRowLattice(const std::vector<ScoredLine>& candidates, ImageSize si
     return lattice;
   }
   const Point direction = fit.point ? Point{} : MeanDirection(fit.lines);
+  auto row_line = [&](double u) {
+    const Point far = fit.point ? *fit.point : Point{u + direction.x, bottom + direction.y};
+    return ClipToImage({far, {u, bottom}}, size);
+  };
   for (long k = seen.begin()->first; k <= seen.rbegin()->first; ++k) {
     const auto it = seen.find(k);
     const double support = it == seen.end() ? 0 : it->second.first;
     const double u = it == seen.end() ? chosen.phase + k * chosen.spacing : it->second.second / support;
-    const Point low{u, bottom};
-    const Point far = fit.point ? *fit.point : Point{u + direction.x, bottom + direction.y};
-    if (const auto line = ClipToImage({far, low}, size)) lattice.rows.push_back({*line, support});
+    if (const auto line = row_line(u)) lattice.rows.push_back({*line, support});
+  }
+  // Beyond: outwards while the row is in view and a candidate there could be placed.
+  constexpr int kMostBeyond = 32;
+  for (const long step : {-1L, 1L}) {
+    std::vector<Line> side;
+    for (long k = (step < 0 ? seen.begin()->first : seen.rbegin()->first) + step;
+         static_cast<int>(side.size()) < kMostBeyond; k += step) {
+      const double u = chosen.phase + k * chosen.spacing;
+      const double lean = fit.point ? (u - fit.point->x) / (bottom - fit.point->y)
+                                    : (std::abs(direction.y) > 1e-9 ? direction.x / direction.y : 1e9);
+      if (!Placeable({u, 0, lever * precision * (1 + lean * lean)}, chosen.spacing, tolerance)) break;
+      const auto line = row_line(u);
+      if (!line) break;
+      side.push_back(*line);
+    }
+    if (step < 0) std::reverse(side.begin(), side.end());
+    lattice.beyond.insert(step < 0 ? lattice.beyond.begin() : lattice.beyond.end(), side.begin(), side.end());
   }
   lattice.found = lattice.seen() >= 2;
   if (!lattice.found) lattice.reason = "fewer than two seen rows in view";

@@ -203,7 +203,8 @@ std::unique_ptr<LineDataset> Synth(const DatasetSpec& spec, const std::string& s
 }
 
 // `agronav pseudo-label --rows` output: images/, rows/ (NKL), labels/ in
-// adaptation ids (255 where the teacher was unsure), splits/train.txt the
+// adaptation ids (255 where the teacher was unsure), unsure/ (NKL, the rows
+// its lattice places beyond the seen ones; optional), splits/train.txt the
 // frames it trusted.
 std::unique_ptr<LineDataset> PseudoRows(const DatasetSpec& spec) {
   RequireDirectory(spec.path + "/rows", "pseudo-labelled rows");
@@ -217,8 +218,13 @@ std::unique_ptr<LineDataset> PseudoRows(const DatasetSpec& spec) {
       throw InputError(path + ": class mask must be at its image's size");
     return raw;
   };
+  const std::string unsure_dir = spec.path + "/unsure";
+  auto unsure = [unsure_dir](const FilePair& pair, ImageSize size) {
+    const std::string path = unsure_dir + "/" + pair.id + ".txt";
+    return fs::exists(path) ? ReadNklLines(path, size) : std::vector<Line>{};
+  };
   return std::make_unique<PairedLineDataset>(SpecName(spec), "row", std::move(pairs), ReadNklLines,
-                                             data::CenterlineDecoder{}, labels);
+                                             data::CenterlineDecoder{}, labels, unsure);
 }
 
 }  // namespace

@@ -44,13 +44,15 @@ SegSample PairedSegDataset::Get(size_t index) const {
 }
 
 PairedLineDataset::PairedLineDataset(std::string name, std::string line_kind, std::vector<FilePair> pairs,
-                                     LineDecoder decode, CenterlineDecoder centerline, SampleLabelDecoder labels)
+                                     LineDecoder decode, CenterlineDecoder centerline, SampleLabelDecoder labels,
+                                     SampleLinesDecoder unsure_lines)
     : name_(std::move(name)),
       kind_(std::move(line_kind)),
       pairs_(std::move(pairs)),
       decode_(std::move(decode)),
       centerline_(std::move(centerline)),
-      labels_(std::move(labels)) {
+      labels_(std::move(labels)),
+      unsure_lines_(std::move(unsure_lines)) {
   if (pairs_.empty()) throw InputError(name_ + ": no samples found");
 }
 
@@ -60,6 +62,7 @@ LineSample PairedLineDataset::Get(size_t index) const {
   sample.lines = decode_(pair.annotation, {sample.image.cols, sample.image.rows});
   if (centerline_) sample.centerline = centerline_(pair);
   if (labels_) sample.labels = labels_(pair, {sample.image.cols, sample.image.rows});
+  if (unsure_lines_) sample.unsure_lines = unsure_lines_(pair, {sample.image.cols, sample.image.rows});
   return sample;
 }
 

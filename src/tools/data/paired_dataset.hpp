@@ -24,6 +24,8 @@ using LineDecoder = std::function<std::vector<Line>(const std::string& path, Ima
 using CenterlineDecoder = std::function<std::vector<Point>(const FilePair& pair)>;
 // Reads the class mask of a sample (adaptation set), where the format has one.
 using SampleLabelDecoder = std::function<cv::Mat(const FilePair& pair, ImageSize size)>;
+// Reads more lines of a sample (its unsure ones), where the format has them.
+using SampleLinesDecoder = std::function<std::vector<Line>(const FilePair& pair, ImageSize size)>;
 
 class PairedSegDataset : public SegDataset {
  public:
@@ -43,7 +45,8 @@ class PairedSegDataset : public SegDataset {
 class PairedLineDataset : public LineDataset {
  public:
   PairedLineDataset(std::string name, std::string line_kind, std::vector<FilePair> pairs, LineDecoder decode,
-                    CenterlineDecoder centerline = {}, SampleLabelDecoder labels = {});
+                    CenterlineDecoder centerline = {}, SampleLabelDecoder labels = {},
+                    SampleLinesDecoder unsure_lines = {});
   std::string name() const override { return name_; }
   std::string line_kind() const override { return kind_; }
   size_t size() const override { return pairs_.size(); }
@@ -56,6 +59,7 @@ class PairedLineDataset : public LineDataset {
   LineDecoder decode_;
   CenterlineDecoder centerline_;
   SampleLabelDecoder labels_;
+  SampleLinesDecoder unsure_lines_;
 };
 
 // The image next to `stem` in `dir` with any usual extension (.jpg, .JPG,

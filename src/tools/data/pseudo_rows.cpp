@@ -168,7 +168,8 @@ RowPseudoLabelReport PseudoLabelRows(const FusedModel& teacher, const std::strin
   const bool folder = fs::is_directory(input);
   const auto source = OpenFrameSource(input);  // a missing or unreadable input: InputError naming it
   const fs::path out(options.output_dir);
-  for (const char* sub : {"images", "rows", "labels", "splits"}) EnsureWritableDirectory((out / sub).string());
+  for (const char* sub : {"images", "rows", "unsure", "labels", "splits"})
+    EnsureWritableDirectory((out / sub).string());
 
   RowPseudoLabelReport report;
   std::string records, split;
@@ -189,6 +190,7 @@ RowPseudoLabelReport PseudoLabelRows(const FusedModel& teacher, const std::strin
       std::vector<Line> rows;
       for (const ScoredLine& l : p.rows) rows.push_back(l.line);
       WriteTextAtomic((out / "rows" / (id + ".txt")).string(), NklLinesText(rows));
+      WriteTextAtomic((out / "unsure" / (id + ".txt")).string(), NklLinesText(p.lattice.beyond));
       WriteImageAtomic((out / "labels" / (id + ".png")).string(), p.labels);
       split += id + "\n";
       ++report.kept;

@@ -38,15 +38,21 @@ AugmentedSample Augment(const FusedSample& s, const FusedTrainConfig& c, Random&
     cv::flip(a.labels, a.labels, 1);
   }
   const ImageSize crop_size{crop.width, crop.height};
-  a.lines.assign(kinds, {});
-  for (int k = 0; k < kinds; ++k)
-    for (const Line& l : s.lines[k]) {
-      const Line shifted{{l.p1.x - crop.x, l.p1.y - crop.y}, {l.p2.x - crop.x, l.p2.y - crop.y}};
-      const std::optional<Line> inside = ClipToImage(shifted, crop_size);
-      if (!inside) continue;
-      const Line scaled = ScaleLine(*inside, crop_size, input);
-      a.lines[k].push_back(flip ? FlipHorizontally(scaled, input.width) : scaled);
-    }
+  // The lines of the sample into the input frame: cropped, scaled, flipped.
+  auto follow = [&](const std::vector<std::vector<Line>>& from) {
+    std::vector<std::vector<Line>> to(from.size());
+    for (size_t k = 0; k < from.size(); ++k)
+      for (const Line& l : from[k]) {
+        const Line shifted{{l.p1.x - crop.x, l.p1.y - crop.y}, {l.p2.x - crop.x, l.p2.y - crop.y}};
+        const std::optional<Line> inside = ClipToImage(shifted, crop_size);
+        if (!inside) continue;
+        const Line scaled = ScaleLine(*inside, crop_size, input);
+        to[k].push_back(flip ? FlipHorizontally(scaled, input.width) : scaled);
+      }
+    return to;
+  };
+  a.lines = follow(s.lines);
+  a.unsure = follow(s.unsure);
   if (random.Chance(c.low_resolution_probability)) {
     const double f = random.Uniform(0.35, 0.75);
     cv::Mat small;

@@ -21,6 +21,9 @@ struct FusedSample {
   cv::Mat labels;  // adaptation classes at the image's size; empty: no class supervision
   std::vector<bool> has_lines;           // per kind (FusedLineKindNames())
   std::vector<std::vector<Line>> lines;  // per kind, in the image's pixels
+  // Per kind (or empty): lines neither true nor false, whose Hough bins add
+  // nothing to the loss (the rows a pseudo-label's lattice places unseen).
+  std::vector<std::vector<Line>> unsure;
 };
 
 // A batch item: the RGB input at the network's size, its labels (all ignore
@@ -28,6 +31,7 @@ struct FusedSample {
 struct AugmentedSample {
   cv::Mat rgb, labels;
   std::vector<std::vector<Line>> lines;
+  std::vector<std::vector<Line>> unsure;  // as the sample's: per kind, or empty
 };
 
 AugmentedSample Augment(const FusedSample& sample, const FusedTrainConfig& config, Random& random);

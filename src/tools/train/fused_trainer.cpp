@@ -52,8 +52,9 @@ void Shrink(FusedSample& s, int max_side) {
   const ImageSize to{std::max(1, int(std::lround(from.width * f))), std::max(1, int(std::lround(from.height * f)))};
   cv::resize(s.image, s.image, cv::Size(to.width, to.height), 0, 0, cv::INTER_AREA);
   if (!s.labels.empty()) cv::resize(s.labels, s.labels, cv::Size(to.width, to.height), 0, 0, cv::INTER_NEAREST);
-  for (auto& kind : s.lines)
-    for (Line& l : kind) l = ScaleLine(l, from, to);
+  for (auto* lines : {&s.lines, &s.unsure})
+    for (auto& kind : *lines)
+      for (Line& l : kind) l = ScaleLine(l, from, to);
 }
 
 FusedSample FromLineSample(const LineSample& ls, const std::string& kind) {
@@ -106,7 +107,12 @@ SourceSet PrepareSource(const FusedTrainSource& source, int max_side, bool show_
   } else if (spec.kind == "crdld" || spec.kind == "synth-rows" || spec.kind == "pseudo-rows") {
     const auto data = OpenLineDataset(spec);
     add(data->size(), [&](size_t i) {
-      FusedSample s = FromLineSample(data->Get(i), data->line_kind());
+      const LineSample ls = data->Get(i);
+      FusedSample s = FromLineSample(ls, data->line_kind());
+      if (!ls.unsure_lines.empty()) {
+        s.unsure.assign(kKinds, {});
+        s.unsure[FusedLineKindIndex(data->line_kind())] = ls.unsure_lines;
+      }
       if (source.pseudo_labels == "excess-green" && s.labels.empty()) s.labels = SegmentExcessGreen(s.image, {});
       return s;
     });
@@ -134,6 +140,9 @@ struct Batch {
   torch::Tensor labels;     // int64 [N, H, W], 255 ignore
   torch::Tensor targets;    // [N, kinds, numangle, numrho]
   torch::Tensor line_mask;  // [N, kinds]: 1 where the sample supervises that kind
+  // [N, kinds, numangle, numrho]: 0 at the bins of a sample's unsure lines
+  // (where no true line's are), else 1; undefined where no sample has any.
+  torch::Tensor bin_weight;
 };
 
 const SourceSet& PickSource(const std::vector<SourceSet>& sets, Random& random) {
@@ -170,6 +179,13 @@ Batch MakeBatch(const FusedTrainConfig& c, const std::vector<SourceSet>& sets, i
       batch.line_mask[b][k] = 1.0f;
       const cv::Mat target = HoughLabelMap(LinesToGridImage(a.lines[k], c.input, grid), grid);
       std::memcpy(batch.targets[b][k].data_ptr(), target.ptr<float>(), sizeof(float) * c.numangle * c.numrho);
+      if (a.unsure.empty() || a.unsure[k].empty()) continue;
+      if (!batch.bin_weight.defined()) batch.bin_weight = torch::ones({n, kKinds, c.numangle, c.numrho});
+      const cv::Mat unsure = HoughLabelMap(LinesToGridImage(a.unsure[k], c.input, grid), grid);
+      const cv::Mat ignored = (unsure > 0) & (target <= 0);
+      cv::Mat weight(ignored.size(), CV_32F, cv::Scalar(1));
+      weight.setTo(0, ignored);
+      std::memcpy(batch.bin_weight[b][k].data_ptr(), weight.ptr<float>(), sizeof(float) * c.numangle * c.numrho);
     }
   }
   batch.images = nn::NormalizeForLines(images.permute({0, 3, 1, 2})).contiguous(at::MemoryFormat::ChannelsLast);
@@ -196,10 +212,10 @@ std::vector<LossTerm> FusedLossTerms(nn::FusedNetworkImpl& network, const Batch&
                                      const std::optional<torch::Tensor>& class_weights) {
   const nn::FusedOutputs out = network.forward(batch.images);
   const torch::Tensor logits = nn::Resize(out.seg_logits, {batch.images.size(2), batch.images.size(3)});
-  const torch::Tensor bce = F::binary_cross_entropy_with_logits(
-                                out.hough_logits, batch.targets,
-                                F::BinaryCrossEntropyWithLogitsFuncOptions().reduction(torch::kNone))
-                                .mean({2, 3});
+  torch::Tensor per_bin = F::binary_cross_entropy_with_logits(
+      out.hough_logits, batch.targets, F::BinaryCrossEntropyWithLogitsFuncOptions().reduction(torch::kNone));
+  if (batch.bin_weight.defined()) per_bin = per_bin * batch.bin_weight;
+  const torch::Tensor bce = per_bin.mean({2, 3});
   return {CrossEntropyTerm(logits, batch.labels, class_weights.value_or(torch::Tensor()), kIgnoreLabel),
           {(bce * batch.line_mask).sum(), batch.line_mask.sum().item<double>(), line_loss_weight}};
 }

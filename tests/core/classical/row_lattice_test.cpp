@@ -42,6 +42,15 @@ TEST(RowLattice, FillsTheRowATeacherMissedBetweenTwoSeenRows) {
   EXPECT_EQ(lattice.seen(), 4);
   EXPECT_EQ(lattice.filled(), 1);
   EXPECT_NEAR(lattice.explained_share, 1.0, 1e-12);
+  // Beyond the outermost seen rows, out to where a degree moves a crossing by
+  // half the spacing (|lean| < 4.94 at lever 169.5 px): u = -130 .. -1330
+  // and 770 .. 1970, neither confirmed nor ruled out.
+  ASSERT_EQ(lattice.beyond.size(), 18u);
+  EXPECT_NEAR(*XAtRow(lattice.beyond.front(), kBottom), -1330, 1e-6);
+  EXPECT_NEAR(*XAtRow(lattice.beyond[8], kBottom), -130, 1e-6);
+  EXPECT_NEAR(*XAtRow(lattice.beyond[9], kBottom), 770, 1e-6);
+  EXPECT_NEAR(*XAtRow(lattice.beyond.back(), kBottom), 1970, 1e-6);
+  for (const Line& l : lattice.beyond) EXPECT_NEAR(*XAtRow(l, 20), 320, 1e-6);
   // The filled row passes through the point too.
   const auto x_at_point = XAtRow(lattice.rows[2].line, 20);
   ASSERT_TRUE(x_at_point.has_value());
@@ -123,6 +132,9 @@ TEST(RowLattice, ParallelRowsOfAnAerialView) {
   const auto top = XAtRow(lattice.rows[2].line, 0);
   ASSERT_TRUE(top.has_value());
   EXPECT_NEAR(*top, 300 - dx, 1e-6);
+  // Beyond: the row at -60 is out of view; the one at 660 enters it at the top.
+  ASSERT_EQ(lattice.beyond.size(), 1u);
+  EXPECT_NEAR(*XAtRow(lattice.beyond[0], kBottom), 660, 1e-6);
 }
 
 TEST(RowLattice, NoLatticeWithoutTwoRowsOnOnePoint) {

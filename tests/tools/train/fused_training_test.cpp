@@ -233,6 +233,20 @@ TEST(TrainFused, PseudoLabelledRowsTrainWithTheClassesTheTeacherWasSureOf) {
   c.output_dir = dir + "/sure";
   EXPECT_EQ(TrainFused(c, quiet).iterations, 2);
   EXPECT_GT(LastLoss(dir + "/sure") - LastLoss(dir + "/unsure"), 1.0);
+
+  // Unsure rows (the lattice's beyond the seen ones): their bins add
+  // nothing, so the same batches weigh less (by a few per cent: the loss is
+  // mostly the true row's bins').
+  const std::string beyond = write_set("beyond", 255);
+  for (int i = 0; i < 3; ++i) {
+    fs::create_directories(dir + "/beyond/unsure");
+    std::ofstream(dir + "/beyond/unsure/f" + std::to_string(i) + ".txt")
+        << NklLinesText({{{0, 40}, {20, 0}}, {{70, 63}, {95, 20}}, {{80, 63}, {95, 45}}});
+  }
+  c.sources = {{beyond, 1.0, ""}};
+  c.output_dir = dir + "/beyond-run";
+  EXPECT_EQ(TrainFused(c, quiet).iterations, 2);
+  EXPECT_LT(LastLoss(dir + "/beyond-run"), 0.99 * LastLoss(dir + "/unsure"));
 }
 
 // With a vanishing learning rate a further stage keeps the weights it
