@@ -20,6 +20,7 @@ struct TrainFlags {
   std::string output;
   bool resume = false;
   int stop_after = -1;
+  double minutes = 0;
   int threads = 0;
   // Data-parallel: each given flag overrides torchrun's variable.
   std::optional<int> world_size, rank, master_port;
@@ -32,6 +33,7 @@ struct TrainFlags {
     TrainRun run;
     run.resume = resume;
     run.stop_after = stop_after;
+    run.stop_after_seconds = 60 * minutes;
     run.parallel = DataParallelFromEnvironment();
     if (world_size) run.parallel.world_size = *world_size;
     if (rank) run.parallel.rank = *rank;
@@ -120,6 +122,8 @@ void AddRunFlags(CLI::App& command, TrainFlags& flags) {
   command.add_option("-o,--output", flags.output, "Output directory (overrides output_dir of the config)");
   command.add_flag("--resume", flags.resume, "Continue from <output>/checkpoint.pt exactly where it stopped");
   command.add_option("--stop-after", flags.stop_after, "End this run after N iterations (resume later with --resume)");
+  command.add_option("--minutes", flags.minutes, "End this run after N minutes of training (resume later with --resume)")
+      ->check(CLI::PositiveNumber);
   AddThreadsFlag(command, flags.threads);
   // Data-parallel training (defaults: torchrun's WORLD_SIZE, RANK, MASTER_ADDR, MASTER_PORT).
   command.add_option("--world-size", flags.world_size, "Data-parallel: processes in the group (default: $WORLD_SIZE, else 1)")

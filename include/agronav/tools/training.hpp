@@ -35,6 +35,9 @@ DataParallel DataParallelFromEnvironment();
 struct TrainRun {
   bool resume = false;       // continue from <output_dir>/checkpoint.pt (same config only)
   int stop_after = -1;       // end this run after so many iterations (a checkpoint is kept); -1: train to the end
+  // ... or once this many seconds of it have passed (checked after each
+  // iteration; every process of a group stops at the same one); <= 0: no bound.
+  double stop_after_seconds = 0;
   bool show_progress = true;
   DataParallel parallel;     // one process unless set
 };

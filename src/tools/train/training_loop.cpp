@@ -181,9 +181,15 @@ TrainSummary RunTrainingLoop(const TrainingTask& task, const std::string& output
       }
       images_seen += task.batch_size;
       ++state.iteration;
-      stopped = run.stop_after >= 0 && ++run_iterations >= run.stop_after;
       const int now = done_before + state.iteration;
       const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+      stopped = run.stop_after >= 0 && ++run_iterations >= run.stop_after;
+      if (run.stop_after_seconds > 0) {
+        // One decision for the group: a process that is out of time stops them all.
+        torch::Tensor late = torch::full({1}, seconds >= run.stop_after_seconds ? 1.0f : 0.0f);
+        if (group.distributed()) group.Sum(late);
+        stopped = stopped || late.item<float>() > 0;
+      }
       summary.images_per_second = images_seen / std::max(seconds, 1e-9);
 
       const bool stage_end = state.iteration == stage.iterations;

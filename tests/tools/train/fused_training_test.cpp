@@ -78,6 +78,22 @@ TEST(TrainFused, ResumingEqualsTrainingWithoutInterruption) {
   EXPECT_THAT(text, HasSubstr("perspective-veg:"));
 }
 
+// A run bounded by time stops after the iteration that used it up (here
+// the first), keeps a checkpoint, and resumes to the end.
+TEST(TrainFused, ARunBoundedByTimeStopsAndResumes) {
+  const std::string dir = test::ScratchDir();
+  const std::string synth = SynthFields(dir + "/synth", 12);
+  TrainRun quick;
+  quick.show_progress = false;
+  quick.stop_after_seconds = 1e-9;
+  EXPECT_EQ(TrainFused(TinyConfig(synth, dir + "/timed", 3), quick).iterations, 1);
+  EXPECT_TRUE(fs::exists(dir + "/timed/checkpoint.pt"));
+  TrainRun rest;
+  rest.show_progress = false;
+  rest.resume = true;
+  EXPECT_EQ(TrainFused(TinyConfig(synth, dir + "/timed", 3), rest).iterations, 3);
+}
+
 TEST(TrainFused, SemanticLineSetsAreRefusedWithTheReason) {
   const std::string dir = test::ScratchDir();
   FusedTrainConfig c = TinyConfig(SynthFields(dir + "/synth", 4), dir + "/out", 2);
