@@ -89,6 +89,7 @@ add_executable(agronav_tests
   tools/data/datasets_test.cpp
   tools/data/pseudo_label_test.cpp
   tools/data/pseudo_rows_test.cpp
+  tools/adapt/adaptation_test.cpp
   tools/eval/evaluation_test.cpp
   tools/eval/metrics_test.cpp
   tools/synth/rendered_rows_test.cpp

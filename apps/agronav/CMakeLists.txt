@@ -19,6 +19,7 @@ add_library(agronav_cli_tools MODULE
   command_train.cpp
   command_bench.cpp
   command_pseudo_label.cpp
+  command_adapt.cpp
   command_quantize.cpp
   command_export.cpp
 )

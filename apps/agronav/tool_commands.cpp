@@ -13,6 +13,7 @@ extern "C" void agronav_add_tool_commands(CLI::App& app, int& exit_code) {
   AddTrainCommand(app, exit_code);
   AddBenchCommand(app, exit_code);
   AddPseudoLabelCommand(app, exit_code);
+  AddAdaptCommand(app, exit_code);
   AddQuantizeCommand(app, exit_code);
   AddExportCommand(app, exit_code);
 }

@@ -60,6 +60,12 @@ std::unique_ptr<FrameSource> OpenLiveSource(std::function<Grab(cv::Mat&)> grab, 
 // before "10.jpg"); a video extension, the video; anything else, one image.
 std::unique_ptr<FrameSource> OpenFrameSource(const std::string& input);
 
+// The items [begin, end) of a file or video source (end -1: to its end),
+// keeping their positions as `index`: one drive split by time, its first
+// part to learn from and the rest to check on (agronav adapt). Not for live
+// sources (ConfigError); begin past the end gives no items.
+std::unique_ptr<FrameSource> OpenFrameRange(std::unique_ptr<FrameSource> source, long long begin, long long end);
+
 // Natural ordering of file names: digit runs compare as numbers.
 bool NaturalLess(const std::string& a, const std::string& b);
 

@@ -131,6 +131,42 @@ bool NaturalLess(const std::string& a, const std::string& b) {
   return a.size() - i < b.size() - j;
 }
 
+namespace {
+
+class FrameRange : public FrameSource {
+ public:
+  FrameRange(std::unique_ptr<FrameSource> source, long long begin, long long end)
+      : source_(std::move(source)), begin_(begin), end_(end) {}
+  bool Next(FrameItem& item) override {
+    while (source_->Next(item)) {
+      if (end_ >= 0 && item.index >= end_) return false;
+      if (item.index >= begin_) return true;
+    }
+    return false;
+  }
+  long long Total() const override {
+    const long long total = source_->Total();
+    const long long end = end_ < 0 || total < end_ ? total : end_;
+    return std::max(0LL, end - begin_);
+  }
+  bool IsStream() const override { return source_->IsStream(); }
+  double Fps() const override { return source_->Fps(); }
+  std::string EndNote() const override { return source_->EndNote(); }
+
+ private:
+  std::unique_ptr<FrameSource> source_;
+  long long begin_, end_;
+};
+
+}  // namespace
+
+std::unique_ptr<FrameSource> OpenFrameRange(std::unique_ptr<FrameSource> source, long long begin, long long end) {
+  if (source->IsLive()) throw ConfigError("a frame range needs a file or video source, not a live camera");
+  if (begin < 0 || (end >= 0 && end < begin))
+    throw ConfigError("frame range [" + std::to_string(begin) + ", " + std::to_string(end) + "): not a range");
+  return std::make_unique<FrameRange>(std::move(source), begin, end);
+}
+
 std::unique_ptr<FrameSource> OpenFrameSource(const std::string& input) {
   if (IsCameraIndex(input) && !fs::exists(input)) {
     auto camera = std::make_shared<cv::VideoCapture>(std::stoi(input));

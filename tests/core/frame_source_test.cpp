@@ -42,6 +42,26 @@ TEST(OpenFrameSource, DirectorySkipsBadItemsAndKeepsOrder) {
   EXPECT_THAT(errors[0], HasSubstr("5.jpg"));
 }
 
+TEST(OpenFrameRange, GivesThePartOfADriveAtItsPositions) {
+  const std::string dir = test::ScratchDir();
+  for (int i = 0; i < 6; ++i) cv::imwrite(dir + "/" + std::to_string(i) + ".png", cv::Mat(4, 4, CV_8UC3, cv::Scalar(i)));
+  auto part = OpenFrameRange(OpenFrameSource(dir), 2, 5);
+  EXPECT_EQ(part->Total(), 3);
+  FrameItem item;
+  std::vector<long long> indices;
+  while (part->Next(item)) {
+    indices.push_back(item.index);
+    EXPECT_EQ(item.bgr.at<cv::Vec3b>(0, 0)[0], item.index);
+  }
+  EXPECT_EQ(indices, (std::vector<long long>{2, 3, 4}));
+  auto rest = OpenFrameRange(OpenFrameSource(dir), 4, -1);
+  EXPECT_EQ(rest->Total(), 2);
+  EXPECT_EQ(OpenFrameRange(OpenFrameSource(dir), 9, -1)->Total(), 0);
+  EXPECT_FALSE(OpenFrameRange(OpenFrameSource(dir), 9, -1)->Next(item));
+  EXPECT_THROW(OpenFrameRange(OpenFrameSource(dir), 3, 2), ConfigError);
+  EXPECT_THROW(OpenFrameRange(OpenFrameSource(dir), -1, 2), ConfigError);
+}
+
 TEST(OpenFrameSource, InputsThatCannotBeOpenedThrow) {
   const std::string dir = test::ScratchDir();
   EXPECT_THROW(OpenFrameSource(dir + "/missing"), InputError);

@@ -16,6 +16,7 @@
 
 #include <opencv2/core.hpp>
 
+#include "agronav/frame_source.hpp"
 #include "agronav/fused_model.hpp"
 #include "agronav/row_lattice.hpp"
 #include "agronav/segmenter.hpp"
@@ -137,8 +138,13 @@ struct RowPseudoLabelReport {
   std::string contact_sheet;
 };
 
-// Labels every `every`-th frame of `input` (a folder of images or a video).
+// Labels every `every`-th frame of `input` (a folder of images or a video);
+// throws InputError when it cannot be opened or no frame of it be read.
 RowPseudoLabelReport PseudoLabelRows(const FusedModel& teacher, const std::string& input,
+                                     const RowPseudoLabelOptions& options);
+// The same over a source already open (frames of a video are named by their
+// position, files by their stem); none read gives a report of 0 frames.
+RowPseudoLabelReport PseudoLabelRows(const FusedModel& teacher, FrameSource& source,
                                      const RowPseudoLabelOptions& options);
 
 }  // namespace agronav

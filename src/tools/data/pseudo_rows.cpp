@@ -165,8 +165,15 @@ RowPseudoLabel PseudoLabelFrame(const FusedModel& teacher, const cv::Mat& frame_
 RowPseudoLabelReport PseudoLabelRows(const FusedModel& teacher, const std::string& input,
                                      const RowPseudoLabelOptions& options) {
   options.Validate();
-  const bool folder = fs::is_directory(input);
   const auto source = OpenFrameSource(input);  // a missing or unreadable input: InputError naming it
+  RowPseudoLabelReport report = PseudoLabelRows(teacher, *source, options);
+  if (report.frames == 0) throw InputError(input + ": no frame could be read");
+  return report;
+}
+
+RowPseudoLabelReport PseudoLabelRows(const FusedModel& teacher, FrameSource& source,
+                                     const RowPseudoLabelOptions& options) {
+  options.Validate();
   const fs::path out(options.output_dir);
   for (const char* sub : {"images", "rows", "unsure", "labels", "splits"})
     EnsureWritableDirectory((out / sub).string());
@@ -176,12 +183,14 @@ RowPseudoLabelReport PseudoLabelRows(const FusedModel& teacher, const std::strin
   std::vector<cv::Mat> sheet;
   std::vector<std::string> captions;
   int shown_kept = 0, shown_rejected = 0;
-  const auto bar = MakeProgressBar(options.show_progress, "pseudo-label rows", source->Total());
+  const auto bar = MakeProgressBar(options.show_progress, "pseudo-label rows", source.Total());
   FrameItem item;
-  while (source->Next(item)) {
-    if (bar) bar->Update(item.index + 1);
+  long long looked_at = 0;
+  while (source.Next(item)) {
+    if (bar) bar->Update(++looked_at);
     if (!item.error.empty() || item.index % options.every != 0) continue;  // a bad file is the reader's to report
-    const std::string id = folder ? fs::path(item.source).stem().string() : fmt::format("{:06}", item.index);
+    const std::string id =
+        source.IsStream() ? fmt::format("{:06}", item.index) : fs::path(item.source).stem().string();
     const RowPseudoLabel p = PseudoLabelFrame(teacher, item.bgr, options);
     ++report.frames;
     records += RecordJson(item.source, item.index, p).dump() + "\n";
@@ -205,7 +214,6 @@ RowPseudoLabelReport PseudoLabelRows(const FusedModel& teacher, const std::strin
     }
   }
   if (bar) bar->Finish();
-  if (report.frames == 0) throw InputError(input + ": no frame could be read");
   report.records = (out / "records.jsonl").string();
   report.contact_sheet = (out / "contact_sheet.jpg").string();
   WriteTextAtomic(report.records, records);

@@ -1,0 +1,63 @@
+#include <cstdio>
+#include <memory>
+#include <optional>
+#include <string>
+
+#include "agronav/threading.hpp"
+#include "agronav/tools/adaptation.hpp"
+#include "commands.hpp"
+
+namespace agronav::cli {
+namespace {
+
+struct AdaptFlags {
+  std::string input, output, model, config = "configs/adapt.yaml";
+  std::optional<double> minutes;
+  bool resume = false;
+  int threads = 0;
+};
+
+int Run(const AdaptFlags& flags) {
+  ConfigureThreads(flags.threads);
+  AdaptOptions options = LoadAdaptOptions(flags.config);
+  options.input = flags.input;
+  options.output_dir = flags.output;
+  options.base_model = flags.model;
+  if (flags.minutes) options.minutes = *flags.minutes;
+  options.resume = flags.resume;
+  const AdaptReport r = Adapt(options);
+  std::printf("%s: %lld frames (%lld adapt, %lld check); %d of %d adaptation frames trusted\n", flags.input.c_str(),
+              r.frames, r.adapt_frames, r.check_frames, r.pseudo.kept, r.pseudo.frames);
+  if (r.trained) std::printf("  trained %d iterations in %.1f min\n", r.iterations, r.train_seconds / 60);
+  std::printf("  %s: %s\n", r.decision.keep_adapted ? "adapted model kept" : "the base stays",
+              r.decision.reason.c_str());
+  if (!r.model.empty()) std::printf("  model: %s (agronav run --model %s)\n", r.model.c_str(), r.model.c_str());
+  std::printf("  card: %s\n  report: %s\n", r.card.c_str(), r.report.c_str());
+  return 0;
+}
+
+}  // namespace
+
+void AddAdaptCommand(CLI::App& app, int& exit_code) {
+  auto flags = std::make_shared<AdaptFlags>();
+  CLI::App* c = app.add_subcommand(
+      "adapt", "A model for your own field from an unlabelled drive through it: the base model labels the rows it "
+               "is sure of, a stage learns them, and it is kept only if it drives the rest of the drive better");
+  c->add_option("-i,--input", flags->input, "A video or a folder of frames of the field, in time order")
+      ->required()
+      ->check(CLI::ExistingPath);
+  c->add_option("-o,--output", flags->output, "Output directory (model.agronav, model.md, report.html, checkpoints/)")
+      ->required();
+  c->add_option("--model", flags->model, "Base fused model (default: the bundled default model)")
+      ->check(CLI::ExistingFile);
+  c->add_option("--minutes", flags->minutes, "Training time at most (default: the config's)")
+      ->check(CLI::PositiveNumber);
+  c->add_option("-c,--config", flags->config, "YAML adaptation config (the replay recipe, the rules)")
+      ->check(CLI::ExistingFile)
+      ->capture_default_str();
+  c->add_flag("--resume", flags->resume, "Continue an interrupted adaptation in the output directory");
+  AddThreadsFlag(*c, flags->threads);
+  c->callback([flags, &exit_code] { exit_code = Run(*flags); });
+}
+
+}  // namespace agronav::cli

@@ -1,0 +1,17 @@
+# agronav adapt --input drive.mp4 --output adapted/ [--model BASE] [--minutes N]
+#
+# A model for one field from an unlabelled drive through it (tools/adaptation.hpp).
+# The stage: its schedule and the replay of the base recipe's data.
+training: configs/train_fused_adapt.yaml
+pseudo_weight: 2.0        # the field's pseudo-labelled frames against the replay
+minutes: 20               # training time at most
+adapt_share: 0.6          # the drive's first 60% adapts, the last 40% checks (split by time)
+min_frames: 20            # a shorter input is refused
+min_trusted_frames: 10    # fewer trusted frames: nothing to learn, the base stays
+# Which rows the base is sure of (pseudo_label.hpp); fixed, not tuned per field.
+pseudo_labels: {candidate_threshold: 0.05, min_seen_rows: 3, min_explained_share: 0.7, every: 1}
+# The adapted model may lose at most max_loss on each (rows F, vegetation IoU).
+guards:
+  lines: ["crdld:../shared/data/crdld-train:val"]
+  seg: ["cwfid:../shared/data/cwfid:test", "peanut:../shared/data/peanut:test"]
+  max_loss: 0.02

@@ -1,0 +1,94 @@
+// A model for the user's own field from an unlabelled drive through it
+// (the paper's domain adaptation, on the robot's CPU):
+//
+//   agronav adapt --input drive.mp4 --output adapted/ [--model BASE] [--minutes 20] [--config configs/adapt.yaml]
+//
+// The drive is split by time: its first part (adapt_share) is labelled by
+// the base model made stronger (pseudo_label.hpp: rows it is sure of, one
+// lattice over several looks; classes where two looks agree), a stage from
+// the base trains on those labels with a replay of the base recipe's data
+// (the training config's sources, so that other fields stay as good); its
+// last part checks. The adapted model is kept only when, on the check
+// frames, it finds a lane in no fewer frames, stops in no more, steers no
+// less steadily (and is better in one of them), and loses at most
+// `max_loss` on each guard set (CRDLD val rows F, CWFID / Peanut vegetation
+// IoU); otherwise the base stays and the card says why. Writes, in the
+// output directory:
+//   model.agronav   the adapted model (only when kept)
+//   model.md        its card: base, frames, time, settings, every number, the decision
+//   report.html     before / after on the check frames, with annotated frames side by side
+//   pseudo/         the labels (pseudo-rows layout), checkpoints/ (resumable), check/, guards/
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "agronav/tools/fused_training.hpp"
+#include "agronav/tools/pseudo_label.hpp"
+
+namespace agronav {
+
+struct AdaptOptions {
+  std::string input;       // a video or a folder of frames in time order
+  std::string output_dir;
+  std::string base_model;  // a fused model; empty: the default model
+  // The stage's schedule and its replay sources (init_from and output_dir
+  // are set here, the pseudo-labelled frames added as a source).
+  FusedTrainConfig training;
+  double pseudo_weight = 2.0;  // the pseudo-labelled frames' share against the replay's
+  double minutes = 20;         // training time at most
+  double adapt_share = 0.6;    // the first share of the frames adapts, the rest checks
+  int min_frames = 20;         // fewer frames in the input: refused
+  int min_trusted_frames = 10; // fewer trusted adaptation frames: the base stays
+  RowPseudoLabelOptions pseudo;
+  std::vector<std::string> guard_lines;  // row sets: mean F of the EA score
+  std::vector<std::string> guard_seg;    // segmentation sets: vegetation IoU
+  double max_loss = 0.02;                // on each guard set
+  bool resume = false;
+  bool show_progress = true;
+
+  // Throws ConfigError naming the field and the rule.
+  void Validate() const;
+};
+
+// Reads configs/adapt.yaml: its keys, and `training`, the path of a fused
+// training config (relative to the working directory).
+AdaptOptions LoadAdaptOptions(const std::string& path);
+
+// How a model drives over the check frames, and its guard scores.
+struct AdaptMeasures {
+  long long frames = 0;
+  long long lane_frames = 0;  // with a lane of their own
+  long long stop_frames = 0;  // drive state stop
+  double heading_change_p95_deg = 0;  // the tracked heading, frame to frame
+  std::vector<double> guard_scores;   // guard_lines, then guard_seg
+};
+
+struct AdaptDecision {
+  bool keep_adapted = false;
+  std::string reason;
+};
+
+// The rule (written in the card): no fewer lane frames, no more stop
+// frames, a p95 heading change at most 10% (+0.1 deg) above the base's, and
+// better in one (more lane frames, fewer stop frames, or a p95 at least 10%
+// lower); every guard score at least the base's less max_loss.
+AdaptDecision DecideAdaptation(const AdaptMeasures& base, const AdaptMeasures& adapted,
+                               const std::vector<std::string>& guard_names, double max_loss);
+
+struct AdaptReport {
+  long long frames = 0, adapt_frames = 0, check_frames = 0;
+  RowPseudoLabelReport pseudo;
+  int iterations = 0;
+  double train_seconds = 0;
+  AdaptMeasures base, adapted;  // adapted: only when a stage was trained
+  bool trained = false;
+  AdaptDecision decision;
+  std::string model, card, report;  // model: empty when the base stays
+};
+
+// Throws InputError for an input that cannot be read or is too short (the
+// output directory gets nothing then), ConfigError for bad options.
+AdaptReport Adapt(const AdaptOptions& options);
+
+}  // namespace agronav

@@ -1,0 +1,125 @@
+#include "tools/adapt/adapt_report.hpp"
+
+#include <ctime>
+#include <filesystem>
+
+#include <fmt/format.h>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+#include <opencv2/videoio.hpp>
+
+#include "agronav/frame_source.hpp"
+#include "agronav/html_report.hpp"
+#include "agronav/image_io.hpp"
+
+namespace agronav {
+namespace fs = std::filesystem;
+namespace {
+
+constexpr int kPictures = 6;
+
+std::string Utc() {
+  const std::time_t now = std::time(nullptr);
+  char text[32];
+  std::strftime(text, sizeof text, "%Y-%m-%d %H:%M UTC", std::gmtime(&now));
+  return text;
+}
+
+// Rows of (measure, base, adapted).
+std::vector<std::vector<std::string>> MeasureRows(const std::vector<std::string>& guard_names, const AdaptReport& r) {
+  auto adapted = [&](const std::string& text) { return r.trained ? text : std::string("(not trained)"); };
+  std::vector<std::vector<std::string>> rows = {
+      {"check frames with a lane", fmt::format("{} of {}", r.base.lane_frames, r.base.frames),
+       adapted(fmt::format("{} of {}", r.adapted.lane_frames, r.adapted.frames))},
+      {"check frames in stop", std::to_string(r.base.stop_frames), adapted(std::to_string(r.adapted.stop_frames))},
+      {"tracked heading change, p95 (deg)", fmt::format("{:.2f}", r.base.heading_change_p95_deg),
+       adapted(fmt::format("{:.2f}", r.adapted.heading_change_p95_deg))}};
+  for (size_t i = 0; i < guard_names.size(); ++i)
+    rows.push_back({guard_names[i] + (i < r.base.guard_scores.size() ? "" : ""),
+                    fmt::format("{:.4f}", r.base.guard_scores.at(i)),
+                    adapted(r.trained ? fmt::format("{:.4f}", r.adapted.guard_scores.at(i)) : "")});
+  return rows;
+}
+
+// Up to kPictures frames, evenly spread, of a check run's annotated video or folder.
+std::vector<cv::Mat> Pictures(const std::string& annotated) {
+  std::vector<cv::Mat> pictures;
+  if (annotated.empty() || !fs::exists(annotated)) return pictures;
+  auto source = OpenFrameSource(annotated);
+  const long long total = source->Total();
+  if (total <= 0) return pictures;
+  FrameItem item;
+  long long next = 0;
+  while (static_cast<int>(pictures.size()) < kPictures && source->Next(item)) {
+    if (item.index < (next * total) / kPictures + total / (2 * kPictures)) continue;
+    if (item.error.empty()) pictures.push_back(item.bgr.clone());
+    ++next;
+  }
+  return pictures;
+}
+
+cv::Mat SideBySide(const cv::Mat& a, const cv::Mat& b) {
+  cv::Mat right;
+  cv::resize(b, right, cv::Size(std::max(1, b.cols * a.rows / std::max(1, b.rows)), a.rows));
+  cv::Mat both;
+  cv::hconcat(a, right, both);
+  return both;
+}
+
+}  // namespace
+
+void WriteAdaptCard(const AdaptOptions& o, const std::vector<std::string>& guard_names, const AdaptReport& r,
+                    const std::string& path) {
+  std::string card = fmt::format("# Adapted model: {}\n\n", r.decision.keep_adapted ? "kept" : "not kept (the base stays)");
+  card += fmt::format("- Decision: {}.\n", r.decision.reason);
+  card += fmt::format("- Base model: `{}`\n- Input: `{}`, {} frames: the first {} adapt, the last {} check\n", o.base_model,
+                      o.input, r.frames, r.adapt_frames, r.check_frames);
+  card += fmt::format("- Pseudo-labels: {} of {} adaptation frames trusted ({} rows seen, {} filled between them); "
+                      "rule: rows at Hough probability >= {}, at least {} on one lattice explaining >= {} of the "
+                      "candidates' score, every {} frame(s)\n",
+                      r.pseudo.kept, r.pseudo.frames, r.pseudo.rows_seen, r.pseudo.rows_filled,
+                      o.pseudo.candidate_threshold, o.pseudo.min_seen_rows, o.pseudo.min_explained_share,
+                      o.pseudo.every);
+  if (r.trained)
+    card += fmt::format("- Training: {} iterations in {:.1f} min (at most {} min), the pseudo-labelled frames weighed {} "
+                        "against the replay: {}\n",
+                        r.iterations, r.train_seconds / 60, o.minutes, o.pseudo_weight,
+                        fmt::join([&] {
+                          std::vector<std::string> sources;
+                          for (const FusedTrainSource& s : o.training.sources)
+                            sources.push_back(fmt::format("{} ({})", s.dataset, s.weight));
+                          return sources;
+                        }(),
+                                  ", "));
+  card += fmt::format("- Rule: kept when no fewer check frames have a lane, no more stop, the tracked heading change "
+                      "p95 is at most 1.1 x the base's + 0.1 deg, one of them is better (more lanes, fewer stops, "
+                      "p95 10% lower), and every guard set loses at most {}.\n- Date: {}\n\n",
+                      o.max_loss, Utc());
+  card += "| measure | base | adapted |\n|---|---|---|\n";
+  for (const auto& row : MeasureRows(guard_names, r)) card += fmt::format("| {} | {} | {} |\n", row[0], row[1], row[2]);
+  WriteTextAtomic(path, card);
+}
+
+void WriteAdaptPage(const AdaptOptions& o, const std::vector<std::string>& guard_names, const AdaptReport& r,
+                    const std::string& annotated_base, const std::string& annotated_adapted, const std::string& path) {
+  HtmlReport page("agronav adapt: " + o.input);
+  page.AddSummary({{"decision", (r.decision.keep_adapted ? "adapted model kept: " : "base kept: ") + r.decision.reason},
+                   {"base model", o.base_model},
+                   {"frames", fmt::format("{}: {} adapt, {} check", r.frames, r.adapt_frames, r.check_frames)},
+                   {"trusted adaptation frames", fmt::format("{} of {}", r.pseudo.kept, r.pseudo.frames)},
+                   {"training", r.trained ? fmt::format("{} iterations, {:.1f} min", r.iterations, r.train_seconds / 60)
+                                          : std::string("none")}});
+  page.AddSection("Before and after, on the check frames and the guard sets");
+  page.AddTable({"measure", "base", "adapted"}, MeasureRows(guard_names, r));
+  page.AddLink("the base's check run", "check/base/report.html");
+  if (r.trained) page.AddLink("the adapted model's check run", "check/adapted/report.html");
+  page.AddLink("the pseudo-labels (kept and refused frames)", "pseudo/contact_sheet.jpg");
+  const std::vector<cv::Mat> base = Pictures(annotated_base), adapted = Pictures(annotated_adapted);
+  page.AddSection(r.trained ? "Check frames: base (left), adapted (right)" : "Check frames: base");
+  for (size_t i = 0; i < base.size(); ++i)
+    page.AddPicture(i < adapted.size() ? SideBySide(base[i], adapted[i]) : base[i], fmt::format("check frame {}", i + 1),
+                    1280);
+  page.Write(path);
+}
+
+}  // namespace agronav

@@ -1,0 +1,213 @@
+#include "agronav/tools/adaptation.hpp"
+
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+
+#include <fmt/format.h>
+
+#include "agronav/error.hpp"
+#include "agronav/frame_source.hpp"
+#include "agronav/image_io.hpp"
+#include "agronav/navigator.hpp"
+#include "agronav/pipeline.hpp"
+#include "agronav/runner.hpp"
+#include "agronav/tools/datasets.hpp"
+#include "agronav/tools/evaluation.hpp"
+#include "core/yaml_section.hpp"
+#include "tools/adapt/adapt_report.hpp"
+
+namespace agronav {
+namespace fs = std::filesystem;
+namespace {
+
+// A data-set spec as a folder name.
+std::string FolderName(const std::string& spec) {
+  std::string name = spec;
+  for (char& c : name)
+    if (c == ':' || c == '/' || c == '.') c = '_';
+  return name;
+}
+
+// How `model` drives over the check frames, written under `dir`.
+AdaptMeasures MeasureOnCheckFrames(const std::string& model, const AdaptOptions& o, long long begin,
+                                   const std::string& dir, std::string& annotated) {
+  NavigatorOptions navigation;
+  navigation.pipeline.model = model;
+  Navigator navigator(navigation);
+  RunOptions run;
+  run.output_dir = dir;
+  run.show_progress = o.show_progress;
+  const RunSummary s = RunNavigator(OpenFrameRange(OpenFrameSource(o.input), begin, -1), o.input, navigator, run);
+  annotated = s.annotated_path;
+  AdaptMeasures m;
+  m.frames = s.frames;
+  m.lane_frames = s.ok;
+  if (s.steadiness) {
+    m.stop_frames = s.steadiness->stop;
+    m.heading_change_p95_deg = s.steadiness->tracked_heading_change_deg.p95;
+  }
+  return m;
+}
+
+// Each guard set's score of `model`: rows F, then vegetation IoU.
+std::vector<double> GuardScores(const std::string& model, const AdaptOptions& o, const std::string& dir) {
+  PipelineOptions options;
+  options.model = model;
+  const Pipeline pipeline(options);
+  std::vector<double> scores;
+  for (const std::string& spec : o.guard_lines) {
+    const auto data = OpenLineDataset(ParseDatasetSpec(spec));
+    const auto predictor = PipelineLinePredictor(pipeline);
+    EvalOutput out{(fs::path(dir) / FolderName(spec)).string(), 0, o.show_progress, model};
+    scores.push_back(EvaluateLines(*data, *predictor, {}, out).metrics.mean_f);
+  }
+  for (const std::string& spec : o.guard_seg) {
+    const auto data = OpenSegDataset(ParseDatasetSpec(spec));
+    const auto predictor = PipelineSegPredictor(pipeline);
+    EvalOutput out{(fs::path(dir) / FolderName(spec)).string(), 0, o.show_progress, model};
+    scores.push_back(EvaluateSegmentation(*data, *predictor, SegSpace::kVegetation, out).iou.at(1));
+  }
+  return scores;
+}
+
+}  // namespace
+
+void AdaptOptions::Validate() const {
+  auto fail = [](const std::string& field, const std::string& rule) { throw ConfigError(field + " " + rule); };
+  if (input.empty()) fail("input", "must be set (a video or a folder of frames)");
+  if (output_dir.empty()) fail("output", "must be set");
+  if (!(pseudo_weight > 0)) fail("pseudo_weight", "must be > 0");
+  if (!(minutes > 0)) fail("minutes", "must be > 0");
+  if (!(adapt_share > 0 && adapt_share < 1)) fail("adapt_share", "must be in (0, 1)");
+  if (min_frames < 2) fail("min_frames", "must be >= 2");
+  if (min_trusted_frames < 1) fail("min_trusted_frames", "must be >= 1");
+  if (!(max_loss >= 0 && max_loss < 1)) fail("max_loss", "must be in [0, 1)");
+  pseudo.Validate();
+  training.Validate();
+}
+
+AdaptOptions LoadAdaptOptions(const std::string& path) {
+  AdaptOptions o;
+  Section top(LoadYamlFile(path), path, "");
+  std::string training;
+  top.Read("training", training);
+  if (training.empty()) top.Fail("training", "must name a fused training config (the replay and the schedule)");
+  o.training = LoadFusedTrainConfig(training);
+  top.Read("pseudo_weight", o.pseudo_weight);
+  top.Read("minutes", o.minutes);
+  top.Read("adapt_share", o.adapt_share);
+  top.Read("min_frames", o.min_frames);
+  top.Read("min_trusted_frames", o.min_trusted_frames);
+  Section pseudo = top.Child("pseudo_labels");
+  pseudo.Read("candidate_threshold", o.pseudo.candidate_threshold);
+  pseudo.Read("min_seen_rows", o.pseudo.min_seen_rows);
+  pseudo.Read("min_explained_share", o.pseudo.min_explained_share);
+  pseudo.Read("every", o.pseudo.every);
+  pseudo.RejectUnknown();
+  Section guards = top.Child("guards");
+  guards.Read("lines", o.guard_lines);
+  guards.Read("seg", o.guard_seg);
+  guards.Read("max_loss", o.max_loss);
+  guards.RejectUnknown();
+  top.RejectUnknown();
+  return o;
+}
+
+AdaptDecision DecideAdaptation(const AdaptMeasures& base, const AdaptMeasures& adapted,
+                               const std::vector<std::string>& guard_names, double max_loss) {
+  for (size_t i = 0; i < guard_names.size(); ++i)
+    if (adapted.guard_scores.at(i) < base.guard_scores.at(i) - max_loss)
+      return {false, fmt::format("it loses {:.3f} on {} ({:.3f} against the base's {:.3f}; at most {:.3f} allowed)",
+                                 base.guard_scores[i] - adapted.guard_scores[i], guard_names[i],
+                                 adapted.guard_scores[i], base.guard_scores[i], max_loss)};
+  if (adapted.lane_frames < base.lane_frames)
+    return {false, fmt::format("it finds a lane in fewer check frames ({} against {})", adapted.lane_frames,
+                               base.lane_frames)};
+  if (adapted.stop_frames > base.stop_frames)
+    return {false, fmt::format("it stops in more check frames ({} against {})", adapted.stop_frames, base.stop_frames)};
+  const double steady_bound = 1.1 * base.heading_change_p95_deg + 0.1;
+  if (adapted.heading_change_p95_deg > steady_bound)
+    return {false, fmt::format("it steers less steadily (heading change p95 {:.2f} deg against {:.2f})",
+                               adapted.heading_change_p95_deg, base.heading_change_p95_deg)};
+  if (adapted.lane_frames > base.lane_frames)
+    return {true, fmt::format("a lane in more check frames ({} against {})", adapted.lane_frames, base.lane_frames)};
+  if (adapted.stop_frames < base.stop_frames)
+    return {true, fmt::format("fewer check frames in stop ({} against {})", adapted.stop_frames, base.stop_frames)};
+  if (adapted.heading_change_p95_deg <= 0.9 * base.heading_change_p95_deg && base.heading_change_p95_deg > 0)
+    return {true, fmt::format("steadier steering (heading change p95 {:.2f} deg against {:.2f})",
+                              adapted.heading_change_p95_deg, base.heading_change_p95_deg)};
+  return {false, "it is no better on the check frames (as many lanes and stops, steering as steady)"};
+}
+
+AdaptReport Adapt(const AdaptOptions& given) {
+  AdaptOptions o = given;
+  if (o.base_model.empty()) o.base_model = DefaultModelPath();
+  o.Validate();
+  AdaptReport report;
+  // The input first: a bad one leaves nothing behind.
+  report.frames = OpenFrameSource(o.input)->Total();
+  if (report.frames < 0) throw InputError(o.input + ": a live camera cannot be split by time; record a drive first");
+  if (report.frames < o.min_frames)
+    throw InputError(fmt::format("{}: {} frames; adaptation needs at least {} (a drive of a few seconds)", o.input,
+                                 report.frames, o.min_frames));
+  const auto teacher = FusedModel::Load(o.base_model);
+  const long long split = static_cast<long long>(std::floor(o.adapt_share * report.frames));
+  report.adapt_frames = split;
+  report.check_frames = report.frames - split;
+  const fs::path out(o.output_dir);
+  const fs::path checkpoints = out / "checkpoints";
+  if (!o.resume && fs::exists(checkpoints / "checkpoint.pt"))
+    throw ConfigError(o.output_dir + ": holds an adaptation already; --resume it or choose another output");
+  EnsureWritableDirectory(o.output_dir);
+
+  // 1. Labels of the adaptation frames.
+  RowPseudoLabelOptions pseudo = o.pseudo;
+  pseudo.output_dir = (out / "pseudo").string();
+  pseudo.show_progress = o.show_progress;
+  const auto adapt_frames = OpenFrameRange(OpenFrameSource(o.input), 0, split);
+  report.pseudo = PseudoLabelRows(*teacher, *adapt_frames, pseudo);
+
+  // 2. The stage, where the teacher was sure of enough frames.
+  std::string annotated_base, annotated_adapted;
+  report.base = MeasureOnCheckFrames(o.base_model, o, split, (out / "check" / "base").string(), annotated_base);
+  report.base.guard_scores = GuardScores(o.base_model, o, (out / "guards" / "base").string());
+  std::vector<std::string> guard_names = o.guard_lines;
+  guard_names.insert(guard_names.end(), o.guard_seg.begin(), o.guard_seg.end());
+  if (report.pseudo.kept < o.min_trusted_frames) {
+    report.decision = {false, fmt::format("the base model was sure of the rows in {} of {} adaptation frames "
+                                          "(at least {} needed): nothing to learn from",
+                                          report.pseudo.kept, report.pseudo.frames, o.min_trusted_frames)};
+  } else {
+    FusedTrainConfig training = o.training;
+    training.init_from = o.base_model;
+    training.output_dir = checkpoints.string();
+    training.sources.push_back({"pseudo-rows:" + pseudo.output_dir + ":train", o.pseudo_weight, ""});
+    TrainRun run;
+    run.resume = o.resume && fs::exists(checkpoints / "checkpoint.pt");
+    run.stop_after_seconds = 60 * o.minutes;
+    run.show_progress = o.show_progress;
+    const auto started = std::chrono::steady_clock::now();
+    const TrainSummary trained = TrainFused(training, run);
+    report.train_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+    report.iterations = trained.iterations;
+    report.trained = true;
+    report.adapted =
+        MeasureOnCheckFrames(trained.last_model, o, split, (out / "check" / "adapted").string(), annotated_adapted);
+    report.adapted.guard_scores = GuardScores(trained.last_model, o, (out / "guards" / "adapted").string());
+    report.decision = DecideAdaptation(report.base, report.adapted, guard_names, o.max_loss);
+    if (report.decision.keep_adapted) {
+      report.model = (out / "model.agronav").string();
+      fs::copy_file(trained.last_model, report.model + ".partial", fs::copy_options::overwrite_existing);
+      fs::rename(report.model + ".partial", report.model);
+    }
+  }
+  if (!report.decision.keep_adapted && fs::exists(out / "model.agronav")) fs::remove(out / "model.agronav");
+  report.card = (out / "model.md").string();
+  report.report = (out / "report.html").string();
+  WriteAdaptCard(o, guard_names, report, report.card);
+  WriteAdaptPage(o, guard_names, report, annotated_base, annotated_adapted, report.report);
+  return report;
+}
+
+}  // namespace agronav

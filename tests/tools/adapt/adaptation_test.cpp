@@ -1,0 +1,153 @@
+// agronav adapt: the rule that keeps or refuses an adapted model, by hand;
+// bad input refused before anything is written; a drive the base cannot
+// read leaves the base with its card and page.
+#include "agronav/tools/adaptation.hpp"
+
+#include <filesystem>
+#include <fstream>
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include "agronav/error.hpp"
+#include "agronav/tools/synth.hpp"
+#include "models/fused/fused_model_file.hpp"
+#include "test_support.hpp"
+
+namespace agronav {
+namespace {
+namespace fs = std::filesystem;
+using ::testing::HasSubstr;
+
+AdaptMeasures Drive(long long lanes, long long stops, double p95, std::vector<double> guards) {
+  AdaptMeasures m;
+  m.frames = 100;
+  m.lane_frames = lanes;
+  m.stop_frames = stops;
+  m.heading_change_p95_deg = p95;
+  m.guard_scores = std::move(guards);
+  return m;
+}
+
+TEST(DecideAdaptation, KeepsAModelThatDrivesBetterAndLosesLittleElsewhere) {
+  const std::vector<std::string> guards = {"crdld val", "cwfid test"};
+  const AdaptMeasures base = Drive(80, 5, 2.0, {0.85, 0.82});
+  const AdaptDecision more_lanes = DecideAdaptation(base, Drive(95, 5, 2.0, {0.84, 0.81}), guards, 0.02);
+  EXPECT_TRUE(more_lanes.keep_adapted);
+  EXPECT_THAT(more_lanes.reason, HasSubstr("95 against 80"));
+  EXPECT_TRUE(DecideAdaptation(base, Drive(80, 2, 2.0, {0.85, 0.82}), guards, 0.02).keep_adapted);
+  EXPECT_TRUE(DecideAdaptation(base, Drive(80, 5, 1.8, {0.85, 0.82}), guards, 0.02).keep_adapted);  // 10% steadier
+}
+
+TEST(DecideAdaptation, RefusesAModelThatIsWorseAnywhereOrNoBetter) {
+  const std::vector<std::string> guards = {"crdld val", "cwfid test"};
+  const AdaptMeasures base = Drive(80, 5, 2.0, {0.85, 0.82});
+  const AdaptDecision forgot = DecideAdaptation(base, Drive(99, 0, 1.0, {0.82, 0.82}), guards, 0.02);
+  EXPECT_FALSE(forgot.keep_adapted);
+  EXPECT_THAT(forgot.reason, HasSubstr("crdld val"));
+  EXPECT_THAT(forgot.reason, HasSubstr("0.030"));
+  // Exactly max_loss lower is allowed.
+  EXPECT_TRUE(DecideAdaptation(base, Drive(90, 5, 2.0, {0.83, 0.80}), guards, 0.02).keep_adapted);
+  EXPECT_FALSE(DecideAdaptation(base, Drive(79, 0, 1.0, {0.85, 0.82}), guards, 0.02).keep_adapted);  // a lane lost
+  EXPECT_FALSE(DecideAdaptation(base, Drive(90, 6, 1.0, {0.85, 0.82}), guards, 0.02).keep_adapted);  // a stop more
+  const AdaptDecision shaky = DecideAdaptation(base, Drive(90, 5, 2.31, {0.85, 0.82}), guards, 0.02);
+  EXPECT_FALSE(shaky.keep_adapted);  // p95 above 1.1 x 2.0 + 0.1
+  EXPECT_THAT(shaky.reason, HasSubstr("steadily"));
+  EXPECT_TRUE(DecideAdaptation(base, Drive(90, 5, 2.29, {0.85, 0.82}), guards, 0.02).keep_adapted);
+  const AdaptDecision same = DecideAdaptation(base, Drive(80, 5, 1.9, {0.85, 0.82}), guards, 0.02);
+  EXPECT_FALSE(same.keep_adapted);
+  EXPECT_THAT(same.reason, HasSubstr("no better"));
+}
+
+// A tiny base model, replay and guard set made here.
+struct Tiny {
+  std::string dir, base, synth;
+  AdaptOptions options;
+};
+
+Tiny MakeTiny(int frames) {
+  Tiny t;
+  t.dir = test::ScratchDir();
+  SynthOptions s;
+  s.output_dir = t.dir + "/synth";
+  s.count = 12;
+  s.size = {160, 96};
+  s.seed = 3;
+  s.show_progress = false;
+  WriteSynthDataset(s);
+  t.synth = s.output_dir;
+  SynthOptions drive = s;
+  drive.output_dir = t.dir + "/drive";
+  drive.count = frames;
+  drive.seed = 9;
+  drive.sequence = true;
+  WriteSynthDataset(drive);
+  FusedModelInfo info;
+  info.numangle = 16;
+  info.numrho = 20;
+  info.input = {64, 64};
+  torch::manual_seed(4);
+  t.base = t.dir + "/base.agronav";
+  SaveFusedModel(MakeFusedModel(info), t.base);
+  AdaptOptions& o = t.options;
+  o.input = t.dir + "/drive/sequence.mp4";
+  o.output_dir = t.dir + "/adapted";
+  o.base_model = t.base;
+  o.training.numangle = 16;
+  o.training.numrho = 20;
+  o.training.input = {64, 64};
+  o.training.sources = {{"synth:" + t.synth, 1.0, ""}};
+  o.training.validation_lines = {"synth:" + t.synth + ":val"};
+  o.training.iterations = 2;
+  o.training.batch_size = 2;
+  o.training.warmup = 1;
+  o.guard_lines = {"synth-rows:" + t.synth + ":val"};
+  o.min_frames = 10;
+  o.show_progress = false;
+  return t;
+}
+
+TEST(Adapt, AShortOrMissingInputIsRefusedAndNothingWritten) {
+  Tiny t = MakeTiny(6);
+  try {
+    Adapt(t.options);
+    FAIL() << "6 frames were adapted on";
+  } catch (const InputError& e) {
+    EXPECT_THAT(e.what(), HasSubstr("6 frames"));
+    EXPECT_THAT(e.what(), HasSubstr("at least 10"));
+  }
+  EXPECT_FALSE(fs::exists(t.options.output_dir));
+  t.options.input = t.dir + "/no-such-drive.mp4";
+  EXPECT_THROW(Adapt(t.options), InputError);
+  EXPECT_FALSE(fs::exists(t.options.output_dir));
+  t.options.adapt_share = 1;
+  EXPECT_THROW(Adapt(t.options), ConfigError);
+}
+
+// An untrained base sees no field's rows: nothing to learn, the base stays,
+// and the card and the page say why; no model file.
+TEST(Adapt, ADriveTheBaseCannotReadKeepsTheBaseAndSaysWhy) {
+  Tiny t = MakeTiny(12);
+  const AdaptReport r = Adapt(t.options);
+  EXPECT_EQ(r.frames, 12);
+  EXPECT_EQ(r.adapt_frames, 7);
+  EXPECT_EQ(r.check_frames, 5);
+  EXPECT_EQ(r.pseudo.frames, 7);
+  EXPECT_FALSE(r.trained);
+  EXPECT_FALSE(r.decision.keep_adapted);
+  EXPECT_THAT(r.decision.reason, HasSubstr("nothing to learn"));
+  EXPECT_TRUE(r.model.empty());
+  EXPECT_FALSE(fs::exists(t.options.output_dir + "/model.agronav"));
+  EXPECT_EQ(r.base.frames, 5);
+  ASSERT_EQ(r.base.guard_scores.size(), 1u);
+  ASSERT_TRUE(fs::exists(r.card));
+  ASSERT_TRUE(fs::exists(r.report));
+  std::ifstream card(r.card);
+  const std::string text((std::istreambuf_iterator<char>(card)), std::istreambuf_iterator<char>());
+  EXPECT_THAT(text, HasSubstr("not kept"));
+  EXPECT_THAT(text, HasSubstr("nothing to learn"));
+  EXPECT_THAT(text, HasSubstr("synth-rows:"));
+}
+
+}  // namespace
+}  // namespace agronav
