@@ -32,8 +32,9 @@ struct AdaptOptions {
   std::string input;       // a video or a folder of frames in time order
   std::string output_dir;
   std::string base_model;  // a fused model; empty: the default model
-  // The stage's schedule and its replay sources (init_from and output_dir
-  // are set here, the pseudo-labelled frames added as a source).
+  // The stage's schedule and its replay sources (the network, init_from and
+  // output_dir are the base's and set here, the pseudo-labelled frames
+  // added as a source).
   FusedTrainConfig training;
   double pseudo_weight = 2.0;  // the pseudo-labelled frames' share against the replay's
   double minutes = 20;         // training time at most

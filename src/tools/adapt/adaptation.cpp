@@ -179,7 +179,14 @@ AdaptReport Adapt(const AdaptOptions& given) {
                                           "(at least {} needed): nothing to learn from",
                                           report.pseudo.kept, report.pseudo.frames, o.min_trusted_frames)};
   } else {
+    // The same network as the base (and so its speed), whatever the config names.
     FusedTrainConfig training = o.training;
+    const FusedModelInfo& base = teacher->info();
+    training.architecture = base.architecture;
+    training.numangle = base.numangle;
+    training.numrho = base.numrho;
+    training.input = base.input;
+    training.default_line_kind = base.default_line_kind;
     training.init_from = o.base_model;
     training.output_dir = checkpoints.string();
     training.sources.push_back({"pseudo-rows:" + pseudo.output_dir + ":train", o.pseudo_weight, ""});
