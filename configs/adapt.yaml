@@ -7,7 +7,8 @@ pseudo_weight: 2.0        # the field's pseudo-labelled frames against the repla
 minutes: 20               # training time at most
 adapt_share: 0.6          # the drive's first 60% adapts, the last 40% checks (split by time)
 min_frames: 20            # a shorter input is refused
-min_trusted_frames: 10    # fewer trusted frames: nothing to learn, the base stays
+min_trusted_frames: 10    # fewer trusted frames: nothing to learn, the base stays (or the rounds end)
+rounds: 2                 # self-training: each round's model labels the frames again for the next
 # Which rows the base is sure of (pseudo_label.hpp); fixed, not tuned per field.
 pseudo_labels: {candidate_threshold: 0.05, min_seen_rows: 3, min_explained_share: 0.7, every: 1}
 # The adapted model may lose at most max_loss on each (rows F, vegetation IoU).

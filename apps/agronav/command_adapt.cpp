@@ -13,6 +13,7 @@ namespace {
 struct AdaptFlags {
   std::string input, output, model, config = "configs/adapt.yaml";
   std::optional<double> minutes;
+  std::vector<std::string> leave_out;
   bool resume = false;
   int threads = 0;
 };
@@ -25,10 +26,16 @@ int Run(const AdaptFlags& flags) {
   options.base_model = flags.model;
   if (flags.minutes) options.minutes = *flags.minutes;
   options.resume = flags.resume;
+  if (!flags.leave_out.empty()) options.training.LeaveOut(flags.leave_out);
   const AdaptReport r = Adapt(options);
-  std::printf("%s: %lld frames (%lld adapt, %lld check); %d of %d adaptation frames trusted\n", flags.input.c_str(),
-              r.frames, r.adapt_frames, r.check_frames, r.pseudo.kept, r.pseudo.frames);
-  if (r.trained) std::printf("  trained %d iterations in %.1f min\n", r.iterations, r.train_seconds / 60);
+  std::printf("%s: %lld frames (%lld adapt, %lld check)\n", flags.input.c_str(), r.frames, r.adapt_frames,
+              r.check_frames);
+  for (size_t i = 0; i < r.rounds.size(); ++i) {
+    const AdaptRound& round = r.rounds[i];
+    std::printf("  round %zu: %d of %d adaptation frames trusted", i + 1, round.pseudo.kept, round.pseudo.frames);
+    if (round.trained) std::printf(", %d iterations in %.1f min", round.iterations, round.train_seconds / 60);
+    std::printf("\n");
+  }
   std::printf("  %s: %s\n", r.decision.keep_adapted ? "adapted model kept" : "the base stays",
               r.decision.reason.c_str());
   if (!r.model.empty()) std::printf("  model: %s (agronav run --model %s)\n", r.model.c_str(), r.model.c_str());
@@ -55,6 +62,9 @@ void AddAdaptCommand(CLI::App& app, int& exit_code) {
   c->add_option("-c,--config", flags->config, "YAML adaptation config (the replay recipe, the rules)")
       ->check(CLI::ExistingFile)
       ->capture_default_str();
+  c->add_option("--leave-out", flags->leave_out,
+                "Drop the replay's sources of this data-set kind (repeatable): to measure adaptation to a set the "
+                "base never saw, e.g. crdld with a base trained without it");
   c->add_flag("--resume", flags->resume, "Continue an interrupted adaptation in the output directory");
   AddThreadsFlag(*c, flags->threads);
   c->callback([flags, &exit_code] { exit_code = Run(*flags); });

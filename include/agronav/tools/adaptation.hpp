@@ -7,8 +7,8 @@
 // the base model made stronger (pseudo_label.hpp: rows it is sure of, one
 // lattice over several looks; classes where two looks agree), a stage from
 // the base trains on those labels with a replay of the base recipe's data
-// (the training config's sources, so that other fields stay as good); its
-// last part checks. The adapted model is kept only when, on the check
+// (the training config's sources, so that other fields stay as good), and
+// the stage labels them again for the next round; its last part checks. The adapted model is kept only when, on the check
 // frames, it finds a lane in no fewer frames, stops in no more, steers no
 // less steadily (and is better in one of them), and loses at most
 // `max_loss` on each guard set (CRDLD val rows F, CWFID / Peanut vegetation
@@ -17,7 +17,8 @@
 //   model.agronav   the adapted model (only when kept)
 //   model.md        its card: base, frames, time, settings, every number, the decision
 //   report.html     before / after on the check frames, with annotated frames side by side
-//   pseudo/         the labels (pseudo-rows layout), checkpoints/ (resumable), check/, guards/
+//   round-N/        each round's labels (pseudo/, the pseudo-rows layout) and stage (checkpoints/, resumable)
+//   check/, guards/ the runs and evaluations behind the numbers
 #pragma once
 
 #include <string>
@@ -37,7 +38,10 @@ struct AdaptOptions {
   // added as a source).
   FusedTrainConfig training;
   double pseudo_weight = 2.0;  // the pseudo-labelled frames' share against the replay's
-  double minutes = 20;         // training time at most
+  double minutes = 20;         // training time at most (all rounds)
+  // Rounds of self-training: each round's model labels the adaptation
+  // frames again for the next (a round that trusts too few frames ends them).
+  int rounds = 2;
   double adapt_share = 0.6;    // the first share of the frames adapts, the rest checks
   int min_frames = 20;         // fewer frames in the input: refused
   int min_trusted_frames = 10; // fewer trusted adaptation frames: the base stays
@@ -77,14 +81,19 @@ struct AdaptDecision {
 AdaptDecision DecideAdaptation(const AdaptMeasures& base, const AdaptMeasures& adapted,
                                const std::vector<std::string>& guard_names, double max_loss);
 
-struct AdaptReport {
-  long long frames = 0, adapt_frames = 0, check_frames = 0;
-  RowPseudoLabelReport pseudo;
+struct AdaptRound {
+  RowPseudoLabelReport pseudo;  // this round's teacher on the adaptation frames
+  bool trained = false;
   int iterations = 0;
   double train_seconds = 0;
+};
+
+struct AdaptReport {
+  long long frames = 0, adapt_frames = 0, check_frames = 0;
+  std::vector<AdaptRound> rounds;
   AdaptMeasures base, adapted;  // adapted: only when a stage was trained
-  bool trained = false;
   AdaptDecision decision;
+  bool trained() const { return !rounds.empty() && rounds.front().trained; }
   std::string model, card, report;  // model: empty when the base stays
 };
 

@@ -4,6 +4,7 @@
 #include <filesystem>
 
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <opencv2/videoio.hpp>
@@ -27,7 +28,7 @@ std::string Utc() {
 
 // Rows of (measure, base, adapted).
 std::vector<std::vector<std::string>> MeasureRows(const std::vector<std::string>& guard_names, const AdaptReport& r) {
-  auto adapted = [&](const std::string& text) { return r.trained ? text : std::string("(not trained)"); };
+  auto adapted = [&](const std::string& text) { return r.trained() ? text : std::string("(not trained)"); };
   std::vector<std::vector<std::string>> rows = {
       {"check frames with a lane", fmt::format("{} of {}", r.base.lane_frames, r.base.frames),
        adapted(fmt::format("{} of {}", r.adapted.lane_frames, r.adapted.frames))},
@@ -35,9 +36,9 @@ std::vector<std::vector<std::string>> MeasureRows(const std::vector<std::string>
       {"tracked heading change, p95 (deg)", fmt::format("{:.2f}", r.base.heading_change_p95_deg),
        adapted(fmt::format("{:.2f}", r.adapted.heading_change_p95_deg))}};
   for (size_t i = 0; i < guard_names.size(); ++i)
-    rows.push_back({guard_names[i] + (i < r.base.guard_scores.size() ? "" : ""),
+    rows.push_back({guard_names[i],
                     fmt::format("{:.4f}", r.base.guard_scores.at(i)),
-                    adapted(r.trained ? fmt::format("{:.4f}", r.adapted.guard_scores.at(i)) : "")});
+                    adapted(r.trained() ? fmt::format("{:.4f}", r.adapted.guard_scores.at(i)) : "")});
   return rows;
 }
 
@@ -74,23 +75,22 @@ void WriteAdaptCard(const AdaptOptions& o, const std::vector<std::string>& guard
   card += fmt::format("- Decision: {}.\n", r.decision.reason);
   card += fmt::format("- Base model: `{}`\n- Input: `{}`, {} frames: the first {} adapt, the last {} check\n", o.base_model,
                       o.input, r.frames, r.adapt_frames, r.check_frames);
-  card += fmt::format("- Pseudo-labels: {} of {} adaptation frames trusted ({} rows seen, {} filled between them); "
-                      "rule: rows at Hough probability >= {}, at least {} on one lattice explaining >= {} of the "
-                      "candidates' score, every {} frame(s)\n",
-                      r.pseudo.kept, r.pseudo.frames, r.pseudo.rows_seen, r.pseudo.rows_filled,
+  card += fmt::format("- Pseudo-label rule: rows at Hough probability >= {}, at least {} on one lattice explaining "
+                      ">= {} of the candidates' score, every {} frame(s); at least {} trusted frames to train a round\n",
                       o.pseudo.candidate_threshold, o.pseudo.min_seen_rows, o.pseudo.min_explained_share,
-                      o.pseudo.every);
-  if (r.trained)
-    card += fmt::format("- Training: {} iterations in {:.1f} min (at most {} min), the pseudo-labelled frames weighed {} "
-                        "against the replay: {}\n",
-                        r.iterations, r.train_seconds / 60, o.minutes, o.pseudo_weight,
-                        fmt::join([&] {
-                          std::vector<std::string> sources;
-                          for (const FusedTrainSource& s : o.training.sources)
-                            sources.push_back(fmt::format("{} ({})", s.dataset, s.weight));
-                          return sources;
-                        }(),
-                                  ", "));
+                      o.pseudo.every, o.min_trusted_frames);
+  std::vector<std::string> replay;
+  for (const FusedTrainSource& s : o.training.sources) replay.push_back(fmt::format("{} ({})", s.dataset, s.weight));
+  card += fmt::format("- Stage: {} rounds at most in {} min, the pseudo-labelled frames weighed {} against the "
+                      "replay: {}\n",
+                      o.rounds, o.minutes, o.pseudo_weight, fmt::join(replay, ", "));
+  for (size_t i = 0; i < r.rounds.size(); ++i) {
+    const AdaptRound& round = r.rounds[i];
+    card += fmt::format("- Round {}: {} of {} adaptation frames trusted ({} rows seen, {} filled between them)", i + 1,
+                        round.pseudo.kept, round.pseudo.frames, round.pseudo.rows_seen, round.pseudo.rows_filled);
+    card += round.trained ? fmt::format("; {} iterations in {:.1f} min\n", round.iterations, round.train_seconds / 60)
+                          : std::string("; too few to train on\n");
+  }
   card += fmt::format("- Rule: kept when no fewer check frames have a lane, no more stop, the tracked heading change "
                       "p95 is at most 1.1 x the base's + 0.1 deg, one of them is better (more lanes, fewer stops, "
                       "p95 10% lower), and every guard set loses at most {}.\n- Date: {}\n\n",
@@ -106,16 +106,26 @@ void WriteAdaptPage(const AdaptOptions& o, const std::vector<std::string>& guard
   page.AddSummary({{"decision", (r.decision.keep_adapted ? "adapted model kept: " : "base kept: ") + r.decision.reason},
                    {"base model", o.base_model},
                    {"frames", fmt::format("{}: {} adapt, {} check", r.frames, r.adapt_frames, r.check_frames)},
-                   {"trusted adaptation frames", fmt::format("{} of {}", r.pseudo.kept, r.pseudo.frames)},
-                   {"training", r.trained ? fmt::format("{} iterations, {:.1f} min", r.iterations, r.train_seconds / 60)
-                                          : std::string("none")}});
+                   {"rounds", [&] {
+                      std::vector<std::string> rounds;
+                      for (const AdaptRound& round : r.rounds)
+                        rounds.push_back(fmt::format("{} of {} frames trusted, {}", round.pseudo.kept,
+                                                     round.pseudo.frames,
+                                                     round.trained ? fmt::format("{} iterations in {:.1f} min",
+                                                                                 round.iterations,
+                                                                                 round.train_seconds / 60)
+                                                                   : std::string("not trained")));
+                      return fmt::format("{}", fmt::join(rounds, "; "));
+                    }()}});
   page.AddSection("Before and after, on the check frames and the guard sets");
   page.AddTable({"measure", "base", "adapted"}, MeasureRows(guard_names, r));
   page.AddLink("the base's check run", "check/base/report.html");
-  if (r.trained) page.AddLink("the adapted model's check run", "check/adapted/report.html");
-  page.AddLink("the pseudo-labels (kept and refused frames)", "pseudo/contact_sheet.jpg");
+  if (r.trained()) page.AddLink("the adapted model's check run", "check/adapted/report.html");
+  for (size_t i = 0; i < r.rounds.size(); ++i)
+    page.AddLink(fmt::format("round {}'s pseudo-labels (kept and refused frames)", i + 1),
+                 fmt::format("round-{}/pseudo/contact_sheet.jpg", i + 1));
   const std::vector<cv::Mat> base = Pictures(annotated_base), adapted = Pictures(annotated_adapted);
-  page.AddSection(r.trained ? "Check frames: base (left), adapted (right)" : "Check frames: base");
+  page.AddSection(r.trained() ? "Check frames: base (left), adapted (right)" : "Check frames: base");
   for (size_t i = 0; i < base.size(); ++i)
     page.AddPicture(i < adapted.size() ? SideBySide(base[i], adapted[i]) : base[i], fmt::format("check frame {}", i + 1),
                     1280);

@@ -21,6 +21,8 @@ namespace agronav {
 namespace fs = std::filesystem;
 namespace {
 
+fs::path RoundDir(const fs::path& out, int round) { return out / fmt::format("round-{}", round); }
+
 // A data-set spec as a folder name.
 std::string FolderName(const std::string& spec) {
   std::string name = spec;
@@ -82,6 +84,7 @@ void AdaptOptions::Validate() const {
   if (!(adapt_share > 0 && adapt_share < 1)) fail("adapt_share", "must be in (0, 1)");
   if (min_frames < 2) fail("min_frames", "must be >= 2");
   if (min_trusted_frames < 1) fail("min_trusted_frames", "must be >= 1");
+  if (rounds < 1 || rounds > 10) fail("rounds", "must be in [1, 10]");
   if (!(max_loss >= 0 && max_loss < 1)) fail("max_loss", "must be in [0, 1)");
   pseudo.Validate();
   training.Validate();
@@ -99,6 +102,7 @@ AdaptOptions LoadAdaptOptions(const std::string& path) {
   top.Read("adapt_share", o.adapt_share);
   top.Read("min_frames", o.min_frames);
   top.Read("min_trusted_frames", o.min_trusted_frames);
+  top.Read("rounds", o.rounds);
   Section pseudo = top.Child("pseudo_labels");
   pseudo.Read("candidate_threshold", o.pseudo.candidate_threshold);
   pseudo.Read("min_seen_rows", o.pseudo.min_seen_rows);
@@ -151,61 +155,71 @@ AdaptReport Adapt(const AdaptOptions& given) {
   if (report.frames < o.min_frames)
     throw InputError(fmt::format("{}: {} frames; adaptation needs at least {} (a drive of a few seconds)", o.input,
                                  report.frames, o.min_frames));
-  const auto teacher = FusedModel::Load(o.base_model);
+  const FusedModelInfo base_info = FusedModel::Load(o.base_model)->info();  // a bad base: InputError
   const long long split = static_cast<long long>(std::floor(o.adapt_share * report.frames));
   report.adapt_frames = split;
   report.check_frames = report.frames - split;
   const fs::path out(o.output_dir);
-  const fs::path checkpoints = out / "checkpoints";
-  if (!o.resume && fs::exists(checkpoints / "checkpoint.pt"))
+  if (!o.resume && fs::exists(RoundDir(out, 1) / "checkpoints" / "checkpoint.pt"))
     throw ConfigError(o.output_dir + ": holds an adaptation already; --resume it or choose another output");
   EnsureWritableDirectory(o.output_dir);
 
-  // 1. Labels of the adaptation frames.
-  RowPseudoLabelOptions pseudo = o.pseudo;
-  pseudo.output_dir = (out / "pseudo").string();
-  pseudo.show_progress = o.show_progress;
-  const auto adapt_frames = OpenFrameRange(OpenFrameSource(o.input), 0, split);
-  report.pseudo = PseudoLabelRows(*teacher, *adapt_frames, pseudo);
-
-  // 2. The stage, where the teacher was sure of enough frames.
   std::string annotated_base, annotated_adapted;
   report.base = MeasureOnCheckFrames(o.base_model, o, split, (out / "check" / "base").string(), annotated_base);
   report.base.guard_scores = GuardScores(o.base_model, o, (out / "guards" / "base").string());
   std::vector<std::string> guard_names = o.guard_lines;
   guard_names.insert(guard_names.end(), o.guard_seg.begin(), o.guard_seg.end());
-  if (report.pseudo.kept < o.min_trusted_frames) {
-    report.decision = {false, fmt::format("the base model was sure of the rows in {} of {} adaptation frames "
-                                          "(at least {} needed): nothing to learn from",
-                                          report.pseudo.kept, report.pseudo.frames, o.min_trusted_frames)};
-  } else {
+
+  // Rounds of self-training: each round's model labels the adaptation
+  // frames again (it is sure of more of them) and the next stage starts
+  // from it. The time is shared equally.
+  std::string current = o.base_model;
+  for (int round = 1; round <= o.rounds; ++round) {
+    const fs::path dir = RoundDir(out, round);
+    AdaptRound r;
+    RowPseudoLabelOptions pseudo = o.pseudo;
+    pseudo.output_dir = (dir / "pseudo").string();
+    pseudo.show_progress = o.show_progress;
+    const auto teacher = FusedModel::Load(current);
+    r.pseudo = PseudoLabelRows(*teacher, *OpenFrameRange(OpenFrameSource(o.input), 0, split), pseudo);
+    if (r.pseudo.kept < o.min_trusted_frames) {
+      report.rounds.push_back(r);
+      if (round == 1)
+        report.decision = {false, fmt::format("the base model was sure of the rows in {} of {} adaptation frames "
+                                              "(at least {} needed): nothing to learn from",
+                                              r.pseudo.kept, r.pseudo.frames, o.min_trusted_frames)};
+      break;
+    }
     // The same network as the base (and so its speed), whatever the config names.
     FusedTrainConfig training = o.training;
-    const FusedModelInfo& base = teacher->info();
-    training.architecture = base.architecture;
-    training.numangle = base.numangle;
-    training.numrho = base.numrho;
-    training.input = base.input;
-    training.default_line_kind = base.default_line_kind;
-    training.init_from = o.base_model;
-    training.output_dir = checkpoints.string();
+    training.architecture = base_info.architecture;
+    training.numangle = base_info.numangle;
+    training.numrho = base_info.numrho;
+    training.input = base_info.input;
+    training.default_line_kind = base_info.default_line_kind;
+    training.init_from = current;
+    training.output_dir = (dir / "checkpoints").string();
+    training.seed += static_cast<std::uint64_t>(round - 1);
     training.sources.push_back({"pseudo-rows:" + pseudo.output_dir + ":train", o.pseudo_weight, ""});
     TrainRun run;
-    run.resume = o.resume && fs::exists(checkpoints / "checkpoint.pt");
-    run.stop_after_seconds = 60 * o.minutes;
+    run.resume = o.resume && fs::exists(dir / "checkpoints" / "checkpoint.pt");
+    run.stop_after_seconds = 60 * o.minutes / o.rounds;
     run.show_progress = o.show_progress;
     const auto started = std::chrono::steady_clock::now();
     const TrainSummary trained = TrainFused(training, run);
-    report.train_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
-    report.iterations = trained.iterations;
-    report.trained = true;
-    report.adapted =
-        MeasureOnCheckFrames(trained.last_model, o, split, (out / "check" / "adapted").string(), annotated_adapted);
-    report.adapted.guard_scores = GuardScores(trained.last_model, o, (out / "guards" / "adapted").string());
+    r.train_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+    r.iterations = trained.iterations;
+    r.trained = true;
+    report.rounds.push_back(r);
+    current = trained.last_model;
+  }
+  if (report.trained()) {
+    report.adapted = MeasureOnCheckFrames(current, o, split, (out / "check" / "adapted").string(), annotated_adapted);
+    report.adapted.guard_scores = GuardScores(current, o, (out / "guards" / "adapted").string());
     report.decision = DecideAdaptation(report.base, report.adapted, guard_names, o.max_loss);
     if (report.decision.keep_adapted) {
       report.model = (out / "model.agronav").string();
-      fs::copy_file(trained.last_model, report.model + ".partial", fs::copy_options::overwrite_existing);
+      fs::copy_file(current, report.model + ".partial", fs::copy_options::overwrite_existing);
       fs::rename(report.model + ".partial", report.model);
     }
   }

@@ -132,8 +132,9 @@ TEST(Adapt, ADriveTheBaseCannotReadKeepsTheBaseAndSaysWhy) {
   EXPECT_EQ(r.frames, 12);
   EXPECT_EQ(r.adapt_frames, 7);
   EXPECT_EQ(r.check_frames, 5);
-  EXPECT_EQ(r.pseudo.frames, 7);
-  EXPECT_FALSE(r.trained);
+  ASSERT_EQ(r.rounds.size(), 1u);  // the first round trusted nothing: no second
+  EXPECT_EQ(r.rounds[0].pseudo.frames, 7);
+  EXPECT_FALSE(r.trained());
   EXPECT_FALSE(r.decision.keep_adapted);
   EXPECT_THAT(r.decision.reason, HasSubstr("nothing to learn"));
   EXPECT_TRUE(r.model.empty());
