@@ -2,7 +2,7 @@
 #
 # A model for one field from an unlabelled drive through it (tools/adaptation.hpp).
 # The stage: its schedule and the replay of the base recipe's data.
-training: configs/train_fused_adapt.yaml
+training: train_fused_adapt.yaml   # beside this file
 pseudo_weight: 2.0        # the field's pseudo-labelled frames against the replay
 minutes: 20               # training time at most
 adapt_share: 0.6          # the drive's first 60% adapts, the last 40% checks (split by time)

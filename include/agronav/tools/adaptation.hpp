@@ -57,7 +57,7 @@ struct AdaptOptions {
 };
 
 // Reads configs/adapt.yaml: its keys, and `training`, the path of a fused
-// training config (relative to the working directory).
+// training config (from the working directory, else beside this file).
 AdaptOptions LoadAdaptOptions(const std::string& path);
 
 // How a model drives over the check frames, and its guard scores.

@@ -96,7 +96,10 @@ AdaptOptions LoadAdaptOptions(const std::string& path) {
   std::string training;
   top.Read("training", training);
   if (training.empty()) top.Fail("training", "must name a fused training config (the replay and the schedule)");
-  o.training = LoadFusedTrainConfig(training);
+  // Beside this config unless it names a path that exists from here.
+  const fs::path beside = fs::path(path).parent_path() / training;
+  o.training = LoadFusedTrainConfig(fs::path(training).is_relative() && !fs::exists(training) ? beside.string()
+                                                                                             : training);
   top.Read("pseudo_weight", o.pseudo_weight);
   top.Read("minutes", o.minutes);
   top.Read("adapt_share", o.adapt_share);

@@ -59,6 +59,28 @@ TEST(DecideAdaptation, RefusesAModelThatIsWorseAnywhereOrNoBetter) {
   EXPECT_THAT(same.reason, HasSubstr("no better"));
 }
 
+// The shipped config: its rules and the stage beside it; an unknown key is refused by name.
+TEST(LoadAdaptOptions, TheShippedConfigAndItsStage) {
+  const AdaptOptions o = LoadAdaptOptions(std::string(AGRONAV_SOURCE_DIR) + "/configs/adapt.yaml");
+  EXPECT_DOUBLE_EQ(o.adapt_share, 0.6);
+  EXPECT_EQ(o.rounds, 2);
+  EXPECT_EQ(o.min_trusted_frames, 10);
+  EXPECT_DOUBLE_EQ(o.max_loss, 0.02);
+  EXPECT_EQ(o.pseudo.min_seen_rows, 3);
+  EXPECT_EQ(o.guard_lines, std::vector<std::string>{"crdld:../shared/data/crdld-train:val"});
+  EXPECT_EQ(o.training.architecture, "fused-mobilenetv3-small-os16-hough-context");  // train_fused_adapt.yaml
+  EXPECT_FALSE(o.training.sources.empty());
+  const std::string dir = test::ScratchDir();
+  std::ofstream(dir + "/stage.yaml") << test::ReadText(std::string(AGRONAV_SOURCE_DIR) + "/configs/train_fused_adapt.yaml");
+  std::ofstream(dir + "/adapt.yaml") << "training: stage.yaml\nrounds: 3\nround_count: 2\n";
+  try {
+    LoadAdaptOptions(dir + "/adapt.yaml");
+    FAIL() << "an unknown key was accepted";
+  } catch (const ConfigError& e) {
+    EXPECT_THAT(e.what(), HasSubstr("round_count"));
+  }
+}
+
 // A tiny base model, replay and guard set made here.
 struct Tiny {
   std::string dir, base, synth;
