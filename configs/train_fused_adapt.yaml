@@ -7,7 +7,9 @@
 #   agronav synth --count 3000 --out data/synth-fused --preset mixed --seed 7
 #   agronav synth --count 1500 --out data/synth-hazards --preset ground --seed 31 --hazards
 # A short stage at a third of the recipe's learning rate: adaptation moves
-# the model towards one field, not away from the others.
+# the model towards one field, not away from the others. CWFID and Peanut
+# keep the recipe's weights (0.25 each lost 0.03 of their vegetation IoU in
+# a leave-CRDLD-out adaptation: docs/results.md, session 28).
 architecture: fused-mobilenetv3-small-os16-hough-context
 numangle: 100
 numrho: 100
@@ -17,8 +19,8 @@ sources:
   - {dataset: "crdld:../shared/data/crdld-train:train", weight: 1.0, pseudo_labels: excess-green}
   - {dataset: "synth:data/synth-fused:train", weight: 1.0}
   - {dataset: "synth:data/synth-hazards:train", weight: 0.5}
-  - {dataset: "cwfid:../shared/data/cwfid:train", weight: 0.25}
-  - {dataset: "peanut:../shared/data/peanut:train", weight: 0.25}
+  - {dataset: "cwfid:../shared/data/cwfid:train", weight: 0.5}
+  - {dataset: "peanut:../shared/data/peanut:train", weight: 0.5}
 class_weights: {human: 3.0, vehicle: 2.0}
 validation:
   lines: ["crdld:../shared/data/crdld-train:val"]
