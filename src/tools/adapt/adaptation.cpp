@@ -159,6 +159,8 @@ AdaptReport Adapt(const AdaptOptions& given) {
     throw InputError(fmt::format("{}: {} frames; adaptation needs at least {} (a drive of a few seconds)", o.input,
                                  report.frames, o.min_frames));
   const FusedModelInfo base_info = FusedModel::Load(o.base_model)->info();  // a bad base: InputError
+  for (const std::string& spec : o.guard_lines) OpenLineDataset(ParseDatasetSpec(spec));  // listed, not read
+  for (const std::string& spec : o.guard_seg) OpenSegDataset(ParseDatasetSpec(spec));
   const long long split = static_cast<long long>(std::floor(o.adapt_share * report.frames));
   report.adapt_frames = split;
   report.check_frames = report.frames - split;

@@ -142,6 +142,16 @@ TEST(Adapt, AShortOrMissingInputIsRefusedAndNothingWritten) {
   t.options.input = t.dir + "/no-such-drive.mp4";
   EXPECT_THROW(Adapt(t.options), InputError);
   EXPECT_FALSE(fs::exists(t.options.output_dir));
+  t.options.input = t.dir + "/drive/sequence.mp4";
+  t.options.min_frames = 2;                                                // long enough now, but
+  t.options.guard_lines = {"synth-rows:" + t.dir + "/no-such-set:val"};  // a guard set that is not there
+  try {
+    Adapt(t.options);
+    FAIL() << "a missing guard set was accepted";
+  } catch (const InputError& e) {
+    EXPECT_THAT(e.what(), HasSubstr("no-such-set"));
+  }
+  EXPECT_FALSE(fs::exists(t.options.output_dir));
   t.options.adapt_share = 1;
   EXPECT_THROW(Adapt(t.options), ConfigError);
 }
