@@ -139,13 +139,13 @@ RowLattice FitRowLattice(const std::vector<ScoredLine>& candidates, ImageSize si
   // Half the height of the rows' part of the image: where a detector's turn is centred.
   const double lever = 0.5 * (bottom - (fit.point ? std::max(0.0, fit.point->y) : 0.0));
   const double precision = options.angle_precision_deg * M_PI / 180;
+  auto slack = [&](double lean) { return lever * precision * (1 + lean * lean); };  // lean: tan from the vertical
   std::vector<Crossing> crossings;
   for (const ScoredLine& l : fit.lines) {
     const auto u = XAtRow(l.line, bottom);
     const auto u_above = XAtRow(l.line, bottom - 1);
     if (!u || !u_above || !(l.score > 0)) continue;
-    const double lean = *u - *u_above;  // tan of the angle from the vertical
-    crossings.push_back({*u, l.score, lever * precision * (1 + lean * lean)});
+    crossings.push_back({*u, l.score, slack(*u - *u_above)});
   }
   double total = 0;
   for (const ScoredLine& l : candidates) total += std::max(0.0, l.score);
@@ -211,7 +211,7 @@ RowLattice FitRowLattice(const std::vector<ScoredLine>& candidates, ImageSize si
       const double u = chosen.phase + k * chosen.spacing;
       const double lean = fit.point ? (u - fit.point->x) / (bottom - fit.point->y)
                                     : (std::abs(direction.y) > 1e-9 ? direction.x / direction.y : 1e9);
-      if (!Placeable({u, 0, lever * precision * (1 + lean * lean)}, chosen.spacing, tolerance)) break;
+      if (!Placeable({u, 0, slack(lean)}, chosen.spacing, tolerance)) break;
       const auto line = row_line(u);
       if (!line) break;
       side.push_back(*line);

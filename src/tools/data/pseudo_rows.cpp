@@ -10,6 +10,7 @@
 #include "agronav/classical.hpp"
 #include "agronav/error.hpp"
 #include "agronav/frame_source.hpp"
+#include "agronav/hough_space.hpp"
 #include "agronav/image_io.hpp"
 #include "agronav/overlay.hpp"
 #include "agronav/horizon.hpp"
@@ -25,10 +26,6 @@ using nlohmann::json;
 namespace {
 
 constexpr int kContactSheetEach = 12;
-
-Line Mirrored(const Line& l, int width) {
-  return {{width - 1 - l.p1.x, l.p1.y}, {width - 1 - l.p2.x, l.p2.y}};
-}
 
 json RecordJson(const std::string& source, long long frame, const RowPseudoLabel& p) {
   json lines = json::array();
@@ -143,7 +140,7 @@ RowPseudoLabel PseudoLabelFrame(const FusedModel& teacher, const cv::Mat& frame_
     cv::flip(frame_bgr, mirrored, 1);
     const FusedAnalysis second = teacher.Analyse(mirrored);
     for (ScoredLine l : teacher.Lines(second, "row", options.candidate_threshold)) {
-      l.line = Mirrored(l.line, size.width);
+      l.line = FlipHorizontally(l.line, size.width);
       network.push_back(std::move(l));
     }
     cv::Mat back;

@@ -7,6 +7,7 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "agronav/error.hpp"
+#include "agronav/hough_space.hpp"
 #include "agronav/image_io.hpp"
 #include "agronav/results.hpp"
 #include "agronav/tools/datasets.hpp"
@@ -24,8 +25,6 @@ const Point kVanishingPoint{160, 10};
 ScoredLine Row(double bottom_x, double score) {
   return {*ClipToImage({kVanishingPoint, {bottom_x, kBottom}}, kSize), score, {}};
 }
-
-Line Mirror(const Line& l) { return {{kSize.width - 1 - l.p1.x, l.p1.y}, {kSize.width - 1 - l.p2.x, l.p2.y}}; }
 
 // A teacher whose looks the test sets: the rows it sees on the frame as
 // given and on the mirrored frame (which it tells apart by a marker pixel at
@@ -144,7 +143,7 @@ TEST(PseudoLabelFrame, TheMirroredLookAddsItsRowsAndUnsureClassesAreIgnored) {
   // The direct look sees rows at 20 and 90; the mirrored one sees the rows
   // at 230 and 300 of the frame (at 89 and 19 of the mirrored image).
   const ScriptedTeacher teacher({Row(20, 0.5), Row(90, 0.5)},
-                                {{Mirror(Row(230, 0.5).line), 0.5, {}}, {Mirror(Row(300, 0.5).line), 0.5, {}}});
+                                {{FlipHorizontally(Row(230, 0.5).line, kSize.width), 0.5, {}}, {FlipHorizontally(Row(300, 0.5).line, kSize.width), 0.5, {}}});
   cv::Mat frame = MarkedFrame();
   // Green at the top left: the mirrored look has it on its right, where this teacher sees no plants.
   frame(cv::Rect(0, 0, 40, 10)).setTo(cv::Scalar(0, 200, 0));
