@@ -1,7 +1,7 @@
 # The agronav program: run in the program itself, on agronav alone (no torch
 # until a learned model is loaded); every other command in the module
 # agronav_cli_tools (on agronav_tools), which main() opens for them.
-add_library(agronav_cli_flags STATIC command_flags.cpp)
+add_library(agronav_cli_flags STATIC command_flags.cpp interrupts.cpp)
 set_target_properties(agronav_cli_flags PROPERTIES POSITION_INDEPENDENT_CODE ON)
 target_link_libraries(agronav_cli_flags PUBLIC agronav CLI11::CLI11 PRIVATE fmt::fmt)
 

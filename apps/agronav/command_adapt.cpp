@@ -26,6 +26,7 @@ int Run(const AdaptFlags& flags) {
   options.base_model = flags.model;
   if (flags.minutes) options.minutes = *flags.minutes;
   options.resume = flags.resume;
+  options.interrupt = CatchInterrupts();
   if (!flags.leave_out.empty()) options.training.LeaveOut(flags.leave_out);
   const AdaptReport r = Adapt(options);
   std::printf("%s: %lld frames (%lld adapt, %lld check)\n", flags.input.c_str(), r.frames, r.adapt_frames,
@@ -65,7 +66,8 @@ void AddAdaptCommand(CLI::App& app, int& exit_code) {
   c->add_option("--leave-out", flags->leave_out,
                 "Drop the replay's sources of this data-set kind (repeatable): to measure adaptation to a set the "
                 "base never saw, e.g. crdld with a base trained without it");
-  c->add_flag("--resume", flags->resume, "Continue an interrupted adaptation in the output directory");
+  c->add_flag("--resume", flags->resume,
+              "Continue an interrupted adaptation (Ctrl-C, a crash) in the output directory, repeating nothing done");
   AddThreadsFlag(*c, flags->threads);
   c->callback([flags, &exit_code] { exit_code = Run(*flags); });
 }

@@ -1,4 +1,3 @@
-#include <csignal>
 #include <cstdio>
 
 #include <fmt/format.h>
@@ -10,10 +9,6 @@
 
 namespace agronav::cli {
 namespace {
-
-std::atomic<bool> g_stop{false};
-
-extern "C" void RequestStop(int) { g_stop = true; }
 
 struct RunFlags {
   std::string input;
@@ -72,9 +67,7 @@ int Run(const RunFlags& flags) {
   run.max_frames = flags.max_frames;
   run.repeat = flags.repeat;
   run.write_annotated = !flags.no_annotated;
-  run.stop = &g_stop;
-  std::signal(SIGINT, RequestStop);
-  std::signal(SIGTERM, RequestStop);
+  run.stop = CatchInterrupts();
   std::fprintf(stderr, "agronav run: %s -> %s (method %s%s, tracking %s, %d threads)\n", flags.input.c_str(),
                flags.output.c_str(), ToString(pipeline.options().method).c_str(),
                pipeline.options().overlay_input ? ", overlay input" : "", ToString(navigator.options().tracking).c_str(),

@@ -34,6 +34,7 @@ struct TrainFlags {
     run.resume = resume;
     run.stop_after = stop_after;
     run.stop_after_seconds = 60 * minutes;
+    run.interrupt = CatchInterrupts();
     run.parallel = DataParallelFromEnvironment();
     if (world_size) run.parallel.world_size = *world_size;
     if (rank) run.parallel.rank = *rank;
@@ -51,16 +52,21 @@ std::string RankNote(const TrainRun& run) {
   return p.world_size > 1 ? " (rank " + std::to_string(p.rank) + " of " + std::to_string(p.world_size) + ")" : "";
 }
 
-void PrintSummary(const TrainSummary& s, const char* metric, const TrainRun& run) {
+// The summary, and the command's exit code.
+int PrintSummary(const TrainSummary& s, const char* metric, const TrainRun& run) {
+  if (s.interrupted)
+    std::fprintf(stderr, "agronav train: interrupted after iteration %d; its checkpoint is kept: the same command with "
+                         "--resume continues\n", s.iterations);
   if (run.parallel.rank != 0) {
     std::printf("trained %d iterations%s; rank 0 wrote the models and logs\n", s.iterations, RankNote(run).c_str());
-    return;
+    return s.interrupted ? kInterruptedExitCode : 0;
   }
   std::printf("trained %d iterations at %.1f images/s\n", s.iterations, s.images_per_second);
   if (!s.best_model.empty())
     std::printf("  best validation %s %.4f at iteration %d: %s\n", metric, s.best_metric, s.best_iteration,
                 s.best_model.c_str());
   std::printf("  last model: %s\n  log: %s\n  curve: %s\n", s.last_model.c_str(), s.log.c_str(), s.curve.c_str());
+  return s.interrupted ? kInterruptedExitCode : 0;
 }
 
 int TrainSeg(const TrainFlags& flags) {
@@ -72,8 +78,7 @@ int TrainSeg(const TrainFlags& flags) {
                config.architecture.c_str(), ToString(config.classes).c_str(), config.stages.size(), config.batch_size,
                config.crop_height, config.crop_width, threads, config.output_dir.c_str(), flags.resume ? " (resuming)" : "",
                RankNote(run).c_str());
-  PrintSummary(TrainSegmentation(config, run), "mIoU", run);
-  return 0;
+  return PrintSummary(TrainSegmentation(config, run), "mIoU", run);
 }
 
 int TrainLineModel(const TrainFlags& flags) {
@@ -85,8 +90,7 @@ int TrainLineModel(const TrainFlags& flags) {
                config.backbone.c_str(), config.numangle, config.numrho, config.input_kind.c_str(), config.input.width,
                config.input.height, config.batch_size, threads, config.output_dir.c_str(),
                flags.resume ? " (resuming)" : "", RankNote(run).c_str());
-  PrintSummary(TrainLines(config, run), "mean F", run);
-  return 0;
+  return PrintSummary(TrainLines(config, run), "mean F", run);
 }
 
 int TrainFusedModel(const TrainFlags& flags) {
@@ -101,8 +105,7 @@ int TrainFusedModel(const TrainFlags& flags) {
                config.architecture.c_str(), config.sources.size(), left_out.c_str(), config.numangle, config.numrho,
                config.input.width, config.input.height, config.batch_size, threads, config.output_dir.c_str(),
                flags.resume ? " (resuming)" : "", RankNote(run).c_str());
-  PrintSummary(TrainFused(config, run), "score (mean of row / boundary F and vegetation IoU)", run);
-  return 0;
+  return PrintSummary(TrainFused(config, run), "score (mean of row / boundary F and vegetation IoU)", run);
 }
 
 struct BlendFlags {

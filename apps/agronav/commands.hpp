@@ -4,6 +4,8 @@
 // (tool_commands.cpp), which the program opens for them.
 #pragma once
 
+#include <atomic>
+
 #include <CLI/CLI.hpp>
 
 #include "agronav/precision.hpp"
@@ -38,5 +40,13 @@ void AddPrecisionFlag(CLI::App& command, std::string& precision);
 // The precision this CPU runs for `requested` (PrecisionThisCpuRuns), with
 // its one-line notice on stderr when it differs.
 Precision RunnablePrecision(Precision requested);
+
+// Ctrl-C and SIGTERM as a request, from now on: the flag is set and a long
+// command ends at its next safe point (a camera run after its frame, a
+// training run after a checkpoint that --resume continues from); a second
+// signal ends the process at once.
+const std::atomic<bool>* CatchInterrupts();
+// The exit code of a command that ended at such a request (128 + SIGINT, as a shell reports it).
+constexpr int kInterruptedExitCode = 130;
 
 }  // namespace agronav::cli

@@ -48,6 +48,9 @@ int main(int argc, char** argv) {
   } catch (const CLI::ParseError& e) {
     // app.exit prints the message (or the help); any bad command line is exit code 2.
     return app.exit(e) == 0 ? 0 : 2;
+  } catch (const agronav::Interrupted& e) {
+    std::fprintf(stderr, "agronav: %s\n", e.what());
+    return agronav::cli::kInterruptedExitCode;
   } catch (const agronav::Error& e) {
     std::fprintf(stderr, "agronav: error: %s\n", e.what());
     return 1;

@@ -32,4 +32,11 @@ class OutputError : public Error {
   using Error::Error;
 };
 
+// A long run ended early at the user's request (Ctrl-C): what it had done
+// is kept, and the message says how to continue it.
+class Interrupted : public Error {
+ public:
+  using Error::Error;
+};
+
 }  // namespace agronav

@@ -1,5 +1,6 @@
 # agronav_tools: data sets, evaluation, synthetic fields, training and benchmarks.
 agronav_library(agronav_tools tools
+  adapt/adapt_progress.cpp
   adapt/adapt_report.cpp
   adapt/adaptation.cpp
   bench/line_benchmark.cpp

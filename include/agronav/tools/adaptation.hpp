@@ -19,8 +19,10 @@
 //   report.html     before / after on the check frames, with annotated frames side by side
 //   round-N/        each round's labels (pseudo/, the pseudo-rows layout) and stage (checkpoints/, resumable)
 //   check/, guards/ the runs and evaluations behind the numbers
+//   progress.json   what is done so far (what --resume continues from)
 #pragma once
 
+#include <atomic>
 #include <string>
 #include <vector>
 
@@ -49,7 +51,11 @@ struct AdaptOptions {
   std::vector<std::string> guard_lines;  // row sets: mean F of the EA score
   std::vector<std::string> guard_seg;    // segmentation sets: vegetation IoU
   double max_loss = 0.02;                // on each guard set
-  bool resume = false;
+  bool resume = false;     // continue in output_dir from its progress.json, repeating nothing done
+  // Set (by Ctrl-C) to end the adaptation at its next safe point (a stage's
+  // checkpoint, the end of a labelling or check run): Adapt throws
+  // Interrupted and a resume loses nothing.
+  const std::atomic<bool>* interrupt = nullptr;
   bool show_progress = true;
 
   // Throws ConfigError naming the field and the rule.
@@ -98,7 +104,8 @@ struct AdaptReport {
 };
 
 // Throws InputError for an input that cannot be read or is too short (the
-// output directory gets nothing then), ConfigError for bad options.
+// output directory gets nothing then), ConfigError for bad options or a
+// resume that names another base or input, Interrupted at the request.
 AdaptReport Adapt(const AdaptOptions& options);
 
 }  // namespace agronav

@@ -2,6 +2,7 @@
 // it leaves behind.
 #pragma once
 
+#include <atomic>
 #include <string>
 
 namespace agronav {
@@ -38,6 +39,9 @@ struct TrainRun {
   // ... or once this many seconds of it have passed (checked after each
   // iteration; every process of a group stops at the same one); <= 0: no bound.
   double stop_after_seconds = 0;
+  // Set (by Ctrl-C) to end the run after the iteration in progress, with a
+  // checkpoint there: a --resume loses nothing. One decision for a group.
+  const std::atomic<bool>* interrupt = nullptr;
   bool show_progress = true;
   DataParallel parallel;     // one process unless set
 };
@@ -51,6 +55,7 @@ struct TrainSummary {
   std::string log;           // output_dir/train_log.csv
   std::string curve;         // output_dir/training_curve.png
   double images_per_second = 0;
+  bool interrupted = false;  // ended by TrainRun::interrupt (the checkpoint holds the last iteration)
 };
 
 }  // namespace agronav

@@ -1,5 +1,6 @@
 #include "agronav/tools/adaptation.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <filesystem>
@@ -15,6 +16,7 @@
 #include "agronav/tools/datasets.hpp"
 #include "agronav/tools/evaluation.hpp"
 #include "core/yaml_section.hpp"
+#include "tools/adapt/adapt_progress.hpp"
 #include "tools/adapt/adapt_report.hpp"
 
 namespace agronav {
@@ -40,6 +42,7 @@ AdaptMeasures MeasureOnCheckFrames(const std::string& model, const AdaptOptions&
   RunOptions run;
   run.output_dir = dir;
   run.show_progress = o.show_progress;
+  run.stop = o.interrupt;
   const RunSummary s = RunNavigator(OpenFrameRange(OpenFrameSource(o.input), begin, -1), o.input, navigator, run);
   annotated = s.annotated_path;
   AdaptMeasures m;
@@ -165,62 +168,103 @@ AdaptReport Adapt(const AdaptOptions& given) {
   report.adapt_frames = split;
   report.check_frames = report.frames - split;
   const fs::path out(o.output_dir);
-  if (!o.resume && fs::exists(RoundDir(out, 1) / "checkpoints" / "checkpoint.pt"))
+  const std::string progress_path = (out / "progress.json").string();
+  AdaptProgress progress{o.base_model, o.input, std::nullopt, "", {}};
+  if (o.resume && fs::exists(progress_path)) {
+    progress = ReadAdaptProgress(progress_path);
+    if (progress.base_model != o.base_model || progress.input != o.input)
+      throw ConfigError(fmt::format("{}: adapts {} from {}; --resume it with the same --input and --model",
+                                    o.output_dir, progress.input, progress.base_model));
+  } else if (!o.resume && (fs::exists(progress_path) || fs::exists(RoundDir(out, 1) / "checkpoints" / "checkpoint.pt"))) {
     throw ConfigError(o.output_dir + ": holds an adaptation already; --resume it or choose another output");
+  }
   EnsureWritableDirectory(o.output_dir);
+  auto save = [&] { WriteAdaptProgress(progress, progress_path); };
+  auto stop_if_asked = [&] {
+    if (o.interrupt && o.interrupt->load())
+      throw Interrupted(fmt::format("adaptation interrupted; what it did is kept in {}: the same command with "
+                                    "--resume continues",
+                                    o.output_dir));
+  };
 
-  std::string annotated_base, annotated_adapted;
-  report.base = MeasureOnCheckFrames(o.base_model, o, split, (out / "check" / "base").string(), annotated_base);
-  report.base.guard_scores = GuardScores(o.base_model, o, (out / "guards" / "base").string());
+  if (!progress.base) {
+    AdaptMeasures base =
+        MeasureOnCheckFrames(o.base_model, o, split, (out / "check" / "base").string(), progress.annotated_base);
+    stop_if_asked();  // the run may have ended early: not a measure
+    base.guard_scores = GuardScores(o.base_model, o, (out / "guards" / "base").string());
+    progress.base = base;
+    save();
+  }
+  stop_if_asked();
+  report.base = *progress.base;
   std::vector<std::string> guard_names = o.guard_lines;
   guard_names.insert(guard_names.end(), o.guard_seg.begin(), o.guard_seg.end());
 
   // Rounds of self-training: each round's model labels the adaptation
   // frames again (it is sure of more of them) and the next stage starts
   // from it. The time is shared equally.
+  const double round_seconds = 60 * o.minutes / o.rounds;
+  std::string annotated_adapted;
   std::string current = o.base_model;
   for (int round = 1; round <= o.rounds; ++round) {
     const fs::path dir = RoundDir(out, round);
-    AdaptRound r;
-    RowPseudoLabelOptions pseudo = o.pseudo;
-    pseudo.output_dir = (dir / "pseudo").string();
-    pseudo.show_progress = o.show_progress;
-    const auto teacher = FusedModel::Load(current);
-    r.pseudo = PseudoLabelRows(*teacher, *OpenFrameRange(OpenFrameSource(o.input), 0, split), pseudo);
-    if (r.pseudo.kept < o.min_trusted_frames) {
-      report.rounds.push_back(r);
+    const std::string pseudo_dir = (dir / "pseudo").string();
+    const std::string stage_dir = (dir / "checkpoints").string();
+    if (static_cast<int>(progress.rounds.size()) < round) progress.rounds.emplace_back();
+    AdaptRoundProgress& p = progress.rounds[round - 1];
+    if (!p.labelled) {
+      RowPseudoLabelOptions pseudo = o.pseudo;
+      pseudo.output_dir = pseudo_dir;
+      pseudo.show_progress = o.show_progress;
+      const auto teacher = FusedModel::Load(current);
+      p.round.pseudo = PseudoLabelRows(*teacher, *OpenFrameRange(OpenFrameSource(o.input), 0, split), pseudo);
+      p.labelled = true;
+      p.finished = p.round.pseudo.kept < o.min_trusted_frames;  // nothing for a stage to learn
+      save();
+      stop_if_asked();
+    }
+    if (p.round.pseudo.kept < o.min_trusted_frames) {
+      report.rounds.push_back(p.round);
       if (round == 1)
         report.decision = {false, fmt::format("the base model was sure of the rows in {} of {} adaptation frames "
                                               "(at least {} needed): nothing to learn from",
-                                              r.pseudo.kept, r.pseudo.frames, o.min_trusted_frames)};
+                                              p.round.pseudo.kept, p.round.pseudo.frames, o.min_trusted_frames)};
       break;
     }
-    // The same network as the base (and so its speed), whatever the config names.
-    FusedTrainConfig training = o.training;
-    training.architecture = base_info.architecture;
-    training.numangle = base_info.numangle;
-    training.numrho = base_info.numrho;
-    training.input = base_info.input;
-    training.default_line_kind = base_info.default_line_kind;
-    training.init_from = current;
-    training.output_dir = (dir / "checkpoints").string();
-    training.seed += static_cast<std::uint64_t>(round - 1);
-    training.sources.push_back({"pseudo-rows:" + pseudo.output_dir + ":train", o.pseudo_weight, ""});
-    TrainRun run;
-    run.resume = o.resume && fs::exists(dir / "checkpoints" / "checkpoint.pt");
-    run.stop_after_seconds = 60 * o.minutes / o.rounds;
-    run.show_progress = o.show_progress;
-    const auto started = std::chrono::steady_clock::now();
-    const TrainSummary trained = TrainFused(training, run);
-    r.train_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
-    r.iterations = trained.iterations;
-    r.trained = true;
-    report.rounds.push_back(r);
-    current = trained.last_model;
+    if (!p.finished) {
+      // The same network as the base (and so its speed), whatever the config names.
+      FusedTrainConfig training = o.training;
+      training.architecture = base_info.architecture;
+      training.numangle = base_info.numangle;
+      training.numrho = base_info.numrho;
+      training.input = base_info.input;
+      training.default_line_kind = base_info.default_line_kind;
+      training.init_from = current;
+      training.output_dir = stage_dir;
+      training.seed += static_cast<std::uint64_t>(round - 1);
+      training.sources.push_back({"pseudo-rows:" + pseudo_dir + ":train", o.pseudo_weight, ""});
+      TrainRun run;
+      run.resume = fs::exists(fs::path(stage_dir) / "checkpoint.pt");
+      run.stop_after_seconds = std::max(1.0, round_seconds - p.round.train_seconds);  // the round's time left
+      run.interrupt = o.interrupt;
+      run.show_progress = o.show_progress;
+      const auto started = std::chrono::steady_clock::now();
+      const TrainSummary trained = TrainFused(training, run);
+      p.round.train_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+      p.round.iterations = trained.iterations;
+      p.round.trained = true;
+      p.finished = !trained.interrupted;
+      save();
+      stop_if_asked();
+    }
+    report.rounds.push_back(p.round);
+    current = (fs::path(stage_dir) / "last.agronav").string();
   }
   if (report.trained()) {
     report.adapted = MeasureOnCheckFrames(current, o, split, (out / "check" / "adapted").string(), annotated_adapted);
+    stop_if_asked();
     report.adapted.guard_scores = GuardScores(current, o, (out / "guards" / "adapted").string());
+    stop_if_asked();
     report.decision = DecideAdaptation(report.base, report.adapted, guard_names, o.max_loss);
     if (report.decision.keep_adapted) {
       report.model = (out / "model.agronav").string();
@@ -232,7 +276,7 @@ AdaptReport Adapt(const AdaptOptions& given) {
   report.card = (out / "model.md").string();
   report.report = (out / "report.html").string();
   WriteAdaptCard(o, guard_names, report, report.card);
-  WriteAdaptPage(o, guard_names, report, annotated_base, annotated_adapted, report.report);
+  WriteAdaptPage(o, guard_names, report, progress.annotated_base, annotated_adapted, report.report);
   return report;
 }
 

@@ -58,7 +58,7 @@ PairedLineDataset::PairedLineDataset(std::string name, std::string line_kind, st
 
 LineSample PairedLineDataset::Get(size_t index) const {
   const FilePair& pair = pairs_.at(index);
-  LineSample sample{pair.id, pair.image, ReadImage(pair.image), {}, {}, {}};
+  LineSample sample{pair.id, pair.image, ReadImage(pair.image), {}, {}, {}, {}};
   sample.lines = decode_(pair.annotation, {sample.image.cols, sample.image.rows});
   if (centerline_) sample.centerline = centerline_(pair);
   if (labels_) sample.labels = labels_(pair, {sample.image.cols, sample.image.rows});

@@ -15,7 +15,6 @@ namespace agronav {
 
 AugmentedSample Augment(const FusedSample& s, const FusedTrainConfig& c, Random& random) {
   const ImageSize input = c.input;
-  const int kinds = static_cast<int>(s.lines.size());
   cv::Rect crop(0, 0, s.image.cols, s.image.rows);
   if (random.Chance(c.crop_probability)) {
     const double scale = random.Uniform(c.crop_min_scale, 1.0);

@@ -184,11 +184,15 @@ TrainSummary RunTrainingLoop(const TrainingTask& task, const std::string& output
       const int now = done_before + state.iteration;
       const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
       stopped = run.stop_after >= 0 && ++run_iterations >= run.stop_after;
-      if (run.stop_after_seconds > 0) {
-        // One decision for the group: a process that is out of time stops them all.
-        torch::Tensor late = torch::full({1}, seconds >= run.stop_after_seconds ? 1.0f : 0.0f);
-        if (group.distributed()) group.Sum(late);
-        stopped = stopped || late.item<float>() > 0;
+      if (run.stop_after_seconds > 0 || run.interrupt) {
+        // One decision for the group: a process that is out of time, or
+        // interrupted, stops them all (and each knows which).
+        const bool late = run.stop_after_seconds > 0 && seconds >= run.stop_after_seconds;
+        const bool asked = run.interrupt && run.interrupt->load();
+        torch::Tensor why = torch::tensor({late ? 1.0f : 0.0f, asked ? 1.0f : 0.0f});
+        if (group.distributed()) group.Sum(why);
+        summary.interrupted = why[1].item<float>() > 0;
+        stopped = stopped || why[0].item<float>() > 0 || summary.interrupted;
       }
       summary.images_per_second = images_seen / std::max(seconds, 1e-9);
 

@@ -3,13 +3,17 @@
 // read leaves the base with its card and page.
 #include "agronav/tools/adaptation.hpp"
 
+#include <atomic>
+#include <chrono>
 #include <filesystem>
 #include <fstream>
+#include <thread>
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include "agronav/error.hpp"
+#include "agronav/pipeline.hpp"
 #include "agronav/tools/synth.hpp"
 #include "models/fused/fused_model_file.hpp"
 #include "test_support.hpp"
@@ -180,6 +184,75 @@ TEST(Adapt, ADriveTheBaseCannotReadKeepsTheBaseAndSaysWhy) {
   EXPECT_THAT(text, HasSubstr("not kept"));
   EXPECT_THAT(text, HasSubstr("nothing to learn"));
   EXPECT_THAT(text, HasSubstr("synth-rows:"));
+}
+
+// The bundled default model is sure of a synthetic drive's rows: a round
+// labels, trains (a few iterations of the base's own network) and checks.
+// Interrupted while its stage trains (as Ctrl-C does) and resumed, it ends
+// exactly as the run that was not: the same weights, the same decision,
+// and the labels made before the interruption are not made again.
+TEST(Adapt, InterruptedAndResumedItEndsAsTheRunThatWasNot) {
+  Tiny t = MakeTiny(12);
+  SynthOptions drive;
+  drive.output_dir = t.dir + "/field";
+  drive.count = 12;
+  drive.size = {320, 180};
+  drive.seed = 9;
+  drive.preset = Preset::kGround;
+  drive.sequence = true;
+  drive.show_progress = false;
+  WriteSynthDataset(drive);
+  AdaptOptions& o = t.options;
+  o.input = drive.output_dir + "/sequence.mp4";
+  o.base_model = DefaultModelPath();
+  o.rounds = 1;
+  o.min_trusted_frames = 3;
+  o.minutes = 60;  // the schedule ends the stage, not the clock
+  o.training.iterations = 3;
+  o.training.checkpoint_every = 1;
+
+  o.output_dir = t.dir + "/straight";
+  const AdaptReport straight = Adapt(o);
+  ASSERT_TRUE(straight.trained());
+  EXPECT_GE(straight.rounds[0].pseudo.kept, 3);
+  EXPECT_EQ(straight.rounds[0].iterations, 3);
+
+  o.output_dir = t.dir + "/interrupted";
+  std::atomic<bool> interrupt{false}, done{false};
+  o.interrupt = &interrupt;
+  std::thread user([&] {  // presses Ctrl-C once the stage has its first checkpoint
+    while (!done && !fs::exists(o.output_dir + "/round-1/checkpoints/checkpoint.pt"))
+      std::this_thread::sleep_for(std::chrono::milliseconds(2));
+    interrupt = true;
+  });
+  EXPECT_THROW(Adapt(o), Interrupted);
+  done = true;
+  user.join();
+  ASSERT_TRUE(fs::exists(o.output_dir + "/progress.json"));
+  EXPECT_FALSE(fs::exists(o.output_dir + "/model.md"));  // not a result yet
+  const std::string records = o.output_dir + "/round-1/pseudo/records.jsonl";
+  const auto labelled_at = fs::last_write_time(records);
+  // Asked again without --resume: refused, nothing touched.
+  interrupt = false;
+  EXPECT_THROW(Adapt(o), ConfigError);
+  o.resume = true;
+  AdaptOptions elsewhere = o;  // a resume of another drive is refused
+  elsewhere.input = t.dir + "/drive/sequence.mp4";
+  EXPECT_THROW(Adapt(elsewhere), ConfigError);
+  const AdaptReport resumed = Adapt(o);
+  EXPECT_EQ(fs::last_write_time(records), labelled_at);  // not labelled again
+  EXPECT_EQ(resumed.rounds[0].pseudo.kept, straight.rounds[0].pseudo.kept);
+  EXPECT_EQ(resumed.rounds[0].iterations, 3);
+  EXPECT_EQ(resumed.decision.keep_adapted, straight.decision.keep_adapted);
+  EXPECT_EQ(resumed.decision.reason, straight.decision.reason);
+  EXPECT_EQ(resumed.base.lane_frames, straight.base.lane_frames);
+  EXPECT_EQ(resumed.adapted.guard_scores, straight.adapted.guard_scores);
+  const FusedModelFile a = LoadFusedModel(t.dir + "/straight/round-1/checkpoints/last.agronav");
+  const FusedModelFile b = LoadFusedModel(o.output_dir + "/round-1/checkpoints/last.agronav");
+  for (const auto& p : a.network->named_parameters())
+    EXPECT_TRUE(torch::equal(p.value(), b.network->named_parameters()[p.key()])) << p.key();
+  for (const auto& buffer : a.network->named_buffers())
+    EXPECT_TRUE(torch::equal(buffer.value(), b.network->named_buffers()[buffer.key()])) << buffer.key();
 }
 
 }  // namespace

@@ -71,8 +71,11 @@ TEST(BlendFusedModels, TheEndsAreTheModelsThemselves) {
   for (const double share : {0.0, 1.0}) {
     BlendFusedModels(dir + "/base.agronav", dir + "/tuned.agronav", share, dir + "/blend.agronav");
     const auto blend = Tensors(dir + "/blend.agronav"), want = Tensors(dir + (share == 0 ? "/base.agronav" : "/tuned.agronav"));
-    for (size_t i = 0; i < blend.size(); ++i)
-      if (want[i].second.is_floating_point()) EXPECT_TRUE(torch::equal(blend[i].second, want[i].second)) << share << " " << blend[i].first;
+    for (size_t i = 0; i < blend.size(); ++i) {
+      if (want[i].second.is_floating_point()) {
+        EXPECT_TRUE(torch::equal(blend[i].second, want[i].second)) << share << " " << blend[i].first;
+      }
+    }
   }
 }
 

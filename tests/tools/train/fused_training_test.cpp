@@ -1,5 +1,6 @@
 #include "agronav/tools/fused_training.hpp"
 
+#include <atomic>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -92,6 +93,27 @@ TEST(TrainFused, ARunBoundedByTimeStopsAndResumes) {
   rest.show_progress = false;
   rest.resume = true;
   EXPECT_EQ(TrainFused(TinyConfig(synth, dir + "/timed", 3), rest).iterations, 3);
+}
+
+// Ctrl-C (the interrupt flag) ends the run after the iteration in
+// progress, with its checkpoint, and says so; a resume goes on to the end.
+TEST(TrainFused, AnInterruptedRunKeepsItsCheckpointAndResumes) {
+  const std::string dir = test::ScratchDir();
+  const std::string synth = SynthFields(dir + "/synth", 12);
+  const std::atomic<bool> asked{true};
+  TrainRun interrupted;
+  interrupted.show_progress = false;
+  interrupted.interrupt = &asked;
+  const TrainSummary first = TrainFused(TinyConfig(synth, dir + "/run", 3), interrupted);
+  EXPECT_TRUE(first.interrupted);
+  EXPECT_EQ(first.iterations, 1);
+  EXPECT_TRUE(fs::exists(dir + "/run/checkpoint.pt"));
+  TrainRun rest;
+  rest.show_progress = false;
+  rest.resume = true;
+  const TrainSummary second = TrainFused(TinyConfig(synth, dir + "/run", 3), rest);
+  EXPECT_FALSE(second.interrupted);
+  EXPECT_EQ(second.iterations, 3);
 }
 
 TEST(TrainFused, SemanticLineSetsAreRefusedWithTheReason) {
