@@ -16,3 +16,6 @@ guards:
   lines: ["crdld:../shared/data/crdld-train:val"]
   seg: ["cwfid:../shared/data/cwfid:test", "peanut:../shared/data/peanut:test"]
   max_loss: 0.02
+  # The adapted weights' share in a blend with the base's, judged in turn
+  # (the first the rule keeps is written): 1 is the stage's model itself.
+  blend_shares: [1.0, 0.5]

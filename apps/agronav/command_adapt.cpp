@@ -3,6 +3,8 @@
 #include <optional>
 #include <string>
 
+#include <fmt/format.h>
+
 #include "agronav/threading.hpp"
 #include "agronav/tools/adaptation.hpp"
 #include "commands.hpp"
@@ -37,6 +39,10 @@ int Run(const AdaptFlags& flags) {
     if (round.trained) std::printf(", %d iterations in %.1f min", round.iterations, round.train_seconds / 60);
     std::printf("\n");
   }
+  for (const AdaptCandidate& c : r.candidates)
+    std::printf("  judged: %s, %lld of %lld check frames with a lane: %s\n",
+                c.share == 1 ? "the adapted model" : fmt::format("blended {:.2f} with the base", c.share).c_str(),
+                c.measures.lane_frames, c.measures.frames, c.decision.keep_adapted ? "kept" : "refused");
   std::printf("  %s: %s\n", r.decision.keep_adapted ? "adapted model kept" : "the base stays",
               r.decision.reason.c_str());
   if (!r.model.empty()) std::printf("  model: %s (agronav run --model %s)\n", r.model.c_str(), r.model.c_str());

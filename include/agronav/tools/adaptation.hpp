@@ -51,6 +51,10 @@ struct AdaptOptions {
   std::vector<std::string> guard_lines;  // row sets: mean F of the EA score
   std::vector<std::string> guard_seg;    // segmentation sets: vegetation IoU
   double max_loss = 0.02;                // on each guard set
+  // The adapted model's share of each weight, tried in turn until the rule
+  // keeps one: blended back with the base (fused_blend.hpp), a model keeps
+  // more of what the base knew for some of what the stage learned.
+  std::vector<double> blend_shares = {1.0, 0.5};
   bool resume = false;     // continue in output_dir from its progress.json, repeating nothing done
   // Set (by Ctrl-C) to end the adaptation at its next safe point (a stage's
   // checkpoint, the end of a labelling or check run): Adapt throws
@@ -94,11 +98,19 @@ struct AdaptRound {
   double train_seconds = 0;
 };
 
+// One model the rule judged: the adapted weights blended with the base's.
+struct AdaptCandidate {
+  double share = 1;  // of the adapted weights (1: the stage's model itself)
+  AdaptMeasures measures;
+  AdaptDecision decision;
+};
+
 struct AdaptReport {
   long long frames = 0, adapt_frames = 0, check_frames = 0;
   std::vector<AdaptRound> rounds;
-  AdaptMeasures base, adapted;  // adapted: only when a stage was trained
-  AdaptDecision decision;
+  AdaptMeasures base;
+  std::vector<AdaptCandidate> candidates;  // in the order judged (blend_shares), once a stage was trained
+  AdaptDecision decision;  // the kept candidate's, else why the base stays
   bool trained() const { return !rounds.empty() && rounds.front().trained; }
   std::string model, card, report;  // model: empty when the base stays
 };

@@ -2,6 +2,7 @@
 
 #include <ctime>
 #include <filesystem>
+#include <functional>
 
 #include <fmt/format.h>
 #include <fmt/ranges.h>
@@ -26,19 +27,29 @@ std::string Utc() {
   return text;
 }
 
-// Rows of (measure, base, adapted).
+// The measures' table: a column for the base, one for each candidate judged.
+std::vector<std::string> MeasureHeader(const AdaptReport& r) {
+  std::vector<std::string> header = {"measure", "base"};
+  for (const AdaptCandidate& c : r.candidates)
+    header.push_back(c.share == 1 ? std::string("adapted") : fmt::format("blended {:.2f}", c.share));
+  if (r.candidates.empty()) header.push_back("adapted");
+  return header;
+}
+
 std::vector<std::vector<std::string>> MeasureRows(const std::vector<std::string>& guard_names, const AdaptReport& r) {
-  auto adapted = [&](const std::string& text) { return r.trained() ? text : std::string("(not trained)"); };
+  const auto row = [&](const std::string& measure, const std::function<std::string(const AdaptMeasures&)>& cell) {
+    std::vector<std::string> cells = {measure, cell(r.base)};
+    for (const AdaptCandidate& c : r.candidates) cells.push_back(cell(c.measures));
+    if (r.candidates.empty()) cells.push_back("(not trained)");
+    return cells;
+  };
   std::vector<std::vector<std::string>> rows = {
-      {"check frames with a lane", fmt::format("{} of {}", r.base.lane_frames, r.base.frames),
-       adapted(fmt::format("{} of {}", r.adapted.lane_frames, r.adapted.frames))},
-      {"check frames in stop", std::to_string(r.base.stop_frames), adapted(std::to_string(r.adapted.stop_frames))},
-      {"tracked heading change, p95 (deg)", fmt::format("{:.2f}", r.base.heading_change_p95_deg),
-       adapted(fmt::format("{:.2f}", r.adapted.heading_change_p95_deg))}};
+      row("check frames with a lane", [](const AdaptMeasures& m) { return fmt::format("{} of {}", m.lane_frames, m.frames); }),
+      row("check frames in stop", [](const AdaptMeasures& m) { return std::to_string(m.stop_frames); }),
+      row("tracked heading change, p95 (deg)",
+          [](const AdaptMeasures& m) { return fmt::format("{:.2f}", m.heading_change_p95_deg); })};
   for (size_t i = 0; i < guard_names.size(); ++i)
-    rows.push_back({guard_names[i],
-                    fmt::format("{:.4f}", r.base.guard_scores.at(i)),
-                    adapted(r.trained() ? fmt::format("{:.4f}", r.adapted.guard_scores.at(i)) : "")});
+    rows.push_back(row(guard_names[i], [i](const AdaptMeasures& m) { return fmt::format("{:.4f}", m.guard_scores.at(i)); }));
   return rows;
 }
 
@@ -69,6 +80,8 @@ cv::Mat SideBySide(const cv::Mat& a, const cv::Mat& b) {
 
 }  // namespace
 
+std::string CandidateName(double share) { return share == 1 ? std::string("adapted") : fmt::format("blend-{:.2f}", share); }
+
 void WriteAdaptCard(const AdaptOptions& o, const std::vector<std::string>& guard_names, const AdaptReport& r,
                     const std::string& path) {
   std::string card = fmt::format("# Adapted model: {}\n\n", r.decision.keep_adapted ? "kept" : "not kept (the base stays)");
@@ -93,10 +106,14 @@ void WriteAdaptCard(const AdaptOptions& o, const std::vector<std::string>& guard
   }
   card += fmt::format("- Rule: kept when no fewer check frames have a lane, no more stop, the tracked heading change "
                       "p95 is at most 1.1 x the base's + 0.1 deg, one of them is better (more lanes, fewer stops, "
-                      "p95 10% lower), and every guard set loses at most {}.\n- Date: {}\n\n",
-                      o.max_loss, Utc());
-  card += "| measure | base | adapted |\n|---|---|---|\n";
-  for (const auto& row : MeasureRows(guard_names, r)) card += fmt::format("| {} | {} | {} |\n", row[0], row[1], row[2]);
+                      "p95 10% lower), and every guard set loses at most {}; judged for the adapted weights' "
+                      "shares {} of a blend with the base's, in turn, the first kept.\n- Date: {}\n\n",
+                      o.max_loss, fmt::join(o.blend_shares, ", "), Utc());
+  const std::vector<std::string> header = MeasureHeader(r);
+  card += fmt::format("| {} |\n|", fmt::join(header, " | "));
+  for (size_t i = 0; i < header.size(); ++i) card += "---|";
+  card += "\n";
+  for (const auto& row : MeasureRows(guard_names, r)) card += fmt::format("| {} |\n", fmt::join(row, " | "));
   WriteTextAtomic(path, card);
 }
 
@@ -118,9 +135,11 @@ void WriteAdaptPage(const AdaptOptions& o, const std::vector<std::string>& guard
                       return fmt::format("{}", fmt::join(rounds, "; "));
                     }()}});
   page.AddSection("Before and after, on the check frames and the guard sets");
-  page.AddTable({"measure", "base", "adapted"}, MeasureRows(guard_names, r));
+  page.AddTable(MeasureHeader(r), MeasureRows(guard_names, r));
   page.AddLink("the base's check run", "check/base/report.html");
-  if (r.trained()) page.AddLink("the adapted model's check run", "check/adapted/report.html");
+  for (const AdaptCandidate& c : r.candidates)
+    page.AddLink(fmt::format("the {} model's check run", CandidateName(c.share)),
+                 fmt::format("check/{}/report.html", CandidateName(c.share)));
   for (size_t i = 0; i < r.rounds.size(); ++i)
     page.AddLink(fmt::format("round {}'s pseudo-labels (kept and refused frames)", i + 1),
                  fmt::format("round-{}/pseudo/contact_sheet.jpg", i + 1));

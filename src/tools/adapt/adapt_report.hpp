@@ -9,6 +9,10 @@
 
 namespace agronav {
 
+// A candidate's name, of its check/ and guards/ folders: "adapted" for the
+// stage's model, "blend-0.50" for a blend with the base.
+std::string CandidateName(double share);
+
 // model.md: the base, the frames, the time, the settings, every number and the decision.
 void WriteAdaptCard(const AdaptOptions& options, const std::vector<std::string>& guard_names,
                     const AdaptReport& report, const std::string& path);

@@ -4,8 +4,10 @@
 #include <chrono>
 #include <cmath>
 #include <filesystem>
+#include <functional>
 
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 
 #include "agronav/error.hpp"
 #include "agronav/frame_source.hpp"
@@ -15,6 +17,7 @@
 #include "agronav/runner.hpp"
 #include "agronav/tools/datasets.hpp"
 #include "agronav/tools/evaluation.hpp"
+#include "agronav/tools/fused_blend.hpp"
 #include "core/yaml_section.hpp"
 #include "tools/adapt/adapt_progress.hpp"
 #include "tools/adapt/adapt_report.hpp"
@@ -76,6 +79,22 @@ std::vector<double> GuardScores(const std::string& model, const AdaptOptions& o,
   return scores;
 }
 
+// One candidate model driven over the check frames and scored on the guard
+// sets (its check run's annotated frames in `annotated`), judged against the base.
+AdaptCandidate JudgeCandidate(const std::string& model, double share, const AdaptOptions& o, long long begin,
+                              const AdaptMeasures& base, const std::vector<std::string>& guard_names,
+                              const std::function<void()>& stop_if_asked, std::string& annotated) {
+  AdaptCandidate c;
+  c.share = share;
+  const fs::path out(o.output_dir);
+  c.measures = MeasureOnCheckFrames(model, o, begin, (out / "check" / CandidateName(share)).string(), annotated);
+  stop_if_asked();  // the run may have ended early: not a measure
+  c.measures.guard_scores = GuardScores(model, o, (out / "guards" / CandidateName(share)).string());
+  stop_if_asked();
+  c.decision = DecideAdaptation(base, c.measures, guard_names, o.max_loss);
+  return c;
+}
+
 }  // namespace
 
 void AdaptOptions::Validate() const {
@@ -88,6 +107,10 @@ void AdaptOptions::Validate() const {
   if (min_frames < 2) fail("min_frames", "must be >= 2");
   if (min_trusted_frames < 1) fail("min_trusted_frames", "must be >= 1");
   if (rounds < 1 || rounds > 10) fail("rounds", "must be in [1, 10]");
+  if (blend_shares.empty()) fail("blend_shares", "must list at least one share (1: the adapted model itself)");
+  for (size_t i = 0; i < blend_shares.size(); ++i)
+    if (!(blend_shares[i] > 0 && blend_shares[i] <= 1) || (i > 0 && !(blend_shares[i] < blend_shares[i - 1])))
+      fail("blend_shares", "must be decreasing shares in (0, 1]");
   if (!(max_loss >= 0 && max_loss < 1)) fail("max_loss", "must be in [0, 1)");
   pseudo.Validate();
   training.Validate();
@@ -119,6 +142,7 @@ AdaptOptions LoadAdaptOptions(const std::string& path) {
   guards.Read("lines", o.guard_lines);
   guards.Read("seg", o.guard_seg);
   guards.Read("max_loss", o.max_loss);
+  guards.Read("blend_shares", o.blend_shares);
   guards.RejectUnknown();
   top.RejectUnknown();
   return o;
@@ -204,7 +228,6 @@ AdaptReport Adapt(const AdaptOptions& given) {
   // frames again (it is sure of more of them) and the next stage starts
   // from it. The time is shared equally.
   const double round_seconds = 60 * o.minutes / o.rounds;
-  std::string annotated_adapted;
   std::string current = o.base_model;
   for (int round = 1; round <= o.rounds; ++round) {
     const fs::path dir = RoundDir(out, round);
@@ -260,18 +283,32 @@ AdaptReport Adapt(const AdaptOptions& given) {
     report.rounds.push_back(p.round);
     current = (fs::path(stage_dir) / "last.agronav").string();
   }
-  if (report.trained()) {
-    report.adapted = MeasureOnCheckFrames(current, o, split, (out / "check" / "adapted").string(), annotated_adapted);
-    stop_if_asked();
-    report.adapted.guard_scores = GuardScores(current, o, (out / "guards" / "adapted").string());
-    stop_if_asked();
-    report.decision = DecideAdaptation(report.base, report.adapted, guard_names, o.max_loss);
-    if (report.decision.keep_adapted) {
-      report.model = (out / "model.agronav").string();
-      fs::copy_file(current, report.model + ".partial", fs::copy_options::overwrite_existing);
-      fs::rename(report.model + ".partial", report.model);
+  // The stage's model, then blends of it with the base, until one is kept.
+  std::string annotated_adapted;
+  std::vector<std::string> refusals;
+  for (size_t i = 0; report.trained() && i < o.blend_shares.size() && !report.decision.keep_adapted; ++i) {
+    const double share = o.blend_shares[i];
+    std::string model = current, annotated;
+    if (share < 1) {
+      EnsureWritableDirectory((out / "candidates").string());
+      model = (out / "candidates" / (CandidateName(share) + ".agronav")).string();
+      BlendFusedModels(o.base_model, current, share, model);
     }
+    const AdaptCandidate c = JudgeCandidate(model, share, o, split, report.base, guard_names, stop_if_asked, annotated);
+    if (i == 0 || c.decision.keep_adapted) annotated_adapted = annotated;
+    if (c.decision.keep_adapted) {
+      report.decision = c.decision;
+      if (share < 1) report.decision.reason += fmt::format(" (the adapted weights blended {:.2f} with the base's)", share);
+      report.model = (out / "model.agronav").string();
+      fs::copy_file(model, report.model + ".partial", fs::copy_options::overwrite_existing);
+      fs::rename(report.model + ".partial", report.model);
+    } else {
+      refusals.push_back(share == 1 ? c.decision.reason : fmt::format("blended {:.2f}, {}", share, c.decision.reason));
+    }
+    report.candidates.push_back(c);
   }
+  if (report.trained() && !report.decision.keep_adapted)
+    report.decision = {false, fmt::format("{}", fmt::join(refusals, "; "))};
   if (!report.decision.keep_adapted && fs::exists(out / "model.agronav")) fs::remove(out / "model.agronav");
   report.card = (out / "model.md").string();
   report.report = (out / "report.html").string();

@@ -74,6 +74,11 @@ TEST(LoadAdaptOptions, TheShippedConfigAndItsStage) {
   EXPECT_EQ(o.guard_lines, std::vector<std::string>{"crdld:../shared/data/crdld-train:val"});
   EXPECT_EQ(o.training.architecture, "fused-mobilenetv3-small-os16-hough-context");  // train_fused_adapt.yaml
   EXPECT_FALSE(o.training.sources.empty());
+  EXPECT_EQ(o.blend_shares, (std::vector<double>{1.0, 0.5}));
+  AdaptOptions increasing = o;
+  increasing.input = increasing.output_dir = "x";
+  increasing.blend_shares = {0.5, 1.0};
+  EXPECT_THROW(increasing.Validate(), ConfigError);
   const std::string dir = test::ScratchDir();
   std::ofstream(dir + "/stage.yaml") << test::ReadText(std::string(AGRONAV_SOURCE_DIR) + "/configs/train_fused_adapt.yaml");
   std::ofstream(dir + "/adapt.yaml") << "training: stage.yaml\nrounds: 3\nround_count: 2\n";
@@ -216,6 +221,23 @@ TEST(Adapt, InterruptedAndResumedItEndsAsTheRunThatWasNot) {
   ASSERT_TRUE(straight.trained());
   EXPECT_GE(straight.rounds[0].pseudo.kept, 3);
   EXPECT_EQ(straight.rounds[0].iterations, 3);
+  // The stage's model, then its blend with the base, judged in turn: only
+  // the last judged can be kept, and what is written is that model.
+  ASSERT_FALSE(straight.candidates.empty());
+  for (size_t i = 0; i < straight.candidates.size(); ++i) {
+    EXPECT_EQ(straight.candidates[i].share, o.blend_shares.at(i));
+    if (i + 1 < straight.candidates.size()) EXPECT_FALSE(straight.candidates[i].decision.keep_adapted);
+  }
+  const AdaptCandidate& last = straight.candidates.back();
+  EXPECT_EQ(straight.decision.keep_adapted, last.decision.keep_adapted);
+  EXPECT_EQ(fs::exists(t.dir + "/straight/model.agronav"), last.decision.keep_adapted);
+  if (last.decision.keep_adapted) {
+    const std::string judged = last.share == 1 ? t.dir + "/straight/round-1/checkpoints/last.agronav"
+                                               : t.dir + "/straight/candidates/blend-0.50.agronav";
+    EXPECT_EQ(test::ReadText(judged), test::ReadText(t.dir + "/straight/model.agronav"));
+  } else {
+    EXPECT_EQ(straight.candidates.size(), o.blend_shares.size());  // every share was judged
+  }
 
   o.output_dir = t.dir + "/interrupted";
   std::atomic<bool> interrupt{false}, done{false};
@@ -246,7 +268,8 @@ TEST(Adapt, InterruptedAndResumedItEndsAsTheRunThatWasNot) {
   EXPECT_EQ(resumed.decision.keep_adapted, straight.decision.keep_adapted);
   EXPECT_EQ(resumed.decision.reason, straight.decision.reason);
   EXPECT_EQ(resumed.base.lane_frames, straight.base.lane_frames);
-  EXPECT_EQ(resumed.adapted.guard_scores, straight.adapted.guard_scores);
+  ASSERT_EQ(resumed.candidates.size(), straight.candidates.size());
+  EXPECT_EQ(resumed.candidates.back().measures.guard_scores, straight.candidates.back().measures.guard_scores);
   const FusedModelFile a = LoadFusedModel(t.dir + "/straight/round-1/checkpoints/last.agronav");
   const FusedModelFile b = LoadFusedModel(o.output_dir + "/round-1/checkpoints/last.agronav");
   for (const auto& p : a.network->named_parameters())
