@@ -76,6 +76,13 @@ struct AdaptMeasures {
   long long lane_frames = 0;  // with a lane of their own
   long long stop_frames = 0;  // drive state stop
   double heading_change_p95_deg = 0;  // the tracked heading, frame to frame
+  // The lane on each frame against the lane on its mirror image (whose
+  // offset and heading are negated): medians over the frames where both
+  // have one. A model that reads a field right agrees with itself; a label-
+  // free measure of how well, that moves as the error against truth does.
+  long long mirror_frames = 0;
+  double mirror_offset_p50 = 0;       // a share of the image width
+  double mirror_heading_p50_deg = 0;
   std::vector<double> guard_scores;   // guard_lines, then guard_seg
 };
 
@@ -85,9 +92,10 @@ struct AdaptDecision {
 };
 
 // The rule (written in the card): no fewer lane frames, no more stop
-// frames, a p95 heading change at most 10% (+0.1 deg) above the base's, and
-// better in one (more lane frames, fewer stop frames, or a p95 at least 10%
-// lower); every guard score at least the base's less max_loss.
+// frames, a p95 heading change and a mirror disagreement (offset, heading)
+// at most 10% above the base's (+0.1 deg, +0.002 W), and better in one
+// (more lane frames, fewer stop frames, or one of those at least 10% lower);
+// every guard score at least the base's less max_loss.
 AdaptDecision DecideAdaptation(const AdaptMeasures& base, const AdaptMeasures& adapted,
                                const std::vector<std::string>& guard_names, double max_loss);
 

@@ -16,6 +16,9 @@ json MeasuresJson(const AdaptMeasures& m) {
           {"lane_frames", m.lane_frames},
           {"stop_frames", m.stop_frames},
           {"heading_change_p95_deg", m.heading_change_p95_deg},
+          {"mirror_frames", m.mirror_frames},
+          {"mirror_offset_p50", m.mirror_offset_p50},
+          {"mirror_heading_p50_deg", m.mirror_heading_p50_deg},
           {"guard_scores", m.guard_scores}};
 }
 
@@ -25,6 +28,9 @@ AdaptMeasures MeasuresFrom(const json& j) {
   m.lane_frames = j.at("lane_frames").get<long long>();
   m.stop_frames = j.at("stop_frames").get<long long>();
   m.heading_change_p95_deg = j.at("heading_change_p95_deg").get<double>();
+  m.mirror_frames = j.at("mirror_frames").get<long long>();
+  m.mirror_offset_p50 = j.at("mirror_offset_p50").get<double>();
+  m.mirror_heading_p50_deg = j.at("mirror_heading_p50_deg").get<double>();
   m.guard_scores = j.at("guard_scores").get<std::vector<double>>();
   return m;
 }

@@ -47,7 +47,11 @@ std::vector<std::vector<std::string>> MeasureRows(const std::vector<std::string>
       row("check frames with a lane", [](const AdaptMeasures& m) { return fmt::format("{} of {}", m.lane_frames, m.frames); }),
       row("check frames in stop", [](const AdaptMeasures& m) { return std::to_string(m.stop_frames); }),
       row("tracked heading change, p95 (deg)",
-          [](const AdaptMeasures& m) { return fmt::format("{:.2f}", m.heading_change_p95_deg); })};
+          [](const AdaptMeasures& m) { return fmt::format("{:.2f}", m.heading_change_p95_deg); }),
+      row("lane against its mirror image's: offset median (W) / heading median (deg), frames",
+          [](const AdaptMeasures& m) {
+            return fmt::format("{:.4f} / {:.2f}, {}", m.mirror_offset_p50, m.mirror_heading_p50_deg, m.mirror_frames);
+          })};
   for (size_t i = 0; i < guard_names.size(); ++i)
     rows.push_back(row(guard_names[i], [i](const AdaptMeasures& m) { return fmt::format("{:.4f}", m.guard_scores.at(i)); }));
   return rows;
@@ -105,8 +109,9 @@ void WriteAdaptCard(const AdaptOptions& o, const std::vector<std::string>& guard
                           : std::string("; too few to train on\n");
   }
   card += fmt::format("- Rule: kept when no fewer check frames have a lane, no more stop, the tracked heading change "
-                      "p95 is at most 1.1 x the base's + 0.1 deg, one of them is better (more lanes, fewer stops, "
-                      "p95 10% lower), and every guard set loses at most {}; judged for the adapted weights' "
+                      "p95 and the lane's disagreement with its mirror image's (offset and heading medians) are at "
+                      "most 1.1 x the base's (+ 0.1 deg, + 0.002 W), one of them is better (more lanes, fewer stops, "
+                      "one of the others 10% lower), and every guard set loses at most {}; judged for the adapted weights' "
                       "shares {} of a blend with the base's, in turn, the first kept.\n- Date: {}\n\n",
                       o.max_loss, fmt::join(o.blend_shares, ", "), Utc());
   const std::vector<std::string> header = MeasureHeader(r);

@@ -8,6 +8,7 @@
 
 #include <fmt/format.h>
 #include <fmt/ranges.h>
+#include <opencv2/core.hpp>
 
 #include "agronav/error.hpp"
 #include "agronav/frame_source.hpp"
@@ -36,6 +37,35 @@ std::string FolderName(const std::string& spec) {
   return name;
 }
 
+double Median(std::vector<double> values) {
+  if (values.empty()) return 0;
+  const auto middle = values.begin() + static_cast<std::ptrdiff_t>(values.size() / 2);
+  std::nth_element(values.begin(), middle, values.end());
+  return *middle;
+}
+
+// The lane of each check frame against the lane of its mirror image.
+void MeasureMirrorAgreement(const std::string& model, const AdaptOptions& o, long long begin, AdaptMeasures& m) {
+  PipelineOptions options;
+  options.model = model;
+  const Pipeline pipeline(options);
+  const auto source = OpenFrameRange(OpenFrameSource(o.input), begin, -1);
+  std::vector<double> offsets, headings;
+  FrameItem item;
+  while (source->Next(item) && !(o.interrupt && o.interrupt->load())) {
+    if (!item.error.empty()) continue;
+    cv::Mat mirror;
+    cv::flip(item.bgr, mirror, 1);
+    const auto a = pipeline.Process(item.bgr).lane.steering, b = pipeline.Process(mirror).lane.steering;
+    if (!a || !b) continue;
+    offsets.push_back(std::abs(a->offset + b->offset));
+    headings.push_back(std::abs(a->heading_deg + b->heading_deg));
+  }
+  m.mirror_frames = static_cast<long long>(offsets.size());
+  m.mirror_offset_p50 = Median(offsets);
+  m.mirror_heading_p50_deg = Median(headings);
+}
+
 // How `model` drives over the check frames, written under `dir`.
 AdaptMeasures MeasureOnCheckFrames(const std::string& model, const AdaptOptions& o, long long begin,
                                    const std::string& dir, std::string& annotated) {
@@ -55,6 +85,7 @@ AdaptMeasures MeasureOnCheckFrames(const std::string& model, const AdaptOptions&
     m.stop_frames = s.steadiness->stop;
     m.heading_change_p95_deg = s.steadiness->tracked_heading_change_deg.p95;
   }
+  MeasureMirrorAgreement(model, o, begin, m);
   return m;
 }
 
@@ -160,18 +191,33 @@ AdaptDecision DecideAdaptation(const AdaptMeasures& base, const AdaptMeasures& a
                                base.lane_frames)};
   if (adapted.stop_frames > base.stop_frames)
     return {false, fmt::format("it stops in more check frames ({} against {})", adapted.stop_frames, base.stop_frames)};
-  const double steady_bound = 1.1 * base.heading_change_p95_deg + 0.1;
-  if (adapted.heading_change_p95_deg > steady_bound)
-    return {false, fmt::format("it steers less steadily (heading change p95 {:.2f} deg against {:.2f})",
-                               adapted.heading_change_p95_deg, base.heading_change_p95_deg)};
+  // Steadiness and self-agreement: at most 10% (and a little) worse; 10% better counts.
+  struct Consistency {
+    const char* worse;
+    const char* better;
+    double base, adapted, slack;
+    const char* numbers;  // a format of (adapted, base)
+  };
+  const Consistency consistency[] = {
+      {"it steers less steadily", "steadier steering", base.heading_change_p95_deg, adapted.heading_change_p95_deg,
+       0.1, "tracked heading change p95 {:.2f} deg against {:.2f}"},
+      {"it agrees less with its mirror images", "its lanes agree better with its mirror images'",
+       base.mirror_offset_p50, adapted.mirror_offset_p50, 0.002, "lane offset median {:.4f} W against {:.4f}"},
+      {"it agrees less with its mirror images", "its lanes agree better with its mirror images'",
+       base.mirror_heading_p50_deg, adapted.mirror_heading_p50_deg, 0.1, "lane heading median {:.2f} deg against {:.2f}"}};
+  const auto because = [](const Consistency& c, const char* why) {
+    return fmt::format("{} ({})", why, fmt::format(fmt::runtime(c.numbers), c.adapted, c.base));
+  };
+  for (const Consistency& c : consistency)
+    if (c.adapted > 1.1 * c.base + c.slack) return {false, because(c, c.worse)};
   if (adapted.lane_frames > base.lane_frames)
     return {true, fmt::format("a lane in more check frames ({} against {})", adapted.lane_frames, base.lane_frames)};
   if (adapted.stop_frames < base.stop_frames)
     return {true, fmt::format("fewer check frames in stop ({} against {})", adapted.stop_frames, base.stop_frames)};
-  if (adapted.heading_change_p95_deg <= 0.9 * base.heading_change_p95_deg && base.heading_change_p95_deg > 0)
-    return {true, fmt::format("steadier steering (heading change p95 {:.2f} deg against {:.2f})",
-                              adapted.heading_change_p95_deg, base.heading_change_p95_deg)};
-  return {false, "it is no better on the check frames (as many lanes and stops, steering as steady)"};
+  for (const Consistency& c : consistency)
+    if (c.base > 0 && c.adapted <= 0.9 * c.base) return {true, because(c, c.better)};
+  return {false, "it is no better on the check frames (as many lanes and stops, steering as steady, agreeing as "
+                 "well with its mirror images)"};
 }
 
 AdaptReport Adapt(const AdaptOptions& given) {

@@ -23,12 +23,16 @@ namespace {
 namespace fs = std::filesystem;
 using ::testing::HasSubstr;
 
-AdaptMeasures Drive(long long lanes, long long stops, double p95, std::vector<double> guards) {
+AdaptMeasures Drive(long long lanes, long long stops, double p95, std::vector<double> guards,
+                    double mirror_offset = 0.01, double mirror_heading = 1.0) {
   AdaptMeasures m;
   m.frames = 100;
   m.lane_frames = lanes;
   m.stop_frames = stops;
   m.heading_change_p95_deg = p95;
+  m.mirror_frames = lanes;
+  m.mirror_offset_p50 = mirror_offset;
+  m.mirror_heading_p50_deg = mirror_heading;
   m.guard_scores = std::move(guards);
   return m;
 }
@@ -61,6 +65,24 @@ TEST(DecideAdaptation, RefusesAModelThatIsWorseAnywhereOrNoBetter) {
   const AdaptDecision same = DecideAdaptation(base, Drive(80, 5, 1.9, {0.85, 0.82}), guards, 0.02);
   EXPECT_FALSE(same.keep_adapted);
   EXPECT_THAT(same.reason, HasSubstr("no better"));
+}
+
+// The lane against its mirror image's: a 10% closer agreement (offset or
+// heading) is better; more than 10% (and 0.002 W / 0.1 deg) further is worse.
+TEST(DecideAdaptation, AgreementWithTheMirrorImageCounts) {
+  const std::vector<std::string> guards = {"crdld val"};
+  const AdaptMeasures base = Drive(80, 0, 2.0, {0.85}, 0.010, 1.0);
+  const AdaptDecision offset = DecideAdaptation(base, Drive(80, 0, 2.0, {0.85}, 0.009, 1.0), guards, 0.02);
+  EXPECT_TRUE(offset.keep_adapted);
+  EXPECT_THAT(offset.reason, HasSubstr("mirror"));
+  EXPECT_THAT(offset.reason, HasSubstr("0.0090 W against 0.0100"));
+  EXPECT_TRUE(DecideAdaptation(base, Drive(80, 0, 2.0, {0.85}, 0.010, 0.9), guards, 0.02).keep_adapted);
+  EXPECT_FALSE(DecideAdaptation(base, Drive(80, 0, 2.0, {0.85}, 0.0095, 0.95), guards, 0.02).keep_adapted);  // < 10%
+  const AdaptDecision worse = DecideAdaptation(base, Drive(90, 0, 2.0, {0.85}, 0.0131, 1.0), guards, 0.02);
+  EXPECT_FALSE(worse.keep_adapted);  // 0.0131 > 1.1 x 0.010 + 0.002, more lanes notwithstanding
+  EXPECT_THAT(worse.reason, HasSubstr("agrees less"));
+  EXPECT_TRUE(DecideAdaptation(base, Drive(90, 0, 2.0, {0.85}, 0.0129, 1.19), guards, 0.02).keep_adapted);
+  EXPECT_FALSE(DecideAdaptation(base, Drive(90, 0, 2.0, {0.85}, 0.010, 1.21), guards, 0.02).keep_adapted);
 }
 
 // The shipped config: its rules and the stage beside it; an unknown key is refused by name.
@@ -181,6 +203,7 @@ TEST(Adapt, ADriveTheBaseCannotReadKeepsTheBaseAndSaysWhy) {
   EXPECT_TRUE(r.model.empty());
   EXPECT_FALSE(fs::exists(t.options.output_dir + "/model.agronav"));
   EXPECT_EQ(r.base.frames, 5);
+  EXPECT_LE(r.base.mirror_frames, r.base.lane_frames);
   ASSERT_EQ(r.base.guard_scores.size(), 1u);
   ASSERT_TRUE(fs::exists(r.card));
   ASSERT_TRUE(fs::exists(r.report));
@@ -221,6 +244,11 @@ TEST(Adapt, InterruptedAndResumedItEndsAsTheRunThatWasNot) {
   ASSERT_TRUE(straight.trained());
   EXPECT_GE(straight.rounds[0].pseudo.kept, 3);
   EXPECT_EQ(straight.rounds[0].iterations, 3);
+  // The default model finds a lane in the check frames and their mirror images.
+  EXPECT_GT(straight.base.mirror_frames, 0);
+  EXPECT_LE(straight.base.mirror_frames, straight.check_frames);
+  EXPECT_GE(straight.base.mirror_offset_p50, 0);
+  EXPECT_LT(straight.base.mirror_offset_p50, 0.25);
   // The stage's model, then its blend with the base, judged in turn: only
   // the last judged can be kept, and what is written is that model.
   ASSERT_FALSE(straight.candidates.empty());
