@@ -245,6 +245,11 @@ AdaptReport Adapt(const AdaptOptions& given) {
     if (progress.base_model != o.base_model || progress.input != o.input)
       throw ConfigError(fmt::format("{}: adapts {} from {}; --resume it with the same --input and --model",
                                     o.output_dir, progress.input, progress.base_model));
+    if (progress.base && progress.base->guard_scores.size() != o.guard_lines.size() + o.guard_seg.size())
+      throw ConfigError(fmt::format("{}: was started with {} guard sets, the config now names {}; --resume it with "
+                                    "the same config",
+                                    o.output_dir, progress.base->guard_scores.size(),
+                                    o.guard_lines.size() + o.guard_seg.size()));
   } else if (!o.resume && (fs::exists(progress_path) || fs::exists(RoundDir(out, 1) / "checkpoints" / "checkpoint.pt"))) {
     throw ConfigError(o.output_dir + ": holds an adaptation already; --resume it or choose another output");
   }

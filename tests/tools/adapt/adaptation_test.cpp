@@ -289,6 +289,14 @@ TEST(Adapt, InterruptedAndResumedItEndsAsTheRunThatWasNot) {
   AdaptOptions elsewhere = o;  // a resume of another drive is refused
   elsewhere.input = t.dir + "/drive/sequence.mp4";
   EXPECT_THROW(Adapt(elsewhere), ConfigError);
+  AdaptOptions more_guards = o;  // nor one with other guard sets than its base was scored on
+  more_guards.guard_seg = {"cwfid:" + test::SharedData("cwfid") + ":test"};
+  try {
+    Adapt(more_guards);
+    FAIL() << "a resume with other guard sets was accepted";
+  } catch (const ConfigError& e) {
+    EXPECT_THAT(e.what(), HasSubstr("1 guard sets, the config now names 2"));
+  }
   const AdaptReport resumed = Adapt(o);
   EXPECT_EQ(fs::last_write_time(records), labelled_at);  // not labelled again
   EXPECT_EQ(resumed.rounds[0].pseudo.kept, straight.rounds[0].pseudo.kept);
