@@ -110,20 +110,15 @@ std::vector<double> GuardScores(const std::string& model, const AdaptOptions& o,
   return scores;
 }
 
-// One candidate model driven over the check frames and scored on the guard
-// sets (its check run's annotated frames in `annotated`), judged against the base.
-AdaptCandidate JudgeCandidate(const std::string& model, double share, const AdaptOptions& o, long long begin,
-                              const AdaptMeasures& base, const std::vector<std::string>& guard_names,
-                              const std::function<void()>& stop_if_asked, std::string& annotated) {
-  AdaptCandidate c;
-  c.share = share;
+// A model driven over the check frames (written under check/NAME, its
+// annotated frames in `annotated`) and scored on the guard sets (guards/NAME).
+AdaptMeasures MeasureModel(const std::string& model, const std::string& name, const AdaptOptions& o, long long begin,
+                           const std::function<void()>& stop_if_asked, std::string& annotated) {
   const fs::path out(o.output_dir);
-  c.measures = MeasureOnCheckFrames(model, o, begin, (out / "check" / CandidateName(share)).string(), annotated);
+  AdaptMeasures m = MeasureOnCheckFrames(model, o, begin, (out / "check" / name).string(), annotated);
   stop_if_asked();  // the run may have ended early: not a measure
-  c.measures.guard_scores = GuardScores(model, o, (out / "guards" / CandidateName(share)).string());
-  stop_if_asked();
-  c.decision = DecideAdaptation(base, c.measures, guard_names, o.max_loss);
-  return c;
+  m.guard_scores = GuardScores(model, o, (out / "guards" / name).string());
+  return m;
 }
 
 }  // namespace
@@ -263,11 +258,7 @@ AdaptReport Adapt(const AdaptOptions& given) {
   };
 
   if (!progress.base) {
-    AdaptMeasures base =
-        MeasureOnCheckFrames(o.base_model, o, split, (out / "check" / "base").string(), progress.annotated_base);
-    stop_if_asked();  // the run may have ended early: not a measure
-    base.guard_scores = GuardScores(o.base_model, o, (out / "guards" / "base").string());
-    progress.base = base;
+    progress.base = MeasureModel(o.base_model, "base", o, split, stop_if_asked, progress.annotated_base);
     save();
   }
   stop_if_asked();
@@ -345,7 +336,11 @@ AdaptReport Adapt(const AdaptOptions& given) {
       model = (out / "candidates" / (CandidateName(share) + ".agronav")).string();
       BlendFusedModels(o.base_model, current, share, model);
     }
-    const AdaptCandidate c = JudgeCandidate(model, share, o, split, report.base, guard_names, stop_if_asked, annotated);
+    AdaptCandidate c;
+    c.share = share;
+    c.measures = MeasureModel(model, CandidateName(share), o, split, stop_if_asked, annotated);
+    stop_if_asked();
+    c.decision = DecideAdaptation(report.base, c.measures, guard_names, o.max_loss);
     if (i == 0 || c.decision.keep_adapted) annotated_adapted = annotated;
     if (c.decision.keep_adapted) {
       report.decision = c.decision;
